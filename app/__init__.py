@@ -1,0 +1,31 @@
+"""SplineSkin's PySide6 editor (imports ``core``; ``core`` never imports this package).
+
+Entry points: :func:`app.main.run_editor` (``splineskin FILE.svg``) and :func:`app.bench_gui.run`
+(``splineskin bench FILE --gui``).
+"""
+from __future__ import annotations
+
+import ctypes
+import sys
+
+
+def _make_none_immortal() -> None:
+    """Work around a refcount bug of the PySide6 6.12 wheels on CPython < 3.12.
+
+    Every wrapped C++ method that returns ``None`` (all ``void`` methods: ``QPainterPath.cubicTo``,
+    ``QObject.setObjectName``, ``QGraphicsItem.setPos`` ...) gives back a *borrowed* reference to
+    ``None``; the interpreter then drops a reference it never got, so after a few thousand calls
+    ``None``'s count reaches zero and the process aborts with "Fatal Python error: none_dealloc"
+    (reproduced here: 1,000 ``cubicTo`` calls lower ``sys.getrefcount(None)`` by 1,000). CPython
+    3.12 made ``None`` immortal (PEP 683), which is why the wheels work there. We do by hand what
+    3.12 does: give ``None`` a reference count no program can exhaust. ``None`` is never freed
+    anyway, so this changes nothing else.
+    """
+    if sys.version_info >= (3, 12):
+        return
+    count = ctypes.c_ssize_t.from_address(id(None))
+    if count.value < (1 << 40):
+        count.value += 1 << 50
+
+
+_make_none_immortal()

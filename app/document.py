@@ -1,0 +1,634 @@
+"""The editor's document: the single source of truth of an editing session.
+
+It holds the drawing in its rest pose (a :class:`core.svgdoc.Document`), the handles (rest
+positions ``(k,2)`` and affine transforms ``(k,2,3)``), joint overrides, the settings, the
+current skinning operator (a :class:`core.pipeline.Deformer`) and the deformed control points
+``(S,4,2)`` that the canvas draws. Canvas items mirror it through signals and send edits back
+through its methods; undo commands (``app/commands.py``) only call :meth:`EditorDocument.snapshot`,
+:meth:`EditorDocument.restore` and the edit methods.
+
+Adding or removing a handle never makes the art jump. The rule: when every transform is the
+identity the handle is simply added (the rest pose *is* what is on screen); otherwise the current
+deformed result is first **baked** as the new rest pose (the deformed splines are written into a
+copy of the SVG and re-read, joint kinds are carried over as overrides, every handle's rest
+position becomes its current position, transforms reset to identity) and then the handle is
+added. After a bake the rest drawing differs from the file on disk (``baked`` is true); saving a
+rig then also writes that rest drawing beside it (see ``app/main_window.py``).
+
+Threading: every method runs on the UI thread. The precompute, flexible solve and adaptive
+refinement run on :class:`app.workers.Worker` from requests that capture copies; results are
+applied only when they still match the current state ("latest request wins").
+"""
+from __future__ import annotations
+
+import time
+from collections import OrderedDict
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from PySide6.QtCore import QObject, Signal
+
+from app.workers import Request, Worker
+from core.errors import SplineSkinError
+
+IDENTITY = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+WEIGHT_KINDS = ("bbw", "shepard", "harmonic")
+MEASURES = ("length", "arclength")
+
+
+@dataclass(frozen=True)
+class EditorSettings:
+    """Everything the user can tune in the settings panel (immutable; replace() to edit)."""
+
+    weights: str = "bbw"
+    vertex_budget: int = 3000
+    flexible: bool = False
+    measure: str = "length"
+    adaptive: bool = False
+    max_error: float = 0.5
+    max_curves: int = 20000
+
+    def __post_init__(self) -> None:
+        if self.weights not in WEIGHT_KINDS:
+            raise ValueError(f"weights must be one of {WEIGHT_KINDS}, got {self.weights!r}")
+        if self.measure not in MEASURES:
+            raise ValueError(f"measure must be one of {MEASURES}, got {self.measure!r}")
+        if int(self.vertex_budget) < 50:
+            raise ValueError(f"vertex_budget must be >= 50, got {self.vertex_budget}")
+        if not float(self.max_error) > 0:
+            raise ValueError(f"max_error must be > 0, got {self.max_error}")
+
+    def build_key(self) -> tuple:
+        """The settings that change the precompute (adaptive ones do not)."""
+        return (self.weights, int(self.vertex_budget), bool(self.flexible), self.measure)
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """A complete, immutable copy of the document state (what undo restores)."""
+
+    source: Any
+    serial: int
+    baked: bool
+    handles: np.ndarray
+    transforms: np.ndarray
+    overrides: tuple
+    settings: EditorSettings
+    deformer: Any
+    deformer_key: tuple | None
+    points: np.ndarray
+    offsets: np.ndarray
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, dtype=np.float64, copy=True)
+    a.setflags(write=False)
+    return a
+
+
+def similarity_transform(rest: np.ndarray, position: np.ndarray, angle: float,
+                         scale: float) -> np.ndarray:
+    """The (2,3) transform that rotates by ``angle`` (radians) and scales by ``scale`` about the
+    handle and carries its rest position ``rest`` (2,) to ``position`` (2,)."""
+    c, s = np.cos(angle) * scale, np.sin(angle) * scale
+    A = np.array([[c, -s], [s, c]])
+    t = np.asarray(position, float) - A @ np.asarray(rest, float)
+    return np.column_stack([A, t])
+
+
+def decompose(T: np.ndarray, rest: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """(position (2,), angle radians, uniform scale) of a handle with rest ``rest`` under ``T``.
+
+    For a general affine ``T`` the angle is that of its first column and the scale
+    sqrt(|det|) — what the inspector shows.
+    """
+    A = T[:, :2]
+    pos = A @ rest + T[:, 2]
+    return pos, float(np.arctan2(A[1, 0], A[0, 0])), float(np.sqrt(abs(np.linalg.det(A))))
+
+
+class EditorDocument(QObject):
+    """Model of one editing session (see module docstring).
+
+    Signals
+    -------
+    sourceChanged : a new rest drawing (file opened, bake, undo across a bake) → rebuild items
+    handlesChanged : handles added/removed/moved in the rest pose
+    transformsChanged : one or more transforms changed (a drag step, undo, typed values)
+    pointsChanged : the deformed control points changed → update path items
+    deformerChanged : a new operator is in use (overlays, joint badges)
+    jointsChanged : joint overrides changed
+    settingsChanged : the settings changed
+    busyChanged(bool, str) : background work started/stopped, with its label
+    progress(float, str) : background progress
+    message(str level, str text) : "info" | "warning" | "error" for the window to show
+    """
+
+    sourceChanged = Signal()
+    handlesChanged = Signal()
+    transformsChanged = Signal()
+    pointsChanged = Signal()
+    deformerChanged = Signal()
+    jointsChanged = Signal()
+    settingsChanged = Signal()
+    busyChanged = Signal(bool, str)
+    progress = Signal(float, str)
+    message = Signal(str, str)
+    operatorReady = Signal()
+
+    CACHE_SIZE = 6
+
+    def __init__(self, parent: QObject | None = None, *, synchronous: bool = False):
+        super().__init__(parent)
+        self.worker = Worker(synchronous=synchronous, parent=self)
+        self.worker.finished.connect(self._on_job_finished)
+        self.worker.failed.connect(self._on_job_failed)
+        self.worker.cancelled.connect(self._on_job_cancelled)
+        self.worker.progress.connect(lambda req, f, label: self.progress.emit(f, label))
+        self.source = None
+        self.path: Path | None = None
+        self.baked = False
+        self._serial = 0
+        self.handles = np.zeros((0, 2))
+        self.transforms = np.zeros((0, 2, 3))
+        self.overrides: dict[tuple[int, int], tuple[str, bool]] = {}
+        self.settings = EditorSettings()
+        self.deformer = None
+        self.deformer_key: tuple | None = None
+        self.points = np.zeros((0, 4, 2))
+        self.offsets = np.zeros(1, dtype=np.int64)
+        self.closed = np.zeros(0, dtype=bool)
+        self.element_of_spline = np.zeros(0, dtype=np.int64)
+        self.last_solve_ms = float("nan")
+        self.last_precompute_s = float("nan")
+        self._cache: OrderedDict[tuple, Any] = OrderedDict()
+        self._default_joints: list | None = None
+        self._job: Request | None = None
+
+    # ------------------------------------------------------------------ queries
+    @property
+    def handle_count(self) -> int:
+        return int(self.handles.shape[0])
+
+    @property
+    def curve_count(self) -> int:
+        return int(self.points.shape[0])
+
+    def rest_key(self) -> tuple:
+        """Identifies what the precompute depends on (drawing, handles, joints, settings)."""
+        return (self._serial, self.handles.tobytes(), tuple(sorted(self.overrides.items())),
+                self.settings.build_key())
+
+    @property
+    def operator_ready(self) -> bool:
+        """True when the operator in use was built for exactly the current rest state."""
+        return self.deformer is not None and self.deformer_key == self.rest_key()
+
+    def is_identity(self) -> bool:
+        return bool(np.allclose(self.transforms, IDENTITY, rtol=0, atol=1e-12))
+
+    def handle_positions(self) -> np.ndarray:
+        """Current (deformed) handle positions (k,2): T_j applied to rest h_j."""
+        if self.handle_count == 0:
+            return np.zeros((0, 2))
+        A = self.transforms[:, :, :2]
+        return np.einsum("kij,kj->ki", A, self.handles) + self.transforms[:, :, 2]
+
+    def per_spline(self, X: np.ndarray | None = None) -> list[np.ndarray]:
+        """Deformed control points split per spline, for ``svgdoc.save`` / export."""
+        X = self.points if X is None else X
+        o = self.offsets
+        return [X[o[i]:o[i + 1]] for i in range(len(o) - 1)]
+
+    def default_joints(self) -> list:
+        """Joint kinds inferred from the rest drawing (cached per drawing and flexible flag)."""
+        from core import joints as cj
+        if self._default_joints is None:
+            rest, o = self.source.rest_points(), self.source.spline_offsets()
+            closed = self.source.closed_flags()
+            self._default_joints = [
+                cj.infer_joints(rest[o[i]:o[i + 1]], bool(closed[i]),
+                                flexible=self.settings.flexible)
+                for i in range(len(o) - 1)]
+        return self._default_joints
+
+    def current_joints(self) -> list:
+        """The joints in effect, per spline: the operator's when it is current, else the
+        defaults with overrides applied."""
+        if self.operator_ready:
+            return self.deformer.joints
+        if self.source is None:
+            return []
+        from core import rig as crig
+        return crig.apply_joint_overrides(self.default_joints(), self.override_list())
+
+    def override_list(self) -> list:
+        from core import rig as crig
+        return [crig.JointOverride(spline=s, joint=j, kind=k, pinned=p)
+                for (s, j), (k, p) in sorted(self.overrides.items())]
+
+    # ------------------------------------------------------------------ loading
+    def set_source(self, source, path: str | Path | None = None, *, baked: bool = False) -> None:
+        """Start a session on ``source`` (a loaded svgdoc.Document): no handles, rest pose."""
+        self.worker.cancel()
+        self._new_source(source, baked)
+        self.path = Path(path) if path is not None else None
+        self.handles = np.zeros((0, 2))
+        self.transforms = np.zeros((0, 2, 3))
+        self.overrides = {}
+        self.deformer, self.deformer_key = None, None
+        self._cache.clear()
+        self._reset_points()
+        self.sourceChanged.emit()
+        self.handlesChanged.emit()
+        self.transformsChanged.emit()
+        self.deformerChanged.emit()
+        self.pointsChanged.emit()
+
+    def load_svg(self, path: str | Path):
+        """Load an SVG file (raises SvgError) and start a session on it."""
+        from core import svgdoc
+        doc = svgdoc.load(str(path))
+        self.set_source(doc, path)
+        for w in getattr(doc, "warnings", []) or []:
+            self.message.emit("warning", str(w))
+        return doc
+
+    def _new_source(self, source, baked: bool) -> None:
+        self._serial += 1
+        self.source = source
+        self.baked = bool(baked)
+        self._default_joints = None
+        self.element_of_spline = np.array([sp.element for sp in source.splines], dtype=np.int64)
+        self.closed = np.asarray(source.closed_flags(), dtype=bool)
+
+    def _reset_points(self) -> None:
+        self.points = np.array(self.source.rest_points(), dtype=np.float64)
+        self.offsets = np.asarray(self.source.spline_offsets(), dtype=np.int64)
+
+    def apply_rig(self, rig) -> None:
+        """Take handles, transforms, joints and settings from a core.rig.Rig."""
+        from core import rig as crig
+        w = dict(rig.weights or {})
+        kind = w.get("kind", "bbw")
+        budget = int(w.get("vertex_budget", self.settings.vertex_budget))
+        self.settings = replace(self.settings, weights=kind, vertex_budget=budget,
+                                flexible=(rig.solve == "flexible"), measure=rig.measure)
+        self._default_joints = None
+        self.handles = np.array(crig.rest_handles(rig), dtype=np.float64).reshape(-1, 2)
+        self.transforms = np.array(crig.transforms(rig), dtype=np.float64).reshape(-1, 2, 3)
+        self.overrides = {(int(o.spline), int(o.joint)): (str(o.kind), bool(o.pinned))
+                          for o in rig.joints}
+        self.deformer, self.deformer_key = None, None
+        self._reset_points()
+        self.settingsChanged.emit()
+        self.jointsChanged.emit()
+        self.handlesChanged.emit()
+        self.transformsChanged.emit()
+        self.pointsChanged.emit()
+        self.request_precompute()
+
+    def to_rig(self, source_info: dict | None = None):
+        """The session as a core.rig.Rig (handles, transforms, joints, settings, source)."""
+        from core import rig as crig
+        src = source_info
+        if src is None and self.source is not None:
+            src = {"name": Path(self.source.name or "drawing.svg").name,
+                   "sha256": self.source.sha256}
+        return crig.Rig(
+            handles=[crig.Handle(position=self.handles[j].copy(),
+                                 transform=self.transforms[j].copy())
+                     for j in range(self.handle_count)],
+            weights={"kind": self.settings.weights,
+                     "vertex_budget": int(self.settings.vertex_budget)},
+            solve="flexible" if self.settings.flexible else "regular",
+            joints=self.override_list(),
+            measure=self.settings.measure,
+            source=src)
+
+    # ------------------------------------------------------------------ undo support
+    def snapshot(self) -> Snapshot:
+        return Snapshot(self.source, self._serial, self.baked, _frozen(self.handles),
+                        _frozen(self.transforms), tuple(sorted(self.overrides.items())),
+                        self.settings, self.deformer, self.deformer_key,
+                        _frozen(self.points), self.offsets.copy())
+
+    def restore(self, snap: Snapshot) -> None:
+        """Put the document back exactly as in ``snap`` (control points included)."""
+        source_changed = snap.serial != self._serial
+        handles_changed = (snap.handles.shape != self.handles.shape
+                           or not np.array_equal(snap.handles, self.handles))
+        joints_changed = dict(snap.overrides) != self.overrides
+        settings_changed = snap.settings != self.settings
+        if source_changed:
+            self.source, self._serial, self.baked = snap.source, snap.serial, snap.baked
+            self.element_of_spline = np.array([sp.element for sp in self.source.splines],
+                                              dtype=np.int64)
+            self.closed = np.asarray(self.source.closed_flags(), dtype=bool)
+            self._default_joints = None
+        if settings_changed and snap.settings.flexible != self.settings.flexible:
+            self._default_joints = None
+        self.handles = np.array(snap.handles)
+        self.transforms = np.array(snap.transforms)
+        self.overrides = dict(snap.overrides)
+        self.settings = snap.settings
+        self.points = np.array(snap.points)
+        self.offsets = snap.offsets.copy()
+        key = self.rest_key()
+        if snap.deformer is not None and snap.deformer_key == key:
+            self.deformer, self.deformer_key = snap.deformer, snap.deformer_key
+        elif key in self._cache:
+            self.deformer, self.deformer_key = self._cache[key], key
+        else:
+            self.deformer, self.deformer_key = None, None
+        self._cancel_refinements()
+        if source_changed:
+            self.sourceChanged.emit()
+        if settings_changed:
+            self.settingsChanged.emit()
+        if joints_changed:
+            self.jointsChanged.emit()
+        if handles_changed or source_changed:
+            self.handlesChanged.emit()
+        self.transformsChanged.emit()
+        self.deformerChanged.emit()
+        self.pointsChanged.emit()
+        if not self.operator_ready and self.handle_count > 0:
+            self.request_precompute()
+
+    # ------------------------------------------------------------------ edits
+    def bake(self) -> bool:
+        """Adopt the deformed drawing as the new rest pose (transforms → identity).
+
+        Returns True when something was baked (False if the transforms were already identity).
+        """
+        if self.source is None or self.is_identity():
+            return False
+        from core import svgdoc
+        joints = self.current_joints()
+        data = svgdoc.save(self.source, self.per_spline())
+        new = svgdoc.load(data, name=self.source.name)
+        new_o = np.asarray(new.spline_offsets())
+        if len(new_o) != len(self.offsets) or not np.array_equal(new_o, self.offsets):
+            raise SplineSkinError("baking the deformed drawing changed its structure; "
+                                  "reset the handles' transforms before adding or removing one")
+        positions = self.handle_positions()
+        overrides = {}
+        for s, row in enumerate(joints):
+            for j, jt in enumerate(row):
+                overrides[(s, j)] = (str(jt.kind), bool(jt.pinned))
+        self._new_source(new, baked=True)
+        self.handles = positions
+        self.transforms = np.repeat(IDENTITY[None], self.handle_count, axis=0)
+        self.overrides = overrides
+        self.deformer, self.deformer_key = None, None
+        self._reset_points()
+        self.sourceChanged.emit()
+        self.jointsChanged.emit()
+        return True
+
+    def add_handle(self, position) -> int:
+        """Add a handle at ``position`` (2,) user coordinates; returns its index."""
+        p = np.asarray(position, dtype=np.float64).reshape(-1)
+        if p.shape != (2,) or not np.all(np.isfinite(p)):
+            raise ValueError(f"handle position must be 2 finite numbers, got {position!r}")
+        self.bake()
+        self.handles = np.vstack([self.handles, p[None]])
+        self.transforms = np.concatenate([self.transforms, IDENTITY[None]], axis=0)
+        self._structure_changed()
+        return self.handle_count - 1
+
+    def remove_handle(self, index: int) -> None:
+        """Remove handle ``index`` (bakes first so the art stays where it is)."""
+        if not 0 <= index < self.handle_count:
+            raise IndexError(f"handle index must be in [0, {self.handle_count}), got {index}")
+        self.bake()
+        self.handles = np.delete(self.handles, index, axis=0)
+        self.transforms = np.delete(self.transforms, index, axis=0)
+        self._structure_changed()
+
+    def move_handle_rest(self, index: int, position) -> None:
+        """Move handle ``index``'s rest position (the art does not move; weights change)."""
+        if not 0 <= index < self.handle_count:
+            raise IndexError(f"handle index must be in [0, {self.handle_count}), got {index}")
+        self.bake()
+        self.handles = self.handles.copy()
+        self.handles[index] = np.asarray(position, dtype=np.float64).reshape(2)
+        self._structure_changed()
+
+    def _structure_changed(self) -> None:
+        if self.deformer is not None and (
+                self.deformer.field.handles.shape[0] != self.handle_count):
+            self.deformer, self.deformer_key = None, None
+        self.handlesChanged.emit()
+        self.transformsChanged.emit()
+        if self.handle_count == 0:
+            self.deformer, self.deformer_key = None, None
+            self.worker.cancel()
+            self.deformerChanged.emit()
+            return
+        self.request_precompute()
+
+    def set_joint(self, spline: int, joint: int, kind: str, pinned: bool) -> None:
+        """Override the kind / pin of one joint (removes the override when it is the default)."""
+        from core import joints as cj
+        if kind not in cj.JOINT_KINDS:
+            raise ValueError(f"joint kind must be one of {cj.JOINT_KINDS}, got {kind!r}")
+        default = self.default_joints()[spline][joint]
+        if (default.kind, bool(default.pinned)) == (kind, bool(pinned)):
+            self.overrides.pop((spline, joint), None)
+        else:
+            self.overrides[(spline, joint)] = (kind, bool(pinned))
+        self.jointsChanged.emit()
+        self.request_precompute()
+
+    def set_settings(self, settings: EditorSettings) -> None:
+        if settings == self.settings:
+            return
+        rebuild = settings.build_key() != self.settings.build_key()
+        if settings.flexible != self.settings.flexible:
+            self._default_joints = None
+        self.settings = settings
+        self.settingsChanged.emit()
+        if rebuild:
+            self.request_precompute()
+        else:
+            self.drag_finished()
+
+    def preview_transform(self, index: int, T) -> None:
+        """Set handle ``index``'s transform during a drag: regular solve on this thread."""
+        T = np.asarray(T, dtype=np.float64)
+        if T.shape != (2, 3) or not np.all(np.isfinite(T)):
+            raise ValueError(f"transform must be a finite (2,3) array, got shape {T.shape}")
+        self.transforms = self.transforms.copy()
+        self.transforms[index] = T
+        self._cancel_refinements()
+        self.transformsChanged.emit()
+        self.solve_regular()
+
+    def set_transform(self, index: int, T) -> None:
+        """Set a transform as a finished edit (undo/redo, typed values): solve and refine."""
+        self.preview_transform(index, T)
+        self.drag_finished()
+
+    def set_transforms(self, T) -> None:
+        T = np.asarray(T, dtype=np.float64)
+        if T.shape != (self.handle_count, 2, 3):
+            raise ValueError(f"transforms must be ({self.handle_count},2,3), got {T.shape}")
+        self.transforms = T.copy()
+        self._cancel_refinements()
+        self.transformsChanged.emit()
+        self.solve_regular()
+        self.drag_finished()
+
+    # ------------------------------------------------------------------ solving
+    def _usable_deformer(self):
+        """The operator to solve with now: the current one, or a stale one for the same drawing
+        and handle count (keeps the art following the drag while a new one is built)."""
+        d = self.deformer
+        if d is None or self.deformer_key is None or self.deformer_key[0] != self._serial:
+            return None
+        if d.field.handles.shape[0] != self.handle_count:
+            return None
+        return d
+
+    def solve_regular(self) -> bool:
+        """Regular solve for the current transforms; updates points. False if no operator."""
+        d = self._usable_deformer()
+        if d is None:
+            return False
+        t0 = time.perf_counter()
+        X = d.solve(self.transforms)
+        self.last_solve_ms = (time.perf_counter() - t0) * 1e3
+        self.points = np.asarray(X, dtype=np.float64)
+        self.offsets = np.asarray(d.offsets, dtype=np.int64)
+        self.pointsChanged.emit()
+        return True
+
+    def drag_finished(self) -> None:
+        """After a drag (or a finished edit): flexible solve and/or adaptive refinement."""
+        if not self.operator_ready:
+            return
+        s = self.settings
+        if s.adaptive and not self.is_identity():
+            self._submit_refine()
+        elif s.flexible and not self.is_identity():
+            self._submit_flexible()
+
+    def _cancel_refinements(self) -> None:
+        if self._job is not None and self._job.kind in ("flexible", "refine"):
+            self.worker.cancel()
+            self._job = None
+            self.busyChanged.emit(False, "")
+
+    # ------------------------------------------------------------------ background jobs
+    def request_precompute(self) -> None:
+        """Build the operator for the current rest state in the worker (latest wins)."""
+        if self.source is None or self.handle_count == 0:
+            return
+        key = self.rest_key()
+        if key in self._cache:
+            self._cache.move_to_end(key)
+            self._adopt(self._cache[key], key)
+            return
+        from core import pipeline
+        source, handles = self.source, self.handles.copy()
+        s, overrides = self.settings, self.override_list()
+
+        def job(progress, cancelled):
+            return pipeline.build(source, handles, weights=s.weights,
+                                  vertex_budget=int(s.vertex_budget),
+                                  joint_overrides=overrides, measure=s.measure,
+                                  flexible=s.flexible, progress=progress, cancelled=cancelled)
+
+        label = f"Computing {s.weights} weights for {len(handles)} handles"
+        self._submit(Request("precompute", job, label, context=key))
+
+    def _submit_flexible(self) -> None:
+        d, T, key = self.deformer, self.transforms.copy(), self.deformer_key
+
+        def job(progress, cancelled):
+            return np.asarray(d.solve(T, mode="flexible"), dtype=np.float64)
+
+        self._submit(Request("flexible", job, "Flexible (G1) solve", context=(key, T)))
+
+    def _submit_refine(self) -> None:
+        from core import adaptive
+        d, T, key, s = self.deformer, self.transforms.copy(), self.deformer_key, self.settings
+
+        def job(progress, cancelled):
+            return adaptive.refine(d, T, max_error=float(s.max_error),
+                                   max_curves=int(s.max_curves),
+                                   mode="flexible" if s.flexible else "regular",
+                                   progress=progress, cancelled=cancelled)
+
+        self._submit(Request("refine", job, "Adaptive refinement", context=(key, T)))
+
+    def _submit(self, req: Request) -> None:
+        self._job = req
+        self.busyChanged.emit(True, req.label)
+        self.worker.submit(req)
+
+    def _adopt(self, deformer, key) -> None:
+        self.deformer, self.deformer_key = deformer, key
+        self.deformerChanged.emit()
+        if not self.solve_regular():
+            self._reset_points()
+            self.pointsChanged.emit()
+        self.operatorReady.emit()
+        self.drag_finished()
+
+    def _on_job_finished(self, req: Request, result) -> None:
+        if req.id != self.worker.latest_id:
+            return  # stale
+        self._job = None
+        self.busyChanged.emit(False, "")
+        if req.kind == "precompute":
+            if req.context != self.rest_key():
+                return
+            self.last_precompute_s = req.seconds
+            self._cache[req.context] = result
+            while len(self._cache) > self.CACHE_SIZE:
+                self._cache.popitem(last=False)
+            self._adopt(result, req.context)
+        elif req.kind == "flexible":
+            key, T = req.context
+            if key == self.deformer_key and np.array_equal(T, self.transforms):
+                self.points = result
+                self.pointsChanged.emit()
+        elif req.kind == "refine":
+            key, T = req.context
+            if key == self.deformer_key and np.array_equal(T, self.transforms):
+                self.deformer = result.deformer
+                self.points = np.asarray(result.points, dtype=np.float64)
+                self.offsets = np.asarray(result.deformer.offsets, dtype=np.int64)
+                self.deformerChanged.emit()
+                self.pointsChanged.emit()
+                if result.curves_after != result.curves_before:
+                    self.message.emit("info", f"adaptive refinement: {result.curves_before} → "
+                                              f"{result.curves_after} curves")
+
+    def _on_job_failed(self, req: Request, text: str) -> None:
+        if req.id != self.worker.latest_id:
+            return
+        self._job = None
+        self.busyChanged.emit(False, "")
+        self.message.emit("error", f"{req.label} failed: {text}")
+
+    def _on_job_cancelled(self, req: Request) -> None:
+        # A superseded job says nothing: its successor owns the progress bar.
+        if req is self._job:
+            self._job = None
+            self.busyChanged.emit(False, "")
+
+    def cancel_work(self) -> None:
+        """User pressed Cancel: stop the running job (the operator stays as it was)."""
+        self.worker.cancel()
+        self._job = None
+        self.busyChanged.emit(False, "")
+        self.message.emit("info", "background computation cancelled")
+
+    def shutdown(self) -> None:
+        self.worker.shutdown()

@@ -1,0 +1,152 @@
+"""Junctions between consecutive cubics of a spline: kinds, inference, tangent slots.
+
+Kinds (``../shared/DESIGN.md`` § Junctions):
+
+========  ==========================================================================
+free      no coupling (open ends; an interior ``free`` joint lets the spline tear)
+C0        position continuity
+C1        C0 + the end tangent of the next curve is the rest similarity of the previous
+          curve's end tangent (direction and length ratio kept; linear)
+G1        C0 + the rest angle between the tangents is kept, lengths free (nonlinear)
+A         fixed angle: as G1, for corners (typically 90°)
+========  ==========================================================================
+
+``pinned`` combines with any kind: the joint point stays at its rest position.
+
+Index convention (the reference implementation's): a closed spline of ``n`` curves has ``n``
+joints, joint ``i`` at the *start* of curve ``i`` (between curve ``i-1`` and ``i``; for ``n = 1``
+the curve meets itself); an open spline has ``n + 1``, joint ``0`` its start, joint ``n`` its end.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+JOINT_KINDS = ("free", "C0", "C1", "G1", "A")
+#: Kinds whose tangent relation is fixed at rest (regular solve handles G1/A as C1).
+TANGENT_KINDS = ("C1", "G1", "A")
+
+#: Below this angle (degrees) between the rest tangents a joint is inferred smooth.
+SMOOTH_DEG = 8.0
+#: Within this many degrees of ±90° a joint is inferred a fixed-angle corner.
+RIGHT_ANGLE_TOL_DEG = 0.5
+
+
+@dataclass(frozen=True)
+class Joint:
+    """One junction: ``kind`` in :data:`JOINT_KINDS` and whether it is ``pinned``."""
+
+    kind: str = "C0"
+    pinned: bool = False
+
+    def __post_init__(self):
+        if self.kind not in JOINT_KINDS:
+            raise ValueError(f"joint kind must be one of {', '.join(JOINT_KINDS)}, got {self.kind!r}")
+
+
+def joint_count(n_curves: int, closed: bool) -> int:
+    """Number of joints of a spline of ``n_curves`` curves."""
+    return int(n_curves) if closed else int(n_curves) + 1
+
+
+def joint_curves(j: int, n_curves: int, closed: bool) -> tuple[int | None, int | None]:
+    """Curves meeting at joint ``j``: (previous curve ending there, next curve starting there).
+
+    ``None`` on an open end.
+    """
+    if closed:
+        return (j - 1) % n_curves, j
+    prev = j - 1 if j > 0 else None
+    nxt = j if j < n_curves else None
+    return prev, nxt
+
+
+def _scale(points: np.ndarray) -> float:
+    span = np.ptp(points.reshape(-1, 2), axis=0).max() if points.size else 0.0
+    return max(float(span), 1.0)
+
+
+def degenerate_tolerance(points: np.ndarray) -> float:
+    """Distance below which two control points count as equal (relative to the drawing)."""
+    return 1e-9 * _scale(points)
+
+
+def end_tangent_slot(P: np.ndarray, tol: float) -> int | None:
+    """Index ``k`` of the first control point, going back from ``P[3]``, that differs from it.
+
+    The end tangent of the cubic is ``P[3] - P[k]``; ``None`` when all four points coincide.
+    """
+    for k in (2, 1, 0):
+        if np.linalg.norm(P[3] - P[k]) > tol:
+            return k
+    return None
+
+
+def start_tangent_slot(P: np.ndarray, tol: float) -> int | None:
+    """Index ``m`` of the first control point after ``P[0]`` that differs from it (or ``None``)."""
+    for m in (1, 2, 3):
+        if np.linalg.norm(P[m] - P[0]) > tol:
+            return m
+    return None
+
+
+def rest_angle_deg(P: np.ndarray, Q: np.ndarray, tol: float) -> float | None:
+    """Signed angle (degrees) from the end tangent of ``P`` to the start tangent of ``Q``."""
+    k = end_tangent_slot(P, tol)
+    m = start_tangent_slot(Q, tol)
+    if k is None or m is None:
+        return None
+    u = P[3] - P[k]
+    v = Q[m] - Q[0]
+    return float(np.degrees(np.arctan2(u[0] * v[1] - u[1] * v[0], u @ v)))
+
+
+def infer_joints(points: np.ndarray, closed: bool, *, flexible: bool = False) -> list[Joint]:
+    """Default junction kinds of one spline from its rest shape.
+
+    Parameters
+    ----------
+    points : (s,4,2) numpy array
+        Rest control points of the spline's curves.
+    closed : bool
+    flexible : bool
+        Smooth joints become ``G1`` (lengths free) instead of ``C1``.
+
+    Returns
+    -------
+    list of Joint, :func:`joint_count` long. Angle below :data:`SMOOTH_DEG` → C1/G1; within
+    :data:`RIGHT_ANGLE_TOL_DEG` of ±90° → A; other corners and degenerate tangents → C0; open
+    ends → free.
+
+    Example
+    -------
+    >>> import numpy as np
+    >>> from core.bezier import line_to_cubic
+    >>> sq = np.array([line_to_cubic(a, b) for a, b in [((0,0),(1,0)), ((1,0),(1,1)),
+    ...                                                 ((1,1),(0,1)), ((0,1),(0,0))]])
+    >>> [j.kind for j in infer_joints(sq, True)]
+    ['A', 'A', 'A', 'A']
+    """
+    P = np.asarray(points, dtype=np.float64)
+    if P.ndim != 3 or P.shape[1:] != (4, 2):
+        raise ValueError(f"points must be (s,4,2), got {P.shape}")
+    n = len(P)
+    tol = degenerate_tolerance(P)
+    smooth = "G1" if flexible else "C1"
+    out: list[Joint] = []
+    for j in range(joint_count(n, closed)):
+        prev, nxt = joint_curves(j, n, closed)
+        if prev is None or nxt is None:
+            out.append(Joint("free"))
+            continue
+        ang = rest_angle_deg(P[prev], P[nxt], tol)
+        if ang is None:
+            out.append(Joint("C0"))
+        elif abs(ang) < SMOOTH_DEG:
+            out.append(Joint(smooth))
+        elif abs(abs(ang) - 90.0) <= RIGHT_ANGLE_TOL_DEG:
+            out.append(Joint("A"))
+        else:
+            out.append(Joint("C0"))
+    return out
