@@ -190,15 +190,16 @@ def rectangle_mesh(handles: np.ndarray, art_points: np.ndarray, *, vertex_budget
     k = len(handles)
     target = float(vertex_budget) - k
     mesh = None
-    for _attempt in range(4):
+    for _attempt in range(8):
         # Hexagonal lattice density: 2/(√3 h²) points per unit area.
         h = np.sqrt(2.0 * W * H / (_SQRT3 * max(target, 16.0)))
         mesh = _build_rectangle(handles, bounds, h, graded)
         n = len(mesh.V)
         if n <= vertex_budget or target <= 16.0:
             break
-        # The refinement around handles cost more than estimated: shrink the lattice.
-        target -= (n - vertex_budget) * 1.1 + 1
+        # The refinement around handles (and lattice rounding) cost more than estimated:
+        # shrink the lattice's share by the overshoot.
+        target -= (n - vertex_budget) * 1.2 + 2
     return mesh
 
 
