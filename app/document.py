@@ -203,15 +203,16 @@ class EditorDocument(QObject):
         return [X[o[i]:o[i + 1]] for i in range(len(o) - 1)]
 
     def default_joints(self) -> list:
-        """Joint kinds inferred from the rest drawing (cached per drawing and flexible flag)."""
-        from core import joints as cj
+        """Joint kinds inferred from the rest drawing (cached per drawing and flexible flag).
+
+        Uses the solver's notion of closed (a spline whose ends coincide is closed), so joint
+        indices match the operator's."""
+        from core import pipeline
         if self._default_joints is None:
             rest, o = self.source.rest_points(), self.source.spline_offsets()
-            closed = self.source.closed_flags()
-            self._default_joints = [
-                cj.infer_joints(rest[o[i]:o[i + 1]], bool(closed[i]),
-                                flexible=self.settings.flexible)
-                for i in range(len(o) - 1)]
+            closed = pipeline.solver_closed(rest, o, self.source.closed_flags())
+            self._default_joints = pipeline.default_joints(rest, o, closed,
+                                                           flexible=self.settings.flexible)
         return self._default_joints
 
     def current_joints(self) -> list:
@@ -270,12 +271,21 @@ class EditorDocument(QObject):
 
     def apply_rig(self, rig) -> None:
         """Take handles, transforms, joints and settings from a core.rig.Rig."""
+        from core import pipeline
         from core import rig as crig
+        if getattr(rig, "reference_paths", False):
+            rig = pipeline.native_rig(self.source, rig)
         w = dict(rig.weights or {})
+        adaptive = dict(getattr(rig, "adaptive", None) or {})
         kind = w.get("kind", "bbw")
         budget = int(w.get("vertex_budget", self.settings.vertex_budget))
         self.settings = replace(self.settings, weights=kind, vertex_budget=budget,
                                 flexible=(rig.solve == "flexible"), measure=rig.measure)
+        if adaptive.get("max_error") is not None:
+            self.settings = replace(self.settings, adaptive=True,
+                                    max_error=float(adaptive["max_error"]),
+                                    max_curves=int(adaptive.get("max_curves")
+                                                   or self.settings.max_curves))
         self._default_joints = None
         self.handles = np.array(crig.rest_handles(rig), dtype=np.float64).reshape(-1, 2)
         self.transforms = np.array(crig.transforms(rig), dtype=np.float64).reshape(-1, 2, 3)
@@ -306,7 +316,10 @@ class EditorDocument(QObject):
             solve="flexible" if self.settings.flexible else "regular",
             joints=self.override_list(),
             measure=self.settings.measure,
-            source=src)
+            source=src,
+            adaptive=({"max_error": float(self.settings.max_error),
+                       "max_curves": int(self.settings.max_curves)}
+                      if self.settings.adaptive else None))
 
     # ------------------------------------------------------------------ undo support
     def snapshot(self) -> Snapshot:
@@ -420,7 +433,7 @@ class EditorDocument(QObject):
 
     def _structure_changed(self) -> None:
         if self.deformer is not None and (
-                self.deformer.field.handles.shape[0] != self.handle_count):
+                self.deformer.handles.shape[0] != self.handle_count):
             self.deformer, self.deformer_key = None, None
         self.handlesChanged.emit()
         self.transformsChanged.emit()
@@ -490,7 +503,7 @@ class EditorDocument(QObject):
         d = self.deformer
         if d is None or self.deformer_key is None or self.deformer_key[0] != self._serial:
             return None
-        if d.field.handles.shape[0] != self.handle_count:
+        if d.handles.shape[0] != self.handle_count:
             return None
         return d
 

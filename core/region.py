@@ -323,6 +323,7 @@ def _make_mesh(points, d, kept, k, bounds, spacing, boundary=None) -> RegionMesh
             raise WeightsError("a handle is not a vertex of the region mesh")
         points, F = points[used], remap[F]
         boundary = None if boundary is None else remap[boundary]
+    _install_transforms(d)
     mesh = RegionMesh(V=np.ascontiguousarray(points), F=F,
                       handle_vertices=np.arange(k, dtype=np.int64), bounds=np.asarray(bounds, float),
                       edge_length=float(spacing),
@@ -331,6 +332,30 @@ def _make_mesh(points, d, kept, k, bounds, spacing, boundary=None) -> RegionMesh
     for arr in (mesh.V, mesh.F, mesh.handle_vertices, mesh.bounds, mesh.boundary):
         arr.flags.writeable = False
     return mesh
+
+
+def _install_transforms(d: Delaunay) -> None:
+    """Give ``d`` its barycentric transforms, computed here in closed form.
+
+    scipy computes ``Delaunay.transform`` (which ``find_simplex`` needs) with one LAPACK call per
+    simplex; with scipy's threaded OpenBLAS on a loaded machine that took 1–10 s for 1500
+    triangles here (2 ms single-threaded). The 2×2 inverses are cheap in numpy; scipy caches the
+    result in ``_transform``, so fill that cache (layout as documented for ``transform``:
+    ``[:, :2, :]`` = inverse of the edge matrix, ``[:, 2, :]`` = last vertex).
+    """
+    if getattr(d, "_transform", "absent") is not None:
+        return      # already computed, or a scipy without this cache: let scipy do it
+    P = d.points[d.simplices]                                    # (m,3,2)
+    r = P[:, 2, :]
+    a, b = P[:, 0, 0] - r[:, 0], P[:, 1, 0] - r[:, 0]
+    c, e = P[:, 0, 1] - r[:, 1], P[:, 1, 1] - r[:, 1]
+    det = a * e - b * c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = np.stack([np.stack([e, -b], axis=1), np.stack([-c, a], axis=1)], axis=1) / det[:, None, None]
+    T = np.empty((len(P), 3, 2))
+    T[:, :2, :] = inv
+    T[:, 2, :] = r
+    d._transform = T
 
 
 def _serpentine_order(P: np.ndarray, bounds: np.ndarray, G: int) -> np.ndarray:
@@ -365,9 +390,6 @@ def validate_cage(cage: np.ndarray) -> None:
     k = len(cage)
     if k < 3:
         raise WeightsError(f"harmonic weights need at least 3 handles forming a cage, got {k}")
-    extent = float(np.hypot(*np.ptp(cage, axis=0)))
-    if abs(polygon_area(cage)) <= 1e-9 * extent ** 2:
-        raise WeightsError("harmonic weights: the handles' cage polygon has zero area")
     a, b = cage, np.roll(cage, -1, axis=0)
     for i in range(k):
         for j in range(i + 1, k):
@@ -385,6 +407,10 @@ def validate_cage(cage: np.ndarray) -> None:
             if _segments_intersect(a[i], b[i], a[j], b[j]):
                 raise WeightsError(f"harmonic weights: the cage is self-intersecting (edge "
                                    f"{i}->{(i + 1) % k} crosses edge {j}->{(j + 1) % k})")
+    # After the crossing test: a symmetric bow tie also has zero signed area.
+    extent = float(np.hypot(*np.ptp(cage, axis=0)))
+    if abs(polygon_area(cage)) <= 1e-9 * extent ** 2:
+        raise WeightsError("harmonic weights: the handles' cage polygon has zero area")
 
 
 def _segments_intersect(p1, p2, p3, p4) -> bool:

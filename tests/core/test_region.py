@@ -154,13 +154,13 @@ def test_cage_mesh_conforms(cage):
     # Boundary values: a partition of unity, linear precision along the cage (Σ v_j h_j = x).
     np.testing.assert_allclose(values.sum(axis=1), 1.0, atol=1e-12)
     np.testing.assert_allclose(values @ cage, mesh.V[bnd], atol=1e-9)
-    np.testing.assert_array_equal(values[:k][np.argsort(bnd[:k])], np.eye(k)) if False else None
     np.testing.assert_array_equal(values[np.isin(bnd, np.arange(k))], np.eye(k))
 
 
 @pytest.mark.parametrize("cage,message", [
     (np.array([[0.0, 0.0], [1.0, 0.0]]), "at least 3"),
-    (np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]), "zero area"),
+    (np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]), "folds back"),     # collinear
+    (np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 1e-12]]), "zero area"),
     (np.array([[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]), "self-intersecting"),  # bow tie
     (np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [1.0, 0.0], [0.0, 2.0]]), "self-intersecting"),  # touches
 ])
