@@ -186,6 +186,11 @@ class EditorDocument(QObject):
         """True when the operator in use was built for exactly the current rest state."""
         return self.deformer is not None and self.deformer_key == self.rest_key()
 
+    @property
+    def busy(self) -> bool:
+        """True from a job's submission until its result (or failure) reached the UI thread."""
+        return self._job is not None
+
     def is_identity(self) -> bool:
         return bool(np.allclose(self.transforms, IDENTITY, rtol=0, atol=1e-12))
 

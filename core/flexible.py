@@ -26,6 +26,9 @@ from core.errors import SplineSkinWarning
 
 #: Band width above which the sparse LU path is used instead of banded Cholesky.
 MAX_BAND = 400
+#: Converged when no control point moved by more than this fraction of the drawing's size
+#: (1e-6: a thousandth of a pixel on a 1000-px drawing; the reference stopped at 1 unit).
+STEP_TOL = 1e-6
 
 
 class FlexibleSolver:
@@ -116,12 +119,8 @@ class FlexibleSolver:
         gl = np.broadcast_to(gidx, (S, NL)).ravel()
         self.vec_sel = np.flatnonzero(gl >= 0)
         self.vec_index = gl[self.vec_sel]
-        # Per-curve Gram as an (8,8) block over rows (i, x/y).
-        H8 = np.zeros((S, 8, 8))
-        H8[:, 0::2, 0::2] = op.gram
-        H8[:, 1::2, 1::2] = op.gram
-        self.H8 = H8
         self.var_slot = p.first_slot_of_var()
+        self.gram_inv = np.linalg.inv(op.gram)      # (S,4,4): per-curve unconstrained optimum
         self.scale = float(np.ptp(op.rest.reshape(-1, 2), axis=0).max()) or 1.0
 
     # -- state <-> slots ----------------------------------------------------------------
@@ -131,12 +130,14 @@ class FlexibleSolver:
             s[self.flex] = sigma * self.rho
         return s
 
-    def _energy(self, x, Rc):
-        X = x.reshape(-1, 4)
-        GX = np.einsum("sij,sj->si", self.op.gram, X)
-        return float(np.real(np.sum(np.conj(X) * (GX - 2.0 * Rc))))
+    def _energy(self, x, Xs):
+        """Σ_c (X−X*)ᴴ Gram_c (X−X*): the misfit up to a constant, in a form that keeps its
+        precision (xᴴGx − 2Re xᴴr cancels catastrophically: 1e10 − 1e10 for a 0.1 misfit)."""
+        D = x.reshape(-1, 4) - Xs
+        GD = np.matmul(self.op.gram, D[:, :, None])[:, :, 0]
+        return float(np.real(np.sum(np.conj(D) * GD)))
 
-    def _assemble(self, y, sigma, x, Rc, lam):
+    def _assemble(self, y, sigma, x, Xs, lam):
         """Normal matrix (banded or sparse) and gradient of E at (y, σ)."""
         p = self.op.param
         S, NL = self.S, self.NL
@@ -161,12 +162,13 @@ class FlexibleSolver:
         Jl = np.bincount(np.concatenate(idx), weights=np.concatenate(val),
                          minlength=S * 8 * NL).reshape(S, 8, NL)
         X = x.reshape(S, 4)
-        resid = np.einsum("sij,sj->si", self.op.gram, X) - Rc     # (S,4) complex, = ½ ∂E/∂x̄
-        r8 = np.empty((S, 8))
-        r8[:, 0::2], r8[:, 1::2] = resid.real, resid.imag
-        HJ = np.einsum("sab,sbl->sal", self.H8, Jl)
-        Nc = np.einsum("sak,sal->skl", Jl, HJ)
-        gc = np.einsum("sak,sa->sk", Jl, r8)
+        gram = self.op.gram
+        resid = np.matmul(gram, (X - Xs)[:, :, None])[:, :, 0]    # (S,4) complex, = ½ ∂E/∂x̄
+        # H = Gram ⊗ I2: the x rows and the y rows of the local Jacobian decouple.
+        Jx, Jy = Jl[:, 0::2], Jl[:, 1::2]                          # (S,4,NL)
+        JxT, JyT = Jx.transpose(0, 2, 1), Jy.transpose(0, 2, 1)
+        Nc = np.matmul(JxT, np.matmul(gram, Jx)) + np.matmul(JyT, np.matmul(gram, Jy))
+        gc = (np.matmul(JxT, resid.real[:, :, None]) + np.matmul(JyT, resid.imag[:, :, None]))[:, :, 0]
         g = np.bincount(self.vec_index, weights=gc.ravel()[self.vec_sel], minlength=self.n_real)
         diag = np.bincount(self.vec_index, weights=np.einsum("skk->sk", Nc).ravel()[self.vec_sel],
                            minlength=self.n_real)
@@ -189,17 +191,19 @@ class FlexibleSolver:
             return sla.solveh_banded(A, -g, lower=False, check_finite=False)
         return spla.splu(A).solve(-g)
 
-    def solve(self, T, *, tol=1e-12, max_iter=30):
+    def solve(self, T, *, tol=1e-9, max_iter=30):
         from core.skinning import FlexibleResult, affine_coefficients
 
         op = self.op
         p = op.param
         Rc = (op.R @ affine_coefficients(T)).reshape(-1, 4)
+        Xs = np.matmul(self.gram_inv, Rc[:, :, None])[:, :, 0]      # (S,4) unconstrained fit
         x = op.slots_complex(T)
-        e_reg = self._energy(x, Rc)
+        e_reg = self._energy(x, Xs)
         if self.nf == 0:
             pts = x.view(np.float64).reshape(-1, 4, 2).copy()
-            return FlexibleResult(pts, 0, True, op.energy(pts, T), op.energy(pts, T))
+            c = self._misfit_offset(T, Xs)
+            return FlexibleResult(pts, 0, True, e_reg + c, e_reg + c)
         y = x[self.var_slot]
         sigma = self.sigma_rest.copy()
         sigma_min = 1e-3 * self.sigma_rest
@@ -208,11 +212,11 @@ class FlexibleSolver:
         converged = False
         it = 0
         for it in range(1, max_iter + 1):
-            A, g = self._assemble(y, sigma, x, Rc, lam)
+            A, g = self._assemble(y, sigma, x, Xs, lam)
             try:
                 d = self._step(A, g)
             except (np.linalg.LinAlgError, RuntimeError, ValueError):
-                lam = max(lam * 100.0, 1e-6)
+                lam = max(lam * 100.0, 1e-6)   # not positive definite: damp harder
                 continue
             d = d[self.perm]                          # banded order -> unknown order
             dy = d[0:2 * p.n_vars:2] + 1j * d[1:2 * p.n_vars:2]
@@ -226,8 +230,8 @@ class FlexibleSolver:
                 y_new = y + alpha * dy
                 s_new = sigma + alpha * ds
                 x_new = p.slots(y_new, self._similarities(s_new))
-                E_new = self._energy(x_new, Rc)
-                if E_new <= E + 1e-15 * abs(E):
+                E_new = self._energy(x_new, Xs)
+                if E_new <= E:
                     accepted = True
                     break
                 alpha *= 0.5
@@ -237,17 +241,20 @@ class FlexibleSolver:
                     converged = True  # no descent direction left: a stationary point
                     break
                 continue
-            step = alpha * max(np.abs(dy).max(initial=0.0) / self.scale,
-                               np.abs(ds / self.sigma_rest).max(initial=0.0))
+            step = float(np.abs(x_new - x).max()) / self.scale   # largest control-point move
             decrease = E - E_new
             y, sigma, x, E = y_new, s_new, x_new, E_new
             lam = max(lam * 0.1, 1e-12)
-            if step < 1e-10 or decrease <= tol * (abs(E) + 1e-300):
+            if step < STEP_TOL or decrease <= tol * E:
                 converged = True
                 break
         pts = x.view(np.float64).reshape(-1, 4, 2).copy()
         if not converged:
             warnings.warn(f"flexible solve stopped after {it} iterations without converging; "
                           "returning the best iterate", SplineSkinWarning)
-        return FlexibleResult(pts, it, converged, op.energy(pts, T),
-                              op.energy(op.solve(T), T))
+        c = self._misfit_offset(T, Xs)
+        return FlexibleResult(pts, it, converged, E + c, e_reg + c)
+
+    def _misfit_offset(self, T, Xs):
+        """L2 misfit of the unconstrained per-curve fit X*: E(X) = (X−X*)ᴴG(X−X*) + E(X*)."""
+        return self.op.energy(Xs.view(np.float64).reshape(-1, 4, 2), T)

@@ -121,7 +121,7 @@ class SkinningOperator:
         """
         return self.slots_complex(T).view(np.float64).reshape(-1, 4, 2)
 
-    def solve_flexible(self, T: np.ndarray, *, tol: float = 1e-12, max_iter: int = 30) -> FlexibleResult:
+    def solve_flexible(self, T: np.ndarray, *, tol: float = 1e-9, max_iter: int = 30) -> FlexibleResult:
         """Flexible solve: G1/A joints keep their rest angle exactly, handle lengths free.
 
         Deterministic: Gauss–Newton from the regular solution for the same ``T``, so the result
