@@ -35,6 +35,11 @@ from app.style import GradientResolver, make_paint, qtransform
 from core.errors import SplineSkinError
 
 OVERLAYS = ("control", "lbs", "weights", "mesh", "errors")
+#: A modifier-drag that starts this close to the handle (px) maps horizontal motion to
+#: rotation / scale (the pointer's angle about the handle is meaningless there).
+NEAR_PX = 15.0
+ROTATE_RAD_PER_PX = math.radians(0.5)
+SCALE_LOG_PER_PX = 0.005
 
 
 class _Root(QGraphicsItem):
@@ -64,6 +69,9 @@ class _Drag:
         self.T = T0.copy()
         self.moved = False
         self.rest_pos = None
+        self.start_view = np.zeros(2)   # press position in viewport pixels
+        self.view = np.zeros(2)         # current position in viewport pixels
+        self.center_view = np.zeros(2)  # the handle in viewport pixels at the press
 
 
 class Canvas(QGraphicsView):
@@ -502,6 +510,9 @@ class Canvas(QGraphicsView):
         T0 = doc.transforms[i]
         center = doc.handle_positions()[i]
         self._drag = _Drag(mode, i, T0, center, user)
+        self._drag.start_view = np.array([pos.x(), pos.y()])
+        self._drag.view = self._drag.start_view.copy()
+        self._drag.center_view = self.map_to_view(center)[0]
 
     def mouseMoveEvent(self, event) -> None:
         pos = event.position()
@@ -517,6 +528,7 @@ class Canvas(QGraphicsView):
             super().mouseMoveEvent(event)
             return
         user = self.to_user(pos)
+        drag.view = np.array([pos.x(), pos.y()])
         drag.moved = drag.moved or bool(np.hypot(*(user - drag.start)) > 0)
         try:
             if drag.mode == "rest":
@@ -542,16 +554,24 @@ class Canvas(QGraphicsView):
             T[:, 2] += user - drag.start
             return T
         a, b = drag.start - c, user - c
+        near = np.hypot(*(drag.start_view - drag.center_view)) < NEAR_PX
+        dx_px = float(drag.view[0] - drag.start_view[0])
         if drag.mode == "rotate":
-            if np.hypot(*a) < 1e-12 or np.hypot(*b) < 1e-12:
+            if near:  # Alt-drag from the handle itself: horizontal motion turns it
+                ang = dx_px * ROTATE_RAD_PER_PX
+            elif np.hypot(*a) < 1e-12 or np.hypot(*b) < 1e-12:
                 return T0.copy()
-            ang = math.atan2(b[1], b[0]) - math.atan2(a[1], a[0])
+            else:    # from the ring's knob: follow the pointer's angle about the handle
+                ang = math.atan2(b[1], b[0]) - math.atan2(a[1], a[0])
             M = np.array([[math.cos(ang), -math.sin(ang)], [math.sin(ang), math.cos(ang)]])
         elif drag.mode == "scale":
-            ra = np.hypot(*a)
-            if ra < 1e-12:
-                return T0.copy()
-            f = max(np.hypot(*b) / ra, 1e-3)
+            if near:  # Shift-drag from the handle: right grows, left shrinks
+                f = math.exp(dx_px * SCALE_LOG_PER_PX)
+            else:
+                ra = np.hypot(*a)
+                if ra < 1e-12:
+                    return T0.copy()
+                f = max(np.hypot(*b) / ra, 1e-3)
             M = np.eye(2) * f
         else:
             raise ValueError(f"unknown drag mode {drag.mode!r}")

@@ -20,7 +20,7 @@ import numpy as np
 
 from core import baselines
 from core.errors import RigError, SolverError
-from core.joints import infer_joints
+from core.joints import infer_joints, joint_count
 from core.rig import JointOverride, Rig, apply_joint_overrides
 from core.skinning import SkinningOperator, precompute
 
@@ -156,11 +156,20 @@ def native_rig(doc, rig: Rig) -> Rig:
     if not rig.reference_paths:
         return rig
     paths = reference_path_splines(doc)
+    rest, offsets, closed = _rest_of(doc)
+    closed = solver_closed(rest, offsets, closed)
+    counts = [joint_count(int(offsets[i + 1] - offsets[i]), bool(closed[i])) for i in range(len(closed))]
     joints = []
     for o in rig.joints:
         if o.spline >= len(paths):
             raise RigError(f"the rig constrains path {o.spline}, but the drawing has {len(paths)} paths")
-        joints.append(JointOverride(paths[o.spline], o.joint, o.kind, o.pinned))
+        sp = paths[o.spline]
+        # The reference decides open/closed and drops zero-length curves differently at times
+        # (an open chain whose ends meet after a zero-length tail): one joint more or less than
+        # ours. Its extra end entry is dropped; a missing one leaves our open end free.
+        if o.joint >= counts[sp]:
+            continue
+        joints.append(JointOverride(sp, o.joint, o.kind, o.pinned))
     return Rig(handles=rig.handles, weights=dict(rig.weights), solve=rig.solve, joints=joints,
                measure=rig.measure, source=rig.source, adaptive=rig.adaptive, engine=rig.engine)
 

@@ -47,8 +47,8 @@ class Quadrature:
         return np.add.reduceat(values, self.starts, axis=0)
 
 
-def panel_counts(lengths: np.ndarray, edge_length: float, *, density: float = 2.0,
-                 max_panels: int = 64) -> np.ndarray:
+def panel_counts(lengths: np.ndarray, edge_length: float, *, density: float = 6.0,
+                 max_panels: int = 256) -> np.ndarray:
     """Panels per curve: ``density`` per ``edge_length`` of arc length, at least 1."""
     h = max(float(edge_length), 1e-12)
     n = np.ceil(density * np.asarray(lengths) / h).astype(np.int64)

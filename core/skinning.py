@@ -185,7 +185,7 @@ def _stage(progress, cancelled, frac, label):
 
 
 def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str = "length",
-               quad_density: float = 2.0, quad_order: int = 4,
+               quad_density: float = 6.0, quad_order: int = 4,
                progress: Callable[[float, str], None] | None = None,
                cancelled: Callable[[], bool] | None = None) -> SkinningOperator:
     """Build the skinning operator for rest splines and a weight field.

@@ -18,6 +18,7 @@ Conventions (see also :mod:`core.svgpath`):
 - Skipped (not drawn directly): everything inside ``defs``, ``clipPath``, ``mask``,
   ``symbol``, ``marker``, ``pattern``, ``text``, ``foreignObject`` and foreign-namespace
   elements. ``<use>`` is left untouched and reported in :attr:`Document.warnings`.
+- Elements whose CTM is singular (``scale(0)``) draw nothing: skipped with a warning.
 - Elements with ``display:none`` (or inside a hidden group) are loaded and deformed like
   the rest so that showing them later stays consistent; :attr:`ElementRef.hidden` flags them.
 - Security: XML is parsed by expat with DTD loading off; a DOCTYPE internal subset may only
@@ -427,17 +428,19 @@ class _Loader:
             return
         for k, v in counts.items():
             self.counts[k] = self.counts.get(k, 0) + v
+        if transform.is_singular(ctm):
+            self.warnings.append(f"{label}: skipped, its transform is singular (it draws "
+                                 "nothing)")
+            return
         index = len(self.elements)
         ref = ElementRef(tag=local, id=node.get("id"), ctm=ctm, node=node, hidden=hidden,
                          label=label, style=style, subpaths=subs,
                          first_spline=len(self.splines),
                          _start=self.parser.starts.get(id(node), -1),
                          _end=self.parser.ends.get(id(node), -1))
-        if transform.is_singular(ctm):
-            self.warnings.append(f"{label}: its transform is singular (it draws nothing); "
-                                 "it cannot be exported deformed")
         for j, sub in enumerate(subs):
-            pts = transform.apply(ctm, sub.points)
+            with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below
+                pts = transform.apply(ctm, sub.points)
             if not np.isfinite(pts).all():
                 raise SvgError(f"{self.label}: {label} has non-finite coordinates after "
                                "applying its transforms")

@@ -73,14 +73,17 @@ def compose(A: np.ndarray, B: np.ndarray) -> np.ndarray:
 def determinant(T: np.ndarray) -> float:
     """Determinant of the linear part of ``T`` (2,3)."""
     T = np.asarray(T, dtype=np.float64)
-    return float(T[0, 0] * T[1, 1] - T[0, 1] * T[1, 0])
+    with np.errstate(over="ignore"):
+        return float(T[0, 0] * T[1, 1] - T[0, 1] * T[1, 0])
 
 
 def is_singular(T: np.ndarray) -> bool:
     """True when ``T`` (2,3) cannot be inverted reliably (|det| tiny relative to its entries)."""
     T = np.asarray(T, dtype=np.float64)
     size = float(np.abs(T[:, :2]).max())
-    return size == 0.0 or abs(determinant(T)) <= 1e-12 * size * size
+    if size == 0.0 or not math.isfinite(size):
+        return size == 0.0
+    return abs(determinant(T[:, :2] / size)) <= 1e-12  # scale-free: no overflow
 
 
 def invert(T: np.ndarray) -> np.ndarray:

@@ -1,0 +1,288 @@
+"""The spline-skinning solver: properties first (identity, affine, constraints), then energies."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from core import baselines, bezier, skinning
+from core.errors import SolverError
+from core.joints import Joint
+from core.weights import compute_weights
+from tests.core.solver_cases import (
+    IDENTITY,
+    all_joints,
+    circle_spline,
+    drawing,
+    handles_for,
+    random_transforms,
+    square_spline,
+    tangents,
+)
+
+KINDS = ["free", "C0", "C1", "G1", "A"]
+
+
+def field_for(kind, rest, k=4, seed=0):
+    if kind == "harmonic":  # the handles must be a simple cage around the art
+        lo, hi = rest.reshape(-1, 2).min(0) - 20, rest.reshape(-1, 2).max(0) + 20
+        H = np.array([lo, [hi[0], lo[1]], hi, [lo[0], hi[1]]])[:k]
+    else:
+        H = handles_for(rest, k, seed)
+    return compute_weights(kind, H, rest.reshape(-1, 2), vertex_budget=800)
+
+
+@pytest.fixture(scope="module")
+def art():
+    return drawing()
+
+
+@pytest.fixture(scope="module", params=["shepard", "bbw", "harmonic"])
+def field(request, art):
+    return field_for(request.param, art[0])
+
+
+def rel_err(X, Y):
+    return np.abs(X - Y).max() / np.abs(Y).max()
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_identity_reproduces_input(art, field, kind):
+    rest, offsets, closed = art
+    op = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, kind, 3), field)
+    T = np.tile(IDENTITY, (len(field.handles), 1, 1))
+    assert rel_err(op.solve(T), rest) <= 1e-9
+    assert rel_err(op.solve_flexible(T).points, rest) <= 1e-9
+
+
+SHEAR = np.array([[1.3, -0.4, 12.0], [0.25, 0.8, -7.0]])
+SIMILARITY = np.array([[0.9, -0.5, 12.0], [0.5, 0.9, -7.0]])
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_one_affine_on_all_handles_gives_the_affine_image(art, field, kind):
+    # Any affine map preserves C0 and free joints; a joint that keeps its rest angle (C1, G1,
+    # A) can only follow a map that preserves angles — a similarity — unless its tangents are
+    # collinear (tested below).
+    rest, offsets, closed = art
+    op = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, kind), field)
+    A = SHEAR if kind in ("free", "C0") else SIMILARITY
+    T = np.tile(A, (len(field.handles), 1, 1))
+    image = bezier.apply_affine(A, rest)
+    assert rel_err(op.solve(T), image) <= 1e-6
+    assert rel_err(op.solve_flexible(T).points, image) <= 1e-6
+
+
+@pytest.mark.parametrize("kind", ["C1", "G1"])
+def test_general_affine_image_with_collinear_smooth_joints(field, kind):
+    rest = circle_spline(8, wobble=0.2)          # tangents exactly collinear at every joint
+    op = skinning.precompute(rest, [0, 8], [True], [[Joint(kind)] * 8], field)
+    T = np.tile(SHEAR, (len(field.handles), 1, 1))
+    image = bezier.apply_affine(SHEAR, rest)
+    assert rel_err(op.solve(T), image) <= 1e-6
+    assert rel_err(op.solve_flexible(T).points, image) <= 1e-6
+
+
+def _check_constraints(X, rest, offsets, closed, kinds, exact_angle):
+    for (sp, j, u, v, p3, q0), (_, _, u0, v0, _, _) in zip(tangents(X, offsets, closed),
+                                                           tangents(rest, offsets, closed)):
+        kind = kinds[sp][j]
+        if kind == "free":
+            continue
+        assert np.abs(p3 - q0).max() <= 1e-9 * 200, (sp, j)          # C0 exactly
+        cu, cv, cu0, cv0 = (complex(*w) for w in (u, v, u0, v0))
+        if kind == "C1" or (kind in ("G1", "A") and not exact_angle):
+            assert abs(cv / cu - cv0 / cu0) <= 1e-8 * abs(cv0 / cu0), (sp, j)   # rest similarity
+        elif kind in ("G1", "A"):
+            dang = np.angle((cv / cu) / (cv0 / cu0))
+            assert abs(dang) <= 1e-6, (sp, j, dang)                  # rest angle, any length
+
+
+@pytest.mark.parametrize("kind", ["C0", "C1", "G1", "A"])
+def test_constraints_hold_after_a_solve(art, kind):
+    rest, offsets, closed = art
+    field = field_for("shepard", rest)
+    joints = all_joints(offsets, closed, kind, pinned_every=4)
+    op = skinning.precompute(rest, offsets, closed, joints, field)
+    T = random_transforms(len(field.handles), seed=3)
+    kinds = [[j.kind for j in js] for js in joints]
+    for X, exact in ((op.solve(T), False), (op.solve_flexible(T).points, True)):
+        _check_constraints(X, rest, offsets, closed, kinds, exact)
+        for i in range(len(offsets) - 1):   # pinned joints stay at rest
+            a, b = offsets[i], offsets[i + 1]
+            for j, jt in enumerate(joints[i]):
+                if jt.pinned:
+                    c = a + j if j < b - a else b - 1
+                    idx = 0 if j < b - a else 3
+                    assert np.abs(X[c, idx] - rest[c, idx]).max() <= 1e-9
+
+
+def test_flexible_lengths_actually_change_and_lower_the_energy(art):
+    rest, offsets, closed = art
+    field = field_for("shepard", rest)
+    op = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "G1"), field)
+    T = random_transforms(len(field.handles), seed=5, scale=0.8, shift=30)
+    reg = op.solve(T)
+    res = op.solve_flexible(T)
+    assert res.converged
+    assert res.energy < res.energy_regular
+    assert np.isclose(res.energy, op.energy(res.points, T), rtol=1e-6, atol=1e-12)
+    assert np.isclose(res.energy_regular, op.energy(reg, T), rtol=1e-6, atol=1e-12)
+    assert np.abs(res.points - reg).max() > 1e-3   # the extra freedom is used
+
+
+def test_flexible_depends_only_on_the_current_transforms(art):
+    rest, offsets, closed = art
+    field = field_for("bbw", rest)
+    op = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "G1"), field)
+    T = random_transforms(len(field.handles), seed=7, scale=0.6, shift=25)
+    direct = op.solve_flexible(T).points
+    for seed in (8, 9):  # two different drag histories before reaching T
+        for step in np.linspace(0, 1, 4):
+            op.solve_flexible(IDENTITY + step * (random_transforms(len(field.handles), seed) - IDENTITY))
+        np.testing.assert_array_equal(op.solve_flexible(T).points, direct)
+
+
+def test_energy_ordering_flexible_regular_naive(art):
+    rest, offsets, closed = art
+    field = field_for("shepard", rest)
+    op = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "G1"), field)
+    T = random_transforms(len(field.handles), seed=11, scale=0.7, shift=20)
+    e_flex = op.solve_flexible(T).energy
+    e_reg = op.energy(op.solve(T), T)
+    e_four = op.energy(baselines.run("fourcontrols", rest, offsets, field, T), T)
+    e_two = op.energy(baselines.run("twoendpoints", rest, offsets, field, T), T)
+    assert e_flex <= e_reg <= min(e_four, e_two)
+
+
+@pytest.mark.parametrize("kind", ["bbw", "shepard"])
+def test_quadrature_converges(art, kind):
+    # doubling the quadrature points changes the result by < 1e-6 relative (default mesh)
+    rest, offsets, closed = art
+    field = compute_weights(kind, handles_for(rest, 4, 0), rest.reshape(-1, 2))
+    joints = all_joints(offsets, closed, "C1")
+    T = random_transforms(len(field.handles), seed=2, scale=0.5, shift=20)
+    X1 = skinning.precompute(rest, offsets, closed, joints, field).solve(T)
+    X2 = skinning.precompute(rest, offsets, closed, joints, field, quad_density=12.0).solve(T)
+    assert rel_err(X1, X2) < 1e-6
+
+
+def test_arclength_measure_identity_and_affine(art):
+    rest, offsets, closed = art
+    field = field_for("shepard", rest)
+    op = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "C1"), field,
+                             measure="arclength")
+    A = np.array([[0.9, 0.3, 5.0], [-0.3, 0.9, 2.0]])
+    assert rel_err(op.solve(np.tile(IDENTITY, (4, 1, 1))), rest) <= 1e-9
+    assert rel_err(op.solve(np.tile(A, (4, 1, 1))), bezier.apply_affine(A, rest)) <= 1e-6
+    T = random_transforms(4, seed=4)
+    lengths = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "C1"), field)
+    assert np.abs(op.solve(T) - lengths.solve(T)).max() > 1e-6   # the measure matters
+
+
+def test_single_cubic_closed_spline_keeps_its_start():
+    # a teardrop: one cubic from P0 back to P0 (the reference collapsed its start to (0,0))
+    rest = np.array([[[50.0, 50.0], [90.0, 0.0], [90.0, 100.0], [50.0, 50.0]]])
+    field = compute_weights("shepard", np.array([[40.0, 50.0], [90.0, 50.0]]), rest.reshape(-1, 2))
+    for kind in ("C0", "C1", "G1"):
+        op = skinning.precompute(rest, [0, 1], [True], [[Joint(kind)]], field)
+        T = np.tile(IDENTITY, (2, 1, 1))
+        np.testing.assert_allclose(op.solve(T), rest, atol=1e-9)
+        T[1, :, 2] = [10.0, 0.0]
+        X = op.solve(T)
+        assert np.abs(X[0, 0] - X[0, 3]).max() < 1e-9          # still closed
+        assert np.abs(X[0, 0] - rest[0, 0]).max() < 10.0        # start moved with the art, not to 0
+        assert np.linalg.norm(X[0, 0]) > 40
+
+
+def test_zero_length_handles_are_not_singular():
+    # cubics with P2 == P3 and Q1 == Q0 (Illustrator-style corner points) joined smoothly
+    rest = np.array([[[0.0, 0.0], [30.0, 0.0], [60.0, 0.0], [60.0, 0.0]],
+                     [[60.0, 0.0], [60.0, 0.0], [90.0, 0.0], [120.0, 10.0]],
+                     [[120.0, 10.0], [130.0, 13.0], [140.0, 20.0], [140.0, 20.0]]])
+    field = compute_weights("shepard", np.array([[0.0, 0.0], [120.0, 0.0]]), rest.reshape(-1, 2))
+    joints = [[Joint("free"), Joint("C1"), Joint("G1"), Joint("free")]]
+    op = skinning.precompute(rest, [0, 3], [False], joints, field)
+    T = np.tile(IDENTITY, (2, 1, 1))
+    np.testing.assert_allclose(op.solve(T), rest, atol=1e-9)
+    T[1] = [[0.8, -0.6, 30.0], [0.6, 0.8, -50.0]]
+    for X in (op.solve(T), op.solve_flexible(T).points):
+        assert np.isfinite(X).all()
+        assert np.abs(X[0, 2] - X[0, 3]).max() < 1e-9   # degenerate handles stay degenerate
+        assert np.abs(X[1, 1] - X[1, 0]).max() < 1e-9
+        u, v = X[0, 3] - X[0, 1], X[1, 2] - X[1, 0]     # tangents from the next distinct points
+        assert abs(u[0] * v[1] - u[1] * v[0]) <= 1e-9 * np.linalg.norm(u) * np.linalg.norm(v)
+
+
+def test_fixed_angle_at_45_degrees():
+    # an open polyline-like spline with a 45° corner marked A
+    a, b, c = np.array([0.0, 0.0]), np.array([50.0, 0.0]), np.array([50.0 + 35.36, 35.36])
+    rest = np.array([bezier.line_to_cubic(a, b), bezier.line_to_cubic(b, c)])
+    field = compute_weights("shepard", np.array([[0.0, 0.0], [85.0, 35.0], [50.0, -10.0]]),
+                            rest.reshape(-1, 2))
+    joints = [[Joint("free"), Joint("A"), Joint("free")]]
+    op = skinning.precompute(rest, [0, 2], [False], joints, field)
+    T = np.tile(IDENTITY, (3, 1, 1))
+    T[1] = [[0.7, -0.7, 40.0], [0.7, 0.7, -20.0]]
+    T[2, :, 2] = [0.0, -15.0]
+    X = op.solve_flexible(T).points
+    u, v = X[0, 3] - X[0, 2], X[1, 1] - X[1, 0]
+    ang = np.degrees(np.arctan2(u[0] * v[1] - u[1] * v[0], u @ v))
+    assert abs(ang - 45.0) <= 1e-6 * 180 / np.pi
+
+
+def test_pinned_open_ends_stay():
+    rest = circle_spline(6)[:4]   # an open arc of four cubics
+    field = compute_weights("bbw", np.array([[10.0, 50.0], [110.0, 50.0], [60.0, 100.0]]),
+                            rest.reshape(-1, 2), vertex_budget=800)
+    joints = [[Joint("free", True), Joint("C1"), Joint("C1"), Joint("C1"), Joint("free", True)]]
+    op = skinning.precompute(rest, [0, 4], [False], joints, field)
+    T = random_transforms(3, seed=6, scale=0.5, shift=30)
+    for X in (op.solve(T), op.solve_flexible(T).points):
+        np.testing.assert_allclose(X[0, 0], rest[0, 0], atol=1e-9)
+        np.testing.assert_allclose(X[-1, 3], rest[-1, 3], atol=1e-9)
+        assert np.abs(X - rest).max() > 1.0       # the rest of it did move
+
+
+def test_square_corners_keep_their_angle_in_flexible():
+    rest = square_spline()
+    field = compute_weights("shepard", np.array([[0.0, 0.0], [40.0, 40.0]]), rest.reshape(-1, 2))
+    op = skinning.precompute(rest, [0, 4], [True], [[Joint("A")] * 4], field)
+    T = np.tile(IDENTITY, (2, 1, 1))
+    T[1] = [[1.2, 0.3, 10.0], [-0.2, 0.9, 5.0]]
+    X = op.solve_flexible(T).points
+    for (_s, _j, u, v, _p, _q) in tangents(X, [0, 4], [True]):
+        assert abs(u @ v) <= 1e-6 * np.linalg.norm(u) * np.linalg.norm(v)
+
+
+def test_bad_inputs():
+    rest, offsets, closed = drawing()
+    field = field_for("shepard", rest)
+    op = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "C1"), field)
+    with pytest.raises(ValueError, match=r"\(4,2,3\)"):
+        op.solve(np.zeros((3, 2, 3)))
+    with pytest.raises(ValueError, match="NaN"):
+        op.solve(np.full((4, 2, 3), np.nan))
+    with pytest.raises(SolverError, match="measure"):
+        skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "C1"), field,
+                            measure="area")
+    with pytest.raises(SolverError, match="joints"):
+        skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "C1")[:2], field)
+    bad = rest.copy()
+    bad[0, 1, 0] = np.nan
+    with pytest.raises(SolverError, match="NaN"):
+        skinning.precompute(bad, offsets, closed, all_joints(offsets, closed, "C1"), field)
+
+
+def test_lbs_target_and_errors(art):
+    rest, offsets, closed = art
+    field = field_for("shepard", rest)
+    op = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "C1"), field)
+    A = SIMILARITY   # the square's C1 corners can only follow an angle-preserving map
+    T = np.tile(A, (4, 1, 1))
+    target = op.lbs_target(T, samples=16)
+    np.testing.assert_allclose(target, bezier.evaluate(bezier.apply_affine(A, rest),
+                                                       np.linspace(0, 1, 16)), atol=1e-9)
+    assert op.curve_errors(op.solve(T), T).max() < 1e-9
+    T2 = random_transforms(4, seed=12, scale=0.8, shift=30)
+    err = op.curve_errors(op.solve(T2), T2)
+    assert err.shape == (len(rest),) and err.max() > 0
