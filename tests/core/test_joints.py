@@ -1,0 +1,80 @@
+"""Junction inference and tangent slots."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from core import bezier
+from core.joints import (
+    Joint,
+    end_tangent_slot,
+    infer_joints,
+    joint_count,
+    joint_curves,
+    rest_angle_deg,
+    start_tangent_slot,
+)
+from tests.core.solver_cases import circle_spline, open_wave, square_spline
+
+
+def test_counts_and_curves_follow_the_reference_convention():
+    assert joint_count(5, True) == 5 and joint_count(5, False) == 6
+    assert joint_curves(0, 5, True) == (4, 0)          # closed: joint 0 joins the last and first
+    assert joint_curves(0, 5, False) == (None, 0)      # open ends
+    assert joint_curves(5, 5, False) == (4, None)
+    assert joint_curves(0, 1, True) == (0, 0)          # a single cubic meets itself
+
+
+def test_smooth_spline_is_c1_or_g1():
+    P = circle_spline(8)
+    assert {j.kind for j in infer_joints(P, True)} == {"C1"}
+    assert {j.kind for j in infer_joints(P, True, flexible=True)} == {"G1"}
+
+
+def test_square_corners_are_fixed_angle():
+    assert [j.kind for j in infer_joints(square_spline(), True)] == ["A"] * 4
+
+
+def test_open_ends_are_free_and_a_45_degree_corner_is_c0():
+    a, b, c = (0, 0), (10, 0), (20, 10)
+    P = np.array([bezier.line_to_cubic(a, b), bezier.line_to_cubic(b, c)])
+    assert [j.kind for j in infer_joints(P, False)] == ["free", "C0", "free"]
+    assert [j.kind for j in infer_joints(open_wave(), False)][0] == "free"
+
+
+def test_nearly_smooth_within_8_degrees_is_smooth_not_beyond():
+    def kink(deg):
+        t = np.radians(deg)
+        b = np.array([10.0, 0.0])
+        c = b + 10 * np.array([np.cos(t), np.sin(t)])
+        return np.array([bezier.line_to_cubic((0, 0), b), bezier.line_to_cubic(b, c)])
+
+    assert infer_joints(kink(7.0), False)[1].kind == "C1"
+    assert infer_joints(kink(9.0), False)[1].kind == "C0"
+    assert infer_joints(kink(90.3), False)[1].kind == "A"
+    assert infer_joints(kink(-89.6), False)[1].kind == "A"
+    assert infer_joints(kink(91.0), False)[1].kind == "C0"
+
+
+def test_zero_length_handles_use_the_next_distinct_point():
+    P = np.array([[0, 0], [0, 0], [5, 5], [10, 0]], float)   # P1 == P0
+    assert start_tangent_slot(P, 1e-9) == 2
+    Q = np.array([[0, 0], [5, 5], [10, 0], [10, 0]], float)  # P2 == P3
+    assert end_tangent_slot(Q, 1e-9) == 1
+    dot = np.zeros((4, 2))
+    assert start_tangent_slot(dot, 1e-9) is None and end_tangent_slot(dot, 1e-9) is None
+    # tangent of Q at its end is (10,0)-(5,5); of P at its start (5,5)-(0,0): 90° apart
+    assert rest_angle_deg(Q, P + [10, 0], 1e-9) == pytest.approx(90.0)
+
+
+def test_degenerate_curve_gives_c0():
+    P = np.array([bezier.line_to_cubic((0, 0), (10, 0)), np.tile([10.0, 0.0], (4, 1)),
+                  bezier.line_to_cubic((10, 0), (20, 0))])
+    assert [j.kind for j in infer_joints(P, False)] == ["free", "C0", "C0", "free"]
+
+
+def test_bad_kind_and_shape():
+    with pytest.raises(ValueError, match="joint kind"):
+        Joint("G2")
+    with pytest.raises(ValueError, match=r"\(s,4,2\)"):
+        infer_joints(np.zeros((3, 3, 2)), True)

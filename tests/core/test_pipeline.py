@@ -1,0 +1,117 @@
+"""End to end on real art: the paper's own cases (skipped without ../shared/paper)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from core import baselines, bezier, compare, pipeline, svgdoc
+from core import rig as rigmod
+from core.rig import Handle, Rig
+
+
+def case(paper_dir, name):
+    """(input Document, reference Rig, reference output Document) of a paper case folder."""
+    folder = paper_dir / name
+    rig_file = next(folder.glob("*-deformation.json"))
+    rig, svg = rigmod.load_reference_rig(rig_file)
+    out = next(p for p in folder.glob("*.svg") if "overlay" not in p.name)
+    return svgdoc.load(svg.encode()), rig, svgdoc.load(out)
+
+
+def path_distances(doc, per_spline, ref_doc):
+    """Hausdorff distance per reference "path" between our result and the reference output."""
+    ours = pipeline.reference_path_splines(doc)
+    theirs = pipeline.reference_path_splines(ref_doc)
+    assert len(ours) == len(theirs)
+    return np.array([compare.hausdorff(per_spline[a], ref_doc.splines[b].points)
+                     for a, b in zip(ours, theirs)])
+
+
+def test_clam_regular_shepard_matches_the_reference(paper_dir):
+    doc, rig, ref = case(paper_dir, "clam-songrun/clam-Our-shepard")
+    assert rig.weight_kind == "shepard" and rig.solve == "regular"
+    d = path_distances(doc, pipeline.deform(doc, rig), ref)
+    assert d.max() <= 1.0, d
+
+
+@pytest.mark.parametrize("name, bound", [
+    # flexible (G1) case: the reference stops its alternation at a 1-unit absolute tolerance and
+    # its result depends on the drag history, ours is converged — so they differ a little.
+    ("clam-songrun/clam-Ours2-Shepard", 1.0),
+    # 1,324 curves with lines: the reference's (A,A,B,B) lines fit differently from our thirds
+    ("turtle-seven-stack/wobble_4", 1.0),
+])
+def test_other_reference_cases_land_close(paper_dir, name, bound):
+    doc, rig, ref = case(paper_dir, name)
+    d = path_distances(doc, pipeline.deform(doc, rig), ref)
+    print(f"{name}: max {d.max():.4f}, median {np.median(d):.4f} units")
+    assert d.max() <= bound, d
+
+
+def test_fit_beats_the_naive_baselines_on_the_clam(paper_dir):
+    # the paper's claim: closer to the LBS target than skinning control points directly
+    doc, rig, _ = case(paper_dir, "clam-songrun/clam-Our-shepard")
+    d = pipeline.build_from_rig(doc, rig)
+    T = rig.transforms()
+    target = d.operator.lbs_target(T, samples=200)
+    ours = compare.parametric_l2(d.solve(T), target)
+    four = compare.parametric_l2(baselines.run("fourcontrols", d.rest, d.offsets, d.field, T), target)
+    two = compare.parametric_l2(baselines.run("twoendpoints", d.rest, d.offsets, d.field, T), target)
+    print(f"RMS distance to the LBS target: ours {ours:.3f}, four controls {four:.3f}, "
+          f"two endpoints {two:.3f}")
+    assert ours < four and ours < two
+    assert d.operator.energy(d.solve(T), T) < d.operator.energy(
+        baselines.run("fourcontrols", d.rest, d.offsets, d.field, T), T)
+
+
+def test_reference_baseline_rig_replays(paper_dir):
+    doc, rig, ref = case(paper_dir, "clam-songrun/clam-FourControls-Shepard")
+    assert rig.engine == "fourcontrols"
+    assert path_distances(doc, pipeline.deform(doc, rig), ref).max() <= 0.01
+
+
+@pytest.mark.parametrize("kind", ["shepard", "bbw", "harmonic"])
+def test_one_affine_on_every_handle_moves_the_clam_exactly(paper_dir, kind):
+    doc = svgdoc.load(paper_dir / "clam-songrun" / "clam-songrun.svg")
+    rest = doc.rest_points()
+    lo, hi = rest.reshape(-1, 2).min(0), rest.reshape(-1, 2).max(0)
+    if kind == "harmonic":
+        pos = [lo - 30, [hi[0] + 30, lo[1] - 30], hi + 30, [lo[0] - 30, hi[1] + 30]]
+    else:
+        pos = [lo + (hi - lo) * f for f in ([0.2, 0.3], [0.8, 0.3], [0.5, 0.8], [0.3, 0.6])]
+    # rotation + uniform scale + translation: every joint kind can follow it exactly
+    A = np.array([[0.8, -0.45, 40.0], [0.45, 0.8, -25.0]])
+    for solve in ("regular", "flexible"):
+        rig = Rig(handles=[Handle(np.array(p, float), A) for p in pos], weights={"kind": kind},
+                  solve=solve)
+        X = np.concatenate(pipeline.deform(doc, rig))
+        image = bezier.apply_affine(A, rest)
+        assert np.abs(X - image).max() <= 1e-6 * np.abs(image).max()
+
+
+def test_identity_rig_reproduces_samples(sample_dir):
+    for f in sorted(sample_dir.glob("*.svg")):
+        doc = svgdoc.load(f)
+        rest = doc.rest_points()
+        lo, hi = rest.reshape(-1, 2).min(0), rest.reshape(-1, 2).max(0)
+        rig = Rig(handles=[Handle(lo + (hi - lo) * 0.25), Handle(lo + (hi - lo) * 0.75)],
+                  weights={"kind": "bbw"})
+        X = np.concatenate(pipeline.deform(doc, rig))
+        assert np.abs(X - rest).max() <= 1e-9 * max(1.0, np.abs(rest).max()), f.name
+
+
+def test_general_affine_moves_the_clam_exactly_with_c0_joints(paper_dir):
+    # A shear changes angles, so only joints that keep no angle (C0/free) can follow it
+    # exactly; C1/G1/A keep their rest angle by definition (see the similarity test above).
+    doc = svgdoc.load(paper_dir / "clam-songrun" / "clam-songrun.svg")
+    rest = doc.rest_points()
+    lo, hi = rest.reshape(-1, 2).min(0), rest.reshape(-1, 2).max(0)
+    A = np.array([[1.3, -0.4, 12.0], [0.25, 0.8, -7.0]])
+    d0 = pipeline.build(doc, [lo, hi], weights="shepard")
+    c0 = [rigmod.JointOverride(i, j, "C0" if jt.kind != "free" else "free")
+          for i, js in enumerate(d0.joints) for j, jt in enumerate(js)]
+    for kind in ("shepard", "bbw"):
+        rig = Rig(handles=[Handle(lo + (hi - lo) * f, A) for f in (0.2, 0.5, 0.8)],
+                  weights={"kind": kind}, joints=c0)
+        X = np.concatenate(pipeline.deform(doc, rig))
+        assert np.abs(X - bezier.apply_affine(A, rest)).max() <= 1e-6 * np.abs(rest).max()

@@ -1,0 +1,110 @@
+"""Rig files: ours round-trip and validate; the reference's load."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from core import rig as rigmod
+from core.errors import RigError
+from core.joints import Joint
+from core.rig import Handle, JointOverride, Rig
+
+
+def minimal(**extra):
+    d = {"format": "splineskin-rig", "version": 1,
+         "handles": [{"position": [1, 2], "transform": [1, 0, 0, 1, 5, 6]}]}
+    d.update(extra)
+    return json.dumps(d)
+
+
+def test_minimal_rig_defaults():
+    r = rigmod.load_rig(minimal())
+    assert r.weight_kind == "bbw" and r.solve == "regular" and r.measure == "length"
+    np.testing.assert_array_equal(r.rest_handles(), [[1, 2]])
+    np.testing.assert_array_equal(r.transforms()[0], [[1, 0, 5], [0, 1, 6]])  # SVG matrix order
+
+
+def test_round_trip_through_a_file(tmp_path):
+    r = Rig(handles=[Handle(np.array([3.0, 4.0]), np.array([[0.0, -1, 2], [1, 0, 3]]))],
+            weights={"kind": "harmonic"}, solve="flexible",
+            joints=[JointOverride(0, 2, "A", True)], measure="arclength",
+            source={"name": "a.svg", "sha256": "00"}, adaptive={"max_error": 0.5})
+    path = tmp_path / "a.skin.json"
+    rigmod.save_rig(r, path)
+    back = rigmod.load_rig(path)
+    assert back.joints == r.joints and back.weights == r.weights and back.solve == "flexible"
+    assert back.measure == "arclength" and back.source == r.source and back.adaptive == r.adaptive
+    np.testing.assert_array_equal(back.transforms(), r.transforms())
+    assert [p.name for p in tmp_path.iterdir()] == ["a.skin.json"]   # no temp files left
+
+
+@pytest.mark.parametrize("text, message", [
+    (b"not json", "not JSON"),
+    (b"[1, 2]", "JSON object"),
+    (json.dumps({"format": "x", "version": 1, "handles": []}), "'format' must be"),
+    (json.dumps({"format": "splineskin-rig", "version": 7, "handles": []}), "version 7"),
+    (json.dumps({"format": "splineskin-rig", "version": 1}), "'handles' is required"),
+    (minimal(handles=[{"position": [1]}]), r"position must be a list of 2"),
+    (minimal(handles=[{"position": [1, "x"]}]), r"position\[1\] must be a number"),
+    (minimal(handles=[{"position": [1, 2], "transform": [1, 0, 0, 1, 0]}]), "list of 6"),
+    (minimal(handles=[{"position": [1, 2], "transform": [1, 2, 2, 4, 0, 0]}]), "singular"),
+    (minimal(weights={"kind": "magic"}), "weights.kind"),
+    (minimal(solve="fast"), "'solve' must be"),
+    (minimal(measure="area"), "'measure' must be"),
+    (minimal(joints=[{"spline": 0, "joint": -1, "kind": "C1"}]), "non-negative integer"),
+    (minimal(joints=[{"spline": 0, "joint": 1, "kind": "C2"}]), "kind must be one of"),
+    (minimal(adaptive={"max_error": -1}), "max_error must be positive"),
+])
+def test_bad_rigs_say_what_is_wrong(text, message):
+    with pytest.raises(RigError, match=message):
+        rigmod.load_rig(text)
+
+
+def test_nan_is_rejected():
+    with pytest.raises(RigError, match="finite"):
+        rigmod.load_rig(minimal().replace("[1, 2]", "[NaN, 2]"))
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(RigError, match="no such rig file"):
+        rigmod.load_rig(tmp_path / "nope.skin.json")
+
+
+def test_reference_rig_fields():
+    data = {
+        "gInputSVGText": "<svg xmlns='http://www.w3.org/2000/svg'><path d='M0 0 L1 1'/></svg>",
+        "weightFunction": "shepard", "engineType": "fourcontrols",
+        "usingArcLengthParameterization": True,
+        "gHandles": [{"pos": [1, 2], "transform": {"a": 1, "b": 0, "c": 0, "d": 1, "e": 3, "f": 4}}],
+        "gPathsControlPointConstraints": [[{"continuity": "None", "fixed": False},
+                                           {"continuity": "G1", "fixed": True}]],
+    }
+    r, svg = rigmod.load_reference_rig(json.dumps(data))
+    assert svg.startswith("<svg") and r.reference_paths and r.engine == "fourcontrols"
+    assert r.weight_kind == "shepard" and r.measure == "arclength" and r.solve == "flexible"
+    assert r.joints == [JointOverride(0, 0, "free", False), JointOverride(0, 1, "G1", True)]
+    np.testing.assert_array_equal(r.transforms()[0], [[1, 0, 3], [0, 1, 4]])
+    data["gPathsControlPointConstraints"][0][0]["continuity"] = "C7"
+    with pytest.raises(RigError, match="C7"):
+        rigmod.load_reference_rig(json.dumps(data))
+
+
+def test_paper_rigs_load(paper_dir):
+    files = sorted(paper_dir.rglob("*-deformation.json"))
+    assert len(files) > 10
+    for f in files:
+        r, _svg = rigmod.load_reference_rig(f)
+        assert r.transforms().shape == (len(r.handles), 2, 3)
+        assert r.engine in rigmod.ENGINES
+
+
+def test_apply_joint_overrides_range():
+    base = [[Joint("free"), Joint("C1"), Joint("free")]]
+    out = rigmod.apply_joint_overrides(base, [JointOverride(0, 1, "A", True)])
+    assert out[0][1] == Joint("A", True) and base[0][1] == Joint("C1")
+    with pytest.raises(RigError, match="spline 3"):
+        rigmod.apply_joint_overrides(base, [JointOverride(3, 0, "C0")])
+    with pytest.raises(RigError, match="joint 5 of spline 0"):
+        rigmod.apply_joint_overrides(base, [JointOverride(0, 5, "C0")])
