@@ -13,7 +13,8 @@ inconsistent orientation, an empty file. Size limit: :data:`MAX_BYTES` (256 MiB)
 :data:`MAX_VERTICES` (2,000,000) vertices; larger cages are refused before any work.
 
 Write: :func:`save_obj` writes ``v``/``f`` lines with the shortest digits that round-trip
-float64 exactly, atomically (temporary file in the same folder + ``os.replace``).
+float64 exactly, atomically (:func:`core.fileio.write_atomic`: temporary file in the same folder +
+``os.replace``).
 
 Example
 -------
@@ -25,12 +26,12 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from core.errors import ObjError
+from core.fileio import write_atomic
 from core.subdiv import PolyMesh, Topology
 
 #: Largest OBJ text accepted, in bytes.
@@ -210,26 +211,8 @@ def _same_file(a: Path, b: Path) -> bool:
 
 
 def _write_atomic(path: Path, data: bytes) -> None:
-    """Temporary file in the target's folder, fsync, ``os.replace`` (private until the shared
-    ``core.fileio.write_atomic`` exists). Raises ``ObjError`` when the folder is not writable."""
-    folder = path.parent if str(path.parent) else Path(".")
+    """:func:`core.fileio.write_atomic`, with ``OSError`` turned into ``ObjError``."""
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+        write_atomic(path, data)
     except OSError as err:
-        raise ObjError(f"cannot write {str(path)!r}: {err.strerror or err}") from err
-    try:
-        # mkstemp makes 0600 files; give the result the mode a plain open() would.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except OSError as err:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
         raise ObjError(f"cannot write {str(path)!r}: {err.strerror or err}") from err

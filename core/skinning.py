@@ -31,6 +31,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from core import bezier, quadrature
+from core.integrals import curve_integrals
 from core.constraints import Parameterization, build_parameterization
 from core.errors import Cancelled, SolverError
 
@@ -97,6 +98,7 @@ class SkinningOperator:
     G: np.ndarray | None             # (4S,3k) complex dense operator (None: back-substitute)
     z0: np.ndarray                   # (4S,) complex
     field: object = None
+    integrals: object = None         # core.integrals.CurveIntegrals (reused by refinement)
     timings: dict = dc_field(default_factory=dict)
     _flex: object = None
     _targets: dict = dc_field(default_factory=dict)
@@ -185,7 +187,7 @@ def _stage(progress, cancelled, frac, label):
 
 
 def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str = "length",
-               quad_density: float = 6.0, quad_order: int = 4,
+               quad_density: float = 6.0, quad_order: int = 4, integrals=None,
                progress: Callable[[float, str], None] | None = None,
                cancelled: Callable[[], bool] | None = None) -> SkinningOperator:
     """Build the skinning operator for rest splines and a weight field.
@@ -203,6 +205,9 @@ def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str
     measure : "length" | "arclength"
     quad_density : float
         Quadrature panels per mesh edge length of arc length.
+    integrals : core.integrals.CurveIntegrals, optional
+        Precomputed per-curve integrals for ``rest`` and ``field`` (adaptive refinement reuses
+        those of unchanged curves).
 
     Returns
     -------
@@ -228,40 +233,14 @@ def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str
     k = len(handles)
     S = len(rest)
 
-    _stage(progress, cancelled, 0.05, "quadrature")
-    lengths = bezier.arc_lengths(rest)
-    diag = float(np.hypot(*np.ptp(rest.reshape(-1, 2), axis=0))) or 1.0
-    lengths = np.maximum(lengths, 1e-6 * diag)  # a zero-length curve must still weigh something
-    edge = getattr(field, "mesh_edge_length", None) or diag / 64.0
-    quad = quadrature.build(rest, quadrature.panel_counts(lengths, edge, density=quad_density),
-                            order=quad_order)
-    timings["quadrature"] = time.perf_counter() - t0
-
-    _stage(progress, cancelled, 0.15, "weights at quadrature points")
-    t1 = time.perf_counter()
-    W = np.ascontiguousarray(field.evaluate(quad.points), dtype=np.float64)
-    if W.shape != (quad.size, k):
-        raise SolverError(f"weight field returned {W.shape}, expected {(quad.size, k)}")
-    timings["evaluate_weights"] = time.perf_counter() - t1
-
-    _stage(progress, cancelled, 0.35, "integrals")
-    t1 = time.perf_counter()
-    if measure == "length":
-        mu = lengths[quad.curve] * quad.w
-        gram = lengths[:, None, None] * bezier.GRAM[None]
-    else:
-        mu = quad.w * np.maximum(quad.speed, 1e-6 * lengths[quad.curve])
-        gram = quad.per_curve_sum(mu[:, None, None] * quad.basis[:, :, None] * quad.basis[:, None, :])
-    zq = quad.points[:, 0] + 1j * quad.points[:, 1]
-    muW = mu[:, None] * W                                  # (q,k)
-    R = np.empty((S, 4, 3 * k), dtype=np.complex128)
-    for i in range(4):  # four small reductions instead of one (q,4,3k) temporary
-        bi = quad.basis[:, i:i + 1] * muW                   # (q,k)
-        R[:, i, :k] = quad.per_curve_sum(bi * zq[:, None])
-        R[:, i, k:2 * k] = quad.per_curve_sum(bi * np.conj(zq)[:, None])
-        R[:, i, 2 * k:] = quad.per_curve_sum(bi)
-    R = R.reshape(4 * S, 3 * k)
-    timings["integrals"] = time.perf_counter() - t1
+    _stage(progress, cancelled, 0.05, "integrals")
+    if integrals is None:
+        integrals = curve_integrals(rest, field, measure=measure, quad_density=quad_density,
+                                    quad_order=quad_order, timings=timings)
+    elif integrals.n_curves != S or integrals.R.shape[2] != 3 * k:
+        raise SolverError("precomputed integrals do not match the curves and handles")
+    quad, mu, W, gram = integrals.quad, integrals.mu, integrals.W, integrals.gram
+    R = integrals.R.reshape(4 * S, 3 * k)
 
     _stage(progress, cancelled, 0.5, "constraints")
     t1 = time.perf_counter()
@@ -295,7 +274,7 @@ def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str
     timings["total"] = time.perf_counter() - t0
     op = SkinningOperator(rest=rest, offsets=offsets, closed=closed, k=k, measure=measure,
                           param=param, quad=quad, mu=mu, W=W, gram=gram, R=R, B=B, x0=x0,
-                          lu=lu, G=G, z0=z0, field=field, timings=timings)
+                          lu=lu, G=G, z0=z0, field=field, timings=timings, integrals=integrals)
     op._Bh_H_x0 = Bh_H_x0
     _stage(progress, cancelled, 1.0, "done")
     return op
