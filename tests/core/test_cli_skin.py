@@ -1,0 +1,101 @@
+"""`splineskin deform` and `splineskin bench` through the real entry point."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from core import bezier, svgdoc
+from core.cli import main
+
+
+def run(argv, capsys):
+    rc = main(argv)
+    out = capsys.readouterr()
+    return rc, out.out, out.err
+
+
+def write_rig(path, handles, **extra):
+    d = {"format": "splineskin-rig", "version": 1, "handles": handles}
+    d.update(extra)
+    path.write_text(json.dumps(d))
+    return path
+
+
+def test_deform_without_rig_is_the_identity_round_trip(tmp_path, sample_dir, capsys):
+    src = sample_dir / "shell.svg"
+    out = tmp_path / "out.svg"
+    rc, text, err = run(["deform", str(src), "-o", str(out)], capsys)
+    assert rc == 0, err
+    np.testing.assert_array_equal(svgdoc.load(out).rest_points(), svgdoc.load(src).rest_points())
+
+
+def test_deform_with_a_rig_moves_the_art_affinely(tmp_path, sample_dir, capsys):
+    src = sample_dir / "shell.svg"
+    doc = svgdoc.load(src)
+    lo, hi = doc.bbox()[:2], doc.bbox()[2:]
+    A = [0.8, 0.6, -0.6, 0.8, 10.0, -5.0]                   # a rotation, SVG order a..f
+    rig = write_rig(tmp_path / "r.skin.json",
+                    [{"position": list(lo + (hi - lo) * f), "transform": A} for f in (0.3, 0.7)],
+                    weights={"kind": "shepard"})
+    out = tmp_path / "bent.svg"
+    rc, text, err = run(["deform", str(src), "--rig", str(rig), "-o", str(out)], capsys)
+    assert rc == 0, err and "wrote" in text
+    T = np.array([[A[0], A[2], A[4]], [A[1], A[3], A[5]]])
+    got = svgdoc.load(out).rest_points()
+    np.testing.assert_allclose(got, bezier.apply_affine(T, doc.rest_points()), atol=1e-6)
+    # flexible and adaptive variants run too
+    for extra in (["--solve", "flexible"], ["--max-error", "0.5", "--weights", "bbw"]):
+        rc, _, err = run(["deform", str(src), "--rig", str(rig), "-o", str(out)] + extra, capsys)
+        assert rc == 0, err
+
+
+def test_deform_refuses_to_overwrite_its_input(tmp_path, sample_dir, capsys):
+    src = tmp_path / "in.svg"
+    src.write_bytes((sample_dir / "shell.svg").read_bytes())
+    before = src.read_bytes()
+    rc, _, err = run(["deform", str(src), "-o", str(src)], capsys)
+    assert rc == 2 and "refusing to overwrite" in err and err.count("\n") == 1
+    assert src.read_bytes() == before
+
+
+@pytest.mark.parametrize("rig_text, message", [
+    ('{"format": "splineskin-rig", "version": 1, "handles": [{"position": [0, "a"]}]}', "must be a number"),
+    ('{"format": "splineskin-rig", "version": 1, "handles": []}', "no handles"),
+    ('{"format": "splineskin-rig", "version": 1, "handles": [{"position": [0, 0]}],'
+     ' "joints": [{"spline": 99, "joint": 0, "kind": "C1"}]}', "spline 99"),
+    ('{"format": "splineskin-rig", "version": 1, "handles": [{"position": [0, 0]}],'
+     ' "weights": {"kind": "cubic"}}', "weights.kind"),
+    ("{oops", "not JSON"),
+])
+def test_bad_rigs_exit_2_with_one_line(tmp_path, sample_dir, capsys, rig_text, message):
+    rig = tmp_path / "bad.skin.json"
+    rig.write_text(rig_text)
+    out = tmp_path / "o.svg"
+    rc, _, err = run(["deform", str(sample_dir / "shell.svg"), "--rig", str(rig), "-o", str(out)], capsys)
+    assert rc == 2 and message in err and "Traceback" not in err and err.count("\n") == 1
+    assert not out.exists()
+
+
+def test_reference_rig_runs_unchanged(tmp_path, paper_dir, capsys):
+    rig = paper_dir / "clam-songrun" / "clam-Our-shepard" / "clam-songrun-deformation.json"
+    out = tmp_path / "clam.svg"
+    rc, text, err = run(["deform", "--rig", str(rig), "-o", str(out)], capsys)
+    assert rc == 0, err
+    from core import compare, pipeline
+    ours, ref = svgdoc.load(out), svgdoc.load(rig.parent / "clam-songrun.svg")
+    for a, b in zip(pipeline.reference_path_splines(ours), pipeline.reference_path_splines(ref)):
+        assert compare.hausdorff(ours.splines[a].points, ref.splines[b].points) <= 1.0
+
+
+def test_bench_json(sample_dir, capsys):
+    rc, text, err = run(["bench", str(sample_dir / "shell.svg"), "--handles", "3",
+                         "--weights", "shepard", "--steps", "4", "--json"], capsys)
+    assert rc == 0, err
+    rec = json.loads(text)
+    for key in ("curves", "handles", "weights", "precompute_s", "regular_update_ms",
+                "flexible_update_ms"):
+        assert key in rec
+    assert rec["handles"] == 3 and rec["weights"] == "shepard" and rec["curves"] > 40
+    assert rec["regular_update_ms"] > 0 and rec["precompute_s"] > 0
