@@ -27,8 +27,8 @@ from core.errors import SplineSkinWarning
 #: Band width above which the sparse LU path is used instead of banded Cholesky.
 MAX_BAND = 400
 #: Converged when no control point moved by more than this fraction of the drawing's size
-#: (1e-6: a thousandth of a pixel on a 1000-px drawing; the reference stopped at 1 unit).
-STEP_TOL = 1e-6
+#: (3e-6: 0.003 px on a 1000-px drawing; the reference stopped at 1 unit).
+STEP_TOL = 3e-6
 
 
 class FlexibleSolver:
@@ -104,6 +104,12 @@ class FlexibleSolver:
         self.t_col = np.array([col_of[(c, r)] for c, r in zip(self.t_curve, self.t_real)],
                               dtype=np.int64)
         self.t_e = e_of_slot[self.t_slot]
+        # Where each term's partial derivatives go in the per-curve (8 × NL) Jacobian blocks:
+        # d x/d(re), d y/d(re) (or d/dσ), then d x/d(im), d y/d(im) for complex unknowns.
+        base = (self.t_curve * 8 + self.t_row) * NL + self.t_col
+        self.t_complex = self.t_kind != 3
+        cx = self.t_complex
+        self.jl_index = np.concatenate([base, base + NL, base[cx] + 1, base[cx] + NL + 1])
 
         # Banded scatter indices for the upper triangle of every per-curve block.
         gi = gidx[:, :, None]
@@ -153,14 +159,9 @@ class FlexibleSolver:
             J = np.where(p.e_jvar[e3] >= 0, y[np.maximum(p.e_jvar[e3], 0)], p.e_jconst[e3])
             R = np.where(p.e_rvar[e3] >= 0, y[np.maximum(p.e_rvar[e3], 0)], p.e_rconst[e3])
             coef[m3] = self.rho[self.flex_of_e[e3]] * (J - R)
-        base = (self.t_curve * 8 + self.t_row) * NL + self.t_col
-        cx = ~m3
-        idx = [base, base + NL]                      # d x/d(re) and d y/d(re) (or d/dσ)
-        val = [coef.real, coef.imag]
-        idx += [base[cx] + 1, base[cx] + NL + 1]     # d x/d(im), d y/d(im)
-        val += [-coef.imag[cx], coef.real[cx]]
-        Jl = np.bincount(np.concatenate(idx), weights=np.concatenate(val),
-                         minlength=S * 8 * NL).reshape(S, 8, NL)
+        cx = self.t_complex
+        val = np.concatenate([coef.real, coef.imag, -coef.imag[cx], coef.real[cx]])
+        Jl = np.bincount(self.jl_index, weights=val, minlength=S * 8 * NL).reshape(S, 8, NL)
         X = x.reshape(S, 4)
         gram = self.op.gram
         resid = np.matmul(gram, (X - Xs)[:, :, None])[:, :, 0]    # (S,4) complex, = ½ ∂E/∂x̄

@@ -135,7 +135,7 @@ def arc_to_cubics(p0, rx: float, ry: float, rotation_deg: float, large_arc: bool
     num = rx * rx * ry * ry - rx * rx * y1p * y1p - ry * ry * x1p * x1p
     den = rx * rx * y1p * y1p + ry * ry * x1p * x1p
     coef = math.sqrt(max(num, 0.0) / den) if den > 0 else 0.0
-    if large_arc != sweep:
+    if large_arc == sweep:
         coef = -coef
     cxp = coef * rx * y1p / ry
     cyp = -coef * ry * x1p / rx
