@@ -4,15 +4,17 @@
 
 Five handles run along the body's long axis (x); handle i rotates about the y axis by an angle
 growing with x, about its own position, so the limit surface bends like a curling spine. Both
-limit meshes are drawn with flat Lambert shading, back to front (painter's algorithm), into one
-PNG with QImage/QPainter (offscreen; a bench script may use Qt, core/ never does).
+limit meshes are drawn with flat Lambert shading into one PNG by a small numpy z-buffer (no
+GUI toolkit needed).
 """
 from __future__ import annotations
 
 import argparse
 import os
+import struct
 import sys
 import time
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +24,7 @@ sys.path.insert(0, str(ROOT))
 
 from core.obj import load_obj  # noqa: E402
 from core.skin3d import precompute  # noqa: E402
+from core.subdiv import limit_surface  # noqa: E402
 
 
 def rot_y(angle: float) -> np.ndarray:
@@ -49,33 +52,66 @@ def bending_rig(points: np.ndarray, k: int = 5, angle: float = 1.4):
     return handles, np.array(T)
 
 
-def draw(painter, P, quads, view, origin, scale, color):
-    from PySide6.QtCore import QPointF, Qt
-    from PySide6.QtGui import QBrush, QColor, QPolygonF
+def write_png(path: Path, rgb: np.ndarray) -> None:
+    """Minimal PNG writer (8-bit RGB, zlib), so the script needs no GUI toolkit."""
+    h, w, _ = rgb.shape
+    raw = b"".join(b"\x00" + rgb[y].tobytes() for y in range(h))
 
+    def chunk(tag: bytes, data: bytes) -> bytes:
+        return (struct.pack(">I", len(data)) + tag + data
+                + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF))
+
+    png = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
+           + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b""))
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_bytes(png)
+    os.replace(tmp, path)
+
+
+def render(img: np.ndarray, zbuf: np.ndarray, P: np.ndarray, quads: np.ndarray,
+           view: np.ndarray, origin, scale: float, color) -> None:
+    """Flat-shaded z-buffer rendering of quads into ``img`` (H,W,3) uint8, in place.
+
+    Each quad is split into two triangles, each triangle sampled on a barycentric grid finer
+    than a pixel; the nearest sample wins each pixel (pure numpy: a point-splat z-buffer).
+    (QPainter.drawPolygon in a 10⁵-call loop crashed PySide6 6.12 with "none_dealloc".)
+    """
+    Hh, Ww, _ = img.shape
     Q = P @ view.T
-    tri = Q[quads]                                                   # (f,4,3)
-    normal = np.cross(tri[:, 2] - tri[:, 0], tri[:, 3] - tri[:, 1])
+    tris = np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
+    A, B, C = Q[tris[:, 0]], Q[tris[:, 1]], Q[tris[:, 2]]
+    normal = np.cross(B - A, C - A)
     normal /= np.linalg.norm(normal, axis=1, keepdims=True).clip(min=1e-300)
-    light = np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8])
-    shade = 0.25 + 0.75 * np.abs(normal @ light)
-    order = np.argsort(tri[:, :, 2].mean(axis=1))                     # far (small z) first
-    # A fixed palette of brushes made once: creating a QBrush per polygon in this loop hit a
-    # refcount crash ("none_dealloc") in PySide6 6.12.
-    levels = 64
-    brushes = []
-    for i in range(levels):
-        c = np.clip(np.array(color) * (i + 0.5) / levels * 1.0, 0, 255).astype(int)
-        brushes.append(QBrush(QColor(int(c[0]), int(c[1]), int(c[2]))))
-    level = np.clip((shade * levels).astype(int), 0, levels - 1)
-    xy = np.stack([origin[0] + scale * tri[:, :, 0], origin[1] - scale * tri[:, :, 1]], axis=2)
-    painter.setPen(Qt.PenStyle.NoPen)
-    for f in order.tolist():
-        painter.setBrush(brushes[level[f]])
-        poly = QPolygonF()
-        for x, y in xy[f].tolist():
-            poly.append(QPointF(x, y))
-        painter.drawPolygon(poly)
+    light = np.array([-0.4, 0.6, 0.7])
+    light /= np.linalg.norm(light)
+    shade = 0.2 + 0.8 * np.abs(normal @ light)
+    m = 6
+    i, j = np.meshgrid(np.arange(m + 1), np.arange(m + 1), indexing="ij")
+    keep = i + j <= m
+    a, b = i[keep] / m, j[keep] / m                                        # (s,)
+    pts = (A[:, None] * (1 - a - b)[None, :, None] + B[:, None] * a[None, :, None]
+           + C[:, None] * b[None, :, None]).reshape(-1, 3)
+    col = np.repeat(shade, a.size)
+    px = np.round(origin[0] + scale * pts[:, 0]).astype(np.int64)
+    py = np.round(origin[1] - scale * pts[:, 1]).astype(np.int64)
+    ok = (px >= 0) & (px < Ww) & (py >= 0) & (py < Hh)
+    pix = py[ok] * Ww + px[ok]
+    depth = -pts[ok, 2]                                                   # viewer at +z
+    order = np.lexsort((depth, pix))
+    first = np.unique(pix[order], return_index=True)[1]
+    win = order[first]
+    pix_w, depth_w, col_w = pix[win], depth[win], col[ok][win]
+    zf = zbuf.reshape(-1)
+    closer = depth_w < zf[pix_w]
+    zf[pix_w[closer]] = depth_w[closer]
+    flat = img.reshape(-1, 3)
+    flat[pix_w[closer]] = np.clip(np.outer(col_w[closer], color), 0, 255).astype(np.uint8)
+
+
+def disc(img: np.ndarray, x: float, y: float, r: float, color) -> None:
+    Hh, Ww, _ = img.shape
+    yy, xx = np.mgrid[0:Hh, 0:Ww]
+    img[(xx - x) ** 2 + (yy - y) ** 2 <= r * r] = color
 
 
 def main() -> int:
@@ -86,14 +122,8 @@ def main() -> int:
     ap.add_argument("--levels", type=int, default=2)
     args = ap.parse_args()
 
-    os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
-    from PySide6.QtCore import QPointF, Qt
-    from PySide6.QtGui import QColor, QFont, QGuiApplication, QImage, QPainter
-
     cage = load_obj(args.cage)
-    rest_points = None
     t0 = time.perf_counter()
-    from core.subdiv import limit_surface
     rest_points = limit_surface(cage, args.levels).M @ cage.vertices
     handles, T = bending_rig(rest_points)
     op = precompute(cage, handles, levels=args.levels, weights=args.weights)
@@ -105,39 +135,25 @@ def main() -> int:
           f"{op.surface.n_samples} samples, energy fit {op.energy(new_cage, T):.3g} vs LBS of "
           f"the cage {op.energy(op.lbs_cage(T), T):.3g}")
 
-    app = QGuiApplication.instance() or QGuiApplication(["render3d"])  # noqa: F841
-    view = rot_y(0.0) @ np.array([[1, 0, 0], [0, 0, 1], [0, -1, 0]])  # look along +y, z up
-    view = np.array([[np.cos(0.5), -np.sin(0.5), 0], [0, 0, 1],
-                     [-np.sin(0.5), -np.cos(0.5), 0]]) @ np.eye(3)      # 3/4 view from the side
+    # 3/4 view: turn 0.5 rad about z, then look along +y with z up.
+    c, sn = np.cos(0.5), np.sin(0.5)
+    view = np.array([[c, -sn, 0], [0, 0, 1], [-sn, -c, 0]])
     W, H = 1600, 800
-    img = QImage(W, H, QImage.Format.Format_RGB32)
-    img.fill(QColor(250, 250, 250))
-    painter = QPainter(img)
-    painter.setRenderHint(QPainter.RenderHint.Antialiasing, True)
+    img = np.full((H, W, 3), 250, dtype=np.uint8)
+    zbuf = np.full((H, W), np.inf)
     both = np.concatenate([rest_points, bent]) @ view.T
     center = 0.5 * (both.min(axis=0) + both.max(axis=0))
-    scale = 0.8 * min(W / 2 / np.ptp(both[:, 0]), H / np.ptp(both[:, 1]))
-    for k, (P, label) in enumerate(((rest_points, "rest"), (bent, "bent (5 handles)"))):
+    scale = 0.85 * min(W / 2 / np.ptp(both[:, 0]), H / np.ptp(both[:, 1]))
+    moved_handles = np.einsum("jdc,jc->jd", T[:, :, :3], handles) + T[:, :, 3]
+    for k, (P, Hs) in enumerate(((rest_points, handles), (bent, moved_handles))):
         origin = (W / 4 + k * W / 2 - scale * center[0], H / 2 + scale * center[1])
-        draw(painter, P, op.surface.quads, view, origin, scale, (120, 170, 230))
-        Hs = (handles if k == 0 else np.einsum("jdc,jc->jd", T[:, :, :3], handles)
-              + T[:, :, 3]) @ view.T
-        painter.setBrush(QColor(220, 40, 40))
-        painter.setPen(QColor(120, 0, 0))
-        for h in Hs:
-            painter.drawEllipse(QPointF(origin[0] + scale * h[0], origin[1] - scale * h[1]), 6, 6)
-        painter.setPen(QColor(40, 40, 40))
-        painter.setFont(QFont("Sans", 16))
-        painter.drawText(int(k * W / 2 + 20), 40, label)
-    painter.setPen(QColor(150, 150, 150))
-    painter.drawLine(W // 2, 20, W // 2, H - 20)
-    painter.end()
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(args.out).with_suffix(".tmp.png")
-    if not img.save(str(tmp), "PNG"):
-        print(f"could not write {tmp}", file=sys.stderr)
-        return 1
-    os.replace(tmp, args.out)
+        render(img, zbuf, P, op.surface.quads, view, origin, scale, (120, 170, 230))
+        for h in Hs @ view.T:
+            disc(img, origin[0] + scale * h[0], origin[1] - scale * h[1], 6, (210, 30, 30))
+    img[20:H - 20, W // 2] = 160
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_png(out, img)
     print(f"wrote {args.out}")
     return 0
 

@@ -12,7 +12,10 @@ equations give ``C' = Σ_j X_j T_jᵀ`` with ``X_j = K⁻¹ MᵀA diag(w_j) [M C
 one (n,4k) matrix, so :meth:`SubdivSkinning.solve` is a single dense product.
 
 Because the masks are affine and the weights sum to 1, identity transforms reproduce the cage
-and one affine map on all handles gives the exact affine image of the cage.
+and one affine map on all handles gives the exact affine image of the cage. ``K`` itself can be
+singular for valid cages (the cube's alternating mode never reaches the limit surface), so a
+tiny Tikhonov term toward the LBS of the cage vertices plus proximal steps keeps it definite
+without changing the answer elsewhere (:data:`REGULARISATION`, :data:`PROXIMAL_STEPS`).
 
 Example
 -------
@@ -283,7 +286,8 @@ def precompute(cage: PolyMesh, handles: np.ndarray, *, levels: int = 2, weights:
     weights : "bbw" | "shepard"; bbw_level : see :func:`compute_weights3d`
     progress, cancelled : see docs/API.md; raises ``Cancelled`` between stages
 
-    Cost (4,058-vertex cage, 2 levels, 65k samples, this machine): about 1 s without weights.
+    Cost (4,058-vertex cage, 2 levels, 65k samples, this machine): about 0.3 s without weights
+    (BBW weights about 3 s more).
     Worker thread. Raises ``ObjError`` (zero-area surface), ``WeightsError``, ``SolverError``.
     """
     H = np.asarray(handles, dtype=np.float64)

@@ -44,7 +44,6 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from xml.etree import ElementTree as ET
-from xml.parsers import expat
 
 import numpy as np
 
@@ -52,6 +51,7 @@ from core import bezier, svgpath, transform
 from core.errors import SvgError
 from core.fileio import write_atomic
 from core.svgstyle import StyleSheet, compute_style
+from core.svgxml import TreeParser, read_input, to_utf8
 
 SVG_NS = "http://www.w3.org/2000/svg"
 XLINK_NS = "http://www.w3.org/1999/xlink"
@@ -76,8 +76,6 @@ _LENGTH_RE = re.compile(r"^\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*"
                         r"(px|pt|pc|mm|cm|in|em|ex|%)?\s*$")
 _UNITS = {None: 1.0, "px": 1.0, "pt": 96 / 72, "pc": 16.0, "mm": 96 / 25.4, "cm": 96 / 2.54,
           "in": 96.0, "em": 16.0, "ex": 8.0}
-_MAX_ENTITY_CHARS = 1024
-_MAX_ENTITIES = 256
 
 
 @dataclass
@@ -164,121 +162,6 @@ class Document:
 
 # --- reading ----------------------------------------------------------------------------
 
-def _read_input(path_or_bytes, name: str | None) -> tuple[bytes, str, Path | None]:
-    if isinstance(path_or_bytes, (bytes, bytearray, memoryview)):
-        data = bytes(path_or_bytes)
-        if len(data) > MAX_BYTES:
-            raise SvgError(f"{name or 'SVG data'}: {len(data)} bytes is over the "
-                           f"{MAX_BYTES // 2**20} MiB limit")
-        return data, name or "<bytes>", None
-    if not isinstance(path_or_bytes, (str, os.PathLike)):
-        raise TypeError(f"load expects a path or bytes, got {type(path_or_bytes).__name__}")
-    path = Path(path_or_bytes)
-    label = name or path.name
-    try:
-        size = path.stat().st_size
-        if path.is_dir():
-            raise SvgError(f"cannot read {path}: it is a folder")
-        if size > MAX_BYTES:
-            raise SvgError(f"cannot read {path}: {size} bytes is over the "
-                           f"{MAX_BYTES // 2**20} MiB limit")
-        with open(path, "rb") as fh:
-            data = fh.read(MAX_BYTES + 1)
-    except FileNotFoundError:
-        raise SvgError(f"cannot read {path}: no such file") from None
-    except PermissionError:
-        raise SvgError(f"cannot read {path}: permission denied") from None
-    except OSError as err:
-        raise SvgError(f"cannot read {path}: {err.strerror or err}") from None
-    if len(data) > MAX_BYTES:
-        raise SvgError(f"cannot read {path}: over the {MAX_BYTES // 2**20} MiB limit")
-    return data, label, path
-
-
-def _to_utf8(data: bytes) -> bytes:
-    """UTF-16 input is transcoded so that byte offsets and spliced ASCII text agree."""
-    if data[:2] in (b"\xff\xfe", b"\xfe\xff") or (len(data) > 1 and data[0:1] == b"<"
-                                                  and data[1:2] == b"\x00"):
-        text = data.decode("utf-16")
-        text = re.sub(r"""(<\?xml[^>]*encoding\s*=\s*)["'][^"']*["']""", r'\1"UTF-8"', text,
-                      count=1)
-        return text.encode("utf-8")
-    return data
-
-
-class _TreeParser:
-    """expat → ElementTree, recording each element's byte offsets in the source."""
-
-    def __init__(self, data: bytes, label: str):
-        self.data = data
-        self.label = label
-        self.builder = ET.TreeBuilder()
-        self.starts: dict[int, int] = {}
-        self.ends: dict[int, int] = {}
-        self.chars = 0
-        self.limit = 2 * len(data) + (1 << 20)
-        self.entities = 0
-        p = expat.ParserCreate(namespace_separator=" ")
-        p.SetParamEntityParsing(expat.XML_PARAM_ENTITY_PARSING_NEVER)
-        p.StartElementHandler = self._start
-        p.EndElementHandler = self._end
-        p.CharacterDataHandler = self._data
-        p.EntityDeclHandler = self._entity
-        p.ExternalEntityRefHandler = self._external
-        p.buffer_text = True
-        self.parser = p
-
-    @staticmethod
-    def _name(raw: str) -> str:
-        if " " in raw:
-            uri, local = raw.split(" ", 1)
-            return f"{{{uri}}}{local}"
-        return raw
-
-    def _grow(self, n: int) -> None:
-        self.chars += n
-        if self.chars > self.limit:
-            raise SvgError(f"{self.label}: entity expansion makes the document too large")
-
-    def _start(self, raw, attrs):
-        attrib = {self._name(k): v for k, v in attrs.items()}
-        self._grow(sum(len(v) for v in attrs.values()))
-        el = self.builder.start(self._name(raw), attrib)
-        self.starts[id(el)] = self.parser.CurrentByteIndex
-
-    def _end(self, raw):
-        el = self.builder.end(self._name(raw))
-        self.ends[id(el)] = self.parser.CurrentByteIndex
-
-    def _data(self, text):
-        self._grow(len(text))
-        self.builder.data(text)
-
-    def _entity(self, name, is_param, value, base, system_id, public_id, notation):
-        self.entities += 1
-        if is_param or value is None or system_id is not None:
-            raise SvgError(f"{self.label}: refusing external or parameter entity {name!r} "
-                           "in the DOCTYPE")
-        if (len(value) > _MAX_ENTITY_CHARS or any(c in value for c in "&%<")
-                or self.entities > _MAX_ENTITIES):
-            raise SvgError(f"{self.label}: refusing DOCTYPE entity {name!r} (only short plain "
-                           "text entities are allowed)")
-
-    def _external(self, context, base, system_id, public_id):
-        raise SvgError(f"{self.label}: refusing external entity {system_id!r}")
-
-    def parse(self) -> ET.Element:
-        try:
-            self.parser.Parse(self.data, True)
-        except expat.ExpatError as err:
-            raise SvgError(f"{self.label}: not a well-formed XML file "
-                           f"({expat.ErrorString(err.code)} at line {err.lineno}, "
-                           f"column {err.offset + 1})") from None
-        except RecursionError:
-            raise SvgError(f"{self.label}: elements nested too deeply") from None
-        return self.builder.close()
-
-
 def _split_tag(tag: str) -> tuple[str, str]:
     if tag.startswith("{"):
         uri, local = tag[1:].split("}", 1)
@@ -330,7 +213,7 @@ def _label(local: str, node: ET.Element, index: int) -> str:
 
 
 class _Loader:
-    def __init__(self, root: ET.Element, label: str, parser: _TreeParser):
+    def __init__(self, root: ET.Element, label: str, parser: TreeParser):
         self.root = root
         self.label = label
         self.parser = parser
@@ -487,10 +370,10 @@ def load(path_or_bytes, name: str | None = None) -> Document:
 
     Cost: linear in file size; about 10 µs per path command.
     """
-    data, label, path = _read_input(path_or_bytes, name)
+    data, label, path = read_input(path_or_bytes, name, MAX_BYTES)
     source = data
-    data = _to_utf8(data)
-    parser = _TreeParser(data, label)
+    data = to_utf8(data)
+    parser = TreeParser(data, label)
     root = parser.parse()
     ns, local = _split_tag(root.tag)
     if local != "svg" or ns not in (SVG_NS, ""):

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core import bezier, svgdoc
+from core import bezier, svgdoc, svgxml
 from core import transform as tf
 from core.errors import SvgError
 from core.fileio import write_atomic
@@ -390,7 +390,7 @@ def test_file_errors(tmp_path, monkeypatch):
     def denied(*args, **kwargs):
         raise PermissionError(13, "Permission denied")
 
-    monkeypatch.setattr(svgdoc, "open", denied, raising=False)
+    monkeypatch.setattr(svgxml, "open", denied, raising=False)
     with pytest.raises(SvgError, match="permission denied"):
         svgdoc.load(f)
     with pytest.raises(TypeError, match="path or bytes"):
