@@ -144,7 +144,7 @@ def compute_weights3d(kind: str, handles: np.ndarray, cage: PolyMesh, surface: L
         W = shepard_weights(rest, H)
         return WeightField3D(kind, H, W, None, None, {"weights": time.perf_counter() - t0})
 
-    from core import iglwrap3d  # igl is imported only when BBW is asked for
+    from core import iglwrap  # igl is imported only when BBW is asked for
 
     if not isinstance(bbw_level, (int, np.integer)) or not 0 <= bbw_level <= surface.levels:
         raise ValueError(f"bbw_level must be an int in [0, {surface.levels}], got {bbw_level!r}")
@@ -176,7 +176,7 @@ def compute_weights3d(kind: str, handles: np.ndarray, cage: PolyMesh, surface: L
     if k == 1:
         W_dom = np.ones((V_dom.shape[0], 1))
     else:
-        W_dom = iglwrap3d.bbw_surface(V_dom, F_dom, snapped, np.eye(k))
+        W_dom = iglwrap.bbw(V_dom, F_dom, snapped, np.eye(k))
     W_dom = np.clip(W_dom, 0.0, 1.0)
     sums = W_dom.sum(axis=1, keepdims=True)
     if np.any(sums <= 0):
