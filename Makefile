@@ -17,10 +17,12 @@ run: $(STAMP)
 	$(VENV)/bin/splineskin sample_svgs/shell.svg
 
 test: $(STAMP)
-	QT_QPA_PLATFORM=offscreen $(PY) -m pytest -q
+	QT_QPA_PLATFORM=offscreen OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -q
 
 bench: $(STAMP)
 	$(PY) bench/run_all.py
+	$(PY) bench/adaptive_table.py
+	$(PY) bench/bench3d.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info

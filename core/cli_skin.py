@@ -109,6 +109,8 @@ def cmd_deform(args) -> int:
     t0 = time.perf_counter()
     d = pipeline.build_from_rig(doc, rig)
     T = rig.transforms()
+    if max_curves is not None and max_error is None:
+        raise RigError("--max-curves needs --max-error (the tolerance adaptive refinement aims at)")
     if max_error is not None:
         from core import adaptive
 
