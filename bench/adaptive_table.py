@@ -13,7 +13,6 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 
 import core  # noqa: F401
 from core import adaptive, pipeline

@@ -1,7 +1,6 @@
 """``splineskin deform`` and ``splineskin bench``: headless replay of rigs and benchmarks."""
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import time

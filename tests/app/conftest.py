@@ -31,9 +31,11 @@ def temp_settings(tmp_path, monkeypatch):
 def make_window(qtbot):
     """``make_window(path=shell.svg, synchronous=True)`` → an open, shown, fitted MainWindow."""
     from app.main_window import MainWindow
+    made = []
 
     def make(path=SAMPLES / "shell.svg", synchronous=True):
         win = MainWindow(synchronous=synchronous, quiet=True)
+        made.append(win)
         qtbot.addWidget(win)
         win.resize(1000, 760)
         win.show()
@@ -45,6 +47,9 @@ def make_window(qtbot):
         return win
 
     yield make
+    for win in made:  # closing must not ask about unsaved changes
+        win.undo.setClean()
+        win.doc.shutdown()
 
 
 class Mouse:

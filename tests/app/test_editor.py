@@ -1,12 +1,16 @@
 """The editor end to end: real mouse events on the canvas viewport, offscreen."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QMessageBox
 
 from core import svgdoc
+
+SAMPLES = Path(__file__).resolve().parents[2] / "sample_svgs"
 
 HANDLES = [(120.0, 150.0), (280.0, 150.0), (200.0, 300.0)]
 
@@ -182,7 +186,6 @@ def test_joint_tool_changes_a_joint_kind(make_window, mouse_for, qtbot):
 
 def test_save_and_reload_rig_gives_the_same_deformation(make_window, mouse_for, tmp_path):
     import shutil
-    from tests.app.conftest import SAMPLES
     svg = tmp_path / "shell.svg"
     shutil.copy(SAMPLES / "shell.svg", svg)
     win = make_window(svg)
@@ -218,7 +221,6 @@ def test_broken_svg_shows_an_error_and_keeps_the_work(make_window, mouse_for, tm
 
 def test_export_never_overwrites_the_input_without_asking(make_window, tmp_path):
     import shutil
-    from tests.app.conftest import SAMPLES
     svg = tmp_path / "in.svg"
     shutil.copy(SAMPLES / "shell.svg", svg)
     data = svg.read_bytes()
@@ -242,7 +244,6 @@ def test_unsaved_changes_prompt_on_close(make_window, mouse_for):
 
 def test_recent_files_are_kept_in_temporary_settings(make_window, temp_settings):
     from app.settings import recent_files
-    from tests.app.conftest import SAMPLES
     make_window(SAMPLES / "shell.svg")
     assert recent_files()[0].endswith("shell.svg")
     assert any(temp_settings.rglob("*.ini"))
@@ -327,7 +328,6 @@ def test_screenshot_command(tmp_path, qapp, monkeypatch):
     import sys
     from PySide6.QtGui import QImage
     from app.main import run_editor
-    from tests.app.conftest import SAMPLES
     monkeypatch.setattr(sys, "excepthook", sys.excepthook)
     out = tmp_path / "shot.png"
     assert run_editor(str(SAMPLES / "shell.svg"), screenshot=str(out), size="640x480") == 0
