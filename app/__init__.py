@@ -9,7 +9,7 @@ import ctypes
 import sys
 
 
-def _make_none_immortal() -> None:
+def _make_singletons_immortal() -> None:
     """Work around a refcount bug of the PySide6 6.12 wheels on CPython < 3.12.
 
     Every wrapped C++ method that returns ``None`` (all ``void`` methods: ``QPainterPath.cubicTo``,
@@ -23,9 +23,18 @@ def _make_none_immortal() -> None:
     """
     if sys.version_info >= (3, 12):
         return
-    count = ctypes.c_ssize_t.from_address(id(None))
-    if count.value < (1 << 40):
-        count.value += 1 << 50
+    try:  # pyproject.toml keeps 6.12 out; this guards an environment that has it anyway
+        from importlib.metadata import version
+
+        if not version("PySide6-Essentials").startswith("6.12"):
+            return
+    except Exception:  # metadata missing (e.g. the full PySide6 wheel): be safe
+        pass
+    # True/False suffer the same from some bool-returning wrappers ("bool_dealloc" at exit).
+    for singleton in (None, True, False):
+        count = ctypes.c_ssize_t.from_address(id(singleton))
+        if count.value < (1 << 40):
+            count.value += 1 << 50
 
 
-_make_none_immortal()
+_make_singletons_immortal()

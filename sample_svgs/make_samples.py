@@ -191,7 +191,7 @@ def shapes() -> str:
   ]]></style>
   <g inkscape:label="arcs" fill="none" stroke="#222" stroke-width="2">
     <path id="arc-flags" d="M20 60 A50 30 0 0 0 100 60 M20 60 A50 30 0 1 1 100 60 M120 60 a50 30 0 0 1 80 0 m-80 0 a50 30 0 1 0 80 0"/>
-    <path id="arc-rotated" d="M230 40 A60 30 30 0 1 330 90 A10 10 0 0 1 350 100 A0 0 0 0 1 370 120"/>
+    <path id="arc-rotated" d="M230 40 A60 30 30 0 1 330 90 A10 10 0 0 1 350 100 L370 120"/>
     <path id="arc-small-radii" d="M380 40 A5 5 0 0 1 460 40"/>
   </g>
   <rect id="card" class="warm" x="20" y="140" width="120" height="80" rx="16" ry="10"/>

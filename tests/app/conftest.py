@@ -36,6 +36,9 @@ def make_window(qtbot):
     def make(path=SAMPLES / "shell.svg", synchronous=True):
         win = MainWindow(synchronous=synchronous, quiet=True)
         made.append(win)
+        from PySide6.QtWidgets import QMessageBox
+        # pytest-qt closes the window before fixture teardown: never block on a question
+        win.ask = lambda *a: QMessageBox.Discard
         qtbot.addWidget(win)
         win.resize(1000, 760)
         win.show()

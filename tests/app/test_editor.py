@@ -330,9 +330,12 @@ def test_screenshot_command(tmp_path, qapp, monkeypatch):
     from app.main import run_editor
     monkeypatch.setattr(sys, "excepthook", sys.excepthook)
     out = tmp_path / "shot.png"
-    assert run_editor(str(SAMPLES / "shell.svg"), screenshot=str(out), size="640x480") == 0
+    assert run_editor(str(SAMPLES / "shell.svg"), screenshot=str(out), size="1100x720") == 0
     img = QImage(str(out))
-    assert (img.width(), img.height()) == (640, 480)
+    assert (img.width(), img.height()) == (1100, 720)
+    # the drawing is there: the page is not a single colour
+    colors = {img.pixel(x, y) for x in range(100, 700, 7) for y in range(100, 600, 7)}
+    assert len(colors) > 5
 
 
 def test_reference_rig_import_matches_headless_replay(make_window, paper_dir):

@@ -1,0 +1,101 @@
+"""app.style and app.items: SVG paint → Qt, paths built from control points."""
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+from PySide6.QtGui import QColor, QPainterPath
+
+from app.items import PathBuilder, polyline_path
+from app.style import GradientResolver, make_paint, parse_color, parse_length
+
+I = np.array([[1.0, 0, 0], [0, 1.0, 0]])
+
+
+@pytest.mark.parametrize("text, rgba", [
+    ("red", (255, 0, 0, 255)),             # SVG named colour
+    ("#0f0", (0, 255, 0, 255)),            # short hex
+    ("#11223380", (17, 34, 51, 128)),      # SVG2 #rrggbbaa (Qt alone would read #aarrggbb)
+    ("rgb(10, 20, 30)", (10, 20, 30, 255)),
+    ("rgb(100%, 0%, 50%)", (255, 0, 128, 255)),
+    ("rgba(0,0,255,0.5)", (0, 0, 255, 128)),
+])
+def test_parse_color(qapp, text, rgba):
+    c = parse_color(text)
+    assert (c.red(), c.green(), c.blue()) == rgba[:3]
+    assert abs(c.alpha() - rgba[3]) <= 1
+
+
+def test_parse_color_none_and_current(qapp):
+    assert parse_color("none") is None
+    assert parse_color("currentColor", current="blue") == QColor("blue")
+    assert parse_length("2mm") == pytest.approx(2 * 96 / 25.4)
+
+
+def test_paint_scales_stroke_by_the_ctm_and_applies_opacities(qapp):
+    ctm = np.array([[2.0, 0, 5], [0, 2.0, 0]])
+    p = make_paint({"fill": "#ff0000", "fill-opacity": "0.5", "stroke": "black",
+                    "stroke-width": "3", "opacity": "0.25", "fill-rule": "evenodd",
+                    "stroke-linecap": "round"}, ctm, None)
+    assert p.pen.widthF() == pytest.approx(6.0)   # local width × CTM scale
+    assert p.brush.color().alphaF() == pytest.approx(0.5, abs=0.01)
+    assert p.opacity == 0.25 and p.evenodd
+    assert make_paint({"fill": "none"}, I, None).brush is None
+    assert make_paint({}, I, None).pen is None    # SVG default: black fill, no stroke
+
+
+def test_gradients_resolve_with_href_inheritance(qapp):
+    root = ET.fromstring(
+        '<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink">'
+        '<linearGradient id="base"><stop offset="0" stop-color="red"/>'
+        '<stop offset="1" style="stop-color:blue;stop-opacity:0.5"/></linearGradient>'
+        '<linearGradient id="g" xlink:href="#base" x1="0" x2="0" y2="1"/></svg>')
+    p = make_paint({"fill": "url(#g)"}, I, GradientResolver(root))
+    grad = p.brush.gradient()
+    stops = grad.stops()
+    assert [s[0] for s in stops] == [0.0, 1.0]
+    assert stops[1][1].blue() == 255 and abs(stops[1][1].alphaF() - 0.5) < 0.01
+    assert (grad.finalStop().x(), grad.finalStop().y()) == (0.0, 1.0)
+    # a missing gradient falls back to the colour after url(...)
+    q = make_paint({"fill": "url(#nope) green"}, I, GradientResolver(root))
+    assert q.brush.color() == QColor("green")
+
+
+def reference_path(points, closed):
+    path = QPainterPath()
+    path.moveTo(*points[0, 0])
+    for c in points:
+        path.cubicTo(*c[1], *c[2], *c[3])
+    if closed:
+        path.lineTo(*points[0, 0])
+    return path
+
+
+def test_path_builder_matches_cubicto(qapp):
+    rng = np.random.default_rng(3)
+    X = rng.random((7, 4, 2)) * 100
+    offsets = np.array([0, 3, 5, 7])
+    closed = np.array([True, False, True])
+    element_of_spline = np.array([0, 0, 1])
+    b = PathBuilder(offsets, closed, element_of_spline, 3, [False, True, False])
+    paths = b.build(X)
+    assert len(paths) == 3 and paths[2].isEmpty()   # element 2 has no curves
+    ref = reference_path(X[0:3], True)
+    ref.moveTo(*X[3, 0])
+    for c in X[3:5]:
+        ref.cubicTo(*c[1], *c[2], *c[3])
+    got = paths[0]
+    assert got.elementCount() == ref.elementCount()
+    for i in range(ref.elementCount()):
+        a, r = got.elementAt(i), ref.elementAt(i)
+        assert (a.type, a.x, a.y) == (r.type, r.x, r.y)
+    assert paths[1].fillRule().name == "OddEvenFill"
+    assert paths[1].elementCount() == reference_path(X[5:7], True).elementCount()
+
+
+def test_polyline_path(qapp):
+    P = np.arange(12, dtype=float).reshape(2, 3, 2)
+    path = polyline_path(P)
+    assert path.elementCount() == 6
+    assert (path.elementAt(4).x, path.elementAt(4).y) == (8.0, 9.0)
