@@ -283,8 +283,9 @@ class MainWindow(QMainWindow):
         d = self.doc
         solve = f"{d.last_solve_ms:.2f} ms" if np.isfinite(d.last_solve_ms) else "—"
         state = "" if d.operator_ready or d.handle_count == 0 else " · weights pending"
+        fps = f"{self.fps():.0f} fps" if self._frames else "— fps"
         self.lbl_stats.setText(f"{d.curve_count} curves · {d.handle_count} handles · "
-                               f"solve {solve} · {self.fps():.0f} fps{state}")
+                               f"solve {solve} · {fps}{state}")
 
     def _update_title(self) -> None:
         name = Path(self.doc.source.name).name if self.doc.source is not None else "untitled"

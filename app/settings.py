@@ -184,6 +184,8 @@ class InspectorPanel(QDockWidget):
                 box.setEnabled(enabled)
             if values is None:
                 self.label.setText("No handle selected")
+                for box, neutral in ((self.x, 0.0), (self.y, 0.0), (self.angle, 0.0), (self.scale, 1.0)):
+                    box.setValue(neutral)
                 self._shown = None
                 return
             i, x, y, a, s = values

@@ -91,7 +91,6 @@ def shell() -> str:
   <style>
     .rib {{ fill: none; stroke: #9a3d2c; stroke-width: 2.2; stroke-linecap: round; }}
   </style>
-  <rect id="background" x="0" y="0" width="400" height="380" fill="#f3f7fb"/>
   <g id="shell">
     <path id="outline" fill="url(#shellFill)" stroke="#7a2e22" stroke-width="3.5" stroke-linejoin="round" d="{outline}"/>
 {ribs_xml}
