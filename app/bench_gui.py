@@ -77,7 +77,6 @@ def run(args) -> int:
     import app  # noqa: F401  (applies the PySide6 workaround in app/__init__)
     from app.main import application, wait_until
     from app.main_window import MainWindow
-    from core import svgdoc
     from core.errors import SplineSkinError
 
     k = int(getattr(args, "handles", 3) or 3)
@@ -88,8 +87,10 @@ def run(args) -> int:
     win.show()
     qapp.processEvents()
     t0 = time.perf_counter()
-    doc = svgdoc.load(str(args.file))
-    win.doc.set_source(doc, args.file)
+    # an SVG, or a reference *-deformation.json carrying its input drawing (as `bench`)
+    from core.cli_skin import load_drawing
+    doc, _rig = load_drawing(str(args.file))
+    win.doc.set_source(doc, args.file if str(args.file).endswith(".svg") else None)
     win._opened(None)
     load_s = time.perf_counter() - t0
     from dataclasses import replace
