@@ -21,16 +21,18 @@ import math
 import time
 
 import numpy as np
-from PySide6.QtCore import QPointF, QRectF, Qt, Signal
+from PySide6.QtCore import QByteArray, QPointF, QRectF, Qt, Signal
 from PySide6.QtGui import QActionGroup, QBrush, QColor, QPainter, QPen, QTransform
 from PySide6.QtWidgets import (QGraphicsItem, QGraphicsRectItem, QGraphicsScene, QGraphicsView,
                                QMenu)
+from PySide6.QtSvg import QSvgRenderer
+from PySide6.QtSvgWidgets import QGraphicsSvgItem
 
 from app import commands
 from app.document import EditorDocument, decompose
 from app.items import (HANDLE_RADIUS, KNOB_RADIUS, ControlPolygonItem, CurveErrorItem,
                        HandleItem, JointBadgesItem, MeshFieldItem, PathBuilder, RingItem,
-                       cosmetic_pen, make_art_item, polyline_path)
+                       cosmetic_pen, make_art_item, polyline_path, static_backdrop_svg)
 from app.style import GradientResolver, make_paint, qtransform
 from core.errors import SplineSkinError
 
@@ -96,6 +98,7 @@ class Canvas(QGraphicsView):
         self._space = False
         self._builder: PathBuilder | None = None
         self._art: list = []
+        self._backdrop, self._backdrop_renderer = None, None
         self._handles: list[HandleItem] = []
         self._last_frame = None
         self.joint_menu: QMenu | None = None
@@ -198,8 +201,30 @@ class Canvas(QGraphicsView):
             item.setZValue(i * 1e-6)  # document order
             self._paints.append(paint)
             self._art.append(item)
+        self._rebuild_backdrop(src)
         self._update_scene_rect()
         self.update_paths()
+
+    def _rebuild_backdrop(self, src) -> None:
+        """Text, images, <use>: not deformed, drawn as they render, behind the art."""
+        if self._backdrop is not None:
+            self.scene().removeItem(self._backdrop)
+            self._backdrop, self._backdrop_renderer = None, None
+        data = static_backdrop_svg(src)
+        if data is None:
+            return
+        renderer = QSvgRenderer(QByteArray(data))
+        if not renderer.isValid():
+            return
+        item = QGraphicsSvgItem()
+        item.setSharedRenderer(renderer)
+        size = renderer.defaultSize()
+        if size.width() > 0 and size.height() > 0:
+            item.setTransform(QTransform.fromScale(src.width / size.width(),
+                                                   src.height / size.height()))
+        item.setZValue(-5)  # above the page, below the art (the art always stays visible)
+        self.scene().addItem(item)
+        self._backdrop, self._backdrop_renderer = item, renderer
 
     def _ensure_builder(self) -> PathBuilder:
         doc = self.doc

@@ -441,3 +441,37 @@ class CurveErrorItem(QGraphicsItem):
 def viewbox_qtransform(T: np.ndarray) -> QTransform:
     from app.style import qtransform
     return qtransform(T)
+
+
+#: Drawable SVG content the solver does not deform (drawn as a static backdrop).
+STATIC_TAGS = frozenset({"text", "image", "use", "foreignObject"})
+
+
+def static_backdrop_svg(source) -> bytes | None:
+    """The drawing with every deformable element hidden, or None if nothing else is drawn.
+
+    Text, images and ``<use>`` copies are not deformed (they survive the export untouched);
+    the editor shows them as they render, from this variant of the file. ``source`` is a
+    loaded :class:`core.svgdoc.Document`; its tree is restored before returning.
+    """
+    from xml.etree import ElementTree as ET
+
+    root = getattr(source, "root", None)
+    if root is None:
+        return None
+    if not any(el.tag.rsplit("}", 1)[-1] in STATIC_TAGS for el in root.iter()
+               if isinstance(el.tag, str)):
+        return None
+    saved = [(ref.node, ref.node.get("display")) for ref in source.elements]
+    try:
+        for node, _ in saved:
+            node.set("display", "none")
+        ET.register_namespace("", "http://www.w3.org/2000/svg")
+        ET.register_namespace("xlink", "http://www.w3.org/1999/xlink")
+        return ET.tostring(root, encoding="utf-8")
+    finally:
+        for node, old in saved:
+            if old is None:
+                node.attrib.pop("display", None)
+            else:
+                node.set("display", old)

@@ -99,3 +99,25 @@ def test_polyline_path(qapp):
     path = polyline_path(P)
     assert path.elementCount() == 6
     assert (path.elementAt(4).x, path.elementAt(4).y) == (8.0, 9.0)
+
+
+def test_static_backdrop_shows_text_but_hides_the_deformed_art(qapp, make_window):
+    from app.items import static_backdrop_svg
+    from core import svgdoc
+    from tests.conftest import SAMPLE_DIR
+
+    doc = svgdoc.load(SAMPLE_DIR / "shell.svg")
+    data = static_backdrop_svg(doc)
+    root = ET.fromstring(data)
+    ns = "{http://www.w3.org/2000/svg}"
+    assert root.find(f".//{ns}text").text == "Pecten"          # the caption is kept
+    hidden = [el for el in root.iter() if el.get("display") == "none"]
+    assert len(hidden) == len(doc.elements)                    # every deformed element hidden
+    # the document itself is left as it was
+    assert all(ref.node.get("display") is None for ref in doc.elements)
+    assert svgdoc.save(doc, doc.rest_points()) == doc.source
+    # the window draws it behind the art; a drawing without text gets no backdrop
+    win = make_window(SAMPLE_DIR / "shell.svg")
+    assert win.canvas._backdrop is not None and win.canvas._backdrop.zValue() < 0
+    plain = svgdoc.load(b'<svg xmlns="http://www.w3.org/2000/svg"><path d="M0 0 L3 0"/></svg>')
+    assert static_backdrop_svg(plain) is None
