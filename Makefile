@@ -14,6 +14,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
+	$(PY) -m app.preflight
 	$(VENV)/bin/splineskin sample_svgs/shell.svg
 
 test: $(STAMP)
