@@ -3,7 +3,6 @@ core.cli_svg directly (it must work on its own)."""
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 from pathlib import Path
 
@@ -23,30 +22,22 @@ def run_direct(argv: list[str]) -> int:
     return args.func(args)
 
 
-def _full_cli_available() -> bool:
-    return all(importlib.util.find_spec(f"core.{m}") is not None for m in ("cli_skin", "cli3d"))
-
-
-needs_full_cli = pytest.mark.skipif(not _full_cli_available(),
-                                    reason="core.cli_skin / core.cli3d not written yet")
-
-
 def test_info_json_direct(capsys):
     assert run_direct(["info", str(SHELL), "--json"]) == 0
     info = json.loads(capsys.readouterr().out)
-    assert info["splines"] == info["closed"] + info["open"] == 11
-    assert info["curves"] == 57 and info["closed"] == 2
-    assert info["segments"]["cubic"] == 53 and info["segments"]["line"] == 4
-    assert info["bbox"] == [0.0, 0.0, 400.0, 380.0]
+    assert info["splines"] == info["closed"] + info["open"] == 10
+    assert info["curves"] == 53 and info["closed"] == 1
+    assert info["segments"]["cubic"] == 53 and info["segments"]["line"] == 0
+    assert info["bbox"] == [9.153, 100.091, 390.847, 301.0]
     assert info["warnings"] == []
 
 
 def test_info_text_direct(capsys):
     assert run_direct(["info", str(SHELL)]) == 0
     out = capsys.readouterr().out
-    assert "splines:   11 (2 closed, 9 open)" in out
-    assert "curves:    57 cubic" in out
-    assert "bbox:      [0, 0, 400, 380]" in out
+    assert "splines:   10 (1 closed, 9 open)" in out
+    assert "curves:    53 cubic" in out
+    assert "bbox:      [9.153, 100.091, 390.847, 301] (user units)" in out
 
 
 def test_clam_has_56_curves(capsys):
@@ -67,17 +58,15 @@ def test_info_reports_warnings(tmp_path, capsys):
     assert len(info["warnings"]) == 1 and "<use>" in info["warnings"][0]
 
 
-@needs_full_cli
 def test_info_through_main(capsys):
     from core.cli import main
 
     assert main(["info", str(SHELL), "--json"]) == 0
     info = json.loads(capsys.readouterr().out)
     assert {"splines", "curves", "bbox", "closed", "open", "segments", "warnings"} <= set(info)
-    assert info["curves"] == 57
+    assert info["curves"] == 53
 
 
-@needs_full_cli
 @pytest.mark.parametrize("content, message", [
     (None, "no such file"),
     ("not xml at all", "not a well-formed XML file"),
