@@ -115,3 +115,21 @@ def test_general_affine_moves_the_clam_exactly_with_c0_joints(paper_dir):
                   weights={"kind": kind}, joints=c0)
         X = np.concatenate(pipeline.deform(doc, rig))
         assert np.abs(X - bezier.apply_affine(A, rest)).max() <= 1e-6 * np.abs(rest).max()
+
+
+@pytest.mark.parametrize("kind", ["shepard", "bbw", "harmonic"])
+def test_lbs_target_of_the_clam_is_exactly_any_affine_image(paper_dir, kind):
+    # The weights' part of the affine property, for any affine map (a shear too): the LBS
+    # target itself is the exact image because every kind's weights sum to 1 everywhere.
+    doc = svgdoc.load(paper_dir / "clam-songrun" / "clam-songrun.svg")
+    rest = doc.rest_points()
+    lo, hi = rest.reshape(-1, 2).min(0), rest.reshape(-1, 2).max(0)
+    if kind == "harmonic":
+        pos = [lo - 30, [hi[0] + 30, lo[1] - 30], hi + 30, [lo[0] - 30, hi[1] + 30]]
+    else:
+        pos = [lo + (hi - lo) * f for f in ([0.2, 0.3], [0.8, 0.3], [0.5, 0.8])]
+    d = pipeline.build(doc, np.array(pos, float), weights=kind)
+    A = np.array([[1.3, -0.4, 12.0], [0.25, 0.8, -7.0]])
+    target = d.operator.lbs_target(np.tile(A, (len(pos), 1, 1)), samples=50)
+    expect = bezier.apply_affine(A, bezier.evaluate(rest, np.linspace(0, 1, 50)))
+    assert np.abs(target - expect).max() <= 1e-9 * np.abs(expect).max()
