@@ -171,15 +171,16 @@ class FlexibleSolver:
         Nc = np.matmul(JxT, np.matmul(gram, Jx)) + np.matmul(JyT, np.matmul(gram, Jy))
         gc = (np.matmul(JxT, resid.real[:, :, None]) + np.matmul(JyT, resid.imag[:, :, None]))[:, :, 0]
         g = np.bincount(self.vec_index, weights=gc.ravel()[self.vec_sel], minlength=self.n_real)
-        diag = np.bincount(self.vec_index, weights=np.einsum("skk->sk", Nc).ravel()[self.vec_sel],
-                           minlength=self.n_real)
-        damp = lam * diag + 1e-14 * (diag.max() if len(diag) else 1.0)
-        if self.banded:
-            ab = np.bincount(self.band_index, weights=Nc.ravel()[self.pair_sel],
-                             minlength=(self.band + 1) * self.n_real).reshape(self.band + 1, self.n_real)
-            ab[self.band] += damp
-            return ab, g
         vals = Nc.ravel()[self.pair_sel]
+        if self.banded:
+            ab = np.bincount(self.band_index, weights=vals,
+                             minlength=(self.band + 1) * self.n_real).reshape(self.band + 1, self.n_real)
+            diag = ab[self.band]                       # the main diagonal is the last band row
+            diag += lam * diag + 1e-14 * diag.max(initial=1.0)
+            return ab, g
+        diag = np.bincount(self.pair_i[self.pair_i == self.pair_j],
+                           weights=vals[self.pair_i == self.pair_j], minlength=self.n_real)
+        damp = lam * diag + 1e-14 * diag.max(initial=1.0)
         off = self.pair_i != self.pair_j
         N = sp.coo_matrix((np.concatenate([vals, vals[off], damp]),
                            (np.concatenate([self.pair_i, self.pair_j[off], np.arange(self.n_real)]),
@@ -203,8 +204,7 @@ class FlexibleSolver:
         e_reg = self._energy(x, Xs)
         if self.nf == 0:
             pts = x.view(np.float64).reshape(-1, 4, 2).copy()
-            c = self._misfit_offset(T, Xs)
-            return FlexibleResult(pts, 0, True, e_reg + c, e_reg + c)
+            return FlexibleResult(pts, 0, True, e_reg, e_reg, lambda: self._misfit_offset(T, Xs))
         y = x[self.var_slot]
         sigma = self.sigma_rest.copy()
         sigma_min = 1e-3 * self.sigma_rest
@@ -253,8 +253,7 @@ class FlexibleSolver:
         if not converged:
             warnings.warn(f"flexible solve stopped after {it} iterations without converging; "
                           "returning the best iterate", SplineSkinWarning)
-        c = self._misfit_offset(T, Xs)
-        return FlexibleResult(pts, it, converged, E + c, e_reg + c)
+        return FlexibleResult(pts, it, converged, E, e_reg, lambda: self._misfit_offset(T, Xs))
 
     def _misfit_offset(self, T, Xs):
         """L2 misfit of the unconstrained per-curve fit X*: E(X) = (X−X*)ᴴG(X−X*) + E(X*)."""

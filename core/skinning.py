@@ -40,20 +40,34 @@ MEASURES = ("length", "arclength")
 DENSE_LIMIT_BYTES = 256 * 2**20
 
 
-@dataclass
 class FlexibleResult:
     """Outcome of :meth:`SkinningOperator.solve_flexible`.
 
-    points : (S,4,2) control points; iterations : Gauss–Newton steps taken;
-    converged : bool; energy : final L2 misfit (same units as :meth:`SkinningOperator.energy`);
-    energy_regular : misfit of the regular solution it started from.
+    points : (S,4,2) control points; iterations : Gauss–Newton steps taken; converged : bool;
+    energy : final L2 misfit (same units as :meth:`SkinningOperator.energy`); energy_regular :
+    misfit of the regular solution it started from. The two energies are computed on first
+    access (one pass over the quadrature nodes), so the drag path does not pay for them.
     """
 
-    points: np.ndarray
-    iterations: int
-    converged: bool
-    energy: float
-    energy_regular: float
+    def __init__(self, points, iterations, converged, partial, partial_regular, offset):
+        self.points = points
+        self.iterations = int(iterations)
+        self.converged = bool(converged)
+        self._partial, self._partial_regular, self._offset_fn = partial, partial_regular, offset
+        self._offset = None
+
+    def _c(self) -> float:
+        if self._offset is None:
+            self._offset = float(self._offset_fn())
+        return self._offset
+
+    @property
+    def energy(self) -> float:
+        return self._partial + self._c()
+
+    @property
+    def energy_regular(self) -> float:
+        return self._partial_regular + self._c()
 
 
 def affine_coefficients(T: np.ndarray) -> np.ndarray:
