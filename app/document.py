@@ -18,95 +18,37 @@ rig then also writes that rest drawing beside it (see ``app/main_window.py``).
 Threading: every method runs on the UI thread. The precompute, flexible solve and adaptive
 refinement run on :class:`app.workers.Worker` from requests that capture copies; results are
 applied only when they still match the current state ("latest request wins").
+
+Companions: the immutable values (:class:`EditorSettings`, :class:`Snapshot`, :data:`IDENTITY`,
+:func:`similarity_transform`, :func:`decompose`) live in ``app/values.py`` and the worker
+requests are built in ``app/jobs.py``; this module re-exports the values, so importing them
+from ``app.document`` keeps working.
 """
 from __future__ import annotations
 
 import time
 from collections import OrderedDict
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from PySide6.QtCore import QObject, Signal
 
+from app import jobs
+from app.values import (IDENTITY, MEASURES, WEIGHT_KINDS, EditorSettings, Snapshot, decompose,
+                        similarity_transform)
 from app.workers import Request, Worker
 from core.errors import SplineSkinError
 
-IDENTITY = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
-WEIGHT_KINDS = ("bbw", "shepard", "harmonic")
-MEASURES = ("length", "arclength")
-
-
-@dataclass(frozen=True)
-class EditorSettings:
-    """Everything the user can tune in the settings panel (immutable; replace() to edit)."""
-
-    weights: str = "bbw"
-    vertex_budget: int = 3000
-    flexible: bool = False
-    measure: str = "length"
-    adaptive: bool = False
-    max_error: float = 0.5
-    max_curves: int = 20000
-
-    def __post_init__(self) -> None:
-        if self.weights not in WEIGHT_KINDS:
-            raise ValueError(f"weights must be one of {WEIGHT_KINDS}, got {self.weights!r}")
-        if self.measure not in MEASURES:
-            raise ValueError(f"measure must be one of {MEASURES}, got {self.measure!r}")
-        if int(self.vertex_budget) < 50:
-            raise ValueError(f"vertex_budget must be >= 50, got {self.vertex_budget}")
-        if not float(self.max_error) > 0:
-            raise ValueError(f"max_error must be > 0, got {self.max_error}")
-
-    def build_key(self) -> tuple:
-        """The settings that change the precompute (adaptive ones do not)."""
-        return (self.weights, int(self.vertex_budget), bool(self.flexible), self.measure)
-
-
-@dataclass(frozen=True)
-class Snapshot:
-    """A complete, immutable copy of the document state (what undo restores)."""
-
-    source: Any
-    serial: int
-    baked: bool
-    handles: np.ndarray
-    transforms: np.ndarray
-    overrides: tuple
-    settings: EditorSettings
-    deformer: Any
-    deformer_key: tuple | None
-    points: np.ndarray
-    offsets: np.ndarray
+__all__ = ["EditorDocument", "EditorSettings", "Snapshot", "IDENTITY", "WEIGHT_KINDS",
+           "MEASURES", "similarity_transform", "decompose"]
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
     a = np.array(a, dtype=np.float64, copy=True)
     a.setflags(write=False)
     return a
-
-
-def similarity_transform(rest: np.ndarray, position: np.ndarray, angle: float,
-                         scale: float) -> np.ndarray:
-    """The (2,3) transform that rotates by ``angle`` (radians) and scales by ``scale`` about the
-    handle and carries its rest position ``rest`` (2,) to ``position`` (2,)."""
-    c, s = np.cos(angle) * scale, np.sin(angle) * scale
-    A = np.array([[c, -s], [s, c]])
-    t = np.asarray(position, float) - A @ np.asarray(rest, float)
-    return np.column_stack([A, t])
-
-
-def decompose(T: np.ndarray, rest: np.ndarray) -> tuple[np.ndarray, float, float]:
-    """(position (2,), angle radians, uniform scale) of a handle with rest ``rest`` under ``T``.
-
-    For a general affine ``T`` the angle is that of its first column and the scale
-    sqrt(|det|) — what the inspector shows.
-    """
-    A = T[:, :2]
-    pos = A @ rest + T[:, 2]
-    return pos, float(np.arctan2(A[1, 0], A[0, 0])), float(np.sqrt(abs(np.linalg.det(A))))
 
 
 class EditorDocument(QObject):
@@ -551,38 +493,15 @@ class EditorDocument(QObject):
             self._cache.move_to_end(key)
             self._adopt(self._cache[key], key)
             return
-        from core import pipeline
-        source, handles = self.source, self.handles.copy()
-        s, overrides = self.settings, self.override_list()
-
-        def job(progress, cancelled):
-            return pipeline.build(source, handles, weights=s.weights,
-                                  vertex_budget=int(s.vertex_budget),
-                                  joint_overrides=overrides, measure=s.measure,
-                                  flexible=s.flexible, progress=progress, cancelled=cancelled)
-
-        label = f"Computing {s.weights} weights for {len(handles)} handles"
-        self._submit(Request("precompute", job, label, context=key))
+        self._submit(jobs.precompute_request(self.source, self.handles, self.settings,
+                                             self.override_list(), key))
 
     def _submit_flexible(self) -> None:
-        d, T, key = self.deformer, self.transforms.copy(), self.deformer_key
-
-        def job(progress, cancelled):
-            return np.asarray(d.solve(T, mode="flexible"), dtype=np.float64)
-
-        self._submit(Request("flexible", job, "Flexible (G1) solve", context=(key, T)))
+        self._submit(jobs.flexible_request(self.deformer, self.transforms, self.deformer_key))
 
     def _submit_refine(self) -> None:
-        from core import adaptive
-        d, T, key, s = self.deformer, self.transforms.copy(), self.deformer_key, self.settings
-
-        def job(progress, cancelled):
-            return adaptive.refine(d, T, max_error=float(s.max_error),
-                                   max_curves=int(s.max_curves),
-                                   mode="flexible" if s.flexible else "regular",
-                                   progress=progress, cancelled=cancelled)
-
-        self._submit(Request("refine", job, "Adaptive refinement", context=(key, T)))
+        self._submit(jobs.refine_request(self.deformer, self.transforms, self.deformer_key,
+                                         self.settings))
 
     def _submit(self, req: Request) -> None:
         self._job = req

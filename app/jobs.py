@@ -1,0 +1,74 @@
+"""The editor's background jobs: one builder per kind of :class:`app.workers.Request`.
+
+Each builder runs on the UI thread, takes what the job needs from the document, copies the
+arrays that the document goes on mutating (handles, transforms), and returns a request whose job
+closes over those values only, never over the live document (``app/workers.py`` describes the
+pattern, after napari's layer slicer). The request's ``context`` is what
+:meth:`app.document.EditorDocument._on_job_finished` compares with the state at delivery time to
+drop a stale result. Applying results stays in the document, which owns the state.
+
+They sit apart from the document so that what runs off the UI thread can be read in one place;
+``core`` is imported lazily, when a job is built, as before (importing the editor stays cheap).
+
+Thread: builders on the UI thread; the returned job functions on the worker thread.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from app.values import EditorSettings
+from app.workers import Request
+
+
+def precompute_request(source, handles: np.ndarray, settings: EditorSettings, overrides: list,
+                       key: tuple) -> Request:
+    """Build the skinning operator (``core.pipeline.build``) for one rest state.
+
+    ``handles`` (k,2) rest positions (copied here), ``overrides`` a list of
+    ``core.rig.JointOverride``, ``key`` the document's ``rest_key()`` for this state (the
+    request's context). Cost of the job: the meshing, weights and precompute, seconds.
+    """
+    from core import pipeline
+    handles = handles.copy()
+    s = settings
+
+    def job(progress, cancelled):
+        return pipeline.build(source, handles, weights=s.weights,
+                              vertex_budget=int(s.vertex_budget),
+                              joint_overrides=overrides, measure=s.measure,
+                              flexible=s.flexible, progress=progress, cancelled=cancelled)
+
+    label = f"Computing {s.weights} weights for {len(handles)} handles"
+    return Request("precompute", job, label, context=key)
+
+
+def flexible_request(deformer, transforms: np.ndarray, key: tuple | None) -> Request:
+    """Flexible (G1) solve of ``deformer`` for ``transforms`` (k,2,3), copied here.
+
+    Context: ``(key, T)``, the operator's rest key and the transforms solved for.
+    """
+    d, T = deformer, transforms.copy()
+
+    def job(progress, cancelled):
+        return np.asarray(d.solve(T, mode="flexible"), dtype=np.float64)
+
+    return Request("flexible", job, "Flexible (G1) solve", context=(key, T))
+
+
+def refine_request(deformer, transforms: np.ndarray, key: tuple | None,
+                   settings: EditorSettings) -> Request:
+    """Adaptive refinement (``core.adaptive.refine``) of ``deformer`` for ``transforms``
+    (k,2,3), copied here, with the error bound and curve cap of ``settings``.
+
+    Context: ``(key, T)``, as for :func:`flexible_request`.
+    """
+    from core import adaptive
+    d, T, s = deformer, transforms.copy(), settings
+
+    def job(progress, cancelled):
+        return adaptive.refine(d, T, max_error=float(s.max_error),
+                               max_curves=int(s.max_curves),
+                               mode="flexible" if s.flexible else "regular",
+                               progress=progress, cancelled=cancelled)
+
+    return Request("refine", job, "Adaptive refinement", context=(key, T))

@@ -1,0 +1,85 @@
+"""Immutable value types of an editing session and the handle-pose math (no Qt, no state).
+
+:class:`EditorSettings` is what the settings panel edits, :class:`Snapshot` is what undo
+restores, and :func:`similarity_transform` / :func:`decompose` convert between a handle's (2,3)
+transform and the (position, angle, scale) the inspector and the selection ring show. They live
+apart from :class:`app.document.EditorDocument` because they are plain values that the panels,
+the undo commands and the canvas use without the live document; ``app.document`` re-exports
+every name here, so ``from app.document import EditorSettings`` keeps working.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+IDENTITY = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+WEIGHT_KINDS = ("bbw", "shepard", "harmonic")
+MEASURES = ("length", "arclength")
+
+
+@dataclass(frozen=True)
+class EditorSettings:
+    """Everything the user can tune in the settings panel (immutable; replace() to edit)."""
+
+    weights: str = "bbw"
+    vertex_budget: int = 3000
+    flexible: bool = False
+    measure: str = "length"
+    adaptive: bool = False
+    max_error: float = 0.5
+    max_curves: int = 20000
+
+    def __post_init__(self) -> None:
+        if self.weights not in WEIGHT_KINDS:
+            raise ValueError(f"weights must be one of {WEIGHT_KINDS}, got {self.weights!r}")
+        if self.measure not in MEASURES:
+            raise ValueError(f"measure must be one of {MEASURES}, got {self.measure!r}")
+        if int(self.vertex_budget) < 50:
+            raise ValueError(f"vertex_budget must be >= 50, got {self.vertex_budget}")
+        if not float(self.max_error) > 0:
+            raise ValueError(f"max_error must be > 0, got {self.max_error}")
+
+    def build_key(self) -> tuple:
+        """The settings that change the precompute (adaptive ones do not)."""
+        return (self.weights, int(self.vertex_budget), bool(self.flexible), self.measure)
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """A complete, immutable copy of the document state (what undo restores)."""
+
+    source: Any
+    serial: int
+    baked: bool
+    handles: np.ndarray
+    transforms: np.ndarray
+    overrides: tuple
+    settings: EditorSettings
+    deformer: Any
+    deformer_key: tuple | None
+    points: np.ndarray
+    offsets: np.ndarray
+
+
+
+def similarity_transform(rest: np.ndarray, position: np.ndarray, angle: float,
+                         scale: float) -> np.ndarray:
+    """The (2,3) transform that rotates by ``angle`` (radians) and scales by ``scale`` about the
+    handle and carries its rest position ``rest`` (2,) to ``position`` (2,)."""
+    c, s = np.cos(angle) * scale, np.sin(angle) * scale
+    A = np.array([[c, -s], [s, c]])
+    t = np.asarray(position, float) - A @ np.asarray(rest, float)
+    return np.column_stack([A, t])
+
+
+def decompose(T: np.ndarray, rest: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """(position (2,), angle radians, uniform scale) of a handle with rest ``rest`` under ``T``.
+
+    For a general affine ``T`` the angle is that of its first column and the scale
+    sqrt(|det|) — what the inspector shows.
+    """
+    A = T[:, :2]
+    pos = A @ rest + T[:, 2]
+    return pos, float(np.arctan2(A[1, 0], A[0, 0])), float(np.sqrt(abs(np.linalg.det(A))))
