@@ -27,6 +27,15 @@ def path_distances(doc, per_spline, ref_doc):
                      for a, b in zip(ours, theirs)])
 
 
+def clam_handles(rest, kind, k):
+    """Handle positions for the clam: a cage around it for harmonic, points on it otherwise."""
+    lo, hi = rest.reshape(-1, 2).min(0), rest.reshape(-1, 2).max(0)
+    if kind == "harmonic":  # harmonic coordinates need a simple cage enclosing the art
+        return np.array([lo - 30, [hi[0] + 30, lo[1] - 30], hi + 30, [lo[0] - 30, hi[1] + 30]])
+    f = np.array([[0.2, 0.3], [0.8, 0.3], [0.5, 0.8], [0.3, 0.6]])[:k]
+    return lo + (hi - lo) * f
+
+
 def test_clam_regular_shepard_matches_the_reference(paper_dir):
     doc, rig, ref = case(paper_dir, "clam-songrun/clam-Our-shepard")
     assert rig.weight_kind == "shepard" and rig.solve == "regular"
@@ -74,11 +83,7 @@ def test_reference_baseline_rig_replays(paper_dir):
 def test_one_affine_on_every_handle_moves_the_clam_exactly(paper_dir, kind):
     doc = svgdoc.load(paper_dir / "clam-songrun" / "clam-songrun.svg")
     rest = doc.rest_points()
-    lo, hi = rest.reshape(-1, 2).min(0), rest.reshape(-1, 2).max(0)
-    if kind == "harmonic":
-        pos = [lo - 30, [hi[0] + 30, lo[1] - 30], hi + 30, [lo[0] - 30, hi[1] + 30]]
-    else:
-        pos = [lo + (hi - lo) * f for f in ([0.2, 0.3], [0.8, 0.3], [0.5, 0.8], [0.3, 0.6])]
+    pos = clam_handles(rest, kind, 4)
     # rotation + uniform scale + translation: every joint kind can follow it exactly
     A = np.array([[0.8, -0.45, 40.0], [0.45, 0.8, -25.0]])
     for solve in ("regular", "flexible"):
@@ -123,12 +128,8 @@ def test_lbs_target_of_the_clam_is_exactly_any_affine_image(paper_dir, kind):
     # target itself is the exact image because every kind's weights sum to 1 everywhere.
     doc = svgdoc.load(paper_dir / "clam-songrun" / "clam-songrun.svg")
     rest = doc.rest_points()
-    lo, hi = rest.reshape(-1, 2).min(0), rest.reshape(-1, 2).max(0)
-    if kind == "harmonic":
-        pos = [lo - 30, [hi[0] + 30, lo[1] - 30], hi + 30, [lo[0] - 30, hi[1] + 30]]
-    else:
-        pos = [lo + (hi - lo) * f for f in ([0.2, 0.3], [0.8, 0.3], [0.5, 0.8])]
-    d = pipeline.build(doc, np.array(pos, float), weights=kind)
+    pos = clam_handles(rest, kind, 3)
+    d = pipeline.build(doc, pos, weights=kind)
     A = np.array([[1.3, -0.4, 12.0], [0.25, 0.8, -7.0]])
     target = d.operator.lbs_target(np.tile(A, (len(pos), 1, 1)), samples=50)
     expect = bezier.apply_affine(A, bezier.evaluate(rest, np.linspace(0, 1, 50)))
