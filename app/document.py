@@ -152,13 +152,11 @@ class EditorDocument(QObject):
     def default_joints(self) -> list:
         """Joint kinds inferred from the rest drawing (cached per drawing and flexible flag).
 
-        Uses the solver's notion of closed (a spline whose ends coincide is closed), so joint
-        indices match the operator's."""
+        Uses the loader's closed flags (as the operator does), so joint indices match."""
         from core import pipeline
         if self._default_joints is None:
             rest, o = self.source.rest_points(), self.source.spline_offsets()
-            closed = pipeline.solver_closed(rest, o, self.source.closed_flags())
-            self._default_joints = pipeline.default_joints(rest, o, closed,
+            self._default_joints = pipeline.default_joints(rest, o, self.source.closed_flags(),
                                                            flexible=self.settings.flexible)
         return self._default_joints
 

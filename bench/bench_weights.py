@@ -23,14 +23,8 @@ def clam_points() -> np.ndarray | None:
     svg = PAPER / "clam-songrun" / "clam-songrun.svg"
     if not svg.exists():
         return None
-    try:
-        from core import svgdoc
-        return svgdoc.load(svg).rest_points().reshape(-1, 2)
-    except ImportError:
-        import svgpathtools
-        paths, _ = svgpathtools.svg2paths(str(svg))
-        pts = [complex(p) for path in paths for seg in path for p in seg.bpoints()]
-        return np.array([[z.real, z.imag] for z in pts])
+    from core import svgdoc
+    return svgdoc.load(svg).rest_points().reshape(-1, 2)
 
 
 def cloud_points(curves: int = 10_000, seed: int = 0) -> np.ndarray:

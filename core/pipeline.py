@@ -29,8 +29,8 @@ from core.skinning import SkinningOperator, precompute
 class Deformer:
     """A drawing's rest splines with their weights and precomputed skinning operator.
 
-    Attributes: ``rest`` (S,4,2), ``offsets`` (nsplines+1,), ``closed`` (nsplines,) — as solved
-    (a spline whose ends coincide counts as closed), ``joints`` (per spline, effective kinds
+    Attributes: ``rest`` (S,4,2), ``offsets`` (nsplines+1,), ``closed`` (nsplines,) — as the
+    loader decided (``Z``, or ends that coincide: :mod:`core.svgpath`), ``joints`` (per spline, effective kinds
     after overrides), ``handles`` (k,2), ``field`` (WeightField), ``operator``
     (SkinningOperator), ``timings`` (seconds per part).
     """
@@ -71,18 +71,6 @@ class Deformer:
         return [X[self.offsets[i]:self.offsets[i + 1]] for i in range(len(self.offsets) - 1)]
 
 
-def solver_closed(rest: np.ndarray, offsets: np.ndarray, closed) -> np.ndarray:
-    """Closed flags for solving: closed by ``Z``, or an open spline whose ends coincide exactly.
-
-    (The reference implementation treats a chain as closed when its ends coincide; keeping them
-    joined is what an artist expects from a loop drawn without ``Z``.)
-    """
-    closed = np.asarray(closed, dtype=bool).copy()
-    first = rest[offsets[:-1], 0]
-    last = rest[offsets[1:] - 1, 3]
-    return closed | np.all(first == last, axis=1)
-
-
 def _rest_of(doc_or_rest):
     if isinstance(doc_or_rest, tuple):
         rest, offsets, closed = doc_or_rest
@@ -120,7 +108,6 @@ def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 30
 
     t0 = time.perf_counter()
     rest, offsets, closed = _rest_of(doc_or_rest)
-    closed = solver_closed(rest, offsets, closed)
     handles = np.asarray(handles, dtype=np.float64).reshape(-1, 2)
 
     def sub(lo, hi):
@@ -157,7 +144,6 @@ def native_rig(doc, rig: Rig) -> Rig:
         return rig
     paths = reference_path_splines(doc)
     rest, offsets, closed = _rest_of(doc)
-    closed = solver_closed(rest, offsets, closed)
     counts = [joint_count(int(offsets[i + 1] - offsets[i]), bool(closed[i])) for i in range(len(closed))]
     joints = []
     for o in rig.joints:

@@ -228,14 +228,8 @@ def clam_points():
     svg = PAPER / "clam-songrun" / "clam-songrun.svg"
     if not svg.exists():
         pytest.skip(f"paper test cases not found at {PAPER}")
-    try:
-        from core import svgdoc
-        return svgdoc.load(svg).rest_points().reshape(-1, 2)
-    except ImportError:
-        import svgpathtools
-        paths, _ = svgpathtools.svg2paths(str(svg))
-        pts = [complex(p) for path in paths for seg in path for p in seg.bpoints()]
-        return np.array([[z.real, z.imag] for z in pts])
+    from core import svgdoc
+    return svgdoc.load(svg).rest_points().reshape(-1, 2)
 
 
 @pytest.mark.parametrize("kind", ["bbw", "shepard"])
