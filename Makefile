@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	$(PY) -m app.preflight
+	$(PY) tools/preflight.py
 	$(VENV)/bin/splineskin sample_svgs/shell.svg
 
 test: $(STAMP)

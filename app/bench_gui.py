@@ -74,10 +74,10 @@ def run(args) -> int:
     """Entry for ``splineskin bench FILE --handles K --gui [--json]``; returns the exit code."""
     if not os.environ.get("DISPLAY"):
         os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
-    import app  # noqa: F401  (applies the PySide6 workaround in app/__init__)
-    from app.main import application, wait_until
-    from app.main_window import MainWindow
-    from core.errors import SplineSkinError
+    import splineskin.app  # noqa: F401  (applies the PySide6 workaround in app/__init__)
+    from splineskin.app.main import application, wait_until
+    from splineskin.app.window import MainWindow
+    from splineskin.core.errors import SplineSkinError
 
     k = int(getattr(args, "handles", 3) or 3)
     weights = getattr(args, "weights", None) or "bbw"
@@ -88,7 +88,7 @@ def run(args) -> int:
     qapp.processEvents()
     t0 = time.perf_counter()
     # an SVG, or a reference *-deformation.json carrying its input drawing (as `bench`)
-    from core.cli_skin import load_drawing
+    from splineskin.core.cli.skin import load_drawing
     doc, _rig = load_drawing(str(args.file))
     win.doc.set_source(doc, args.file if str(args.file).endswith(".svg") else None)
     win._opened(None)

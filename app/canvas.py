@@ -28,13 +28,13 @@ from PySide6.QtWidgets import QGraphicsItem, QGraphicsRectItem, QGraphicsScene, 
 from PySide6.QtSvg import QSvgRenderer
 from PySide6.QtSvgWidgets import QGraphicsSvgItem
 
-from app.document import EditorDocument, decompose
-from app.gestures import NEAR_PX, ROTATE_RAD_PER_PX, SCALE_LOG_PER_PX, GestureMixin
-from app.items import (HANDLE_RADIUS, KNOB_RADIUS, ControlPolygonItem, CurveErrorItem,
+from splineskin.app.document import EditorDocument, decompose
+from splineskin.app.gestures import NEAR_PX, ROTATE_RAD_PER_PX, SCALE_LOG_PER_PX, GestureMixin
+from splineskin.app.items import (HANDLE_RADIUS, KNOB_RADIUS, ControlPolygonItem, CurveErrorItem,
                        HandleItem, JointBadgesItem, MeshFieldItem, PathBuilder, RingItem,
                        cosmetic_pen, make_art_item, polyline_path, static_backdrop_svg)
-from app.style import GradientResolver, make_paint, qtransform
-from core.errors import SplineSkinError
+from splineskin.app.paint import GradientResolver, make_paint, qtransform
+from splineskin.core.errors import SplineSkinError
 
 OVERLAYS = ("control", "lbs", "weights", "mesh", "errors")
 # NEAR_PX, ROTATE_RAD_PER_PX, SCALE_LOG_PER_PX now live in app/gestures.py; re-exported here.

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from PySide6.QtGui import QUndoCommand
 
-from app.document import EditorDocument, EditorSettings
+from splineskin.app.document import EditorDocument, EditorSettings
 
 
 class _SnapshotCommand(QUndoCommand):

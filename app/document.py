@@ -35,11 +35,11 @@ from typing import Any
 import numpy as np
 from PySide6.QtCore import QObject, Signal
 
-from app import jobs
-from app.values import (IDENTITY, MEASURES, WEIGHT_KINDS, EditorSettings, Snapshot, decompose,
+from splineskin.app import jobs
+from splineskin.app.values import (IDENTITY, MEASURES, WEIGHT_KINDS, EditorSettings, Snapshot, decompose,
                         similarity_transform)
-from app.workers import Request, Worker
-from core.errors import SplineSkinError
+from splineskin.app.workers import Request, Worker
+from splineskin.core.errors import SplineSkinError
 
 __all__ = ["EditorDocument", "EditorSettings", "Snapshot", "IDENTITY", "WEIGHT_KINDS",
            "MEASURES", "similarity_transform", "decompose"]
@@ -153,7 +153,7 @@ class EditorDocument(QObject):
         """Joint kinds inferred from the rest drawing (cached per drawing and flexible flag).
 
         Uses the loader's closed flags (as the operator does), so joint indices match."""
-        from core import pipeline
+        from splineskin.core import pipeline
         if self._default_joints is None:
             rest, o = self.source.rest_points(), self.source.spline_offsets()
             self._default_joints = pipeline.default_joints(rest, o, self.source.closed_flags(),
@@ -167,11 +167,11 @@ class EditorDocument(QObject):
             return self.deformer.joints
         if self.source is None:
             return []
-        from core import rig as crig
+        from splineskin.core import rig as crig
         return crig.apply_joint_overrides(self.default_joints(), self.override_list())
 
     def override_list(self) -> list:
-        from core import rig as crig
+        from splineskin.core import rig as crig
         return [crig.JointOverride(spline=s, joint=j, kind=k, pinned=p)
                 for (s, j), (k, p) in sorted(self.overrides.items())]
 
@@ -195,7 +195,7 @@ class EditorDocument(QObject):
 
     def load_svg(self, path: str | Path):
         """Load an SVG file (raises SvgError) and start a session on it."""
-        from core import svgdoc
+        from splineskin.core.svg import document as svgdoc
         doc = svgdoc.load(str(path))
         self.set_source(doc, path)
         for w in getattr(doc, "warnings", []) or []:
@@ -216,8 +216,8 @@ class EditorDocument(QObject):
 
     def apply_rig(self, rig) -> None:
         """Take handles, transforms, joints and settings from a core.rig.Rig."""
-        from core import pipeline
-        from core import rig as crig
+        from splineskin.core import pipeline
+        from splineskin.core import rig as crig
         if getattr(rig, "reference_paths", False):
             rig = pipeline.native_rig(self.source, rig)
         w = dict(rig.weights or {})
@@ -247,7 +247,7 @@ class EditorDocument(QObject):
 
     def to_rig(self, source_info: dict | None = None):
         """The session as a core.rig.Rig (handles, transforms, joints, settings, source)."""
-        from core import rig as crig
+        from splineskin.core import rig as crig
         src = source_info
         if src is None and self.source is not None:
             src = {"name": Path(self.source.name or "drawing.svg").name,
@@ -324,7 +324,7 @@ class EditorDocument(QObject):
         """
         if self.source is None or self.is_identity():
             return False
-        from core import svgdoc
+        from splineskin.core.svg import document as svgdoc
         joints = self.current_joints()
         data = svgdoc.save(self.source, self.per_spline())
         new = svgdoc.load(data, name=self.source.name)
@@ -391,7 +391,7 @@ class EditorDocument(QObject):
 
     def set_joint(self, spline: int, joint: int, kind: str, pinned: bool) -> None:
         """Override the kind / pin of one joint (removes the override when it is the default)."""
-        from core import joints as cj
+        from splineskin.core.skin2d import joints as cj
         if kind not in cj.JOINT_KINDS:
             raise ValueError(f"joint kind must be one of {cj.JOINT_KINDS}, got {kind!r}")
         default = self.default_joints()[spline][joint]

@@ -25,8 +25,8 @@ from PySide6.QtCore import QPointF, Qt
 from PySide6.QtGui import QActionGroup
 from PySide6.QtWidgets import QMenu
 
-from app import commands
-from core.errors import SplineSkinError
+from splineskin.app import commands
+from splineskin.core.errors import SplineSkinError
 
 #: A modifier-drag that starts this close to the handle (px) maps horizontal motion to
 #: rotation / scale (the pointer's angle about the handle is meaningless there).

@@ -410,7 +410,7 @@ class CurveErrorItem(QGraphicsItem):
         errors = np.asarray(errors, dtype=np.float64)
         self.max_error = float(errors.max()) if len(errors) else 0.0
         t = np.linspace(0, 1, 12)
-        from core import bezier
+        from splineskin.core.geometry import bezier
         samples = bezier.evaluate(points, t)
         b = np.minimum((np.clip(errors / max(scale, 1e-12), 0, 1) * self.BINS).astype(int),
                        self.BINS - 1)
@@ -439,7 +439,7 @@ class CurveErrorItem(QGraphicsItem):
 
 
 def viewbox_qtransform(T: np.ndarray) -> QTransform:
-    from app.style import qtransform
+    from splineskin.app.paint import qtransform
     return qtransform(T)
 
 

@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.values import EditorSettings
-from app.workers import Request
+from splineskin.app.values import EditorSettings
+from splineskin.app.workers import Request
 
 
 def precompute_request(source, handles: np.ndarray, settings: EditorSettings, overrides: list,
@@ -28,7 +28,7 @@ def precompute_request(source, handles: np.ndarray, settings: EditorSettings, ov
     ``core.rig.JointOverride``, ``key`` the document's ``rest_key()`` for this state (the
     request's context). Cost of the job: the meshing, weights and precompute, seconds.
     """
-    from core import pipeline
+    from splineskin.core import pipeline
     handles = handles.copy()
     s = settings
 
@@ -62,7 +62,7 @@ def refine_request(deformer, transforms: np.ndarray, key: tuple | None,
 
     Context: ``(key, T)``, as for :func:`flexible_request`.
     """
-    from core import adaptive
+    from splineskin.core.skin2d import adaptive
     d, T, s = deformer, transforms.copy(), settings
 
     def job(progress, cancelled):

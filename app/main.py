@@ -55,7 +55,7 @@ def run_editor(file=None, rig=None, screenshot=None, size="1280x800") -> int:
     if screenshot and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
         os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
     app = application()
-    from app.main_window import SAMPLE, MainWindow
+    from splineskin.app.window import SAMPLE, MainWindow
     win = MainWindow(quiet=bool(screenshot))
 
     def hook(exc_type, exc, tb):

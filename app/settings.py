@@ -14,7 +14,7 @@ from PySide6.QtCore import QSettings, Signal
 from PySide6.QtWidgets import (QCheckBox, QComboBox, QDockWidget, QDoubleSpinBox, QFormLayout,
                                QLabel, QSpinBox, QWidget)
 
-from app.document import MEASURES, WEIGHT_KINDS, EditorSettings
+from splineskin.app.document import MEASURES, WEIGHT_KINDS, EditorSettings
 
 ORGANISATION = "SplineSkin"
 APPLICATION = "SplineSkin"

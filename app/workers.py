@@ -32,7 +32,7 @@ from typing import Any, Callable
 
 from PySide6.QtCore import QObject, QThread, Signal
 
-from core.errors import Cancelled, SplineSkinError
+from splineskin.core.errors import Cancelled, SplineSkinError
 
 #: A job: ``fn(progress, cancelled) -> result``; progress(fraction 0..1, label).
 JobFn = Callable[[Callable[[float, str], None], Callable[[], bool]], Any]

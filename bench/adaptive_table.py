@@ -14,9 +14,10 @@ import time
 from pathlib import Path
 
 
-import core  # noqa: F401
-from core import adaptive, pipeline
-from core.cli_skin import load_drawing
+import splineskin.core  # noqa: F401
+from splineskin.core.skin2d import adaptive
+from splineskin.core import pipeline
+from splineskin.core.cli.skin import load_drawing
 
 PAPER = Path(__file__).resolve().parents[2] / "shared" / "paper"
 CASES = [

@@ -12,10 +12,9 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
-from core.cli3d import bench3d  # noqa: E402
-from core.obj import load_obj  # noqa: E402
+from splineskin.core.cli.surface import bench3d  # noqa: E402
+from splineskin.core.surface.obj import load_obj  # noqa: E402
 
 
 def main() -> int:

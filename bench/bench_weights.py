@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from core import weights
+from splineskin.core.weights import fields as weights
 
 PAPER = Path(__file__).resolve().parents[2] / "shared" / "paper"
 
@@ -23,7 +23,7 @@ def clam_points() -> np.ndarray | None:
     svg = PAPER / "clam-songrun" / "clam-songrun.svg"
     if not svg.exists():
         return None
-    from core import svgdoc
+    from splineskin.core.svg import document as svgdoc
     return svgdoc.load(svg).rest_points().reshape(-1, 2)
 
 

@@ -20,11 +20,10 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
-from core.obj import load_obj  # noqa: E402
-from core.skin3d import precompute  # noqa: E402
-from core.subdiv import limit_surface  # noqa: E402
+from splineskin.core.surface.obj import load_obj  # noqa: E402
+from splineskin.core.surface.skinning import precompute  # noqa: E402
+from splineskin.core.surface.subdiv import limit_surface  # noqa: E402
 
 
 def rot_y(angle: float) -> np.ndarray:

@@ -28,11 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 
-from core import svgdoc  # noqa: E402
-from core.errors import SvgError  # noqa: E402
+from splineskin.core.svg import document as svgdoc  # noqa: E402
+from splineskin.core.errors import SvgError  # noqa: E402
 
 DEFAULT_ROOTS = ["/usr/share", "/usr/lib/python3", "/root/.rustup", "/usr/local/share",
                  "/opt"]

@@ -4,7 +4,7 @@
 
 Runs ``splineskin bench``'s measurement (core.cli_skin.run_bench) on the paper's clam, octopus
 and seven turtles (from ../shared/paper, skipped when absent), the project's shell sample and a
-10,000-curve page of glyph outlines (bench/make_glyph_page.py, generated on first use), with
+10,000-curve page of glyph outlines (tools/make_glyph_page.py, generated on first use), with
 Shepard (3 handles, as the reference's numbers) and BBW (4 handles). Prints a Markdown table.
 Never part of the tests.
 """
@@ -17,8 +17,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-import core  # noqa: F401  (single-threaded BLAS before numpy loads)
-from core.cli_skin import format_table, load_drawing, run_bench
+import splineskin.core  # noqa: F401  (single-threaded BLAS before numpy loads)
+from splineskin.core.cli.skin import format_table, load_drawing, run_bench
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT.parent / "shared" / "paper"
@@ -32,7 +32,7 @@ def inputs():
         yield "seven turtles", PAPER / "turtle-seven-stack" / "before" / "turtles-seven-deformation.json"
     glyphs = ROOT / "bench" / "cache" / "glyphs10k.svg"
     if not glyphs.exists():
-        subprocess.run([sys.executable, str(ROOT / "bench" / "make_glyph_page.py"), str(glyphs)],
+        subprocess.run([sys.executable, str(ROOT / "tools" / "make_glyph_page.py"), str(glyphs)],
                        check=True)
     yield "glyphs 10k", glyphs
 

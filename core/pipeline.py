@@ -18,11 +18,11 @@ from typing import Callable
 
 import numpy as np
 
-from core import baselines
-from core.errors import RigError, SolverError
-from core.joints import infer_joints, joint_count
-from core.rig import JointOverride, Rig, apply_joint_overrides
-from core.skinning import SkinningOperator, precompute
+from splineskin.core.skin2d import baselines
+from splineskin.core.errors import RigError, SolverError
+from splineskin.core.skin2d.joints import infer_joints, joint_count
+from splineskin.core.rig import JointOverride, Rig, apply_joint_overrides
+from splineskin.core.skin2d.operator import SkinningOperator, precompute
 
 
 @dataclass
@@ -104,7 +104,7 @@ def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 30
     Raises WeightsError, SolverError, RigError (bad overrides), Cancelled.
     Thread: any; slow (run it off the UI thread).
     """
-    from core.weights import compute_weights
+    from splineskin.core.weights.fields import compute_weights
 
     t0 = time.perf_counter()
     rest, offsets, closed = _rest_of(doc_or_rest)
@@ -126,7 +126,7 @@ def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 30
     timings["weights"] = t_weights
     timings.update({f"solver_{k}": v for k, v in op.timings.items()})
     timings["precompute"] = time.perf_counter() - t0
-    from core.joints import Joint
+    from splineskin.core.skin2d.joints import Joint
 
     effective = [[Joint(k, p) for k, p in zip(ks, ps)] for ks, ps in zip(op.param.kinds, op.param.pinned)]
     return Deformer(rest=rest, offsets=offsets, closed=closed, joints=effective, handles=handles,

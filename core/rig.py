@@ -28,8 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
-from core.errors import RigError
-from core.joints import JOINT_KINDS
+from splineskin.core.errors import RigError
+from splineskin.core.geometry import affine
+from splineskin.core.skin2d.joints import JOINT_KINDS
 
 FORMAT = "splineskin-rig"
 VERSION = 1
@@ -115,19 +116,6 @@ def _vector(v, n: int, what: str) -> np.ndarray:
     return np.array([_number(x, f"{what}[{i}]") for i, x in enumerate(v)])
 
 
-def matrix_from_abcdef(m) -> np.ndarray:
-    """SVG matrix (a,b,c,d,e,f) → (2,3) [[a,c,e],[b,d,f]]."""
-    a, b, c, d, e, f = m
-    return np.array([[a, c, e], [b, d, f]], dtype=np.float64)
-
-
-def abcdef_from_matrix(T) -> list[float]:
-    """(2,3) [[a,c,e],[b,d,f]] → [a,b,c,d,e,f]."""
-    T = np.asarray(T, dtype=np.float64)
-    return [float(T[0, 0]), float(T[1, 0]), float(T[0, 1]), float(T[1, 1]), float(T[0, 2]),
-            float(T[1, 2])]
-
-
 def _check_transform(T: np.ndarray, what: str) -> np.ndarray:
     det = T[0, 0] * T[1, 1] - T[0, 1] * T[1, 0]
     scale = max(1.0, float(np.abs(T[:, :2]).max()))
@@ -146,7 +134,7 @@ def _parse_handles(raw, where="handles") -> list[Handle]:
         if "position" not in h:
             raise RigError(f"{where}[{i}] has no 'position'")
         pos = _vector(h["position"], 2, f"{where}[{i}].position")
-        T = matrix_from_abcdef(_vector(h.get("transform", list(IDENTITY)), 6,
+        T = affine.from_abcdef(_vector(h.get("transform", list(IDENTITY)), 6,
                                        f"{where}[{i}].transform"))
         out.append(Handle(pos, _check_transform(T, f"{where}[{i}].transform")))
     return out
@@ -260,7 +248,7 @@ def rig_to_dict(rig: Rig) -> dict:
         "format": FORMAT,
         "version": VERSION,
         "handles": [{"position": [float(h.position[0]), float(h.position[1])],
-                     "transform": abcdef_from_matrix(h.transform)} for h in rig.handles],
+                     "transform": affine.to_abcdef(h.transform)} for h in rig.handles],
         "weights": dict(rig.weights),
         "solve": rig.solve,
         "joints": [{"spline": j.spline, "joint": j.joint, "kind": j.kind, "pinned": j.pinned}
@@ -283,7 +271,7 @@ def rig_to_json(rig: Rig) -> str:
 
 def save_rig(rig: Rig, path) -> None:
     """Write ``rig`` to ``path`` atomically (temporary file in the same folder, then rename)."""
-    from core.fileio import write_atomic
+    from splineskin.core.fileio import write_atomic
 
     write_atomic(os.fspath(path), rig_to_json(rig).encode("utf-8"))
 
@@ -322,7 +310,7 @@ def reference_rig_from_dict(data: dict, where: str = "reference rig") -> tuple[R
                 raise RigError(f"gHandles[{i}].transform must be an object with a..f")
             m = [_number(t.get(key, dflt), f"gHandles[{i}].transform.{key}")
                  for key, dflt in zip("abcdef", IDENTITY)]
-            handles.append(Handle(pos, _check_transform(matrix_from_abcdef(m), f"gHandles[{i}].transform")))
+            handles.append(Handle(pos, _check_transform(affine.from_abcdef(m), f"gHandles[{i}].transform")))
         kind = data.get("weightFunction", "bbw")
         if kind not in WEIGHT_KINDS:
             raise RigError(f"weightFunction must be one of {', '.join(WEIGHT_KINDS)}, got {kind!r}")
@@ -360,7 +348,7 @@ def reference_rig_from_dict(data: dict, where: str = "reference rig") -> tuple[R
 
 def apply_joint_overrides(default_joints, overrides) -> list[list]:
     """Default joints (per spline lists) with ``overrides`` applied; RigError if out of range."""
-    from core.joints import Joint
+    from splineskin.core.skin2d.joints import Joint
 
     out = [list(js) for js in default_joints]
     for o in overrides:

@@ -11,7 +11,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-import app  # noqa: E402,F401  (PySide6 refcount workaround, see app/__init__.py)
+import splineskin.app  # noqa: E402,F401  (PySide6 refcount workaround, see app/__init__.py)
 
 SAMPLES = Path(__file__).resolve().parents[2] / "sample_svgs"
 
@@ -30,7 +30,7 @@ def temp_settings(tmp_path, monkeypatch):
 @pytest.fixture
 def make_window(qtbot):
     """``make_window(path=shell.svg, synchronous=True)`` → an open, shown, fitted MainWindow."""
-    from app.main_window import MainWindow
+    from splineskin.app.window import MainWindow
     made = []
 
     def make(path=SAMPLES / "shell.svg", synchronous=True):

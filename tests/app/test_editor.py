@@ -8,7 +8,7 @@ import pytest
 from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QMessageBox
 
-from core import svgdoc
+from splineskin.core.svg import document as svgdoc
 
 SAMPLES = Path(__file__).resolve().parents[2] / "sample_svgs"
 
@@ -243,7 +243,7 @@ def test_unsaved_changes_prompt_on_close(make_window, mouse_for):
 
 
 def test_recent_files_are_kept_in_temporary_settings(make_window, temp_settings):
-    from app.settings import recent_files
+    from splineskin.app.settings import recent_files
     make_window(SAMPLES / "shell.svg")
     assert recent_files()[0].endswith("shell.svg")
     assert any(temp_settings.rglob("*.ini"))
@@ -258,7 +258,7 @@ def test_inspector_typed_values_set_the_transform(make_window, mouse_for):
     insp.x.setValue(150.0)
     insp.angle.setValue(90.0)
     insp._edited()
-    from app.document import decompose
+    from splineskin.app.document import decompose
     pos, ang, sc = decompose(win.doc.transforms[0], win.doc.handles[0])
     np.testing.assert_allclose(pos, [150.0, 150.0], atol=1e-9)
     assert np.degrees(ang) == pytest.approx(90.0) and sc == pytest.approx(1.0)
@@ -296,7 +296,7 @@ def test_precompute_runs_in_the_worker_while_the_event_loop_turns(make_window, q
                                                                    monkeypatch):
     import threading
     from PySide6.QtCore import QTimer
-    from core import pipeline
+    from splineskin.core import pipeline
     win = make_window(synchronous=False)
     threads = []
     real = pipeline.build
@@ -327,7 +327,7 @@ def test_precompute_runs_in_the_worker_while_the_event_loop_turns(make_window, q
 def test_screenshot_command(tmp_path, qapp, monkeypatch):
     import sys
     from PySide6.QtGui import QImage
-    from app.main import run_editor
+    from splineskin.app.main import run_editor
     monkeypatch.setattr(sys, "excepthook", sys.excepthook)
     out = tmp_path / "shot.png"
     assert run_editor(str(SAMPLES / "shell.svg"), screenshot=str(out), size="1100x720") == 0
@@ -339,7 +339,8 @@ def test_screenshot_command(tmp_path, qapp, monkeypatch):
 
 
 def test_reference_rig_import_matches_headless_replay(make_window, paper_dir):
-    from core import pipeline, rig as crig
+    from splineskin.core import pipeline
+    from splineskin.core import rig as crig
     ref = paper_dir / "clam-songrun" / "clam-Our-shepard" / "clam-songrun-deformation.json"
     win = make_window(ref)
     assert win.doc.operator_ready, win.messages

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from PySide6.QtGui import QColor, QPainterPath
 
-from app.items import PathBuilder, polyline_path
-from app.style import GradientResolver, make_paint, parse_color, parse_length
+from splineskin.app.items import PathBuilder, polyline_path
+from splineskin.app.paint import GradientResolver, make_paint, parse_color, parse_length
 
 I = np.array([[1.0, 0, 0], [0, 1.0, 0]])
 
@@ -102,8 +102,8 @@ def test_polyline_path(qapp):
 
 
 def test_static_backdrop_shows_text_but_hides_the_deformed_art(qapp, make_window):
-    from app.items import static_backdrop_svg
-    from core import svgdoc
+    from splineskin.app.items import static_backdrop_svg
+    from splineskin.core.svg import document as svgdoc
     from tests.conftest import SAMPLE_DIR
 
     doc = svgdoc.load(SAMPLE_DIR / "shell.svg")

@@ -5,8 +5,8 @@ import threading
 
 import pytest
 
-from app.workers import Request, Worker
-from core.errors import Cancelled, SvgError
+from splineskin.app.workers import Request, Worker
+from splineskin.core.errors import Cancelled, SvgError
 
 
 def test_synchronous_mode_runs_in_the_callers_thread(qapp):

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from core import bezier
-from core.joints import Joint
+from splineskin.core.geometry import bezier
+from splineskin.core.skin2d.joints import Joint
 
 IDENTITY = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 

@@ -4,10 +4,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core import adaptive, bezier, pipeline
-from core import rig as rigmod
-from core import svgdoc
-from core.rig import Handle, Rig
+from splineskin.core.skin2d import adaptive
+from splineskin.core.geometry import bezier
+from splineskin.core import pipeline
+from splineskin.core import rig as rigmod
+from splineskin.core.svg import document as svgdoc
+from splineskin.core.rig import Handle, Rig
 from tests.core.solver_cases import IDENTITY, drawing, handles_for
 
 

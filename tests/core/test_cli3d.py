@@ -8,11 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.cli import main
-from core.cli3d import parse_rig3d, rig3d_json
-from core.errors import RigError
-from core.obj import load_obj
-from core.skin3d import farthest_point_handles
+from splineskin.core.cli.main import main
+from splineskin.core.cli.surface import parse_rig3d, rig3d_json
+from splineskin.core.errors import RigError
+from splineskin.core.surface.obj import load_obj
+from splineskin.core.surface.skinning import farthest_point_handles
 
 CAGES = Path(__file__).resolve().parents[2] / "resources" / "cages"
 ID12 = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0]

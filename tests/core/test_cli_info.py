@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from core import cli_svg
+from splineskin.core.cli import info as cli_svg
 
 HERE = Path(__file__).resolve().parent
 SHELL = HERE.parents[1] / "sample_svgs" / "shell.svg"
@@ -59,7 +59,7 @@ def test_info_reports_warnings(tmp_path, capsys):
 
 
 def test_info_through_main(capsys):
-    from core.cli import main
+    from splineskin.core.cli.main import main
 
     assert main(["info", str(SHELL), "--json"]) == 0
     info = json.loads(capsys.readouterr().out)
@@ -76,7 +76,7 @@ def test_info_through_main(capsys):
      "'bad'"),
 ])
 def test_bad_input_is_one_line_exit_2(tmp_path, capsys, content, message):
-    from core.cli import main
+    from splineskin.core.cli.main import main
 
     f = tmp_path / "in.svg"
     if content is not None:

@@ -6,8 +6,10 @@ import json
 import numpy as np
 import pytest
 
-from core import bezier, svgdoc
-from core.cli import main
+from splineskin.core.geometry import affine
+from splineskin.core.geometry import bezier
+from splineskin.core.svg import document as svgdoc
+from splineskin.core.cli.main import main
 
 
 def run(argv, capsys):
@@ -44,7 +46,7 @@ def test_deform_with_a_rig_moves_the_art_affinely(tmp_path, sample_dir, capsys):
     assert rc == 0, err and "wrote" in text
     T = np.array([[A[0], A[2], A[4]], [A[1], A[3], A[5]]])
     got = svgdoc.load(out).rest_points()
-    np.testing.assert_allclose(got, bezier.apply_affine(T, doc.rest_points()), atol=1e-6)
+    np.testing.assert_allclose(got, affine.apply(T, doc.rest_points()), atol=1e-6)
     # flexible and adaptive variants run too
     for extra in (["--solve", "flexible"], ["--max-error", "0.5", "--weights", "bbw"]):
         rc, _, err = run(["deform", str(src), "--rig", str(rig), "-o", str(out)] + extra, capsys)
@@ -83,7 +85,8 @@ def test_reference_rig_runs_unchanged(tmp_path, paper_dir, capsys):
     out = tmp_path / "clam.svg"
     rc, text, err = run(["deform", "--rig", str(rig), "-o", str(out)], capsys)
     assert rc == 0, err
-    from core import compare, pipeline
+    from splineskin.core.geometry import compare
+    from splineskin.core import pipeline
     ours, ref = svgdoc.load(out), svgdoc.load(rig.parent / "clam-songrun.svg")
     for a, b in zip(pipeline.reference_path_splines(ours), pipeline.reference_path_splines(ref)):
         assert compare.hausdorff(ours.splines[a].points, ref.splines[b].points) <= 1.0

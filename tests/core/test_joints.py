@@ -4,8 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core import bezier
-from core.joints import (
+from splineskin.core.geometry import bezier
+from splineskin.core.skin2d.joints import (
     Joint,
     end_tangent_slot,
     infer_joints,

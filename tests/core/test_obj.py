@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.errors import ObjError
-from core.obj import MAX_VERTICES, load_obj, obj_text, parse_obj, save_obj
+from splineskin.core.errors import ObjError
+from splineskin.core.surface.obj import MAX_VERTICES, load_obj, obj_text, parse_obj, save_obj
 
 CAGES = Path(__file__).resolve().parents[2] / "resources" / "cages"
 
@@ -108,7 +108,7 @@ def test_load_names_the_file_and_missing_files(tmp_path):
 
 
 def test_vertex_limit_is_enforced(monkeypatch):
-    import core.obj as obj
+    import splineskin.core.surface.obj as obj
 
     monkeypatch.setattr(obj, "MAX_VERTICES", 3)
     with pytest.raises(ObjError, match="more than 3 vertices"):
@@ -123,7 +123,7 @@ def test_bundled_cages_are_valid_and_varied():
     assert 3900 <= creature.n_vertices <= 4200
     sizes = set(creature.face_sizes.tolist())
     assert {3, 4}.issubset(sizes) and max(sizes) > 4              # triangles and n-gons
-    from core.subdiv import Topology
+    from splineskin.core.surface.subdiv import Topology
     topo = Topology.build(creature.n_vertices, creature.face_vertices, creature.face_offsets)
     assert {3, 5} <= set(topo.valence.tolist())                   # extraordinary vertices
     assert np.count_nonzero(topo.boundary_edge) == 0               # closed

@@ -4,9 +4,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core import baselines, bezier, compare, pipeline, svgdoc
-from core import rig as rigmod
-from core.rig import Handle, Rig
+from splineskin.core.geometry import affine
+from splineskin.core.skin2d import baselines
+from splineskin.core.geometry import bezier
+from splineskin.core.geometry import compare
+from splineskin.core import pipeline
+from splineskin.core.svg import document as svgdoc
+from splineskin.core import rig as rigmod
+from splineskin.core.rig import Handle, Rig
 
 
 def case(paper_dir, name):
@@ -90,7 +95,7 @@ def test_one_affine_on_every_handle_moves_the_clam_exactly(paper_dir, kind):
         rig = Rig(handles=[Handle(np.array(p, float), A) for p in pos], weights={"kind": kind},
                   solve=solve)
         X = np.concatenate(pipeline.deform(doc, rig))
-        image = bezier.apply_affine(A, rest)
+        image = affine.apply(A, rest)
         assert np.abs(X - image).max() <= 1e-6 * np.abs(image).max()
 
 
@@ -119,7 +124,7 @@ def test_general_affine_moves_the_clam_exactly_with_c0_joints(paper_dir):
         rig = Rig(handles=[Handle(lo + (hi - lo) * f, A) for f in (0.2, 0.5, 0.8)],
                   weights={"kind": kind}, joints=c0)
         X = np.concatenate(pipeline.deform(doc, rig))
-        assert np.abs(X - bezier.apply_affine(A, rest)).max() <= 1e-6 * np.abs(rest).max()
+        assert np.abs(X - affine.apply(A, rest)).max() <= 1e-6 * np.abs(rest).max()
 
 
 @pytest.mark.parametrize("kind", ["shepard", "bbw", "harmonic"])
@@ -132,5 +137,5 @@ def test_lbs_target_of_the_clam_is_exactly_any_affine_image(paper_dir, kind):
     d = pipeline.build(doc, pos, weights=kind)
     A = np.array([[1.3, -0.4, 12.0], [0.25, 0.8, -7.0]])
     target = d.operator.lbs_target(np.tile(A, (len(pos), 1, 1)), samples=50)
-    expect = bezier.apply_affine(A, bezier.evaluate(rest, np.linspace(0, 1, 50)))
+    expect = affine.apply(A, bezier.evaluate(rest, np.linspace(0, 1, 50)))
     assert np.abs(target - expect).max() <= 1e-9 * np.abs(expect).max()

@@ -4,8 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core import region
-from core.errors import WeightsError
+from splineskin.core.weights import mesh as region
+from splineskin.core.errors import WeightsError
 
 
 def signed_areas(V, F):

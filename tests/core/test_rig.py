@@ -6,10 +6,10 @@ import json
 import numpy as np
 import pytest
 
-from core import rig as rigmod
-from core.errors import RigError
-from core.joints import Joint
-from core.rig import Handle, JointOverride, Rig
+from splineskin.core import rig as rigmod
+from splineskin.core.errors import RigError
+from splineskin.core.skin2d.joints import Joint
+from splineskin.core.rig import Handle, JointOverride, Rig
 
 
 def minimal(**extra):

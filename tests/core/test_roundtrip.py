@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core import bezier, svgdoc
+from splineskin.core.geometry import bezier
+from splineskin.core.svg import document as svgdoc
 
 HERE = Path(__file__).resolve().parent
 SAMPLES = sorted((HERE.parents[1] / "sample_svgs").glob("*.svg"))

@@ -6,11 +6,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.errors import Cancelled, ObjError, WeightsError
-from core.obj import load_obj
-from core.skin3d import (compute_weights3d, farthest_point_handles, precompute,
+from splineskin.core.errors import Cancelled, ObjError, WeightsError
+from splineskin.core.surface.obj import load_obj
+from splineskin.core.surface.skinning import (compute_weights3d, farthest_point_handles, precompute,
                          shepard_weights)
-from core.subdiv import PolyMesh, limit_surface
+from splineskin.core.surface.subdiv import PolyMesh, limit_surface
 
 CAGES = Path(__file__).resolve().parents[2] / "resources" / "cages"
 

@@ -4,10 +4,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core import baselines, bezier, skinning
-from core.errors import SolverError
-from core.joints import Joint
-from core.weights import compute_weights
+from splineskin.core.geometry import affine
+from splineskin.core.skin2d import baselines
+from splineskin.core.geometry import bezier
+from splineskin.core.skin2d import operator as skinning
+from splineskin.core.errors import SolverError
+from splineskin.core.skin2d.joints import Joint
+from splineskin.core.weights.fields import compute_weights
 from tests.core.solver_cases import (
     IDENTITY,
     all_joints,
@@ -67,7 +70,7 @@ def test_one_affine_on_all_handles_gives_the_affine_image(art, field, kind):
     op = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, kind), field)
     A = SHEAR if kind in ("free", "C0") else SIMILARITY
     T = np.tile(A, (len(field.handles), 1, 1))
-    image = bezier.apply_affine(A, rest)
+    image = affine.apply(A, rest)
     assert rel_err(op.solve(T), image) <= 1e-6
     assert rel_err(op.solve_flexible(T).points, image) <= 1e-6
 
@@ -77,7 +80,7 @@ def test_general_affine_image_with_collinear_smooth_joints(field, kind):
     rest = circle_spline(8, wobble=0.2)          # tangents exactly collinear at every joint
     op = skinning.precompute(rest, [0, 8], [True], [[Joint(kind)] * 8], field)
     T = np.tile(SHEAR, (len(field.handles), 1, 1))
-    image = bezier.apply_affine(SHEAR, rest)
+    image = affine.apply(SHEAR, rest)
     assert rel_err(op.solve(T), image) <= 1e-6
     assert rel_err(op.solve_flexible(T).points, image) <= 1e-6
 
@@ -173,7 +176,7 @@ def test_arclength_measure_identity_and_affine(art):
                              measure="arclength")
     A = np.array([[0.9, 0.3, 5.0], [-0.3, 0.9, 2.0]])
     assert rel_err(op.solve(np.tile(IDENTITY, (4, 1, 1))), rest) <= 1e-9
-    assert rel_err(op.solve(np.tile(A, (4, 1, 1))), bezier.apply_affine(A, rest)) <= 1e-6
+    assert rel_err(op.solve(np.tile(A, (4, 1, 1))), affine.apply(A, rest)) <= 1e-6
     T = random_transforms(4, seed=4)
     lengths = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "C1"), field)
     assert np.abs(op.solve(T) - lengths.solve(T)).max() > 1e-6   # the measure matters
@@ -280,7 +283,7 @@ def test_lbs_target_and_errors(art):
     A = SIMILARITY   # the square's C1 corners can only follow an angle-preserving map
     T = np.tile(A, (4, 1, 1))
     target = op.lbs_target(T, samples=16)
-    np.testing.assert_allclose(target, bezier.evaluate(bezier.apply_affine(A, rest),
+    np.testing.assert_allclose(target, bezier.evaluate(affine.apply(A, rest),
                                                        np.linspace(0, 1, 16)), atol=1e-9)
     assert op.curve_errors(op.solve(T), T).max() < 1e-9
     T2 = random_transforms(4, seed=12, scale=0.8, shift=30)

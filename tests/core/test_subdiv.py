@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.obj import load_obj
-from core.subdiv import (PolyMesh, Topology, limit_mask, limit_surface, quad_areas, refine,
+from splineskin.core.surface.obj import load_obj
+from splineskin.core.surface.subdiv import (PolyMesh, Topology, limit_mask, limit_surface, quad_areas, refine,
                          triangulate_quads, vertex_areas)
 
 CAGES = Path(__file__).resolve().parents[2] / "resources" / "cages"

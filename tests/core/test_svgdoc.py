@@ -8,10 +8,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core import bezier, svgdoc, svgxml
-from core import transform as tf
-from core.errors import SvgError
-from core.fileio import write_atomic
+from splineskin.core.geometry import bezier
+from splineskin.core.svg import document as svgdoc
+from splineskin.core.svg import xmltree as svgxml
+from splineskin.core.geometry import affine
+from splineskin.core.svg import transform as tf
+from splineskin.core.errors import SvgError
+from splineskin.core.fileio import write_atomic
 
 HERE = Path(__file__).resolve().parent
 SAMPLES = HERE.parents[1] / "sample_svgs"
@@ -47,7 +50,7 @@ def test_viewbox_and_size():
     doc = svgdoc.load(svg('<path d="M0 0 L10 10"/>', 'width="2in" height="96" viewBox="-10 0 20 10"'))
     assert (doc.width, doc.height) == (192.0, 96.0)
     # meet: scale min(192/20, 96/10) = 9.6, centred horizontally
-    np.testing.assert_allclose(doc.viewbox_transform, tf.matrix(9.6, 0, 0, 9.6, 96 + 0, 0))
+    np.testing.assert_allclose(doc.viewbox_transform, affine.matrix(9.6, 0, 0, 9.6, 96 + 0, 0))
     # the splines stay in user coordinates (viewBox not applied)
     np.testing.assert_allclose(doc.rest_points()[0, 3], [10, 10])
     doc = svgdoc.load(svg('<path d="M0 0 L10 10"/>', 'viewBox="0 0 40 20"'))
@@ -78,7 +81,7 @@ NESTED = '''
 def _flattened_twin() -> bytes:
     ctm = tf.parse_transform("translate(30 -4) rotate(25 10 10) scale(1.5 0.7) "
                              "matrix(0.9 0.2 -0.3 1.1 5 6) skewX(12) translate(3 1)")
-    pts = tf.apply(ctm, np.array([[0, 0], [10, 0], [20, 10], [20, 20], [0, 25]], float))
+    pts = affine.apply(ctm, np.array([[0, 0], [10, 0], [20, 10], [20, 20], [0, 25]], float))
     f = [f"{v:.17g}" for v in pts.reshape(-1)]
     d = f"M{f[0]} {f[1]} C{f[2]} {f[3]} {f[4]} {f[5]} {f[6]} {f[7]} L{f[8]} {f[9]} Z"
     return svg(f'<path id="p" d="{d}"/>')
@@ -91,7 +94,7 @@ def test_nested_transforms_load_like_the_flattened_twin():
     assert nested.closed_flags().tolist() == flat.closed_flags().tolist() == [True]
     # the CTM is kept per element
     np.testing.assert_allclose(
-        tf.apply(nested.elements[0].ctm, nested.elements[0].subpaths[0].points),
+        affine.apply(nested.elements[0].ctm, nested.elements[0].subpaths[0].points),
         nested.splines[0].points)
 
 
@@ -119,7 +122,7 @@ def test_singular_ctm_is_skipped_with_warning_and_refused_on_export():
     assert [e.id for e in doc.elements] == [None]
     assert any("<path id='flat'>: skipped" in w and "singular" in w for w in doc.warnings)
     # save refuses to map points through a singular CTM (defensive: load never makes one)
-    doc.elements[0].ctm = tf.scale(0.0, 1.0)
+    doc.elements[0].ctm = affine.scale(0.0, 1.0)
     assert svgdoc.save(doc, doc.rest_points()) == doc.source   # untouched: fine
     with pytest.raises(SvgError, match="cannot write <path> .*singular"):
         svgdoc.save(doc, doc.rest_points() + 1.0)

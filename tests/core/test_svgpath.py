@@ -8,8 +8,9 @@ import pytest
 from scipy.spatial import cKDTree
 from svgpathtools import Arc
 
-from core import bezier, svgpath
-from core.errors import SvgError
+from splineskin.core.geometry import bezier
+from splineskin.core.svg import pathdata as svgpath
+from splineskin.core.errors import SvgError
 
 
 def curves(d: str) -> list[np.ndarray]:

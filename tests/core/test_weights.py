@@ -6,8 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core import iglwrap, region, weights
-from core.errors import Cancelled, WeightsError
+from splineskin.core.weights import iglwrap
+from splineskin.core.weights import mesh as region
+from splineskin.core.weights import fields as weights
+from splineskin.core.errors import Cancelled, WeightsError
 
 PAPER = Path(__file__).resolve().parents[3] / "shared" / "paper"
 BUDGET = 600          # small meshes keep the file fast; the default budget is benchmarked
@@ -228,7 +230,7 @@ def clam_points():
     svg = PAPER / "clam-songrun" / "clam-songrun.svg"
     if not svg.exists():
         pytest.skip(f"paper test cases not found at {PAPER}")
-    from core import svgdoc
+    from splineskin.core.svg import document as svgdoc
     return svgdoc.load(svg).rest_points().reshape(-1, 2)
 
 

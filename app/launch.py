@@ -1,0 +1,69 @@
+"""The ``splineskin`` console entry: the editor, or a headless subcommand of ``splineskin.core.cli``.
+
+``splineskin``                  opens the editor (with a bundled sample)
+``splineskin FILE.svg``         opens the editor on FILE (``--screenshot OUT.png`` renders and exits)
+``splineskin info|deform|bench|deform3d|bench3d ...``  headless subcommands (no Qt import)
+
+This module lives in ``app`` so that the library never imports the editor: core's CLI knows
+only the headless subcommands, and Qt is imported only on the editor's path.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+from splineskin.core.cli.main import SUBCOMMANDS, main as headless_main
+from splineskin.core.errors import SplineSkinError
+
+
+def _editor_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="splineskin",
+        description="Open the SplineSkin editor. Headless subcommands: " + ", ".join(SUBCOMMANDS)
+        + " (see `splineskin COMMAND --help`).",
+    )
+    parser.add_argument("file", nargs="?", help="SVG file (or a *.skin.json rig) to open")
+    parser.add_argument("--rig", help="rig (*.skin.json or reference *-deformation.json) to load")
+    parser.add_argument("--screenshot", metavar="OUT.png",
+                        help="open offscreen, fit the drawing, save a screenshot of the window, exit")
+    parser.add_argument("--size", default="1280x800", help="window size for --screenshot (WxH)")
+    return parser
+
+
+def _bench_gui(argv: list[str]) -> int:
+    """``splineskin bench FILE --gui``: core's bench arguments, timed in the real editor."""
+    from splineskin.core.cli.main import build_parser
+
+    args = build_parser().parse_args(argv)
+    try:
+        from splineskin.app.bench_gui import run
+
+        return run(args)
+    except SplineSkinError as err:
+        print(f"splineskin: error: {err}", file=sys.stderr)
+        return 2
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``splineskin`` with ``argv`` (default ``sys.argv[1:]``) and return the exit code."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] == "bench" and "--gui" in argv:
+        return _bench_gui(argv)
+    if argv and (argv[0] in SUBCOMMANDS or argv[0] in ("-h", "--help")):
+        return headless_main(argv)
+    args = _editor_parser().parse_args(argv)
+    try:
+        from splineskin.app.main import run_editor  # Qt is imported only on this path
+
+        return run_editor(file=args.file, rig=args.rig, screenshot=args.screenshot,
+                          size=args.size)
+    except SplineSkinError as err:
+        print(f"splineskin: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("splineskin: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

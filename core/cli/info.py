@@ -1,0 +1,69 @@
+"""``splineskin info FILE.svg [--json]``: what a drawing is made of, before deforming it.
+
+Registered by ``core.cli`` through :func:`register`; no Qt import.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from splineskin.core.svg import document as svgdoc
+
+
+def register(subparsers) -> None:
+    """Add the ``info`` subcommand to an ``argparse`` subparsers object."""
+    p = subparsers.add_parser(
+        "info", help="describe an SVG: splines, curves, segment kinds, bounding box",
+        description="Load FILE.svg the way the deformer does and describe it: number of "
+                    "splines (sub-paths) and cubic curves, segment kinds before conversion, "
+                    "closed/open splines, bounding box of the control points (user units), "
+                    "warnings.")
+    p.add_argument("file", metavar="FILE.svg", help="SVG file to describe")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    p.set_defaults(func=run_info)
+
+
+def describe(doc: svgdoc.Document) -> dict:
+    """The ``info`` summary of a loaded document as a JSON-ready dict."""
+    closed = doc.closed_flags()
+    return {
+        "file": doc.name,
+        "sha256": doc.sha256,
+        "splines": len(doc.splines),
+        "curves": doc.curve_count(),
+        "closed": int(closed.sum()),
+        "open": int((~closed).sum()),
+        "elements": len(doc.elements),
+        "hidden_elements": sum(1 for e in doc.elements if e.hidden),
+        "segments": {k: int(v) for k, v in doc.segment_counts.items()},
+        "bbox": [float(v) for v in doc.bbox()],
+        "width": doc.width,
+        "height": doc.height,
+        "warnings": list(doc.warnings),
+    }
+
+
+def run_info(args: argparse.Namespace) -> int:
+    """Print the summary of ``args.file``; SvgError propagates to ``core.cli.main`` (exit 2)."""
+    info = describe(svgdoc.load(args.file))
+    out = sys.stdout
+    if args.json:
+        json.dump(info, out)
+        out.write("\n")
+        return 0
+    seg = ", ".join(f"{k} {v}" for k, v in info["segments"].items() if v) or "none"
+    x0, y0, x1, y1 = info["bbox"]
+    lines = [
+        f"file:      {info['file']}",
+        f"size:      {info['width']:g} x {info['height']:g} px",
+        f"splines:   {info['splines']} ({info['closed']} closed, {info['open']} open) "
+        f"in {info['elements']} elements"
+        + (f", {info['hidden_elements']} hidden" if info["hidden_elements"] else ""),
+        f"curves:    {info['curves']} cubic",
+        f"segments:  {seg} (before conversion to cubics)",
+        f"bbox:      [{x0:.6g}, {y0:.6g}, {x1:.6g}, {y1:.6g}] (user units)",
+    ]
+    lines += [f"warning:   {w}" for w in info["warnings"]]
+    out.write("\n".join(lines) + "\n")
+    return 0

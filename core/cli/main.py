@@ -1,0 +1,57 @@
+"""The headless ``splineskin`` subcommands: info, deform, bench, deform3d, bench3d.
+
+The console entry (``splineskin.app.launch``) hands these to :func:`main` and opens the editor
+for anything else. Domain errors (:class:`~splineskin.core.errors.SplineSkinError`) are printed
+as one line ``splineskin: error: ...`` and the process exits with code 2; nothing prints a
+traceback for bad input.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+
+from splineskin.core.cli import info, skin, surface
+from splineskin.core.errors import SplineSkinError
+
+SUBCOMMANDS = ("info", "deform", "bench", "deform3d", "bench3d")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every headless subcommand (each concept registers its own)."""
+    parser = argparse.ArgumentParser(
+        prog="splineskin",
+        description="Deform SVG art by skinning cubic Bezier splines (Liu, Jacobson, Gingold "
+        "2014). Without a subcommand, `splineskin [FILE]` opens the editor.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    info.register(sub)
+    skin.register(sub)
+    surface.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run one headless subcommand with ``argv`` (default ``sys.argv[1:]``); the exit code."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        args = build_parser().parse_args(argv)
+        if getattr(args, "func", None) is None:
+            build_parser().print_help()
+            return 2
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            rc = args.func(args)
+        for w in caught:
+            print(f"splineskin: warning: {w.message}", file=sys.stderr)
+        return int(rc or 0)
+    except SplineSkinError as err:
+        print(f"splineskin: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("splineskin: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,133 @@
+"""2D affine maps as (2,3) arrays: construction, composition, inversion, application.
+
+A map ``T`` (2,3) float64 is the SVG matrix ``[a c e; b d f]``, acting as
+``x' = a x + c y + e``, ``y' = b x + d y + f`` — the layout of SVG's ``transform``, of the
+rig's handle transforms and of the solver's ``(k,2,3)`` stacks. ``compose(A, B)`` applies ``B``
+first. The solver works with the same maps as complex coefficients, ``A z + e = α z + β z̄ + e``
+(:func:`complex_coefficients`).
+
+Example
+-------
+>>> apply(compose(translate(10, 0), scale(2)), [[1.0, 1.0]]).tolist()
+[[12.0, 2.0]]
+>>> to_abcdef(from_abcdef([1, 2, 3, 4, 5, 6]))
+[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+IDENTITY = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+
+
+def matrix(a: float, b: float, c: float, d: float, e: float, f: float) -> np.ndarray:
+    """The (2,3) transform of SVG ``matrix(a b c d e f)``."""
+    return np.array([[a, c, e], [b, d, f]], dtype=np.float64)
+
+
+def translate(tx: float, ty: float = 0.0) -> np.ndarray:
+    """(2,3) translation by (tx, ty)."""
+    return matrix(1.0, 0.0, 0.0, 1.0, tx, ty)
+
+
+def scale(sx: float, sy: float | None = None) -> np.ndarray:
+    """(2,3) scaling; ``sy`` defaults to ``sx`` as in SVG."""
+    return matrix(sx, 0.0, 0.0, sx if sy is None else sy, 0.0, 0.0)
+
+
+def rotate(degrees: float, cx: float = 0.0, cy: float = 0.0) -> np.ndarray:
+    """(2,3) rotation by ``degrees`` (clockwise on screen, SVG's y-down sense) about (cx, cy)."""
+    r = math.radians(degrees)
+    c, s = math.cos(r), math.sin(r)
+    R = matrix(c, s, -s, c, 0.0, 0.0)
+    if cx == 0.0 and cy == 0.0:
+        return R
+    return compose(translate(cx, cy), compose(R, translate(-cx, -cy)))
+
+
+def skew_x(degrees: float) -> np.ndarray:
+    """(2,3) SVG ``skewX(degrees)``."""
+    return matrix(1.0, 0.0, math.tan(math.radians(degrees)), 1.0, 0.0, 0.0)
+
+
+def skew_y(degrees: float) -> np.ndarray:
+    """(2,3) SVG ``skewY(degrees)``."""
+    return matrix(1.0, math.tan(math.radians(degrees)), 0.0, 1.0, 0.0, 0.0)
+
+
+def compose(A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """``A ∘ B`` (2,3): apply ``B`` first, then ``A``."""
+    A = np.asarray(A, dtype=np.float64)
+    B = np.asarray(B, dtype=np.float64)
+    if A.shape != (2, 3) or B.shape != (2, 3):
+        raise ValueError(f"transforms must be (2,3), got {A.shape} and {B.shape}")
+    out = np.empty((2, 3))
+    out[:, :2] = A[:, :2] @ B[:, :2]
+    out[:, 2] = A[:, :2] @ B[:, 2] + A[:, 2]
+    return out
+
+
+def determinant(T: np.ndarray) -> float:
+    """Determinant of the linear part of ``T`` (2,3)."""
+    T = np.asarray(T, dtype=np.float64)
+    with np.errstate(over="ignore"):
+        return float(T[0, 0] * T[1, 1] - T[0, 1] * T[1, 0])
+
+
+def is_singular(T: np.ndarray) -> bool:
+    """True when ``T`` (2,3) cannot be inverted reliably (|det| tiny relative to its entries)."""
+    T = np.asarray(T, dtype=np.float64)
+    size = float(np.abs(T[:, :2]).max())
+    if size == 0.0 or not math.isfinite(size):
+        return size == 0.0
+    return abs(determinant(T[:, :2] / size)) <= 1e-12  # scale-free: no overflow
+
+
+def invert(T: np.ndarray) -> np.ndarray:
+    """Inverse of ``T`` (2,3) → (2,3); ``ValueError`` when it is singular."""
+    T = np.asarray(T, dtype=np.float64)
+    if T.shape != (2, 3):
+        raise ValueError(f"transform must be (2,3), got {T.shape}")
+    if is_singular(T):
+        raise ValueError(f"transform {T.tolist()} is singular (det={determinant(T):g})")
+    L = np.linalg.inv(T[:, :2])
+    return np.concatenate([L, -(L @ T[:, 2])[:, None]], axis=1)
+
+
+def apply(T: np.ndarray, pts) -> np.ndarray:
+    """Apply ``T`` (2,3) to points (...,2) → (...,2)."""
+    T = np.asarray(T, dtype=np.float64)
+    pts = np.asarray(pts, dtype=np.float64)
+    return pts @ T[:, :2].T + T[:, 2]
+
+
+def max_scale(T: np.ndarray) -> float:
+    """Largest singular value of the linear part of ``T`` (how much it can stretch a length)."""
+    return float(np.linalg.norm(np.asarray(T, dtype=np.float64)[:, :2], 2))
+
+
+def from_abcdef(m) -> np.ndarray:
+    """SVG/rig order ``(a, b, c, d, e, f)`` → (2,3) ``[[a, c, e], [b, d, f]]``."""
+    a, b, c, d, e, f = (float(v) for v in m)
+    return matrix(a, b, c, d, e, f)
+
+
+def to_abcdef(T) -> list[float]:
+    """(2,3) ``[[a, c, e], [b, d, f]]`` → ``[a, b, c, d, e, f]`` (the inverse of :func:`from_abcdef`)."""
+    T = np.asarray(T, dtype=np.float64)
+    return [float(T[0, 0]), float(T[1, 0]), float(T[0, 1]), float(T[1, 1]), float(T[0, 2]),
+            float(T[1, 2])]
+
+
+def complex_coefficients(T: np.ndarray) -> np.ndarray:
+    """Complex coefficients (3k,) = (α_1..α_k, β_1..β_k, e_1..e_k) of maps ``T`` (k,2,3).
+
+    ``T_j z = α_j z + β_j z̄ + e_j`` for a point ``z = x + iy``; the solver's targets are linear
+    in these (see :mod:`splineskin.core.skin2d.operator`).
+    """
+    a, c, e = T[:, 0, 0], T[:, 0, 1], T[:, 0, 2]
+    b, d, f = T[:, 1, 0], T[:, 1, 1], T[:, 1, 2]
+    return np.concatenate([0.5 * ((a + d) + 1j * (b - c)), 0.5 * ((a - d) + 1j * (b + c)),
+                           e + 1j * f])

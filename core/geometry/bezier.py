@@ -1,0 +1,102 @@
+"""Cubic Bézier math on numpy arrays.
+
+Control points of many curves are stored as ``(S,4,2)`` float64 arrays (``S`` curves, four
+control points, x/y). Nothing here loops over curves in Python.
+
+Example
+-------
+>>> import numpy as np
+>>> P = np.array([[[0, 0], [1, 2], [3, 2], [4, 0]]], float)
+>>> evaluate(P, np.array([0.0, 1.0]))[0].tolist()
+[[0.0, 0.0], [4.0, 0.0]]
+"""
+from __future__ import annotations
+
+import numpy as np
+
+#: ∫₀¹ b(t) b(t)ᵀ dt for the cubic Bernstein basis b (exact).
+GRAM = np.array(
+    [[20, 10, 4, 1],
+     [10, 12, 9, 4],
+     [4, 9, 12, 10],
+     [1, 4, 10, 20]], dtype=np.float64) / 140.0
+
+#: Inverse of :data:`GRAM` (the paper's closed form).
+GRAM_INV = np.array(
+    [[16, -24, 16, -4],
+     [-24, 208 / 3, -172 / 3, 16],
+     [16, -172 / 3, 208 / 3, -24],
+     [-4, 16, -24, 16]], dtype=np.float64)
+
+
+def bernstein(t: np.ndarray) -> np.ndarray:
+    """Cubic Bernstein basis at parameters ``t`` (q,) → (q,4)."""
+    t = np.asarray(t, dtype=np.float64)
+    u = 1.0 - t
+    return np.stack([u * u * u, 3 * u * u * t, 3 * u * t * t, t * t * t], axis=-1)
+
+
+def bernstein_derivative(t: np.ndarray) -> np.ndarray:
+    """d/dt of the cubic Bernstein basis at ``t`` (q,) → (q,4)."""
+    t = np.asarray(t, dtype=np.float64)
+    u = 1.0 - t
+    return np.stack([-3 * u * u, 3 * u * u - 6 * u * t, 6 * u * t - 3 * t * t, 3 * t * t], axis=-1)
+
+
+def evaluate(P: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Points of curves ``P`` (S,4,2) at parameters ``t`` (q,) → (S,q,2)."""
+    return np.einsum("qi,sid->sqd", bernstein(t), np.asarray(P, dtype=np.float64))
+
+
+def derivative(P: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Tangents dP/dt of curves ``P`` (S,4,2) at ``t`` (q,) → (S,q,2)."""
+    return np.einsum("qi,sid->sqd", bernstein_derivative(t), np.asarray(P, dtype=np.float64))
+
+
+def gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss–Legendre nodes and weights on [0,1]: (n,), (n,); exact for degree 2n−1."""
+    x, w = np.polynomial.legendre.leggauss(int(n))
+    return 0.5 * (x + 1.0), 0.5 * w
+
+
+def arc_lengths(P: np.ndarray, n: int = 16) -> np.ndarray:
+    """Arc length of each curve ``P`` (S,4,2) → (S,), by ``n``-point Gauss–Legendre."""
+    t, w = gauss_legendre(n)
+    speed = np.linalg.norm(derivative(P, t), axis=-1)
+    return speed @ w
+
+
+def split(P: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """de Casteljau split of one cubic ``P`` (4,2) at ``t`` → (left (4,2), right (4,2)).
+
+    Exact: the two halves trace the same points as ``P`` (the rest shape never changes).
+    """
+    P = np.asarray(P, dtype=np.float64)
+    a = (1 - t) * P[:-1] + t * P[1:]
+    b = (1 - t) * a[:-1] + t * a[1:]
+    c = (1 - t) * b[0] + t * b[1]
+    left = np.array([P[0], a[0], b[0], c])
+    right = np.array([c, b[1], a[2], P[3]])
+    return left, right
+
+
+def line_to_cubic(a, b) -> np.ndarray:
+    """A line A→B as the cubic (A, A+(B−A)/3, A+2(B−A)/3, B) → (4,2); never zero-length handles."""
+    a = np.asarray(a, dtype=np.float64)
+    b = np.asarray(b, dtype=np.float64)
+    d = b - a
+    return np.array([a, a + d / 3.0, a + 2.0 * d / 3.0, b])
+
+
+def quad_to_cubic(p0, p1, p2) -> np.ndarray:
+    """Exact degree elevation of a quadratic (p0,p1,p2) → cubic (4,2)."""
+    p0, p1, p2 = (np.asarray(p, dtype=np.float64) for p in (p0, p1, p2))
+    return np.array([p0, p0 + 2.0 / 3.0 * (p1 - p0), p2 + 2.0 / 3.0 * (p1 - p2), p2])
+
+
+def bbox(P: np.ndarray) -> np.ndarray:
+    """Bounding box of the control points of ``P`` (...,2) → [xmin, ymin, xmax, ymax]."""
+    pts = np.asarray(P, dtype=np.float64).reshape(-1, 2)
+    if len(pts) == 0:
+        return np.zeros(4)
+    return np.concatenate([pts.min(axis=0), pts.max(axis=0)])

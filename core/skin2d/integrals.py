@@ -1,0 +1,118 @@
+"""Per-curve integrals of the skinning energy (the paper's Ŵ_j, complexified).
+
+For curve ``c`` with quadrature nodes ``q`` (measure weight ``μ_q``, weights ``w_qj``, rest point
+``z_q`` as a complex number, Bernstein basis ``b_q``)::
+
+    gram_c = Σ_q μ_q b_q b_qᵀ                (4,4)   (``length`` measure: ℓ_c · GRAM, exact)
+    R_c    = Σ_q μ_q b_q [w_qj z_q | w_qj z̄_q | w_qj]_j     (4, 3k) complex
+
+They depend on one curve and the weight field only, so when curves are split (adaptive
+refinement) the integrals of every other curve are reused: :func:`take` and :func:`concat`
+rearrange them without recomputation.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from splineskin.core.geometry import bezier
+from splineskin.core.skin2d import quadrature
+from splineskin.core.errors import SolverError
+
+
+@dataclass(frozen=True)
+class CurveIntegrals:
+    """Integrals of ``S`` curves. quad: nodes; mu (q,); W (q,k); gram (S,4,4); R (S,4,3k) complex."""
+
+    quad: quadrature.Quadrature
+    mu: np.ndarray
+    W: np.ndarray
+    gram: np.ndarray
+    R: np.ndarray
+
+    @property
+    def n_curves(self) -> int:
+        return len(self.gram)
+
+
+def drawing_scale(rest: np.ndarray) -> float:
+    """Diagonal of the control points' bounding box (≥ 1e-12)."""
+    return float(np.hypot(*np.ptp(rest.reshape(-1, 2), axis=0))) or 1.0
+
+
+def curve_integrals(rest: np.ndarray, field, *, measure: str = "length", diag: float | None = None,
+                    quad_density: float = 6.0, quad_order: int = 4,
+                    timings: dict | None = None) -> CurveIntegrals:
+    """Integrals of curves ``rest`` (S,4,2) against weight ``field``.
+
+    ``diag`` is the whole drawing's size (curves shorter than 1e-6 of it are floored so that a
+    zero-length curve still weighs something); by default the size of ``rest`` itself.
+    Cost: O(q k), q ≈ S · 4 · panels.
+    """
+    import time
+
+    t0 = time.perf_counter()
+    timings = {} if timings is None else timings
+    k = len(field.handles)
+    S = len(rest)
+    diag = drawing_scale(rest) if diag is None else diag
+    lengths = np.maximum(bezier.arc_lengths(rest), 1e-6 * diag)
+    edge = getattr(field, "mesh_edge_length", None) or diag / 64.0
+    quad = quadrature.build(rest, quadrature.panel_counts(lengths, edge, density=quad_density),
+                            order=quad_order)
+    timings["quadrature"] = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    W = np.ascontiguousarray(field.evaluate(quad.points), dtype=np.float64)
+    if W.shape != (quad.size, k):
+        raise SolverError(f"weight field returned {W.shape}, expected {(quad.size, k)}")
+    timings["evaluate_weights"] = time.perf_counter() - t1
+    t1 = time.perf_counter()
+    if measure == "length":
+        mu = lengths[quad.curve] * quad.w
+        gram = lengths[:, None, None] * bezier.GRAM[None]
+    else:
+        mu = quad.w * np.maximum(quad.speed, 1e-6 * lengths[quad.curve])
+        gram = quad.per_curve_sum(mu[:, None, None] * quad.basis[:, :, None] * quad.basis[:, None, :])
+    zq = quad.points[:, 0] + 1j * quad.points[:, 1]
+    muW = mu[:, None] * W                                  # (q,k)
+    R = np.empty((S, 4, 3 * k), dtype=np.complex128)
+    for i in range(4):  # four small reductions instead of one (q,4,3k) temporary
+        bi = quad.basis[:, i:i + 1] * muW                   # (q,k)
+        R[:, i, :k] = quad.per_curve_sum(bi * zq[:, None])
+        R[:, i, k:2 * k] = quad.per_curve_sum(bi * np.conj(zq)[:, None])
+        R[:, i, 2 * k:] = quad.per_curve_sum(bi)
+    timings["integrals"] = time.perf_counter() - t1
+    return CurveIntegrals(quad=quad, mu=mu, W=W, gram=gram, R=R)
+
+
+def concat(parts: list[CurveIntegrals]) -> CurveIntegrals:
+    """Integrals of the curves of all ``parts``, in order."""
+    quads = [p.quad for p in parts]
+    sizes = np.cumsum([0] + [q.size for q in quads])
+    counts = np.cumsum([0] + [p.n_curves for p in parts])
+    quad = quadrature.Quadrature(
+        curve=np.concatenate([q.curve + c for q, c in zip(quads, counts)]),
+        t=np.concatenate([q.t for q in quads]),
+        w=np.concatenate([q.w for q in quads]),
+        starts=np.concatenate([q.starts + s for q, s in zip(quads, sizes)]),
+        basis=np.concatenate([q.basis for q in quads]),
+        points=np.concatenate([q.points for q in quads]),
+        speed=np.concatenate([q.speed for q in quads]))
+    return CurveIntegrals(quad=quad, mu=np.concatenate([p.mu for p in parts]),
+                          W=np.concatenate([p.W for p in parts]),
+                          gram=np.concatenate([p.gram for p in parts]),
+                          R=np.concatenate([p.R for p in parts]))
+
+
+def take(ci: CurveIntegrals, idx: np.ndarray) -> CurveIntegrals:
+    """Integrals of curves ``idx`` (S',) of ``ci``, in that order."""
+    idx = np.asarray(idx, dtype=np.int64)
+    q = ci.quad
+    counts = np.diff(np.append(q.starts, q.size))[idx]
+    new_starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.int64)
+    nodes = np.repeat(q.starts[idx] - new_starts, counts) + np.arange(int(counts.sum()))
+    quad = quadrature.Quadrature(curve=np.repeat(np.arange(len(idx), dtype=np.int64), counts),
+                                 t=q.t[nodes], w=q.w[nodes], starts=new_starts,
+                                 basis=q.basis[nodes], points=q.points[nodes], speed=q.speed[nodes])
+    return CurveIntegrals(quad=quad, mu=ci.mu[nodes], W=ci.W[nodes], gram=ci.gram[idx], R=ci.R[idx])

@@ -1,0 +1,285 @@
+"""The spline-skinning solver (Liu, Jacobson, Gingold 2014, § 3–4).
+
+Given rest splines, a weight field and one affine transform ``T_j`` (2,3) per handle, find new
+control points whose curves match the linear-blend-skinning (LBS) target
+``g(t) = Σ_j w_j(p(t)) T_j [p(t); 1]`` in the L2 sense, subject to the junction constraints.
+
+Points are complex numbers ``x + iy``. An affine map is ``A z + e = α z + β z̄ + e`` with
+``α = ((a+d) + i(b−c))/2``, ``β = ((a−d) + i(b+c))/2``, so the target is complex-linear in the
+``3k`` coefficients ``c = (α_j, β_j, e_j)``. The constraint parameterisation
+(:mod:`core.constraints`) is complex-linear too (C1's rest similarity is a complex factor), hence
+the constrained optimum is ``x = G c + z₀`` with a dense complex ``G`` (4S, 3k): the regular
+update is one complex matrix-vector product — half the memory traffic of the real (8S, 6k)
+operator.
+
+Energy per curve (measure ``length``, the reference's default)::
+
+    E_c(X) = ℓ_c ∫₀¹ |Xᵀ b(t) − g(t)|² dt      (``arclength``: ∫ ... |p'(t)| dt)
+
+Normal equations per curve: ``Gram_c X = Σ_j (α_j R^α_cj + β_j R^β_cj + e_j R^e_cj)`` where
+``R^α_cj = ∫ μ w_j(p) b p dt`` etc. (the paper's Ŵ_j, complexified) — computed once by
+composite Gauss–Legendre quadrature (:mod:`core.quadrature`).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field as dc_field
+from typing import Callable
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from splineskin.core.geometry import bezier
+from splineskin.core.geometry.affine import complex_coefficients
+from splineskin.core.skin2d import quadrature
+from splineskin.core.skin2d.integrals import curve_integrals
+from splineskin.core.skin2d.constraints import Parameterization, build_parameterization
+from splineskin.core.errors import Cancelled, SolverError
+
+MEASURES = ("length", "arclength")
+#: Dense operator size (bytes) above which ``solve`` back-substitutes instead.
+DENSE_LIMIT_BYTES = 256 * 2**20
+
+
+def _check_transforms(T, k: int) -> np.ndarray:
+    T = np.asarray(T, dtype=np.float64)
+    if T.shape != (k, 2, 3):
+        raise ValueError(f"transforms must be ({k},2,3), got {T.shape}")
+    if not np.isfinite(T).all():
+        raise ValueError("transforms contain NaN or infinite values")
+    return T
+
+
+@dataclass
+class SkinningOperator:
+    """Precomputed skinning system; :meth:`solve` is a cheap pure function of the transforms.
+
+    Built by :func:`precompute` (slow, run it off the UI thread). ``solve`` only reads the
+    operator, so it may run on any thread while no other thread replaces it.
+    """
+
+    rest: np.ndarray                 # (S,4,2)
+    offsets: np.ndarray              # (nsplines+1,)
+    closed: np.ndarray               # (nsplines,)
+    k: int
+    measure: str
+    param: Parameterization
+    quad: quadrature.Quadrature
+    mu: np.ndarray                   # (q,) measure weight of each quadrature node
+    W: np.ndarray                    # (q,k) weights at quadrature nodes
+    gram: np.ndarray                 # (S,4,4)
+    R: np.ndarray                    # (4S,3k) complex right-hand sides
+    B: sp.csr_matrix                 # (4S,n) complex slot parameterisation
+    x0: np.ndarray                   # (4S,) complex constant part
+    lu: object                       # splu of K = Bᴴ H B
+    G: np.ndarray | None             # (4S,3k) complex dense operator (None: back-substitute)
+    z0: np.ndarray                   # (4S,) complex
+    field: object = None
+    integrals: object = None         # core.integrals.CurveIntegrals (reused by refinement)
+    timings: dict = dc_field(default_factory=dict)
+    _flex: object = None
+    _targets: dict = dc_field(default_factory=dict)
+
+    @property
+    def n_curves(self) -> int:
+        return len(self.rest)
+
+    def slots_complex(self, T: np.ndarray) -> np.ndarray:
+        """Regular solution as complex slots (4S,)."""
+        c = complex_coefficients(_check_transforms(T, self.k))
+        if self.G is not None:
+            return self.G @ c + self.z0
+        y = self.lu.solve(self.B.conj().T @ (self.R @ c) - self._Bh_H_x0)
+        return self.B @ y + self.x0
+
+    def solve(self, T: np.ndarray) -> np.ndarray:
+        """Regular solve (C0, C1, pinned; G1/A as C1): control points (S,4,2) for ``T`` (k,2,3).
+
+        Cost: one dense complex (4S × 3k) matrix-vector product (no factorisation, no Python
+        loop over curves); with a very large operator, one sparse back-substitution.
+        """
+        return self.slots_complex(T).view(np.float64).reshape(-1, 4, 2)
+
+    def solve_flexible(self, T: np.ndarray, *, tol: float = 1e-9, max_iter: int = 30) -> FlexibleResult:
+        """Flexible solve: G1/A joints keep their rest angle exactly, handle lengths free.
+
+        Deterministic: Gauss–Newton from the regular solution for the same ``T``, so the result
+        depends only on ``T``. See :mod:`core.flexible`.
+        """
+        from splineskin.core.skin2d.flexible import FlexibleSolver
+
+        T = _check_transforms(T, self.k)
+        if self._flex is None:
+            self._flex = FlexibleSolver(self)
+        return self._flex.solve(T, tol=tol, max_iter=max_iter)
+
+    # -- targets and errors -------------------------------------------------------------
+    def target_nodes(self, T: np.ndarray) -> np.ndarray:
+        """LBS target at the quadrature nodes (q,) complex."""
+        c = complex_coefficients(_check_transforms(T, self.k))
+        k = self.k
+        z = self.quad.points[:, 0] + 1j * self.quad.points[:, 1]
+        return self.W @ c[:k] * z + self.W @ c[k:2 * k] * np.conj(z) + self.W @ c[2 * k:]
+
+    def energy(self, X: np.ndarray, T: np.ndarray) -> float:
+        """L2 misfit Σ_c E_c(X) of control points ``X`` (S,4,2) to the LBS target of ``T``."""
+        X = np.asarray(X, dtype=np.float64)
+        if X.shape != self.rest.shape:
+            raise ValueError(f"control points must be {self.rest.shape}, got {X.shape}")
+        Xc = X[..., 0] + 1j * X[..., 1]
+        fit = np.einsum("qi,qi->q", self.quad.basis, Xc[self.quad.curve])
+        return float(np.sum(self.mu * np.abs(fit - self.target_nodes(T)) ** 2))
+
+    def _samples(self, samples: int):
+        if samples not in self._targets:
+            t = np.linspace(0.0, 1.0, samples)
+            pts = bezier.evaluate(self.rest, t)  # (S,n,2)
+            w = self.field.evaluate(pts.reshape(-1, 2)).reshape(len(self.rest), samples, self.k)
+            self._targets[samples] = (t, pts, w)
+        return self._targets[samples]
+
+    def lbs_target(self, T: np.ndarray, samples: int = 32) -> np.ndarray:
+        """LBS of the rest curves sampled at ``samples`` uniform t → (S,samples,2)."""
+        T = _check_transforms(T, self.k)
+        _t, pts, w = self._samples(samples)
+        moved = np.einsum("jab,snb->snja", T[:, :, :2], pts) + T[None, None, :, :, 2]
+        return np.einsum("snj,snja->sna", w, moved)
+
+    def curve_errors(self, X: np.ndarray, T: np.ndarray, samples: int = 64) -> np.ndarray:
+        """Max distance (S,) between each curve of ``X`` and its LBS target (same parameter)."""
+        t, _pts, _w = self._samples(samples)
+        fit = bezier.evaluate(X, t)
+        return np.linalg.norm(fit - self.lbs_target(T, samples), axis=-1).max(axis=1)
+
+    def per_spline(self, X: np.ndarray) -> list[np.ndarray]:
+        """Split flat control points (S,4,2) into per-spline views."""
+        return [X[self.offsets[i]:self.offsets[i + 1]] for i in range(len(self.offsets) - 1)]
+
+
+def _stage(progress, cancelled, frac, label):
+    if cancelled is not None and cancelled():
+        raise Cancelled("precompute cancelled")
+    if progress is not None:
+        progress(frac, label)
+
+
+def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str = "length",
+               quad_density: float = 6.0, quad_order: int = 4, integrals=None,
+               progress: Callable[[float, str], None] | None = None,
+               cancelled: Callable[[], bool] | None = None) -> SkinningOperator:
+    """Build the skinning operator for rest splines and a weight field.
+
+    Parameters
+    ----------
+    rest : (S,4,2) numpy array
+        Rest control points of all curves (splines concatenated).
+    offsets : (nsplines+1,) int array
+    closed : (nsplines,) bool array
+    joints : list of list of core.joints.Joint
+    field : core.weights.WeightField
+        Anything with ``handles`` (k,2), ``evaluate(points (q,2)) -> (q,k)`` and optionally
+        ``mesh_edge_length``.
+    measure : "length" | "arclength"
+    quad_density : float
+        Quadrature panels per mesh edge length of arc length.
+    integrals : core.integrals.CurveIntegrals, optional
+        Precomputed per-curve integrals for ``rest`` and ``field`` (adaptive refinement reuses
+        those of unchanged curves).
+
+    Returns
+    -------
+    SkinningOperator; its ``timings`` has the seconds of each part.
+
+    Cost: O(q k) for the integrals, one sparse LU of the (n × n) constrained normal matrix and
+    ``3k`` back-substitutions. Thread: any (pure; no Qt).
+    """
+    t0 = time.perf_counter()
+    timings: dict[str, float] = {}
+    rest = np.ascontiguousarray(rest, dtype=np.float64)
+    if rest.ndim != 3 or rest.shape[1:] != (4, 2) or len(rest) == 0:
+        raise SolverError(f"rest control points must be (S,4,2) with S ≥ 1, got {rest.shape}")
+    if not np.isfinite(rest).all():
+        raise SolverError("rest control points contain NaN or infinite values")
+    if measure not in MEASURES:
+        raise SolverError(f"measure must be one of {', '.join(MEASURES)}, got {measure!r}")
+    offsets = np.asarray(offsets, dtype=np.int64)
+    closed = np.asarray(closed, dtype=bool)
+    if offsets[0] != 0 or offsets[-1] != len(rest) or np.any(np.diff(offsets) < 1):
+        raise SolverError("spline offsets must rise from 0 to the number of curves")
+    handles = np.asarray(field.handles, dtype=np.float64)
+    k = len(handles)
+    S = len(rest)
+
+    _stage(progress, cancelled, 0.05, "integrals")
+    if integrals is None:
+        integrals = curve_integrals(rest, field, measure=measure, quad_density=quad_density,
+                                    quad_order=quad_order, timings=timings)
+    elif integrals.n_curves != S or integrals.R.shape[2] != 3 * k:
+        raise SolverError("precomputed integrals do not match the curves and handles")
+    quad, mu, W, gram = integrals.quad, integrals.mu, integrals.W, integrals.gram
+    R = integrals.R.reshape(4 * S, 3 * k)
+
+    _stage(progress, cancelled, 0.5, "constraints")
+    t1 = time.perf_counter()
+    param = build_parameterization(rest, offsets, closed, joints)
+    B, x0 = slot_matrix(param, 4 * S)
+    timings["constraints"] = time.perf_counter() - t1
+
+    _stage(progress, cancelled, 0.6, "factorisation")
+    t1 = time.perf_counter()
+    H = gram_matrix(gram)
+    Bh = B.conj().T.tocsr()
+    K = (Bh @ H @ B).tocsc()
+    try:
+        lu = spla.splu(K)
+    except RuntimeError as err:  # singular: a variable no curve constrains
+        raise SolverError(f"the constrained skinning system is singular ({err})") from err
+    timings["factorise"] = time.perf_counter() - t1
+
+    _stage(progress, cancelled, 0.8, "operator")
+    t1 = time.perf_counter()
+    Bh_H_x0 = Bh @ (H @ x0)
+    y0 = lu.solve(-Bh_H_x0)
+    z0 = B @ y0 + x0
+    G = None
+    if 4 * S * 3 * k * 16 <= DENSE_LIMIT_BYTES:
+        Y = lu.solve(np.ascontiguousarray(Bh @ R))
+        G = np.ascontiguousarray(B @ Y)
+        if not np.isfinite(G).all():
+            raise SolverError("the constrained skinning system is singular (non-finite operator)")
+    timings["operator"] = time.perf_counter() - t1
+    timings["total"] = time.perf_counter() - t0
+    op = SkinningOperator(rest=rest, offsets=offsets, closed=closed, k=k, measure=measure,
+                          param=param, quad=quad, mu=mu, W=W, gram=gram, R=R, B=B, x0=x0,
+                          lu=lu, G=G, z0=z0, field=field, timings=timings, integrals=integrals)
+    op._Bh_H_x0 = Bh_H_x0
+    _stage(progress, cancelled, 1.0, "done")
+    return op
+
+
+def slot_matrix(param: Parameterization, n_slots: int) -> tuple[sp.csr_matrix, np.ndarray]:
+    """Regular-mode slot map: slots = B y + x0, B (4S,n) complex sparse, x0 (4S,) complex."""
+    rows = [np.flatnonzero(param.var >= 0)]
+    cols = [param.var[rows[0]]]
+    vals = [np.ones(len(rows[0]), dtype=np.complex128)]
+    x0 = np.where(param.var >= 0, 0.0, param.const).astype(np.complex128)
+    e, s = param.e_slot, param.e_s
+    if len(e):
+        x0[e] = 0.0
+        for v, c, coef in ((param.e_jvar, param.e_jconst, 1.0 + s), (param.e_rvar, param.e_rconst, -s)):
+            has = v >= 0
+            rows.append(e[has])
+            cols.append(v[has])
+            vals.append(coef[has])
+            np.add.at(x0, e[~has], coef[~has] * c[~has])
+    B = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(n_slots, param.n_vars))
+    return B, x0
+
+
+def gram_matrix(gram: np.ndarray) -> sp.csr_matrix:
+    """Block-diagonal (4S,4S) matrix of the per-curve Gram matrices ``gram`` (S,4,4)."""
+    S = len(gram)
+    return sp.block_diag(list(gram), format="csr") if S < 64 else sp.bsr_matrix(
+        (gram, np.arange(S), np.arange(S + 1)), shape=(4 * S, 4 * S)).tocsr()

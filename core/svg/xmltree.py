@@ -1,0 +1,138 @@
+"""Safe XML reading for the SVG loader: input limits, encodings, an expat tree builder.
+
+Expat runs with DTD loading off and parameter entities never parsed; a DOCTYPE internal subset
+may only declare short plain-text general entities (Illustrator's namespace entities). External
+or parameter entities, entities containing markup or references, and documents whose entity
+expansion grows beyond twice their size are refused with an :class:`~core.errors.SvgError`.
+The builder records every element's byte offsets, which the writer uses to splice changes into
+the original bytes.
+"""
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+from xml.etree import ElementTree as ET
+from xml.parsers import expat
+
+from splineskin.core.errors import SvgError
+
+_MAX_ENTITY_CHARS = 1024
+_MAX_ENTITIES = 256
+
+
+def read_input(path_or_bytes, name: str | None, max_bytes: int) -> tuple[bytes, str, Path | None]:
+    """(data, label, path) of an SVG given as a path or bytes; SvgError when unreadable or
+    larger than ``max_bytes``."""
+    if isinstance(path_or_bytes, (bytes, bytearray, memoryview)):
+        data = bytes(path_or_bytes)
+        if len(data) > max_bytes:
+            raise SvgError(f"{name or 'SVG data'}: {len(data)} bytes is over the "
+                           f"{max_bytes // 2**20} MiB limit")
+        return data, name or "<bytes>", None
+    if not isinstance(path_or_bytes, (str, os.PathLike)):
+        raise TypeError(f"load expects a path or bytes, got {type(path_or_bytes).__name__}")
+    path = Path(path_or_bytes)
+    label = name or path.name
+    try:
+        size = path.stat().st_size
+        if path.is_dir():
+            raise SvgError(f"cannot read {path}: it is a folder")
+        if size > max_bytes:
+            raise SvgError(f"cannot read {path}: {size} bytes is over the "
+                           f"{max_bytes // 2**20} MiB limit")
+        with open(path, "rb") as fh:
+            data = fh.read(max_bytes + 1)
+    except FileNotFoundError:
+        raise SvgError(f"cannot read {path}: no such file") from None
+    except PermissionError:
+        raise SvgError(f"cannot read {path}: permission denied") from None
+    except OSError as err:
+        raise SvgError(f"cannot read {path}: {err.strerror or err}") from None
+    if len(data) > max_bytes:
+        raise SvgError(f"cannot read {path}: over the {max_bytes // 2**20} MiB limit")
+    return data, label, path
+
+
+def to_utf8(data: bytes) -> bytes:
+    """UTF-16 input is transcoded so that byte offsets and spliced ASCII text agree."""
+    if data[:2] in (b"\xff\xfe", b"\xfe\xff") or (len(data) > 1 and data[0:1] == b"<"
+                                                  and data[1:2] == b"\x00"):
+        text = data.decode("utf-16")
+        text = re.sub(r"""(<\?xml[^>]*encoding\s*=\s*)["'][^"']*["']""", r'\1"UTF-8"', text,
+                      count=1)
+        return text.encode("utf-8")
+    return data
+
+
+class TreeParser:
+    """expat → ElementTree, recording each element's byte offsets in the source."""
+
+    def __init__(self, data: bytes, label: str):
+        self.data = data
+        self.label = label
+        self.builder = ET.TreeBuilder()
+        self.starts: dict[int, int] = {}
+        self.ends: dict[int, int] = {}
+        self.chars = 0
+        self.limit = 2 * len(data) + (1 << 20)
+        self.entities = 0
+        p = expat.ParserCreate(namespace_separator=" ")
+        p.SetParamEntityParsing(expat.XML_PARAM_ENTITY_PARSING_NEVER)
+        p.StartElementHandler = self._start
+        p.EndElementHandler = self._end
+        p.CharacterDataHandler = self._data
+        p.EntityDeclHandler = self._entity
+        p.ExternalEntityRefHandler = self._external
+        p.buffer_text = True
+        self.parser = p
+
+    @staticmethod
+    def _name(raw: str) -> str:
+        if " " in raw:
+            uri, local = raw.split(" ", 1)
+            return f"{{{uri}}}{local}"
+        return raw
+
+    def _grow(self, n: int) -> None:
+        self.chars += n
+        if self.chars > self.limit:
+            raise SvgError(f"{self.label}: entity expansion makes the document too large")
+
+    def _start(self, raw, attrs):
+        attrib = {self._name(k): v for k, v in attrs.items()}
+        self._grow(sum(len(v) for v in attrs.values()))
+        el = self.builder.start(self._name(raw), attrib)
+        self.starts[id(el)] = self.parser.CurrentByteIndex
+
+    def _end(self, raw):
+        el = self.builder.end(self._name(raw))
+        self.ends[id(el)] = self.parser.CurrentByteIndex
+
+    def _data(self, text):
+        self._grow(len(text))
+        self.builder.data(text)
+
+    def _entity(self, name, is_param, value, base, system_id, public_id, notation):
+        self.entities += 1
+        if is_param or value is None or system_id is not None:
+            raise SvgError(f"{self.label}: refusing external or parameter entity {name!r} "
+                           "in the DOCTYPE")
+        if (len(value) > _MAX_ENTITY_CHARS or any(c in value for c in "&%<")
+                or self.entities > _MAX_ENTITIES):
+            raise SvgError(f"{self.label}: refusing DOCTYPE entity {name!r} (only short plain "
+                           "text entities are allowed)")
+
+    def _external(self, context, base, system_id, public_id):
+        raise SvgError(f"{self.label}: refusing external entity {system_id!r}")
+
+    def parse(self) -> ET.Element:
+        try:
+            self.parser.Parse(self.data, True)
+        except expat.ExpatError as err:
+            raise SvgError(f"{self.label}: not a well-formed XML file "
+                           f"({expat.ErrorString(err.code)} at line {err.lineno}, "
+                           f"column {err.offset + 1})") from None
+        except RecursionError:
+            raise SvgError(f"{self.label}: elements nested too deeply") from None
+        return self.builder.close()
