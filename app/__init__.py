@@ -1,12 +1,20 @@
-"""SplineSkin's PySide6 editor (imports ``core``; ``core`` never imports this package).
+"""SplineSkin's PySide6 editor, installed as ``splineskin.app`` (imports ``splineskin.core``;
+the library never imports this package).
 
-Entry points: :func:`app.main.run_editor` (``splineskin FILE.svg``) and :func:`app.bench_gui.run`
-(``splineskin bench FILE --gui``).
+Entry points: :func:`splineskin.app.launch.main` (the ``splineskin`` command), which opens
+:func:`splineskin.app.main.run_editor` or runs a headless subcommand, and
+:func:`splineskin.app.bench_gui.run` (``splineskin bench FILE --gui``).
 """
 from __future__ import annotations
 
 import ctypes
 import sys
+
+if __name__ != "splineskin.app":
+    # as core/__init__.py: the folder imported under a second name would load every module twice
+    raise ModuleNotFoundError(
+        f"No module named {__name__!r}: SplineSkin's editor is imported as 'splineskin.app'",
+        name=__name__)
 
 
 def _make_singletons_immortal() -> None:

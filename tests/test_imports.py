@@ -151,11 +151,13 @@ def test_importing_all_of_core_loads_no_qt():
     assert res.stdout.strip() == "", f"Qt modules imported by core: {res.stdout.strip()}"
 
 
-def test_the_folder_names_are_not_importable():
+@pytest.mark.parametrize("folder", sorted(FOLDERS))
+def test_the_folder_names_are_not_importable(folder):
     """``import core`` from the checkout must fail: the library is ``splineskin.core``."""
-    res = subprocess.run([sys.executable, "-c", "import core"], cwd=ROOT, capture_output=True,
-                         text=True, timeout=60)
+    res = subprocess.run([sys.executable, "-c", f"import {folder}"], cwd=ROOT,
+                         capture_output=True, text=True, timeout=60)
     assert res.returncode != 0 and "ModuleNotFoundError" in res.stderr, res.stderr
+    assert f"splineskin.{folder}" in res.stderr
 
 
 def test_pyproject_lists_every_package():
