@@ -56,3 +56,23 @@ def render_svg(data: bytes, size: int = 256) -> np.ndarray:
 def render(qapp):
     """``render(svg_bytes, size=256) -> (size,size,4) uint8`` with QtSvg (offscreen)."""
     return render_svg
+
+
+def render_independent(data: bytes, width: int = 200, height: int | None = None) -> np.ndarray:
+    """Rasterise SVG bytes with resvg (an independent renderer: never the code under test) on
+    white → (h,w,4) uint8 RGBA; ``width`` (and ``height``) in pixels."""
+    import io
+
+    import resvg_py
+    from PIL import Image
+
+    png = resvg_py.svg_to_bytes(svg_string=data.decode("utf-8"), width=width, height=height,
+                                background="#ffffff")
+    return np.asarray(Image.open(io.BytesIO(bytes(png))).convert("RGBA"))
+
+
+def pixel_agreement(a: np.ndarray, b: np.ndarray, tolerance: int = 24) -> float:
+    """Fraction of pixels whose RGB channels all differ by at most ``tolerance`` (of 255)."""
+    assert a.shape == b.shape, (a.shape, b.shape)
+    diff = np.abs(a[..., :3].astype(np.int16) - b[..., :3].astype(np.int16)).max(axis=-1)
+    return float((diff <= tolerance).mean())

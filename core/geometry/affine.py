@@ -131,3 +131,27 @@ def complex_coefficients(T: np.ndarray) -> np.ndarray:
     b, d, f = T[:, 1, 0], T[:, 1, 1], T[:, 1, 2]
     return np.concatenate([0.5 * ((a + d) + 1j * (b - c)), 0.5 * ((a - d) + 1j * (b + c)),
                            e + 1j * f])
+
+
+def fit(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """Least-squares affine map (2,3) taking points ``P`` (n,2) to ``Q`` (n,2).
+
+    ``argmin_A Σ |A p_i − q_i|²``. Degenerate samples (all on a line or a point) get the
+    minimum-norm solution of the linear part about their centroid, so a straight segment still
+    gets its translation, rotation and length change along itself.
+
+    >>> P = np.array([[0.0, 0], [1, 0], [0, 1]])
+    >>> bool(np.allclose(fit(P, apply(rotate(90), P)), rotate(90)))
+    True
+    """
+    P = np.asarray(P, dtype=np.float64).reshape(-1, 2)
+    Q = np.asarray(Q, dtype=np.float64).reshape(-1, 2)
+    if P.shape != Q.shape or len(P) == 0:
+        raise ValueError(f"fit needs two (n,2) point sets of one size, got {P.shape} and {Q.shape}")
+    cp, cq = P.mean(axis=0), Q.mean(axis=0)
+    X, Y = P - cp, Q - cq
+    # lstsq's minimum-norm solution leaves the directions the samples do not span unchanged
+    # only if we solve for the deviation from the identity
+    D, *_ = np.linalg.lstsq(X, Y - X, rcond=1e-10)
+    Lin = np.eye(2) + D.T
+    return np.concatenate([Lin, (cq - Lin @ cp)[:, None]], axis=1)

@@ -49,7 +49,7 @@ import numpy as np
 
 from splineskin.core.geometry import affine, bezier
 from splineskin.core.svg import pathdata as svgpath
-from splineskin.core.svg import transform
+from splineskin.core.svg import follow, transform
 from splineskin.core.errors import SvgError
 from splineskin.core.fileio import write_atomic
 from splineskin.core.svg.style import StyleSheet, compute_style
@@ -476,7 +476,9 @@ def _inline_tag_rules(doc: Document, ref: ElementRef, old_style: bytes | None) -
     return decls
 
 
-def _rewrite_element(doc: Document, ref: ElementRef, d: str) -> list[tuple[int, int, bytes]]:
+def _rewrite_element(doc: Document, ref: ElementRef, d: str,
+                     style: dict[str, str] | None = None) -> list[tuple[int, int, bytes]]:
+    """Edits that rewrite ``ref``'s tags with path data ``d`` and the ``style`` properties set."""
     src = doc.source
     start = ref._start
     if start < 0 or src[start:start + 1] != b"<":
@@ -497,11 +499,15 @@ def _rewrite_element(doc: Document, ref: ElementRef, d: str) -> list[tuple[int, 
     wrote_d = False
     style_value = None
     new_style = None
+    for m in attrs:
+        if m.group(2) == b"style":
+            style_value = m.group(4)[1:-1]
     if to_path:
-        for m in attrs:
-            if m.group(2) == b"style":
-                style_value = m.group(4)[1:-1]
         new_style = _inline_tag_rules(doc, ref, style_value)
+    if style:
+        base = new_style if new_style is not None else (
+            _unescape(style_value.decode("utf-8")) if style_value else None)
+        new_style = follow.merge_style(base, style)
     for m in attrs:
         attr = m.group(2)
         if to_path and attr.decode("utf-8", "replace") in GEOMETRY_ATTRIBUTES:
@@ -536,7 +542,12 @@ def _rewrite_element(doc: Document, ref: ElementRef, d: str) -> list[tuple[int, 
     return edits
 
 
-def save(document: Document, control_points) -> bytes:
+def _unescape(text: str) -> str:
+    return text.replace("&quot;", '"').replace("&apos;", "'").replace("&lt;", "<") \
+        .replace("&gt;", ">").replace("&amp;", "&")
+
+
+def save(document: Document, control_points, *, scale_strokes: bool = True) -> bytes:
     """The SVG bytes of ``document`` with its splines replaced by ``control_points``.
 
     Parameters
@@ -546,6 +557,8 @@ def save(document: Document, control_points) -> bytes:
         New control points in document user coordinates, all splines concatenated in
         document order, or one array per spline; per-spline curve counts may differ from
         the loaded ones (adaptive refinement splits curves).
+    scale_strokes : bool
+        Scale stroke widths and dashes with each element's local map (:mod:`.follow`).
 
     Returns
     -------
@@ -563,6 +576,7 @@ def save(document: Document, control_points) -> bytes:
     """
     per = _per_spline(document, control_points)
     edits: list[tuple[int, int, bytes]] = []
+    follower = follow.PaintFollower(document.root, scale_strokes=scale_strokes)
     for ref in document.elements:
         first, count = ref.first_spline, len(ref.subpaths)
         idx = range(first, first + count)
@@ -576,7 +590,14 @@ def save(document: Document, control_points) -> bytes:
         inv = affine.invert(ref.ctm)
         subs = [(affine.apply(inv, per[i]), document.splines[i].closepath) for i in idx]
         d = svgpath.format_path(subs)
-        edits.extend(_rewrite_element(document, ref, d))
+        # paint follows: gradients, patterns and strokes get the element's local map
+        rest = [document.splines[i].points for i in idx]
+        L = follow.local_map(rest, [per[i] for i in idx], ref.ctm)
+        box = follow.tight_bbox(affine.apply(inv, np.concatenate(rest)))
+        paint = follower.edit(ref.style, L, box)
+        if paint.inserts:
+            edits.append((ref._start, ref._start, b"".join(paint.inserts)))
+        edits.extend(_rewrite_element(document, ref, d, paint.style))
     if not edits:
         return document.source
     edits.sort()

@@ -1,0 +1,333 @@
+"""Paint follows the deformation: each deformed element's best-fit local affine map, composed
+into the paint that SVG cannot bend (DESIGN.md, "Paint follows the deformation").
+
+Geometry is re-fitted by the solver; everything an element paints *with* — gradients,
+patterns, stroke widths and dashes — gets the element's best-fit affine map
+
+    A_e = argmin_A Σ_i |A p_i − p'_i|²
+
+over samples ``p_i`` of its rest curves and ``p'_i`` of its fitted curves (document
+coordinates), expressed in the element's own user space as ``L_e = C⁻¹ A_e C`` (``C`` its CTM),
+because that is the space in which its paint servers are defined.
+
+* Gradients (linear, radial; ``userSpaceOnUse`` and ``objectBoundingBox``; ``href`` chains;
+  ``gradientTransform``; ``spreadMethod``) and patterns (``patternTransform``): the element gets
+  its own copy of the server, ``<linearGradient id="g-e3" href="#g" gradientTransform="L·G"/>``,
+  which inherits stops and every attribute it does not override through ``href``; elements that
+  share a server and move alike share one copy; untouched elements keep the original. A server in
+  ``objectBoundingBox`` units is copied in ``userSpaceOnUse`` units, with the rest bounding box
+  ``B`` folded into its transform (``L·B·G``) and its coordinates resolved to numbers, so the new
+  (deformed) bounding box does not move it a second time.
+  A pattern whose *content* is in ``objectBoundingBox`` units keeps the original (its content
+  would have to be rewritten; rare in files from Inkscape and Illustrator).
+* ``stroke-width``, ``stroke-dasharray`` and ``stroke-dashoffset`` scale by ``√|det L_e|``
+  ("scale strokes", on by default).
+
+The functions here are pure: the writer (:mod:`splineskin.core.svg.document`) asks
+:class:`PaintFollower` for the style properties to set on an element and the server elements to
+insert before it. Cost: a few hundred flops per element, no allocation per curve sample beyond
+``(8s, 2)`` arrays.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from xml.etree import ElementTree as ET
+
+import numpy as np
+
+from splineskin.core.geometry import affine, bezier
+from splineskin.core.svg.transform import format_number, parse_transform
+
+SVG_NS = "http://www.w3.org/2000/svg"
+XLINK_HREF = "{http://www.w3.org/1999/xlink}href"
+#: Curve parameters sampled per cubic when fitting an element's local map (ends included, so
+#: a single straight segment still gives two distinct points per curve).
+MAP_SAMPLES = np.linspace(0.0, 1.0, 8)
+
+_URL_RE = re.compile(r"^\s*url\(\s*['\"]?#([^)'\"]+)['\"]?\s*\)\s*(.*)$")
+_LENGTH_RE = re.compile(r"^\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*(px)?\s*$")
+_SERVER_TAGS = ("linearGradient", "radialGradient", "pattern")
+#: Coordinate attributes of each server and their initial values (SVG 1.1 §13.2, §13.3).
+_COORDS = {
+    "linearGradient": {"x1": "0%", "y1": "0%", "x2": "100%", "y2": "0%"},
+    "radialGradient": {"cx": "50%", "cy": "50%", "r": "50%", "fx": None, "fy": None, "fr": "0%"},
+    "pattern": {"x": "0", "y": "0", "width": "0", "height": "0"},
+}
+_UNITS = {"linearGradient": ("gradientUnits", "gradientTransform"),
+          "radialGradient": ("gradientUnits", "gradientTransform"),
+          "pattern": ("patternUnits", "patternTransform")}
+
+
+def local_map(rest: list[np.ndarray], new: list[np.ndarray], ctm: np.ndarray) -> np.ndarray:
+    """The element's best-fit affine map in its own user space → (2,3).
+
+    Parameters
+    ----------
+    rest, new : lists of (s_i,4,2) arrays
+        The element's rest and fitted splines in document coordinates (curve counts may
+        differ per spline after adaptive splits: such splines are paired by arc length).
+    ctm : (2,3)
+        The element's current transformation matrix (local → document).
+    """
+    P, Q = [], []
+    for S0, S1 in zip(rest, new):
+        if len(S0) == len(S1):
+            P.append(_spline_samples(S0))
+            Q.append(_spline_samples(S1))
+        else:
+            # adaptive splits changed the curve count: the curve parameter no longer matches,
+            # so pair points at equal fractions of arc length instead (exact for similarities)
+            P.append(_arc_samples(S0, 8 * max(len(S0), len(S1))))
+            Q.append(_arc_samples(S1, 8 * max(len(S0), len(S1))))
+    A = affine.fit(np.concatenate(P), np.concatenate(Q))
+    return affine.compose(affine.invert(ctm), affine.compose(A, ctm))
+
+
+def _spline_samples(S: np.ndarray) -> np.ndarray:
+    """Points (8·s,2) along spline ``S`` (s,4,2), 8 per curve."""
+    s = len(S)
+    u = (np.arange(s)[:, None] + MAP_SAMPLES[None, :]).ravel() / s   # (8s,) in [0,1]
+    return _at(S, u)
+
+
+def _arc_samples(S: np.ndarray, n: int) -> np.ndarray:
+    """``n`` points (n,2) along spline ``S`` (s,4,2) at equal steps of arc length."""
+    dense = _at(S, np.linspace(0.0, 1.0, 16 * n))
+    run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
+    if run[-1] == 0.0:
+        return np.repeat(dense[:1], n, axis=0)
+    f = np.linspace(0.0, run[-1], n)
+    return np.stack([np.interp(f, run, dense[:, 0]), np.interp(f, run, dense[:, 1])], axis=1)
+
+
+def _at(S: np.ndarray, u: np.ndarray) -> np.ndarray:
+    s = len(S)
+    i = np.minimum((u * s).astype(np.int64), s - 1)
+    t = u * s - i
+    return np.einsum("qk,qkd->qd", bezier.bernstein(t), S[i])
+
+
+def tight_bbox(P: np.ndarray) -> np.ndarray:
+    """Exact bounding box [x0, y0, x1, y1] of the curves ``P`` (s,4,2) (curve extrema, not
+    control points: what a renderer means by an element's ``objectBoundingBox``)."""
+    P = np.asarray(P, dtype=np.float64)
+    a = -P[:, 0] + 3 * P[:, 1] - 3 * P[:, 2] + P[:, 3]     # derivative/3 = a t² + b t + c
+    b = 2 * (P[:, 0] - 2 * P[:, 1] + P[:, 2])
+    c = P[:, 1] - P[:, 0]
+    ts = [np.zeros_like(a), np.ones_like(a)]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = np.sqrt(np.maximum(b * b - 4 * a * c, 0.0))
+        quad = np.abs(a) > 1e-12 * (np.abs(b) + np.abs(c) + 1e-300)
+        for sign in (1.0, -1.0):
+            t = np.where(quad, (-b + sign * disc) / (2 * a), -c / b)
+            ts.append(np.where(np.isfinite(t) & (t > 0) & (t < 1), t, 0.0))
+    T = np.stack(ts, axis=-1)                                  # (s,2,4): per axis, 4 params
+    B = bezier.bernstein(T.reshape(-1)).reshape(*T.shape, 4)   # (s,2,4,4)
+    vals = np.einsum("sdtk,skd->sdt", B, P)                    # (s,2,4)
+    return np.array([vals[:, 0].min(), vals[:, 1].min(), vals[:, 0].max(), vals[:, 1].max()])
+
+
+def stroke_scale(L: np.ndarray) -> float:
+    """How much a stroke width scales under ``L`` (2,3): √|det| (area-preserving mean)."""
+    return float(np.sqrt(abs(affine.determinant(L))))
+
+
+@dataclass
+class FollowEdit:
+    """What the writer does to one element: ``style`` properties to set (they go into the
+    ``style`` attribute, which outranks presentation attributes and style sheets) and server
+    elements (UTF-8 bytes) to insert just before the element's start tag."""
+
+    style: dict[str, str] = field(default_factory=dict)
+    inserts: list[bytes] = field(default_factory=list)
+
+
+class PaintFollower:
+    """Copies of paint servers for deformed elements, shared when the map is the same.
+
+    Built once per export from the document's element tree; :meth:`edit` is called for every
+    element whose geometry changed. Not thread-safe (one per export).
+    """
+
+    def __init__(self, root: ET.Element | None, *, scale_strokes: bool = True):
+        self.scale_strokes = scale_strokes
+        self._servers: dict[str, ET.Element] = {}
+        self._ids: set[str] = set()
+        for node in (root.iter() if root is not None else ()):
+            nid = node.get("id")
+            if nid:
+                self._ids.add(nid)
+                if _local(node.tag) in _SERVER_TAGS:
+                    self._servers.setdefault(nid, node)
+        self._copies: dict[tuple, str] = {}
+
+    def edit(self, style: dict[str, str], L: np.ndarray, rest_bbox: np.ndarray) -> FollowEdit:
+        """The edit of one element with computed ``style``, local map ``L`` (2,3) and rest
+        bounding box ``rest_bbox`` (4,) in its user space."""
+        out = FollowEdit()
+        if np.allclose(L, affine.IDENTITY, rtol=0, atol=1e-12):
+            return out
+        for prop in ("fill", "stroke"):
+            m = _URL_RE.match(style.get(prop, "") or "")
+            if not m or m.group(1) not in self._servers or not self._follows(m.group(1)):
+                continue
+            new_id, insert = self._copy(m.group(1), L, rest_bbox)
+            if insert:
+                out.inserts.append(insert)
+            fallback = f" {m.group(2)}" if m.group(2) else ""
+            out.style[prop] = f"url(#{new_id}){fallback}"
+        s = stroke_scale(L)
+        if self.scale_strokes and style.get("stroke", "none") != "none" and abs(s - 1) > 1e-9:
+            out.style.update(_scaled_stroke(style, s))
+        return out
+
+    # -- servers --------------------------------------------------------------------------
+
+    def _copy(self, server_id: str, L: np.ndarray, bbox: np.ndarray) -> tuple[str, bytes | None]:
+        chain = self._chain(server_id)
+        tag = _local(chain[0].tag)
+        units_attr, transform_attr = _UNITS[tag]
+        units = _inherited(chain, units_attr) or "objectBoundingBox"
+        G = parse_transform(_inherited(chain, transform_attr))
+        attrs: dict[str, str] = {}
+        if units != "objectBoundingBox":
+            M = affine.compose(L, G)
+        elif tag == "pattern":
+            # only the tile is in bounding-box units (the content is in user units unless
+            # patternContentUnits says otherwise): resolve the tile against the rest box
+            attrs[units_attr] = "userSpaceOnUse"
+            attrs.update(_pattern_tile(chain, bbox))
+            M = affine.compose(L, G)
+        else:
+            # user ← B·G (SVG 1.1 §13.2.2: gradientTransform is right of the box map)
+            x0, y0, x1, y1 = bbox
+            B = affine.matrix(max(x1 - x0, 0.0), 0.0, 0.0, max(y1 - y0, 0.0), x0, y0)
+            M = affine.compose(L, affine.compose(B, G))
+            attrs[units_attr] = "userSpaceOnUse"
+            attrs.update(_resolved_coords(chain, tag))
+        attrs[transform_attr] = _matrix(M)
+        key = (server_id, tuple(sorted(attrs.items())))
+        if key in self._copies:
+            return self._copies[key], None
+        new_id = self._fresh_id(server_id)
+        self._copies[key] = new_id
+        body = "".join(f' {k}="{v}"' for k, v in attrs.items())
+        xml = (f'<{tag} xmlns="{SVG_NS}" xmlns:xlink="http://www.w3.org/1999/xlink" '
+               f'id="{new_id}" xlink:href="#{server_id}"{body}/>')
+        return new_id, xml.encode("utf-8")
+
+    def _follows(self, server_id: str) -> bool:
+        """False for a pattern whose content is in bounding-box units: its content would need
+        rewriting, so it keeps the original (known limit, see the module docstring)."""
+        chain = self._chain(server_id)
+        return not (_local(chain[0].tag) == "pattern"
+                    and _inherited(chain, "patternContentUnits") == "objectBoundingBox"
+                    and _inherited(chain, "viewBox") is None)
+
+    def _chain(self, server_id: str) -> list[ET.Element]:
+        """The server and the servers its ``href`` chain reaches (cycles cut)."""
+        chain, seen = [], set()
+        node = self._servers.get(server_id)
+        while node is not None and id(node) not in seen:
+            seen.add(id(node))
+            chain.append(node)
+            ref = node.get(XLINK_HREF) or node.get("href") or ""
+            node = self._servers.get(ref[1:]) if ref.startswith("#") else None
+        return chain
+
+    def _fresh_id(self, base: str) -> str:
+        n = len(self._copies)
+        while f"{base}-ss{n}" in self._ids:
+            n += 1
+        new_id = f"{base}-ss{n}"
+        self._ids.add(new_id)
+        return new_id
+
+
+def _local(tag) -> str:
+    return tag.rsplit("}", 1)[-1] if isinstance(tag, str) else ""
+
+
+def _inherited(chain: list[ET.Element], attr: str) -> str | None:
+    """An attribute's value along an ``href`` chain: the first server that sets it."""
+    for node in chain:
+        v = node.get(attr)
+        if v is not None and v.strip():
+            return v
+    return None
+
+
+def _resolved_coords(chain: list[ET.Element], tag: str) -> dict[str, str]:
+    """Coordinates of a bounding-box server as plain fractions (``50%`` → ``0.5``), defaults
+    filled in: once copied into user space, a percentage would mean the viewport instead."""
+    out = {}
+    own = [n for n in chain if _local(n.tag) == tag]   # coordinates inherit within one kind
+    for attr, default in _COORDS[tag].items():
+        v = _inherited(own, attr)
+        if v is None and attr in ("fx", "fy"):
+            v = out["cx" if attr == "fx" else "cy"]
+        v = default if v is None else v
+        out[attr] = format_number(_fraction(v))
+    return out
+
+
+def _pattern_tile(chain: list[ET.Element], bbox: np.ndarray) -> dict[str, str]:
+    """A bounding-box pattern tile in user units of the rest box."""
+    own = [n for n in chain if _local(n.tag) == "pattern"]
+    x0, y0, x1, y1 = bbox
+    w, h = x1 - x0, y1 - y0
+    f = {a: _fraction(_inherited(own, a) or d) for a, d in _COORDS["pattern"].items()}
+    return {"x": format_number(x0 + f["x"] * w), "y": format_number(y0 + f["y"] * h),
+            "width": format_number(f["width"] * w), "height": format_number(f["height"] * h)}
+
+
+def _fraction(text: str) -> float:
+    t = text.strip()
+    try:
+        return float(t[:-1]) / 100.0 if t.endswith("%") else float(t)
+    except ValueError:
+        return 0.0
+
+
+def _matrix(M: np.ndarray) -> str:
+    # entries at rounding-noise level of the largest (a 90° turn's cosine) are written as 0
+    M = np.where(np.abs(M) < 1e-12 * np.abs(M).max(), 0.0, M)
+    a, b, c, d, e, f = affine.to_abcdef(M)
+    return "matrix(" + " ".join(format_number(v) for v in (a, b, c, d, e, f)) + ")"
+
+
+def _scaled_stroke(style: dict[str, str], s: float) -> dict[str, str]:
+    """``stroke-width``, dashes and dash offset of ``style`` scaled by ``s`` (plain and px
+    lengths; percentages and other units stay as they are)."""
+    out = {}
+    width = _length(style.get("stroke-width", "1"))
+    if width is not None:
+        out["stroke-width"] = format_number(width * s)
+    dashes = style.get("stroke-dasharray", "none") or "none"
+    if dashes.strip() not in ("none", "inherit", ""):
+        parts = [_length(p) for p in re.split(r"[\s,]+", dashes.strip()) if p]
+        if parts and all(p is not None for p in parts):
+            out["stroke-dasharray"] = " ".join(format_number(p * s) for p in parts)
+    offset = _length(style.get("stroke-dashoffset", "0"))
+    if offset:
+        out["stroke-dashoffset"] = format_number(offset * s)
+    return out
+
+
+def _length(text: str | None) -> float | None:
+    m = _LENGTH_RE.match(text or "")
+    return float(m.group(1)) if m else None
+
+
+def merge_style(old: str | None, overrides: dict[str, str]) -> str:
+    """``old`` style attribute text with ``overrides`` set (replacing earlier declarations of
+    those properties, keeping every other declaration and its order)."""
+    kept = []
+    for decl in (old or "").split(";"):
+        if ":" in decl and decl.split(":", 1)[0].strip().lower() in overrides:
+            continue
+        if decl.strip():
+            kept.append(decl.strip())
+    kept += [f"{k}:{v}" for k, v in overrides.items()]
+    return ";".join(kept)

@@ -1,0 +1,86 @@
+"""Write the paint-feature samples ``sample_svgs/paint/*.svg``: one small file per feature that
+must follow a deformation (gradients, patterns, strokes, ...), so a failing test names it.
+
+Run: ``.venv/bin/python tools/make_paint_samples.py`` — rewrites every file it owns.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+OUT = Path(__file__).resolve().parents[1] / "sample_svgs" / "paint"
+
+HEAD = ('<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" '
+        'width="200" height="200" viewBox="0 0 200 200">\n')
+BLOB = "M40 60 C60 20 140 20 160 60 C190 120 150 170 100 170 C50 170 10 120 40 60 Z"
+
+SAMPLES = {
+    "linear-user.svg": f"""<defs>
+  <linearGradient id="g" gradientUnits="userSpaceOnUse" x1="40" y1="40" x2="160" y2="160">
+    <stop offset="0" stop-color="#d33"/><stop offset="0.5" stop-color="#fd3"/>
+    <stop offset="1" stop-color="#33d"/></linearGradient></defs>
+<path d="{BLOB}" fill="url(#g)"/>
+""",
+    "linear-bbox.svg": f"""<defs>
+  <linearGradient id="g" x1="0" y1="0" x2="100%" y2="30%" spreadMethod="reflect">
+    <stop offset="0" stop-color="#0a5"/><stop offset="0.4" stop-color="#fff"/>
+    <stop offset="1" stop-color="#a05"/></linearGradient></defs>
+<path d="{BLOB}" style="fill:url(#g)"/>
+""",
+    "radial-href.svg": f"""<defs>
+  <linearGradient id="stops"><stop offset="0" stop-color="#fff"/>
+    <stop offset="0.6" stop-color="#39f"/><stop offset="1" stop-color="#013"/></linearGradient>
+  <radialGradient id="base" xlink:href="#stops" cx="0.4" cy="0.35" r="0.6" fx="0.3" fy="0.3"/>
+  <radialGradient id="g" xlink:href="#base" gradientTransform="rotate(20 0.5 0.5)"/></defs>
+<path d="{BLOB}" fill="url(#g)"/>
+""",
+    "radial-user-transform.svg": f"""<defs>
+  <radialGradient id="g" gradientUnits="userSpaceOnUse" cx="100" cy="100" r="60"
+      gradientTransform="translate(100 100) scale(1.5 0.7) translate(-100 -100)" spreadMethod="repeat">
+    <stop offset="0" stop-color="#fc0"/><stop offset="1" stop-color="#c30"/></radialGradient></defs>
+<path d="{BLOB}" fill="url(#g)"/>
+""",
+    "pattern-user.svg": f"""<defs>
+  <pattern id="p" patternUnits="userSpaceOnUse" width="20" height="20" patternTransform="rotate(30)">
+    <rect width="20" height="20" fill="#ffd"/><circle cx="10" cy="10" r="6" fill="#c36"/></pattern></defs>
+<path d="{BLOB}" fill="url(#p)"/>
+""",
+    "pattern-bbox.svg": f"""<defs>
+  <pattern id="p" width="0.25" height="0.25">
+    <rect width="15" height="15" fill="#36c"/><rect x="15" y="15" width="15" height="15" fill="#6cf"/></pattern></defs>
+<path d="{BLOB}" fill="url(#p)"/>
+""",
+    "stroke-dash.svg": f"""<path d="{BLOB}" fill="none" stroke="#222" stroke-width="6"
+  stroke-dasharray="18 8" stroke-dashoffset="5" stroke-linejoin="round"/>
+<path d="M30 185 C80 150 120 200 170 185" fill="none" style="stroke:#c00;stroke-width:4px"/>
+""",
+    "stroke-gradient.svg": f"""<defs>
+  <linearGradient id="g" x1="0" x2="1"><stop offset="0" stop-color="#f0f"/>
+    <stop offset="1" stop-color="#0cc"/></linearGradient></defs>
+<path d="{BLOB}" fill="#eee" stroke="url(#g)" stroke-width="10"/>
+""",
+    "shared-gradient.svg": """<defs>
+  <linearGradient id="g" x1="0" y1="0" x2="1" y2="1"><stop offset="0" stop-color="#f80"/>
+    <stop offset="1" stop-color="#08f"/></linearGradient></defs>
+<path id="left" d="M20 40 C40 20 80 20 90 40 L90 160 C70 180 30 180 20 160 Z" fill="url(#g)"/>
+<path id="right" d="M110 40 C130 20 170 20 180 40 L180 120 C160 140 120 140 110 120 Z" fill="url(#g)"/>
+<rect id="still" x="115" y="150" width="60" height="40" fill="url(#g)"/>
+""",
+    "group-inherited.svg": f"""<defs>
+  <linearGradient id="g" gradientUnits="userSpaceOnUse" x1="0" y1="0" x2="0" y2="200">
+    <stop offset="0" stop-color="#060"/><stop offset="1" stop-color="#cf6"/></linearGradient></defs>
+<g fill="url(#g)" stroke="#030" stroke-width="3" transform="translate(10 0) scale(0.9)">
+  <path d="{BLOB}"/></g>
+""",
+}
+
+
+def main() -> int:
+    OUT.mkdir(parents=True, exist_ok=True)
+    for name, body in SAMPLES.items():
+        (OUT / name).write_text(HEAD + body + "</svg>\n", encoding="utf-8")
+        print(f"wrote {OUT / name}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
