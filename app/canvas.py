@@ -171,8 +171,8 @@ class Canvas(GestureMixin, QGraphicsView):
             except (ValueError, TypeError) as err:  # odd style values: draw it plain, say so
                 self.errorRaised.emit(f"element {i}: style not understood ({err})")
                 paint = make_paint({}, ref.ctm, None)
-            if getattr(ref, "hidden", False):
-                paint.opacity = 0.0
+            if getattr(ref, "hidden", False) or ref.role in ("clip", "mask", "proxy"):
+                paint.opacity = 0.0  # companions lend their shape to other paint: not drawn
             item = make_art_item(paint, self.root)
             item.setZValue(i * 1e-6)  # document order
             self._paints.append(paint)

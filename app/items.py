@@ -462,7 +462,9 @@ def static_backdrop_svg(source) -> bytes | None:
     if not any(el.tag.rsplit("}", 1)[-1] in STATIC_TAGS for el in root.iter()
                if isinstance(el.tag, str)):
         return None
-    saved = [(ref.node, ref.node.get("display")) for ref in source.elements]
+    # hide the art (and what clones draw); text and images stay, their boxes are only proxies
+    saved = [(ref.node, ref.node.get("display")) for ref in source.elements
+             if ref.role in ("art", "clone")]
     try:
         for node, _ in saved:
             node.set("display", "none")

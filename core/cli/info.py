@@ -26,22 +26,33 @@ def register(subparsers) -> None:
 
 def describe(doc: svgdoc.Document) -> dict:
     """The ``info`` summary of a loaded document as a JSON-ready dict."""
-    closed = doc.closed_flags()
+    roles = doc.spline_roles()
+    art = [i for i, r in enumerate(roles) if r == "art"]
+    closed = doc.closed_flags()[art]
+    companions = {}
+    for r in roles:
+        if r != "art":
+            companions[r] = companions.get(r, 0) + 1
     return {
         "file": doc.name,
         "sha256": doc.sha256,
-        "splines": len(doc.splines),
-        "curves": doc.curve_count(),
+        "splines": len(art),
+        "curves": int(sum(len(doc.splines[i].points) for i in art)),
         "closed": int(closed.sum()),
         "open": int((~closed).sum()),
-        "elements": len(doc.elements),
-        "hidden_elements": sum(1 for e in doc.elements if e.hidden),
+        "companions": companions,
+        "elements": sum(1 for e in doc.elements if e.role == "art"),
+        "hidden_elements": sum(1 for e in doc.elements if e.hidden and e.role == "art"),
         "segments": {k: int(v) for k, v in doc.segment_counts.items()},
         "bbox": [float(v) for v in doc.bbox()],
         "width": doc.width,
         "height": doc.height,
         "warnings": list(doc.warnings),
     }
+
+
+_COMPANION_NAMES = {"clip": "clip-path shapes", "mask": "mask shapes", "clone": "<use> clone shapes",
+                   "proxy": "text/image boxes"}
 
 
 def run_info(args: argparse.Namespace) -> int:
@@ -61,6 +72,12 @@ def run_info(args: argparse.Namespace) -> int:
         f"in {info['elements']} elements"
         + (f", {info['hidden_elements']} hidden" if info["hidden_elements"] else ""),
         f"curves:    {info['curves']} cubic",
+    ]
+    if info["companions"]:
+        lines.append("follow:    " + ", ".join(
+            f"{n} {_COMPANION_NAMES[k]}" for k, n in sorted(info["companions"].items()))
+            + " (deformed with the art)")
+    lines += [
         f"segments:  {seg} (before conversion to cubics)",
         f"bbox:      [{x0:.6g}, {y0:.6g}, {x1:.6g}, {y1:.6g}] (user units)",
     ]

@@ -49,7 +49,7 @@ import numpy as np
 
 from splineskin.core.geometry import affine, bezier
 from splineskin.core.svg import pathdata as svgpath
-from splineskin.core.svg import follow, transform
+from splineskin.core.svg import companions, follow, transform
 from splineskin.core.errors import SvgError
 from splineskin.core.fileio import write_atomic
 from splineskin.core.svg.style import StyleSheet, compute_style
@@ -98,6 +98,8 @@ class ElementRef:
     style: dict = field(default_factory=dict, repr=False)
     subpaths: list = field(default_factory=list, repr=False)  # svgpath.SubPath, local coords
     first_spline: int = 0
+    role: str = "art"      # art | clip | mask | clone | proxy (:mod:`.companions`)
+    owner: int = -1        # index into Document.owners for companions
     _start: int = field(default=-1, repr=False)   # byte offset of '<' of its start tag
     _end: int = field(default=-1, repr=False)     # byte offset expat reported at its end
 
@@ -130,6 +132,7 @@ class Document:
     path: Path | None = None
     root: ET.Element | None = field(default=None, repr=False)
     stylesheet: StyleSheet | None = field(default=None, repr=False)
+    owners: list = field(default_factory=list, repr=False)   # companions.Owner
 
     def rest_points(self) -> np.ndarray:
         """All splines' control points concatenated → (S,4,2) float64 (a copy)."""
@@ -147,8 +150,16 @@ class Document:
         return np.array([s.closed for s in self.splines], dtype=bool)
 
     def bbox(self) -> np.ndarray:
-        """(4,) [xmin, ymin, xmax, ymax] of all control points, user coordinates."""
-        return bezier.bbox(self.rest_points())
+        """(4,) [xmin, ymin, xmax, ymax] of the control points of what is drawn (art, clones
+        and text/image boxes; clip and mask geometry left out), user coordinates."""
+        drawn = [s.points for s in self.splines
+                 if self.elements[s.element].role in ("art", "clone", "proxy")]
+        return bezier.bbox(np.concatenate(drawn) if drawn else self.rest_points())
+
+    def spline_roles(self) -> list[str]:
+        """The role of each spline's element (``art``, ``clip``, ``mask``, ``clone``,
+        ``proxy``: :mod:`.companions`)."""
+        return [self.elements[s.element].role for s in self.splines]
 
     def element_style(self, element_index: int) -> dict[str, str]:
         """Computed presentation style of element ``element_index`` (a copy)."""
@@ -224,9 +235,13 @@ class _Loader:
         self.warnings: list[str] = []
         self.counts = dict.fromkeys(svgpath.SEGMENT_KINDS, 0)
         self.sheet = StyleSheet()
-        self.uses = 0
+        self.uses_left = 0
         self.zero_length = 0
         self.percent = (100.0, 100.0)
+        # companions (clip, mask, clone, proxy): recorded during the walk, expanded after it
+        self.role, self.owner = "art", -1
+        self.pending: list[companions.Pending] = []
+        self.svgpath = svgpath
 
     def collect_styles(self) -> None:
         for node in self.root.iter():
@@ -242,12 +257,9 @@ class _Loader:
     def walk(self, node: ET.Element, ctm: np.ndarray, parent_style: dict | None,
              hidden: bool, is_root: bool = False) -> None:
         ns, local = _split_tag(node.tag)
-        if ns not in (SVG_NS, "") or local in _NOT_DRAWN:
+        if ns not in (SVG_NS, "") or (local in _NOT_DRAWN and local not in companions.TAGS):
             return
-        if local == "use":
-            self.uses += 1
-            return
-        if local not in CONTAINERS and local not in SHAPES:
+        if local not in CONTAINERS and local not in SHAPES and local not in companions.TAGS:
             return
         index = len(self.elements)
         label = _label(local, node, index)
@@ -258,6 +270,11 @@ class _Loader:
         hidden = hidden or style.get("display", "").strip() == "none"
         if local == "svg" and not is_root:
             ctm = affine.compose(ctm, self._nested_viewport(node, label))
+        if companions.wants(local, style) and (self.role in ("art", "clone")
+                                               or local == "use"):
+            self.pending.append(companions.Pending(local, node, ctm, style, hidden))
+        if local in companions.TAGS:
+            return
         if local in CONTAINERS:
             for child in node:
                 if isinstance(child.tag, str):
@@ -313,6 +330,11 @@ class _Loader:
             return
         for k, v in counts.items():
             self.counts[k] = self.counts.get(k, 0) + v
+        self.add_element(node, local, ctm, style, hidden, subs, label)
+
+    def add_element(self, node, local, ctm, style, hidden, subs, label=None) -> None:
+        """Record ``node`` with sub-paths ``subs`` (local coordinates) as an element."""
+        label = label or _label(local, node, len(self.elements))
         if affine.is_singular(ctm):
             self.warnings.append(f"{label}: skipped, its transform is singular (it draws "
                                  "nothing)")
@@ -320,7 +342,7 @@ class _Loader:
         index = len(self.elements)
         ref = ElementRef(tag=local, id=node.get("id"), ctm=ctm, node=node, hidden=hidden,
                          label=label, style=style, subpaths=subs,
-                         first_spline=len(self.splines),
+                         first_spline=len(self.splines), role=self.role, owner=self.owner,
                          _start=self.parser.starts.get(id(node), -1),
                          _end=self.parser.ends.get(id(node), -1))
         for j, sub in enumerate(subs):
@@ -331,6 +353,53 @@ class _Loader:
                                "applying its transforms")
             self.splines.append(Spline(pts, sub.closed, index, j, sub.closepath))
         self.elements.append(ref)
+
+
+    # -- what companions.expand needs of the reader -----------------------------------------
+
+    def length(self, value, what: str, label: str, default: float | None = 0.0):
+        """An SVG length attribute in user units (percentages of the document width)."""
+        return _length(value, what, label, default, self.percent[0])
+
+    def font_size(self, style: dict) -> float:
+        """The computed font size in user units (16 when absent or relative)."""
+        try:
+            v = _length(style.get("font-size"), "font-size", "text", 16.0, 16.0)
+        except SvgError:
+            return 16.0
+        return v if v and v > 0 else 16.0
+
+    def symbol_viewport(self, symbol: ET.Element, use: ET.Element, label: str) -> np.ndarray:
+        """The map from a ``<symbol>``'s content to the ``<use>`` that places it."""
+        vb = transform.parse_viewbox(symbol.get("viewBox"))
+        if vb is None:
+            return affine.IDENTITY.copy()
+        w = self.length(use.get("width") or symbol.get("width"), "width", label, vb[2])
+        h = self.length(use.get("height") or symbol.get("height"), "height", label, vb[3])
+        return transform.viewbox_transform(vb, w, h, symbol.get("preserveAspectRatio"))
+
+    def span(self, node: ET.Element) -> tuple[int, int, int, int]:
+        """Byte offsets of ``node``: start, end of its start tag, start and end of its end tag
+        (the last two equal the second for an empty-element tag)."""
+        src = self.parser.data
+        s = self.parser.starts.get(id(node), -1)
+        if s < 0 or src[s:s + 1] != b"<":
+            return ()
+        e_tag = _tag_end(src, s)
+        if src[s:e_tag].rstrip(b">").rstrip().endswith(b"/"):   # an empty-element tag
+            return (s, e_tag, e_tag, e_tag)
+        e0 = self.parser.ends.get(id(node), -1)
+        return (s, e_tag, e0, src.index(b">", e0) + 1)
+
+    def rest_box(self, node: ET.Element, ctm: np.ndarray) -> np.ndarray | None:
+        """Bounding box (4,) in ``node``'s user space of the art elements inside ``node``."""
+        inside = {id(n) for n in node.iter()}
+        pts = [self.splines[r.first_spline + j].points for r in self.elements
+               if r.role == "art" and id(r.node) in inside for j in range(len(r.subpaths))]
+        if not pts or affine.is_singular(ctm):
+            return None
+        local = affine.apply(affine.invert(ctm), np.concatenate(pts))
+        return follow.tight_bbox(local)
 
 
 def _viewport(root: ET.Element, label: str) -> tuple[float | None, float | None, tuple | None]:
@@ -386,12 +455,13 @@ def load(path_or_bytes, name: str | None = None) -> Document:
     loader.percent = (vb[2], vb[3]) if vb else (w or 100.0, h or 100.0)
     loader.collect_styles()
     loader.walk(root, affine.IDENTITY.copy(), None, False, is_root=True)
-    if not loader.splines:
+    owners = companions.expand(loader, loader.pending)
+    if not any(r.role == "art" for r in loader.elements):
         raise SvgError(f"{label}: no paths to deform (no path, rect, circle, ellipse, line, "
                        "polyline or polygon outside <defs>)")
-    if loader.uses:
-        loader.warnings.append(f"{loader.uses} <use> element(s) left untouched (their "
-                               "instances are not deformed)")
+    if loader.uses_left:
+        loader.warnings.append(f"{loader.uses_left} <use> element(s) left untouched (their "
+                               "target is missing or clones itself)")
     if loader.zero_length:
         loader.warnings.append(f"{loader.zero_length} zero-length segment(s) dropped")
     rest = np.concatenate([s.points for s in loader.splines])
@@ -407,7 +477,7 @@ def load(path_or_bytes, name: str | None = None) -> Document:
         splines=loader.splines, elements=loader.elements, viewbox_transform=vbt,
         width=float(w), height=float(h), warnings=loader.warnings,
         segment_counts=loader.counts, sha256=hashlib.sha256(source).hexdigest(), name=label,
-        source=data, path=path, root=root, stylesheet=loader.sheet)
+        source=data, path=path, root=root, stylesheet=loader.sheet, owners=owners)
 
 
 # --- writing ----------------------------------------------------------------------------
@@ -477,8 +547,10 @@ def _inline_tag_rules(doc: Document, ref: ElementRef, old_style: bytes | None) -
 
 
 def _rewrite_element(doc: Document, ref: ElementRef, d: str,
-                     style: dict[str, str] | None = None) -> list[tuple[int, int, bytes]]:
-    """Edits that rewrite ``ref``'s tags with path data ``d`` and the ``style`` properties set."""
+                     style: dict[str, str] | None = None, *, drop_id: bool = False
+                     ) -> list[tuple[int, int, bytes]]:
+    """Edits that rewrite ``ref``'s tags with path data ``d`` and the ``style`` properties set
+    (``drop_id``: for a copy of the element, which must not repeat its id)."""
     src = doc.source
     start = ref._start
     if start < 0 or src[start:start + 1] != b"<":
@@ -511,6 +583,8 @@ def _rewrite_element(doc: Document, ref: ElementRef, d: str,
     for m in attrs:
         attr = m.group(2)
         if to_path and attr.decode("utf-8", "replace") in GEOMETRY_ATTRIBUTES:
+            continue
+        if drop_id and attr == b"id":
             continue
         if attr == b"d":
             pieces.append(m.group(1) + b"d" + m.group(3) + b'"' + d.encode("ascii") + b'"')
@@ -564,8 +638,9 @@ def save(document: Document, control_points, *, scale_strokes: bool = True) -> b
     -------
     bytes
         The original file with only changed elements rewritten (as ``path`` with new ``d``;
-        shapes drop their geometry attributes, keep everything else). Unchanged input gives
-        the input bytes exactly.
+        shapes drop their geometry attributes, keep everything else), their paint following
+        them (:mod:`.follow`), and deformed copies of the clip paths, masks and clones of
+        moved companions (:mod:`.companions`). Unchanged input gives the input bytes exactly.
 
     Raises
     ------
@@ -575,41 +650,201 @@ def save(document: Document, control_points, *, scale_strokes: bool = True) -> b
         A changed element has a singular CTM.
     """
     per = _per_spline(document, control_points)
-    edits: list[tuple[int, int, bytes]] = []
-    follower = follow.PaintFollower(document.root, scale_strokes=scale_strokes)
+    writer = _Writer(document, per, follow.PaintFollower(document.root, scale_strokes=scale_strokes))
+    for owner in document.owners:
+        writer.owner(owner)
     for ref in document.elements:
-        first, count = ref.first_spline, len(ref.subpaths)
-        idx = range(first, first + count)
-        if all(per[i].shape == document.splines[i].points.shape
-               and np.array_equal(per[i], document.splines[i].points) for i in idx):
-            continue
-        if affine.is_singular(ref.ctm):
-            raise SvgError(f"cannot write {ref.label} of {document.name}: its transform is "
-                           f"singular (det={affine.determinant(ref.ctm):g}), so deformed "
-                           "points have no local coordinates")
-        inv = affine.invert(ref.ctm)
-        subs = [(affine.apply(inv, per[i]), document.splines[i].closepath) for i in idx]
-        d = svgpath.format_path(subs)
-        # paint follows: gradients, patterns and strokes get the element's local map
-        rest = [document.splines[i].points for i in idx]
-        L = follow.local_map(rest, [per[i] for i in idx], ref.ctm)
-        box = follow.tight_bbox(affine.apply(inv, np.concatenate(rest)))
-        paint = follower.edit(ref.style, L, box)
-        if paint.inserts:
-            edits.append((ref._start, ref._start, b"".join(paint.inserts)))
-        edits.extend(_rewrite_element(document, ref, d, paint.style))
-    if not edits:
+        if ref.role == "art" and writer.changed(ref):
+            writer.art(ref)
+    writer.restyle_owners()
+    if not writer.edits:
         return document.source
-    edits.sort()
-    out = []
-    pos = 0
-    src = document.source
-    for a, b_, text in edits:
+    return _splice(document.source, writer.edits)
+
+
+def _splice(src: bytes, edits: list[tuple[int, int, bytes]]) -> bytes:
+    """``src`` with each (start, end, text) edit applied; edits must not overlap."""
+    out, pos = [], 0
+    for a, b_, text in sorted(edits, key=lambda e: (e[0], e[1])):
         out.append(src[pos:a])
         out.append(text)
         pos = b_
     out.append(src[pos:])
     return b"".join(out)
+
+
+class _Writer:
+    """The edits of one :func:`save`: art rewritten in place, companions written as copies."""
+
+    def __init__(self, doc: Document, per: list[np.ndarray], follower: follow.PaintFollower):
+        self.doc, self.per, self.follower = doc, per, follower
+        self.edits: list[tuple[int, int, bytes]] = []
+        self.tag_style: dict[int, dict[str, str]] = {}   # owner start → style to set
+        self.tag_attrs: dict[int, dict[str, str]] = {}   # owner start → attributes to set
+        self.rewritten: set[int] = set()
+
+    def changed(self, ref: ElementRef) -> bool:
+        idx = range(ref.first_spline, ref.first_spline + len(ref.subpaths))
+        return not all(self.per[i].shape == self.doc.splines[i].points.shape
+                       and np.array_equal(self.per[i], self.doc.splines[i].points) for i in idx)
+
+    def geometry(self, ref: ElementRef, *, drop_id: bool = False) -> list[tuple[int, int, bytes]]:
+        """Edits writing ``ref``'s new points (its local coordinates), its paint following."""
+        doc = self.doc
+        if affine.is_singular(ref.ctm):
+            raise SvgError(f"cannot write {ref.label} of {doc.name}: its transform is "
+                           f"singular (det={affine.determinant(ref.ctm):g}), so deformed "
+                           "points have no local coordinates")
+        idx = range(ref.first_spline, ref.first_spline + len(ref.subpaths))
+        inv = affine.invert(ref.ctm)
+        d = svgpath.format_path([(affine.apply(inv, self.per[i]), doc.splines[i].closepath)
+                                 for i in idx])
+        rest = [doc.splines[i].points for i in idx]
+        L = follow.local_map(rest, [self.per[i] for i in idx], ref.ctm)
+        box = follow.tight_bbox(affine.apply(inv, np.concatenate(rest)))
+        paint = self.follower.edit(ref.style, L, box)
+        style = {**paint.style, **self.tag_style.pop(ref._start, {})}
+        edits = _rewrite_element(doc, ref, d, style, drop_id=drop_id)
+        if paint.inserts:
+            edits.append((ref._start, ref._start, b"".join(paint.inserts)))
+        return edits
+
+    def art(self, ref: ElementRef) -> None:
+        self.rewritten.add(ref._start)
+        self.edits.extend(self.geometry(ref))
+
+    def owner(self, owner) -> None:
+        refs = [self.doc.elements[i] for i in owner.elements]
+        if not owner.span or not any(self.changed(r) for r in refs):
+            return
+        if owner.kind == "proxy":
+            ref = refs[0]
+            idx = range(ref.first_spline, ref.first_spline + len(ref.subpaths))
+            L = follow.local_map([self.doc.splines[i].points for i in idx],
+                                 [self.per[i] for i in idx], ref.ctm)
+            own = transform.parse_transform(owner.node.get("transform"))
+            self.tag_attrs.setdefault(owner.span[0], {})["transform"] = \
+                follow.matrix_text(affine.compose(own, L))
+        elif owner.kind in ("clip", "mask") and owner.server_span:
+            self._server_copy(owner, refs)
+        elif owner.kind == "clone" and owner.server_span:
+            self._expanded_clone(owner, refs)
+
+    def _copy(self, span: tuple[int, int], refs: list[ElementRef]) -> bytes:
+        """Source bytes ``span`` with the companions ``refs`` inside it rewritten (no ids)."""
+        a, b_ = span
+        inner = []
+        for r in refs:
+            if a <= r._start < b_:
+                inner.extend(self.geometry(r, drop_id=True))
+        shifted = [(s - a, e - a, text) for s, e, text in inner]
+        return _splice(self.doc.source[a:b_], shifted)
+
+    def _server_copy(self, owner, refs: list[ElementRef]) -> None:
+        s, tag_end, e0, e1 = owner.server_span
+        kind = "clipPath" if owner.kind == "clip" else "mask"
+        new_id = self.follower.fresh_id(owner.server or kind)
+        keep = _start_tag_attrs(self.doc.source[s:tag_end], drop={
+            "id", "transform", "clipPathUnits", "maskContentUnits"})
+        frame = follow.matrix_text(owner.frame)
+        inner = self._copy((tag_end, e0), refs) if e0 > tag_end else b""
+        if kind == "clipPath":
+            head = (f'<clipPath xmlns="{SVG_NS}" id="{new_id}" clipPathUnits="userSpaceOnUse" '
+                    f'transform="{frame}"').encode() + keep + b">"
+            body = inner
+        else:
+            head = (f'<mask xmlns="{SVG_NS}" id="{new_id}" maskContentUnits="userSpaceOnUse"'
+                    ).encode() + keep + b">"
+            body = f'<g transform="{frame}">'.encode() + inner + b"</g>"
+        self.edits.append((owner.span[0], owner.span[0], head + body + f"</{kind}>".encode()))
+        prop = "clip-path" if owner.kind == "clip" else "mask"
+        self.tag_style.setdefault(owner.span[0], {})[prop] = f"url(#{new_id})"
+
+    def _expanded_clone(self, owner, refs: list[ElementRef]) -> None:
+        """Replace the ``<use>`` with a group holding a deformed copy of what it draws."""
+        s, tag_end, e0, e1 = owner.span
+        keep = _start_tag_attrs(self.doc.source[s:tag_end], drop={
+            "href", "xlink:href", "x", "y", "width", "height"})
+        ts, t_end, t0, t1 = owner.server_span
+        target = self._target_local(owner)
+        if target == "symbol":
+            inner = self._copy((t_end, t0), refs) if t0 > t_end else b""
+            inner = (f'<g transform="{follow.matrix_text(self._symbol_map(owner, refs))}">'
+                     ).encode() + inner + b"</g>"
+        else:
+            inner = self._copy((ts, t1), refs)
+            inner = _drop_first_id(inner)
+        frame = follow.matrix_text(owner.frame)
+        text = (b"<g" + keep + b">" + f'<g transform="{frame}">'.encode() + inner
+                + b"</g></g>")
+        self.edits.append((s, e1, text))
+
+    def _target_local(self, owner) -> str:
+        ts, t_end = owner.server_span[:2]
+        m = _NAME_RE.match(self.doc.source[ts:t_end])
+        return m.group(1).decode("utf-8", "replace").rsplit(":", 1)[-1] if m else ""
+
+    def _symbol_map(self, owner, refs: list[ElementRef]) -> np.ndarray:
+        """The symbol's viewport map: what lies between the clone's frame and the content."""
+        base = affine.compose(owner.ctm, owner.frame)
+        ref = refs[0]
+        own = transform.parse_transform(ref.node.get("transform"))
+        # ref.ctm = base · symbol map · own  →  symbol map = base⁻¹ · ref.ctm · own⁻¹
+        return affine.compose(affine.invert(base), affine.compose(ref.ctm, affine.invert(own)))
+
+    def restyle_owners(self) -> None:
+        """Start tags of owners that were not rewritten as art get their new style/attributes."""
+        for start in sorted(set(self.tag_style) | set(self.tag_attrs)):
+            style = self.tag_style.get(start, {})
+            attrs = self.tag_attrs.get(start, {})
+            if start in self.rewritten and not attrs:
+                continue
+            end = _tag_end(self.doc.source, start)
+            self.edits.append((start, end, _retag(self.doc.source[start:end], style, attrs)))
+
+
+def _start_tag_attrs(tag: bytes, drop: set[str]) -> bytes:
+    """The attributes of start tag ``tag`` (as source text, leading spaces kept) less ``drop``."""
+    m = _NAME_RE.match(tag)
+    body = 1 + len(m.group(1)) if m else 1
+    kept = [a.group(0) for a in _ATTR_RE.finditer(tag, body)
+            if a.group(2).decode("utf-8", "replace") not in drop]
+    return b"".join(kept)
+
+
+def _drop_first_id(copy: bytes) -> bytes:
+    """``copy`` (an element's source) without the id of its outermost element."""
+    end = _tag_end(copy, 0)
+    m = _NAME_RE.match(copy)
+    tag = copy[:end]
+    kept = _start_tag_attrs(tag, {"id"})
+    tail = tag[len(b"<" + m.group(1)):]
+    last = list(_ATTR_RE.finditer(tag, 1 + len(m.group(1))))
+    rest = tag[last[-1].end():] if last else tail
+    return b"<" + m.group(1) + kept + rest + copy[end:]
+
+
+def _retag(tag: bytes, style: dict[str, str], attrs: dict[str, str]) -> bytes:
+    """Start tag ``tag`` with ``style`` properties merged into its style attribute and
+    ``attrs`` set (replacing the same attributes)."""
+    m = _NAME_RE.match(tag)
+    found = list(_ATTR_RE.finditer(tag, 1 + len(m.group(1))))
+    tail = tag[found[-1].end():] if found else tag[1 + len(m.group(1)):]
+    pieces = [b"<" + m.group(1)]
+    old_style = None
+    for a in found:
+        name = a.group(2).decode("utf-8", "replace")
+        if name == "style":
+            old_style = _unescape(a.group(4)[1:-1].decode("utf-8"))
+        elif name not in attrs:
+            pieces.append(a.group(0))
+    for name, value in attrs.items():
+        pieces.append(f' {name}="{value}"'.encode())
+    if style or old_style is not None:
+        merged = follow.merge_style(old_style, style) if style else old_style
+        pieces.append(b' style="' + merged.replace('"', "&quot;").encode("utf-8") + b'"')
+    pieces.append(tail)
+    return b"".join(pieces)
 
 
 def export(document: Document, control_points, path, *, allow_overwrite_input: bool = False

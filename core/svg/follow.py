@@ -236,8 +236,12 @@ class PaintFollower:
             node = self._servers.get(ref[1:]) if ref.startswith("#") else None
         return chain
 
+    def fresh_id(self, base: str) -> str:
+        """An id that is in no element of the document and was not given out before."""
+        return self._fresh_id(base)
+
     def _fresh_id(self, base: str) -> str:
-        n = len(self._copies)
+        n = 0
         while f"{base}-ss{n}" in self._ids:
             n += 1
         new_id = f"{base}-ss{n}"
@@ -288,6 +292,11 @@ def _fraction(text: str) -> float:
         return float(t[:-1]) / 100.0 if t.endswith("%") else float(t)
     except ValueError:
         return 0.0
+
+
+def matrix_text(M: np.ndarray) -> str:
+    """``M`` (2,3) as SVG ``matrix(a b c d e f)`` (rounding noise written as 0)."""
+    return _matrix(M)
 
 
 def _matrix(M: np.ndarray) -> str:

@@ -57,12 +57,16 @@ def test_drag_moves_curves_by_their_weights_and_exports(make_window, mouse_for, 
     assert win.undo.count() == 4, "a whole drag is one undo step"
     out = tmp_path / "deformed.svg"
     assert win.export_svg(out), win.messages
-    exported = svgdoc.load(str(out)).rest_points()
-    np.testing.assert_allclose(exported, doc.points, atol=1e-5)
+    back = svgdoc.load(str(out))
+    # art is written as curves; the text's box (a companion) comes back as its affine image
+    art = np.array(back.spline_roles()) == "art"
+    np.testing.assert_array_equal(art, np.array(doc.source.spline_roles()) == "art")
+    curve_art = np.repeat(art, [len(s.points) for s in back.splines])
+    np.testing.assert_allclose(back.rest_points()[curve_art], doc.points[curve_art], atol=1e-5)
     # every curve end moved by (about) handle 0's weight there times the translation
-    ends = rest[:, 0]
+    ends = rest[curve_art][:, 0]
     w0 = doc.deformer.field.evaluate(ends)[:, 0]
-    moved = np.linalg.norm(exported[:, 0] - ends, axis=1)
+    moved = np.linalg.norm(back.rest_points()[curve_art][:, 0] - ends, axis=1)
     assert moved.max() > 0.5 * np.linalg.norm(t)
     assert np.all(moved <= w0 * np.linalg.norm(t) + 0.15 * np.linalg.norm(t))
 
@@ -111,7 +115,10 @@ def test_adding_a_handle_after_a_drag_bakes_and_does_not_jump(make_window, mouse
     mouse.click((200.0, 60.0))
     assert win.doc.handle_count == 4 and win.doc.baked
     assert win.doc.is_identity()
-    np.testing.assert_allclose(win.doc.points, deformed, atol=1e-6)
+    # the art stays where it was; the text's box (a companion) becomes its affine image
+    art = np.repeat(np.array(win.doc.source.spline_roles()) == "art",
+                    [len(s.points) for s in win.doc.source.splines])
+    np.testing.assert_allclose(win.doc.points[art], deformed[art], atol=1e-6)
     win.undo.undo()  # back to three handles, deformed, on the original drawing
     assert win.doc.handle_count == 3 and not win.doc.baked
     assert np.array_equal(win.doc.points, deformed)

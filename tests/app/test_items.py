@@ -112,7 +112,7 @@ def test_static_backdrop_shows_text_but_hides_the_deformed_art(qapp, make_window
     ns = "{http://www.w3.org/2000/svg}"
     assert root.find(f".//{ns}text").text == "Pecten"          # the caption is kept
     hidden = [el for el in root.iter() if el.get("display") == "none"]
-    assert len(hidden) == len(doc.elements)                    # every deformed element hidden
+    assert len(hidden) == sum(r.role == "art" for r in doc.elements)   # the art hidden
     # the document itself is left as it was
     assert all(ref.node.get("display") is None for ref in doc.elements)
     assert svgdoc.save(doc, doc.rest_points()) == doc.source

@@ -91,8 +91,11 @@ def test_export_of_refined_curves_renders_the_rest_shape(tmp_path, sample_dir):
     res = adaptive.refine(d, rig.transforms(), max_error=0.5)
     per = res.deformer.per_spline(res.deformer.rest)
     back = svgdoc.load(svgdoc.save(doc, per))
-    got = back.rest_points()
-    assert len(got) == res.curves_after
+    # the art is written back as curves (the text's box only lends the text its local map)
+    art = [i for i, r in enumerate(back.spline_roles()) if r == "art"]
+    got = np.concatenate([back.splines[i].points for i in art])
+    n_art = sum(len(per[i]) for i, r in enumerate(doc.spline_roles()) if r == "art")
+    assert len(got) == n_art and art == [i for i, r in enumerate(doc.spline_roles()) if r == "art"]
     u = np.linspace(0, 1, 17)
     for c in range(len(got)):     # written and read back: still the original rest curves
         a, b = res.interval[c]

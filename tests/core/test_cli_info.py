@@ -28,7 +28,7 @@ def test_info_json_direct(capsys):
     assert info["splines"] == info["closed"] + info["open"] == 10
     assert info["curves"] == 53 and info["closed"] == 1
     assert info["segments"]["cubic"] == 53 and info["segments"]["line"] == 0
-    assert info["bbox"] == [9.153, 100.091, 390.847, 301.0]
+    assert info["bbox"] == [9.153, 100.091, 390.847, 368.8]
     assert info["warnings"] == []
 
 
@@ -37,7 +37,7 @@ def test_info_text_direct(capsys):
     out = capsys.readouterr().out
     assert "splines:   10 (1 closed, 9 open)" in out
     assert "curves:    53 cubic" in out
-    assert "bbox:      [9.153, 100.091, 390.847, 301] (user units)" in out
+    assert "bbox:      [9.153, 100.091, 390.847, 368.8] (user units)" in out
 
 
 def test_clam_has_56_curves(capsys):
@@ -52,10 +52,12 @@ def test_clam_has_56_curves(capsys):
 def test_info_reports_warnings(tmp_path, capsys):
     f = tmp_path / "use.svg"
     f.write_text('<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink">'
-                 '<path id="p" d="M0 0 L1 1"/><use xlink:href="#p" x="5"/></svg>')
+                 '<path id="p" d="M0 0 L1 1"/><use xlink:href="#p" x="5"/>'
+                 '<use xlink:href="#missing"/></svg>')
     run_direct(["info", str(f), "--json"])
     info = json.loads(capsys.readouterr().out)
     assert len(info["warnings"]) == 1 and "<use>" in info["warnings"][0]
+    assert info["companions"] == {"clone": 1} and info["splines"] == 1
 
 
 def test_info_through_main(capsys):

@@ -87,9 +87,13 @@ def test_samples_exist_and_are_many():
 
 
 def _split_all(doc) -> list[np.ndarray]:
-    """Every curve split in two at t=0.4 (de Casteljau): same shape, twice the curves."""
+    """Every art curve split in two at t=0.4 (de Casteljau): same shape, twice the curves
+    (companions — the text's box — stay as they are)."""
     out = []
     for sp in doc.splines:
+        if doc.elements[sp.element].role != "art":
+            out.append(sp.points)
+            continue
         halves = [bezier.split(P, 0.4) for P in sp.points]
         out.append(np.array([h for pair in halves for h in pair]))
     return out
@@ -103,7 +107,9 @@ def test_split_curves_render_alike(name, render):
     out = svgdoc.save(doc, split)
     assert_same_render(render(data), render(out), f"{name} split")
     again = svgdoc.load(out)
-    assert again.curve_count() == 2 * doc.curve_count()
+    art = [i for i, sp in enumerate(doc.splines) if doc.elements[sp.element].role == "art"]
+    assert [i for i, sp in enumerate(again.splines) if again.elements[sp.element].role == "art"] == art
+    assert sum(len(split[i]) for i in art) == 2 * sum(len(doc.splines[i].points) for i in art)
     # closed stays closed, open stays open
     np.testing.assert_array_equal(again.closed_flags(), doc.closed_flags())
     np.testing.assert_allclose(again.rest_points(), np.concatenate(split), atol=1e-7)

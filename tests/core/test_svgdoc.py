@@ -130,14 +130,17 @@ def test_singular_ctm_is_skipped_with_warning_and_refused_on_export():
 
 # --- what is drawn -----------------------------------------------------------------------------
 
-def test_not_drawn_containers_are_skipped_and_use_is_reported():
+def test_not_drawn_containers_are_skipped_use_and_text_become_companions():
     body = ''.join(f'<{t}><path d="M0 0 L9 9"/></{t}>' for t in
                    ("defs", "clipPath", "mask", "symbol", "marker", "pattern"))
     body += ('<path id="real" d="M1 1 L2 2"/><use href="#real" x="4"/><text>hello</text>'
              '<foreign:thing xmlns:foreign="urn:x"><path d="M0 0 L7 7"/></foreign:thing>')
     doc = svgdoc.load(svg(body))
-    assert [e.id for e in doc.elements] == ["real"]
-    assert len(doc.warnings) == 1 and "<use>" in doc.warnings[0]
+    assert [(e.id, e.role) for e in doc.elements] == [("real", "art"), ("real", "clone"),
+                                                      (None, "proxy")]
+    assert [o.kind for o in doc.owners] == ["clone", "proxy"]
+    np.testing.assert_allclose(doc.splines[1].points, doc.splines[0].points + [4, 0])
+    assert doc.warnings == []
 
 
 def test_display_none_is_kept_and_flagged_hidden():
