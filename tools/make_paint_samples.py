@@ -101,6 +101,12 @@ SAMPLES = {
     "image.svg": f"""<path d="{BLOB}" fill="#fc9"/>
 <image x="60" y="60" width="80" height="80" preserveAspectRatio="none" xlink:href="data:image/png;base64,{{png}}"/>
 """,
+    "filter-blur.svg": f"""<defs>
+  <filter id="soft" x="-30%" y="-30%" width="160%" height="160%">
+    <feGaussianBlur in="SourceAlpha" stdDeviation="4"/><feOffset dx="6" dy="4" result="s"/>
+    <feMerge><feMergeNode in="s"/><feMergeNode in="SourceGraphic"/></feMerge></filter></defs>
+<path d="{BLOB}" fill="#7c4" filter="url(#soft)"/>
+""",
     "group-inherited.svg": f"""<defs>
   <linearGradient id="g" gradientUnits="userSpaceOnUse" x1="0" y1="0" x2="0" y2="200">
     <stop offset="0" stop-color="#060"/><stop offset="1" stop-color="#cf6"/></linearGradient></defs>

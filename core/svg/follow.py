@@ -47,7 +47,7 @@ MAP_SAMPLES = np.linspace(0.0, 1.0, 8)
 
 _URL_RE = re.compile(r"^\s*url\(\s*['\"]?#([^)'\"]+)['\"]?\s*\)\s*(.*)$")
 _LENGTH_RE = re.compile(r"^\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*(px)?\s*$")
-_SERVER_TAGS = ("linearGradient", "radialGradient", "pattern")
+_SERVER_TAGS = ("linearGradient", "radialGradient", "pattern", "filter")
 #: Coordinate attributes of each server and their initial values (SVG 1.1 §13.2, §13.3).
 _COORDS = {
     "linearGradient": {"x1": "0%", "y1": "0%", "x2": "100%", "y2": "0%"},
@@ -170,13 +170,20 @@ class PaintFollower:
             return out
         for prop in ("fill", "stroke"):
             m = _URL_RE.match(style.get(prop, "") or "")
-            if not m or m.group(1) not in self._servers or not self._follows(m.group(1)):
+            if not m or m.group(1) not in self._servers or not self._follows(m.group(1)) \
+                    or _local(self._servers[m.group(1)].tag) == "filter":
                 continue
             new_id, insert = self._copy(m.group(1), L, rest_bbox)
             if insert:
                 out.inserts.append(insert)
             fallback = f" {m.group(2)}" if m.group(2) else ""
             out.style[prop] = f"url(#{new_id}){fallback}"
+        m = _URL_RE.match(style.get("filter", "") or "")
+        if m and m.group(1) in self._servers and _local(self._servers[m.group(1)].tag) == "filter":
+            new_id, insert = self._filter_copy(m.group(1), L)
+            if insert:
+                out.inserts.append(insert)
+            out.style["filter"] = f"url(#{new_id})"
         s = stroke_scale(L)
         if self.scale_strokes and style.get("stroke", "none") != "none" and abs(s - 1) > 1e-9:
             out.style.update(_scaled_stroke(style, s))
@@ -216,6 +223,26 @@ class PaintFollower:
         xml = (f'<{tag} xmlns="{SVG_NS}" xmlns:xlink="http://www.w3.org/1999/xlink" '
                f'id="{new_id}" xlink:href="#{server_id}"{body}/>')
         return new_id, xml.encode("utf-8")
+
+    def _filter_copy(self, server_id: str, L: np.ndarray) -> tuple[str, bytes | None]:
+        """A copy of filter ``server_id`` whose lengths follow ``L``: blur radii, morphology
+        radii and displacement scales ×√|det L|, offsets through L's linear part, a user-space
+        filter region mapped by L (a bounding-box region follows the element by itself)."""
+        node = self._servers[server_id]
+        key = (server_id, tuple(np.round(L, 12).ravel()))
+        if key in self._copies:
+            return self._copies[key], None
+        new_id = self._fresh_id(server_id)
+        self._copies[key] = new_id
+        lin = np.asarray(L, dtype=np.float64)[:, :2]
+        s = stroke_scale(L)
+        user_prims = (node.get("primitiveUnits") or "userSpaceOnUse").strip() != "objectBoundingBox"
+        attrs = {k: v for k, v in node.attrib.items() if k != "id"}
+        attrs["id"] = new_id
+        if (node.get("filterUnits") or "").strip() == "userSpaceOnUse":
+            attrs.update(_mapped_region(node, L))
+        return new_id, _serialise(node, attrs, lambda el: _filter_lengths(el, lin, s)
+                                  if user_prims else dict(el.attrib))
 
     def _follows(self, server_id: str) -> bool:
         """False for a pattern whose content is in bounding-box units: its content would need
@@ -327,6 +354,82 @@ def _scaled_stroke(style: dict[str, str], s: float) -> dict[str, str]:
 def _length(text: str | None) -> float | None:
     m = _LENGTH_RE.match(text or "")
     return float(m.group(1)) if m else None
+
+
+def _filter_lengths(el: ET.Element, lin: np.ndarray, s: float) -> dict[str, str]:
+    """Attributes of filter primitive ``el`` with its lengths mapped (see ``_filter_copy``)."""
+    out = dict(el.attrib)
+    local = _local(el.tag)
+    for attr in ("stdDeviation", "radius"):
+        if attr in out and local in ("feGaussianBlur", "feDropShadow", "feMorphology"):
+            vals = _numbers(out[attr])
+            if vals is not None:
+                out[attr] = " ".join(format_number(v * s) for v in vals)
+    if local == "feDisplacementMap" and "scale" in out:
+        vals = _numbers(out["scale"])
+        if vals is not None:
+            out["scale"] = " ".join(format_number(v * s) for v in vals)
+    if local in ("feOffset", "feDropShadow"):
+        dx = _numbers(out.get("dx", "0")) or [0.0]
+        dy = _numbers(out.get("dy", "0")) or [0.0]
+        v = lin @ np.array([dx[0], dy[0]])
+        out["dx"], out["dy"] = format_number(v[0]), format_number(v[1])
+    return out
+
+
+def _mapped_region(node: ET.Element, L: np.ndarray) -> dict[str, str]:
+    """A user-space filter region (x, y, width, height) mapped by L, as its bounding box."""
+    vals = [_numbers(node.get(a, "0")) for a in ("x", "y", "width", "height")]
+    if any(v is None or not v for v in vals):
+        return {}
+    x, y, w, h = (v[0] for v in vals)
+    corners = affine.apply(L, np.array([[x, y], [x + w, y], [x, y + h], [x + w, y + h]]))
+    lo, hi = corners.min(axis=0), corners.max(axis=0)
+    return {"x": format_number(lo[0]), "y": format_number(lo[1]),
+            "width": format_number(hi[0] - lo[0]), "height": format_number(hi[1] - lo[1])}
+
+
+def _numbers(text: str | None) -> list[float] | None:
+    try:
+        return [float(p) for p in re.split(r"[\s,]+", (text or "").strip()) if p]
+    except ValueError:
+        return None
+
+
+def _serialise(node: ET.Element, root_attrs: dict, attrs_of) -> bytes:
+    """``node``'s subtree as SVG text in the default namespace: ``root_attrs`` on the root,
+    ``attrs_of(el)`` on every other element. Iterative (no recursion on depth)."""
+    out: list[str] = []
+    stack: list = [node]
+    while stack:
+        el = stack.pop()
+        if isinstance(el, str):
+            out.append(el)             # a closing tag or a tail text
+            continue
+        tag = _local(el.tag)
+        attrs = root_attrs if el is node else attrs_of(el)
+        body = "".join(f' {_attr_name(k)}="{_escape(v)}"' for k, v in attrs.items())
+        ns = f' xmlns="{SVG_NS}" xmlns:xlink="http://www.w3.org/1999/xlink"' if el is node else ""
+        children = [c for c in el if isinstance(c.tag, str)]
+        text = _escape(el.text or "")
+        if not children and not text.strip():
+            out.append(f"<{tag}{ns}{body}/>")
+        else:
+            out.append(f"<{tag}{ns}{body}>{text}")
+            stack.append(f"</{tag}>")
+            for c in reversed(children):
+                stack.append(_escape(c.tail or ""))
+                stack.append(c)
+    return "".join(out).encode("utf-8")
+
+
+def _attr_name(key: str) -> str:
+    return "xlink:" + key.split("}", 1)[1] if key.startswith("{http://www.w3.org/1999/xlink}") \
+        else key.rsplit("}", 1)[-1]
+
+
+def _escape(v: str) -> str:
+    return v.replace("&", "&amp;").replace("<", "&lt;").replace('"', "&quot;")
 
 
 def merge_style(old: str | None, overrides: dict[str, str]) -> str:
