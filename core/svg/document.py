@@ -621,7 +621,8 @@ def _unescape(text: str) -> str:
         .replace("&gt;", ">").replace("&amp;", "&")
 
 
-def save(document: Document, control_points, *, scale_strokes: bool = True) -> bytes:
+def save(document: Document, control_points, *, scale_strokes: bool = True,
+         expand_clones: bool = True, fit_page: bool = False) -> bytes:
     """The SVG bytes of ``document`` with its splines replaced by ``control_points``.
 
     Parameters
@@ -633,6 +634,11 @@ def save(document: Document, control_points, *, scale_strokes: bool = True) -> b
         the loaded ones (adaptive refinement splits curves).
     scale_strokes : bool
         Scale stroke widths and dashes with each element's local map (:mod:`.follow`).
+    expand_clones : bool
+        A ``<use>`` whose clone moved becomes a group with a deformed copy of what it draws;
+        with False it stays a ``<use>``, placed by the clone's local map.
+    fit_page : bool
+        Grow the page (``viewBox``, ``width``, ``height``) to hold the deformed drawing.
 
     Returns
     -------
@@ -651,6 +657,9 @@ def save(document: Document, control_points, *, scale_strokes: bool = True) -> b
     """
     per = _per_spline(document, control_points)
     writer = _Writer(document, per, follow.PaintFollower(document.root, scale_strokes=scale_strokes))
+    writer.expand_clones = expand_clones
+    if fit_page:
+        writer.fit_page()
     for owner in document.owners:
         writer.owner(owner)
     for ref in document.elements:
@@ -717,11 +726,10 @@ class _Writer:
         refs = [self.doc.elements[i] for i in owner.elements]
         if not owner.span or not any(self.changed(r) for r in refs):
             return
-        if owner.kind == "proxy":
-            ref = refs[0]
-            idx = range(ref.first_spline, ref.first_spline + len(ref.subpaths))
-            L = follow.local_map([self.doc.splines[i].points for i in idx],
-                                 [self.per[i] for i in idx], ref.ctm)
+        if owner.kind == "proxy" or (owner.kind == "clone" and not self.expand_clones):
+            idx = [i for r in refs for i in range(r.first_spline, r.first_spline + len(r.subpaths))]
+            L = follow.local_map(self._drawn_by_use(owner, refs), [self.per[i] for i in idx],
+                                 owner.ctm)
             own = transform.parse_transform(owner.node.get("transform"))
             self.tag_attrs.setdefault(owner.span[0], {})["transform"] = \
                 follow.matrix_text(affine.compose(own, L))
@@ -729,6 +737,26 @@ class _Writer:
             self._server_copy(owner, refs)
         elif owner.kind == "clone" and owner.server_span:
             self._expanded_clone(owner, refs)
+
+    def _drawn_by_use(self, owner, refs: list[ElementRef]) -> list[np.ndarray]:
+        """Where the owner draws its companions' geometry as written (per spline, document
+        coordinates): the rest boxes for a proxy; for a kept ``<use>``, its target as exported
+        — deformed in place when the target is drawn art itself."""
+        doc = self.doc
+        if owner.kind == "proxy":
+            return [doc.splines[i].points for r in refs
+                    for i in range(r.first_spline, r.first_spline + len(r.subpaths))]
+        art = {id(r.node): r for r in doc.elements if r.role == "art"}
+        out = []
+        for r in refs:
+            a = art.get(id(r.node))
+            for j in range(len(r.subpaths)):
+                if a is None:
+                    out.append(doc.splines[r.first_spline + j].points)
+                else:   # the clone's frame applied to the target's exported local points
+                    local = affine.apply(affine.invert(a.ctm), self.per[a.first_spline + j])
+                    out.append(affine.apply(r.ctm, local))
+        return out
 
     def _copy(self, span: tuple[int, int], refs: list[ElementRef]) -> bytes:
         """Source bytes ``span`` with the companions ``refs`` inside it rewritten (no ids)."""
@@ -792,6 +820,31 @@ class _Writer:
         # ref.ctm = base · symbol map · own  →  symbol map = base⁻¹ · ref.ctm · own⁻¹
         return affine.compose(affine.invert(base), affine.compose(ref.ctm, affine.invert(own)))
 
+    def fit_page(self) -> None:
+        """Grow the root's viewBox (and its size, in proportion) to hold what is drawn."""
+        doc = self.doc
+        drawn = [self.per[i] for i, r in enumerate(doc.spline_roles())
+                 if r in ("art", "clone", "proxy")]
+        if not drawn or doc.root is None:
+            return
+        x0, y0, x1, y1 = follow.tight_bbox(np.concatenate(drawn))
+        vb = transform.parse_viewbox(doc.root.get("viewBox"))
+        # the root's user space is the document space; without a viewBox it is the page in px
+        vx, vy, vw, vh = vb if vb else (0.0, 0.0, doc.width, doc.height)
+        nx, ny = min(vx, x0), min(vy, y0)
+        nw, nh = max(vx + vw, x1) - nx, max(vy + vh, y1) - ny
+        if (nx, ny, nw, nh) == (vx, vy, vw, vh) or vw <= 0 or vh <= 0:
+            return
+        start = self._root_start()
+        attrs = {"viewBox": " ".join(transform.format_number(v) for v in (nx, ny, nw, nh)),
+                 "width": _scaled_length(doc.root.get("width"), nw / vw, doc.width * nw / vw),
+                 "height": _scaled_length(doc.root.get("height"), nh / vh, doc.height * nh / vh)}
+        self.tag_attrs.setdefault(start, {}).update(attrs)
+
+    def _root_start(self) -> int:
+        m = re.search(rb"<(?:[A-Za-z_][\w.-]*:)?svg[\s>/]", self.doc.source)
+        return m.start() if m else 0
+
     def restyle_owners(self) -> None:
         """Start tags of owners that were not rewritten as art get their new style/attributes."""
         for start in sorted(set(self.tag_style) | set(self.tag_attrs)):
@@ -801,6 +854,14 @@ class _Writer:
                 continue
             end = _tag_end(self.doc.source, start)
             self.edits.append((start, end, _retag(self.doc.source[start:end], style, attrs)))
+
+
+def _scaled_length(value: str | None, factor: float, fallback: float) -> str:
+    """A root ``width``/``height`` scaled by ``factor``, keeping its unit."""
+    m = _LENGTH_RE.match(value or "")
+    if not m or m.group(2) == "%":
+        return transform.format_number(fallback)
+    return transform.format_number(float(m.group(1)) * factor) + (m.group(2) or "")
 
 
 def _start_tag_attrs(tag: bytes, drop: set[str]) -> bytes:

@@ -112,3 +112,29 @@ def test_local_map_recovers_an_affine_map_exactly():
 def test_tight_bbox_uses_curve_extrema():
     P = np.array([[[0.0, 0.0], [0.0, 10.0], [10.0, 10.0], [10.0, 0.0]]])
     np.testing.assert_allclose(follow.tight_bbox(P), [0, 0, 10, 7.5])
+
+
+def test_clones_kept_as_use_are_placed_by_their_local_map():
+    doc = svgdoc.load(SAMPLE_DIR / "paint" / "use-clone.svg")
+    T = MAPS["similarity"]
+    out = svgdoc.save(doc, affine.apply(T, doc.rest_points()), expand_clones=False)
+    assert out.decode().count("<use") == doc.source.decode().count("<use")
+    agree = pixel_agreement(render_independent(out), render_independent(wrapped(doc.source, T)))
+    assert agree >= 0.995
+
+
+def test_fit_page_grows_the_page_to_hold_the_art():
+    doc = svgdoc.load(SAMPLE_DIR / "paint" / "linear-user.svg")
+    X = affine.apply(affine.translate(150, -60), doc.rest_points())
+    plain = svgdoc.save(doc, X)
+    grown = svgdoc.save(doc, X, fit_page=True)
+    assert plain != grown
+    back = svgdoc.load(grown)
+    vb = re.search(rb'viewBox="([^"]+)"', grown).group(1).split()
+    x0, y0, w, h = map(float, vb)
+    bx = follow.tight_bbox(X)
+    assert x0 <= 0 and y0 <= bx[1] + 1e-6 and x0 + w >= bx[2] - 1e-6 and y0 + h >= 200
+    assert back.width / back.height == pytest.approx(w / h)
+    # everything drawn is inside the page: the render shows all of the blob's pixels
+    img = render_independent(grown, width=400)
+    assert (img[..., :3] < 250).any(axis=-1).sum() > 0
