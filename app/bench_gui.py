@@ -1,7 +1,8 @@
 """``splineskin bench FILE.svg --handles K --gui [--json]``: the editor's drag latency.
 
-Runs the real editor offscreen on FILE, places K handles (a deterministic spread over the
-drawing's bounding box, added through the document like clicks would), waits for the weights
+Runs the real editor offscreen on FILE, places K handles (the deterministic spread of
+:func:`splineskin.core.benchmark.spread_handles` that ``splineskin bench`` uses, added through
+the document's public ``add_handles`` as clicks would), waits for the weights
 (the document's ``operatorReady`` signal), then replays a drag of one handle as real mouse
 events sent to the canvas viewport. For each mouse-move event it measures the time from sending
 the event to a repainted canvas (``viewport().repaint()`` forces the paint inside the timed
@@ -16,26 +17,19 @@ import os
 import statistics
 import sys
 import time
+from dataclasses import replace
 
 import numpy as np
 
-
-def spread_handles(box: np.ndarray, k: int) -> np.ndarray:
-    """K deterministic handle positions (k,2) inside the bounding box [x0,y0,x1,y1]: a
-    golden-ratio (R2) low-discrepancy sequence over the inner 80 % of the box."""
-    if k < 1:
-        raise ValueError(f"handles must be >= 1, got {k}")
-    g = 1.32471795724474602596  # plastic number: R2 sequence
-    a = np.array([1 / g, 1 / g ** 2])
-    i = np.arange(1, k + 1)[:, None]
-    u = (0.5 + a[None] * i) % 1.0
-    lo, hi = box[:2], box[2:]
-    return lo + (0.1 + 0.8 * u) * (hi - lo)
+from splineskin.app.main import application, wait_until
+from splineskin.core.benchmark import spread_handles
+from splineskin.core.errors import SplineSkinError
+from splineskin.core.rig import load_drawing
 
 
 def measure(win, moves: int = 60, radius_frac: float = 0.08) -> dict:
     """Replay a circular drag of handle 0 with ``moves`` mouse-move events; timings in ms."""
-    from PySide6.QtCore import QPoint, QPointF, Qt
+    from PySide6.QtCore import QPointF, Qt
     from PySide6.QtGui import QMouseEvent
     from PySide6.QtWidgets import QApplication
 
@@ -64,7 +58,6 @@ def measure(win, moves: int = 60, radius_frac: float = 0.08) -> dict:
         solve.append(doc.last_solve_ms)
     send(QMouseEvent.Type.MouseButtonRelease, p, Qt.NoButton)
     QApplication.processEvents()
-    QPoint  # keep the import used for type checkers
     return {"drag_event_ms": statistics.median(times),
             "drag_event_p90_ms": float(np.percentile(times, 90)),
             "solve_ms": statistics.median(solve), "moves": moves}
@@ -72,35 +65,11 @@ def measure(win, moves: int = 60, radius_frac: float = 0.08) -> dict:
 
 def run(args) -> int:
     """Entry for ``splineskin bench FILE --handles K --gui [--json]``; returns the exit code."""
-    if not os.environ.get("DISPLAY"):
-        os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
-    import splineskin.app  # noqa: F401  (applies the PySide6 workaround in app/__init__)
-    from splineskin.app.main import application, wait_until
-    from splineskin.app.window import MainWindow
-    from splineskin.core.errors import SplineSkinError
-
     k = int(getattr(args, "handles", 3) or 3)
     weights = getattr(args, "weights", None) or "bbw"
-    qapp = application()
-    win = MainWindow(quiet=True)
-    win.resize(1280, 800)
-    win.show()
-    qapp.processEvents()
-    t0 = time.perf_counter()
-    # an SVG, or a reference *-deformation.json carrying its input drawing (as `bench`)
-    from splineskin.core.cli.skin import load_drawing
-    doc, _rig = load_drawing(str(args.file))
-    win.doc.set_source(doc, args.file if str(args.file).endswith(".svg") else None)
-    win._opened(None)
-    load_s = time.perf_counter() - t0
-    from dataclasses import replace
-    win.doc.settings = replace(win.doc.settings, weights=weights)
-    for p in spread_handles(doc.bbox(), k):
-        win.doc.handles = np.vstack([win.doc.handles, p[None]])
-        win.doc.transforms = np.concatenate([win.doc.transforms, np.eye(2, 3)[None]])
-    win.doc.handlesChanged.emit()
+    win, qapp, load_s = _open_editor(str(args.file), weights)
     t1 = time.perf_counter()
-    win.doc.request_precompute()
+    win.doc.add_handles(spread_handles(win.doc.source.rest_points(), k, weights))
     ready = wait_until(lambda: win.doc.operator_ready or not win.doc.busy, 600)
     pre_s = time.perf_counter() - t1
     if not win.doc.operator_ready:
@@ -112,11 +81,38 @@ def run(args) -> int:
     qapp.processEvents()
     res = measure(win)
     out = {"file": os.path.basename(str(args.file)), "curves": win.doc.curve_count,
-           "elements": len(doc.elements), "handles": k, "weights": weights,
+           "elements": len(win.doc.source.elements), "handles": k, "weights": weights,
            "load_s": round(load_s, 3), "precompute_s": round(pre_s, 3),
            **{key: round(v, 3) if isinstance(v, float) else v for key, v in res.items()}}
     win.doc.shutdown()
-    if getattr(args, "json", False):
+    _print(out, getattr(args, "json", False))
+    return 0
+
+
+def _open_editor(path: str, weights: str):
+    """(window, QApplication, load seconds): the editor offscreen on ``path`` (an SVG, or a
+    reference rig carrying its drawing, as ``bench``), weight kind ``weights``."""
+    if not os.environ.get("DISPLAY"):
+        os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
+    import splineskin.app  # noqa: F401  (applies the PySide6 workaround in app/__init__)
+    from splineskin.app.window import MainWindow
+
+    qapp = application()
+    win = MainWindow(quiet=True)
+    win.resize(1280, 800)
+    win.show()
+    qapp.processEvents()
+    t0 = time.perf_counter()
+    doc, _rig = load_drawing(path)
+    win.doc.set_source(doc, path if path.endswith(".svg") else None)
+    win.opened()
+    load_s = time.perf_counter() - t0
+    win.doc.set_settings(replace(win.doc.settings, weights=weights))
+    return win, qapp, load_s
+
+
+def _print(out: dict, as_json: bool) -> None:
+    if as_json:
         print(json.dumps(out))
     else:
         w = max(len(key) for key in out)
@@ -124,4 +120,3 @@ def run(args) -> int:
         for key, v in out.items():
             print(f"  {key:<{w}}  {v}")
     sys.stdout.flush()
-    return 0

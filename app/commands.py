@@ -13,7 +13,8 @@ from __future__ import annotations
 import numpy as np
 from PySide6.QtGui import QUndoCommand
 
-from splineskin.app.document import EditorDocument, EditorSettings
+from splineskin.app.document import EditorDocument
+from splineskin.app.values import EditorSettings
 
 
 class _SnapshotCommand(QUndoCommand):

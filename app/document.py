@@ -1,8 +1,10 @@
 """The editor's document: the single source of truth of an editing session.
 
-It holds the drawing in its rest pose (a :class:`core.svgdoc.Document`), the handles (rest
-positions ``(k,2)`` and affine transforms ``(k,2,3)``), joint overrides, the settings, the
-current skinning operator (a :class:`core.pipeline.Deformer`) and the deformed control points
+It holds the drawing in its rest pose (a :class:`splineskin.core.svg.document.Document`), the
+handles (rest positions ``(k,2)`` and affine transforms ``(k,2,3)``), joint overrides (a
+:data:`splineskin.core.rig.JointMap`, the form the rig file and the solver use too), the
+settings, the current skinning operator (a :class:`splineskin.core.pipeline.Deformer`) and the
+deformed control points
 ``(S,4,2)`` that the canvas draws. Canvas items mirror it through signals and send edits back
 through its methods; undo commands (``app/commands.py``) only call :meth:`EditorDocument.snapshot`,
 :meth:`EditorDocument.restore` and the edit methods.
@@ -13,16 +15,15 @@ deformed result is first **baked** as the new rest pose (the deformed splines ar
 copy of the SVG and re-read, joint kinds are carried over as overrides, every handle's rest
 position becomes its current position, transforms reset to identity) and then the handle is
 added. After a bake the rest drawing differs from the file on disk (``baked`` is true); saving a
-rig then also writes that rest drawing beside it (see ``app/main_window.py``).
+rig then also writes that rest drawing beside it (see ``app/files.py``).
 
 Threading: every method runs on the UI thread. The precompute, flexible solve and adaptive
-refinement run on :class:`app.workers.Worker` from requests that capture copies; results are
+refinement run on :class:`splineskin.app.workers.Worker` from requests that capture copies; results are
 applied only when they still match the current state ("latest request wins").
 
 Companions: the immutable values (:class:`EditorSettings`, :class:`Snapshot`, :data:`IDENTITY`,
 :func:`similarity_transform`, :func:`decompose`) live in ``app/values.py`` and the worker
-requests are built in ``app/jobs.py``; this module re-exports the values, so importing them
-from ``app.document`` keeps working.
+requests are built in ``app/jobs.py``.
 """
 from __future__ import annotations
 
@@ -36,13 +37,14 @@ import numpy as np
 from PySide6.QtCore import QObject, Signal
 
 from splineskin.app import jobs
-from splineskin.app.values import (IDENTITY, MEASURES, WEIGHT_KINDS, EditorSettings, Snapshot, decompose,
-                        similarity_transform)
+from splineskin.app.values import IDENTITY, EditorSettings, Snapshot
 from splineskin.app.workers import Request, Worker
-from splineskin.core.errors import SplineSkinError
-
-__all__ = ["EditorDocument", "EditorSettings", "Snapshot", "IDENTITY", "WEIGHT_KINDS",
-           "MEASURES", "similarity_transform", "decompose"]
+from splineskin.core import pipeline
+from splineskin.core import rig as crig
+from splineskin.core.errors import SolverError, SplineSkinError
+from splineskin.core.skin2d.joints import Joint
+from splineskin.core.skin2d.operator import per_spline
+from splineskin.core.svg import document as svgdoc
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -95,7 +97,7 @@ class EditorDocument(QObject):
         self._serial = 0
         self.handles = np.zeros((0, 2))
         self.transforms = np.zeros((0, 2, 3))
-        self.overrides: dict[tuple[int, int], tuple[str, bool]] = {}
+        self.overrides: crig.JointMap = {}
         self.settings = EditorSettings()
         self.deformer = None
         self.deformer_key: tuple | None = None
@@ -145,15 +147,12 @@ class EditorDocument(QObject):
 
     def per_spline(self, X: np.ndarray | None = None) -> list[np.ndarray]:
         """Deformed control points split per spline, for ``svgdoc.save`` / export."""
-        X = self.points if X is None else X
-        o = self.offsets
-        return [X[o[i]:o[i + 1]] for i in range(len(o) - 1)]
+        return per_spline(self.points if X is None else X, self.offsets)
 
     def default_joints(self) -> list:
         """Joint kinds inferred from the rest drawing (cached per drawing and flexible flag).
 
         Uses the loader's closed flags (as the operator does), so joint indices match."""
-        from splineskin.core import pipeline
         if self._default_joints is None:
             rest, o = self.source.rest_points(), self.source.spline_offsets()
             self._default_joints = pipeline.default_joints(rest, o, self.source.closed_flags(),
@@ -167,13 +166,7 @@ class EditorDocument(QObject):
             return self.deformer.joints
         if self.source is None:
             return []
-        from splineskin.core import rig as crig
-        return crig.apply_joint_overrides(self.default_joints(), self.override_list())
-
-    def override_list(self) -> list:
-        from splineskin.core import rig as crig
-        return [crig.JointOverride(spline=s, joint=j, kind=k, pinned=p)
-                for (s, j), (k, p) in sorted(self.overrides.items())]
+        return crig.apply_joint_overrides(self.default_joints(), self.overrides)
 
     # ------------------------------------------------------------------ loading
     def set_source(self, source, path: str | Path | None = None, *, baked: bool = False) -> None:
@@ -195,7 +188,6 @@ class EditorDocument(QObject):
 
     def load_svg(self, path: str | Path):
         """Load an SVG file (raises SvgError) and start a session on it."""
-        from splineskin.core.svg import document as svgdoc
         doc = svgdoc.load(str(path))
         self.set_source(doc, path)
         for w in getattr(doc, "warnings", []) or []:
@@ -215,11 +207,8 @@ class EditorDocument(QObject):
         self.offsets = np.asarray(self.source.spline_offsets(), dtype=np.int64)
 
     def apply_rig(self, rig) -> None:
-        """Take handles, transforms, joints and settings from a core.rig.Rig."""
-        from splineskin.core import pipeline
-        from splineskin.core import rig as crig
-        if getattr(rig, "reference_paths", False):
-            rig = pipeline.native_rig(self.source, rig)
+        """Take handles, transforms, joints and settings from a :class:`splineskin.core.rig.Rig`."""
+        rig = crig.native_rig(self.source, rig)
         w = dict(rig.weights or {})
         adaptive = dict(getattr(rig, "adaptive", None) or {})
         kind = w.get("kind", "bbw")
@@ -232,10 +221,9 @@ class EditorDocument(QObject):
                                     max_curves=int(adaptive.get("max_curves")
                                                    or self.settings.max_curves))
         self._default_joints = None
-        self.handles = np.array(crig.rest_handles(rig), dtype=np.float64).reshape(-1, 2)
-        self.transforms = np.array(crig.transforms(rig), dtype=np.float64).reshape(-1, 2, 3)
-        self.overrides = {(int(o.spline), int(o.joint)): (str(o.kind), bool(o.pinned))
-                          for o in rig.joints}
+        self.handles = rig.rest_handles()
+        self.transforms = rig.transforms()
+        self.overrides = dict(rig.joints)
         self.deformer, self.deformer_key = None, None
         self._reset_points()
         self.settingsChanged.emit()
@@ -246,8 +234,8 @@ class EditorDocument(QObject):
         self.request_precompute()
 
     def to_rig(self, source_info: dict | None = None):
-        """The session as a core.rig.Rig (handles, transforms, joints, settings, source)."""
-        from splineskin.core import rig as crig
+        """The session as a :class:`splineskin.core.rig.Rig` (handles, transforms, joints,
+        settings, source)."""
         src = source_info
         if src is None and self.source is not None:
             src = {"name": Path(self.source.name or "drawing.svg").name,
@@ -259,7 +247,7 @@ class EditorDocument(QObject):
             weights={"kind": self.settings.weights,
                      "vertex_budget": int(self.settings.vertex_budget)},
             solve="flexible" if self.settings.flexible else "regular",
-            joints=self.override_list(),
+            joints=dict(self.overrides),
             measure=self.settings.measure,
             source=src,
             adaptive=({"max_error": float(self.settings.max_error),
@@ -324,7 +312,6 @@ class EditorDocument(QObject):
         """
         if self.source is None or self.is_identity():
             return False
-        from splineskin.core.svg import document as svgdoc
         joints = self.current_joints()
         data = svgdoc.save(self.source, self.per_spline())
         new = svgdoc.load(data, name=self.source.name)
@@ -333,10 +320,7 @@ class EditorDocument(QObject):
             raise SplineSkinError("baking the deformed drawing changed its structure; "
                                   "reset the handles' transforms before adding or removing one")
         positions = self.handle_positions()
-        overrides = {}
-        for s, row in enumerate(joints):
-            for j, jt in enumerate(row):
-                overrides[(s, j)] = (str(jt.kind), bool(jt.pinned))
+        overrides = crig.joint_map(joints)
         self._new_source(new, baked=True)
         self.handles = positions
         self.transforms = np.repeat(IDENTITY[None], self.handle_count, axis=0)
@@ -349,14 +333,20 @@ class EditorDocument(QObject):
 
     def add_handle(self, position) -> int:
         """Add a handle at ``position`` (2,) user coordinates; returns its index."""
-        p = np.asarray(position, dtype=np.float64).reshape(-1)
-        if p.shape != (2,) or not np.all(np.isfinite(p)):
-            raise ValueError(f"handle position must be 2 finite numbers, got {position!r}")
+        return self.add_handles(np.asarray(position, dtype=np.float64).reshape(1, -1))[0]
+
+    def add_handles(self, positions) -> list[int]:
+        """Add handles at ``positions`` (k,2) user coordinates as one edit (one bake, one
+        precompute); returns their indices. The handle tool's click is ``add_handle``."""
+        P = np.asarray(positions, dtype=np.float64)
+        if P.ndim != 2 or P.shape[1] != 2 or not np.all(np.isfinite(P)):
+            raise SolverError(f"handle positions must be (k,2) finite numbers, got {positions!r}")
         self.bake()
-        self.handles = np.vstack([self.handles, p[None]])
-        self.transforms = np.concatenate([self.transforms, IDENTITY[None]], axis=0)
+        first = self.handle_count
+        self.handles = np.vstack([self.handles, P])
+        self.transforms = np.concatenate([self.transforms, np.repeat(IDENTITY[None], len(P), 0)])
         self._structure_changed()
-        return self.handle_count - 1
+        return list(range(first, self.handle_count))
 
     def remove_handle(self, index: int) -> None:
         """Remove handle ``index`` (bakes first so the art stays where it is)."""
@@ -391,14 +381,11 @@ class EditorDocument(QObject):
 
     def set_joint(self, spline: int, joint: int, kind: str, pinned: bool) -> None:
         """Override the kind / pin of one joint (removes the override when it is the default)."""
-        from splineskin.core.skin2d import joints as cj
-        if kind not in cj.JOINT_KINDS:
-            raise ValueError(f"joint kind must be one of {cj.JOINT_KINDS}, got {kind!r}")
-        default = self.default_joints()[spline][joint]
-        if (default.kind, bool(default.pinned)) == (kind, bool(pinned)):
+        joint_value = Joint(kind, bool(pinned))      # SolverError for an unknown kind
+        if self.default_joints()[spline][joint] == joint_value:
             self.overrides.pop((spline, joint), None)
         else:
-            self.overrides[(spline, joint)] = (kind, bool(pinned))
+            self.overrides[(spline, joint)] = joint_value
         self.jointsChanged.emit()
         self.request_precompute()
 
@@ -419,7 +406,7 @@ class EditorDocument(QObject):
         """Set handle ``index``'s transform during a drag: regular solve on this thread."""
         T = np.asarray(T, dtype=np.float64)
         if T.shape != (2, 3) or not np.all(np.isfinite(T)):
-            raise ValueError(f"transform must be a finite (2,3) array, got shape {T.shape}")
+            raise SolverError(f"transform must be a finite (2,3) array, got shape {T.shape}")
         self.transforms = self.transforms.copy()
         self.transforms[index] = T
         self._cancel_refinements()
@@ -434,7 +421,7 @@ class EditorDocument(QObject):
     def set_transforms(self, T) -> None:
         T = np.asarray(T, dtype=np.float64)
         if T.shape != (self.handle_count, 2, 3):
-            raise ValueError(f"transforms must be ({self.handle_count},2,3), got {T.shape}")
+            raise SolverError(f"transforms must be ({self.handle_count},2,3), got {T.shape}")
         self.transforms = T.copy()
         self._cancel_refinements()
         self.transformsChanged.emit()
@@ -492,7 +479,7 @@ class EditorDocument(QObject):
             self._adopt(self._cache[key], key)
             return
         self._submit(jobs.precompute_request(self.source, self.handles, self.settings,
-                                             self.override_list(), key))
+                                             dict(self.overrides), key))
 
     def _submit_flexible(self) -> None:
         self._submit(jobs.flexible_request(self.deformer, self.transforms, self.deformer_key))

@@ -1,10 +1,10 @@
-"""The editor's background jobs: one builder per kind of :class:`app.workers.Request`.
+"""The editor's background jobs: one builder per kind of :class:`splineskin.app.workers.Request`.
 
 Each builder runs on the UI thread, takes what the job needs from the document, copies the
 arrays that the document goes on mutating (handles, transforms), and returns a request whose job
 closes over those values only, never over the live document (``app/workers.py`` describes the
 pattern, after napari's layer slicer). The request's ``context`` is what
-:meth:`app.document.EditorDocument._on_job_finished` compares with the state at delivery time to
+:meth:`splineskin.app.document.EditorDocument._on_job_finished` compares with the state at delivery time to
 drop a stale result. Applying results stays in the document, which owns the state.
 
 They sit apart from the document so that what runs off the UI thread can be read in one place;
@@ -20,16 +20,16 @@ from splineskin.app.values import EditorSettings
 from splineskin.app.workers import Request
 
 
-def precompute_request(source, handles: np.ndarray, settings: EditorSettings, overrides: list,
+def precompute_request(source, handles: np.ndarray, settings: EditorSettings, overrides: dict,
                        key: tuple) -> Request:
-    """Build the skinning operator (``core.pipeline.build``) for one rest state.
+    """Build the skinning operator (:func:`splineskin.core.pipeline.build`) for one rest state.
 
-    ``handles`` (k,2) rest positions (copied here), ``overrides`` a list of
-    ``core.rig.JointOverride``, ``key`` the document's ``rest_key()`` for this state (the
+    ``handles`` (k,2) rest positions (copied here), ``overrides`` the document's
+    :data:`splineskin.core.rig.JointMap` (copied here), ``key`` the document's ``rest_key()`` for this state (the
     request's context). Cost of the job: the meshing, weights and precompute, seconds.
     """
     from splineskin.core import pipeline
-    handles = handles.copy()
+    handles, overrides = handles.copy(), dict(overrides)
     s = settings
 
     def job(progress, cancelled):
@@ -57,7 +57,7 @@ def flexible_request(deformer, transforms: np.ndarray, key: tuple | None) -> Req
 
 def refine_request(deformer, transforms: np.ndarray, key: tuple | None,
                    settings: EditorSettings) -> Request:
-    """Adaptive refinement (``core.adaptive.refine``) of ``deformer`` for ``transforms``
+    """Adaptive refinement (:func:`splineskin.core.skin2d.adaptive.refine`) of ``deformer`` for ``transforms``
     (k,2,3), copied here, with the error bound and curve cap of ``settings``.
 
     Context: ``(key, T)``, as for :func:`flexible_request`.

@@ -12,8 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from splineskin.core.cli.main import SUBCOMMANDS, main as headless_main
-from splineskin.core.errors import SplineSkinError
+from splineskin.core.cli.main import SUBCOMMANDS, build_parser, main as headless_main, run_reporting
 
 
 def _editor_parser() -> argparse.ArgumentParser:
@@ -30,39 +29,27 @@ def _editor_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _bench_gui(argv: list[str]) -> int:
-    """``splineskin bench FILE --gui``: core's bench arguments, timed in the real editor."""
-    from splineskin.core.cli.main import build_parser
+def _bench_gui(args) -> int:
+    from splineskin.app.bench_gui import run  # Qt is imported only on this path
 
-    args = build_parser().parse_args(argv)
-    try:
-        from splineskin.app.bench_gui import run
+    return run(args)
 
-        return run(args)
-    except SplineSkinError as err:
-        print(f"splineskin: error: {err}", file=sys.stderr)
-        return 2
+
+def _editor(args) -> int:
+    from splineskin.app.main import run_editor  # Qt is imported only on this path
+
+    return run_editor(file=args.file, rig=args.rig, screenshot=args.screenshot, size=args.size)
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``splineskin`` with ``argv`` (default ``sys.argv[1:]``) and return the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "bench" and "--gui" in argv:
-        return _bench_gui(argv)
+        # ``splineskin bench FILE --gui``: core's bench arguments, timed in the real editor.
+        return run_reporting(_bench_gui, build_parser().parse_args(argv))
     if argv and (argv[0] in SUBCOMMANDS or argv[0] in ("-h", "--help")):
         return headless_main(argv)
-    args = _editor_parser().parse_args(argv)
-    try:
-        from splineskin.app.main import run_editor  # Qt is imported only on this path
-
-        return run_editor(file=args.file, rig=args.rig, screenshot=args.screenshot,
-                          size=args.size)
-    except SplineSkinError as err:
-        print(f"splineskin: error: {err}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("splineskin: interrupted", file=sys.stderr)
-        return 130
+    return run_reporting(_editor, _editor_parser().parse_args(argv), capture_warnings=False)
 
 
 if __name__ == "__main__":  # pragma: no cover

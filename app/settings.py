@@ -14,7 +14,9 @@ from PySide6.QtCore import QSettings, Signal
 from PySide6.QtWidgets import (QCheckBox, QComboBox, QDockWidget, QDoubleSpinBox, QFormLayout,
                                QLabel, QSpinBox, QWidget)
 
-from splineskin.app.document import MEASURES, WEIGHT_KINDS, EditorSettings
+from splineskin.app.values import EditorSettings
+from splineskin.core.skin2d.operator import MEASURES
+from splineskin.core.weights.fields import WEIGHT_KINDS
 
 ORGANISATION = "SplineSkin"
 APPLICATION = "SplineSkin"
@@ -43,12 +45,6 @@ def add_recent_file(path: str | Path) -> list[str]:
     s.setValue("recentFiles", files)
     s.sync()
     return files
-
-
-def clear_recent_files() -> None:
-    s = app_settings()
-    s.setValue("recentFiles", [])
-    s.sync()
 
 
 class SettingsPanel(QDockWidget):

@@ -4,8 +4,9 @@
 restores, and :func:`similarity_transform` / :func:`decompose` convert between a handle's (2,3)
 transform and the (position, angle, scale) the inspector and the selection ring show. They live
 apart from :class:`app.document.EditorDocument` because they are plain values that the panels,
-the undo commands and the canvas use without the live document; ``app.document`` re-exports
-every name here, so ``from app.document import EditorSettings`` keeps working.
+the undo commands and the canvas use without the live document. The weight kinds and measures
+are core's (:data:`splineskin.core.weights.fields.WEIGHT_KINDS`,
+:data:`splineskin.core.skin2d.operator.MEASURES`).
 """
 from __future__ import annotations
 
@@ -14,9 +15,10 @@ from typing import Any
 
 import numpy as np
 
+from splineskin.core.skin2d.operator import MEASURES
+from splineskin.core.weights.fields import WEIGHT_KINDS
+
 IDENTITY = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
-WEIGHT_KINDS = ("bbw", "shepard", "harmonic")
-MEASURES = ("length", "arclength")
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,10 @@
-"""The editor's main window: menus, toolbar, docks, status bar, file actions, error display.
+"""The editor's main window: menus, toolbar, docks, status bar, dialogs, error display.
+
+The file flows behind the File menu (open, import, save, export, which drawing a rig belongs
+to) are :mod:`splineskin.app.files`; the window asks the questions and shows the results.
 
 Every action that can fail because of the user's input catches
-:class:`core.errors.SplineSkinError` and shows it (status bar + a non-modal message box); the
+:class:`splineskin.core.errors.SplineSkinError` and shows it (status bar + a non-modal message box); the
 current work is never lost. Dialogs go through :meth:`MainWindow.ask` / :meth:`MainWindow.ask_path`
 so that tests can answer them without blocking.
 """
@@ -18,9 +21,10 @@ from PySide6.QtGui import QAction, QIcon, QKeySequence, QUndoStack
 from PySide6.QtWidgets import (QFileDialog, QLabel, QMainWindow, QMessageBox, QProgressBar,
                                QPushButton, QToolBar)
 
-from splineskin.app import commands
+from splineskin.app import commands, files
 from splineskin.app.canvas import Canvas
-from splineskin.app.document import EditorDocument, decompose, similarity_transform
+from splineskin.app.document import EditorDocument
+from splineskin.app.values import decompose, similarity_transform
 from splineskin.app.settings import InspectorPanel, SettingsPanel, add_recent_file, recent_files
 from splineskin.core.errors import SplineSkinError
 
@@ -29,17 +33,11 @@ SAMPLE = Path(__file__).resolve().parent.parent / "sample_svgs" / "shell.svg"
 SVG_FILTER = "SVG drawings (*.svg)"
 OPEN_FILTER = "SVG drawings and rigs (*.svg *.json);;SVG drawings (*.svg);;Rigs (*.skin.json);;" \
               "Reference rigs (*-deformation.json);;All files (*)"
-RIG_SUFFIX = ".skin.json"
 
 
 def icon(name: str) -> QIcon:
     p = RESOURCES / "icons" / f"{name}.svg"
     return QIcon(str(p)) if p.exists() else QIcon()
-
-
-def rig_path_for(svg: Path) -> Path:
-    """Default rig file beside an SVG: ``drawing.svg`` → ``drawing.skin.json``."""
-    return svg.with_name(svg.stem + RIG_SUFFIX)
 
 
 class MainWindow(QMainWindow):
@@ -365,103 +363,55 @@ class MainWindow(QMainWindow):
         if path:
             self.import_reference(path)
 
-    def open_path(self, path, *, confirm: bool = True) -> bool:
-        """Open an SVG, one of our rigs, or a reference rig, by file name. False on failure."""
-        p = Path(path)
-        if confirm and not self.confirm_discard():
-            return False
+    def _ask_svg(self, caption: str, start: Path) -> str:
+        return self.ask_path("open", caption, str(start), SVG_FILTER)
+
+    def _run_file_flow(self, flow, *args) -> bool:
+        """Run an ``app.files`` flow; show its warnings or error; reset the view on success."""
         try:
-            if p.name.endswith(".json"):
-                import json
-                try:
-                    head = json.loads(p.read_text(encoding="utf-8"))
-                except (OSError, UnicodeDecodeError, ValueError) as err:
-                    raise SplineSkinError(f"{p.name}: cannot read this rig ({err})") from None
-                if isinstance(head, dict) and "gHandles" in head:
-                    return self.import_reference(p)
-                return self.open_rig(p)
-            self.doc.load_svg(p)
-        except SplineSkinError as err:
+            opened = flow(self.doc, *args)
+        except (SplineSkinError, OSError) as err:
             self.report("error", str(err))
             return False
-        self._opened(p)
-        self.rig_path = None
+        if opened is None:
+            return False
+        for text in opened.warnings:
+            self.report("warning", text)
+        self.opened()
+        self.rig_path = opened.rig_path
+        for p in opened.recent:
+            add_recent_file(p)
         return True
 
-    def _opened(self, svg_path: Path | None) -> None:
+    def open_path(self, path, *, confirm: bool = True) -> bool:
+        """Open an SVG, one of our rigs, or a reference rig, by file name. False on failure."""
+        if confirm and not self.confirm_discard():
+            return False
+        return self._run_file_flow(files.open_path, path, self._ask_svg)
+
+    def import_reference(self, path) -> bool:
+        """Import the paper's ``*-deformation.json`` (with its SVG when it carries one)."""
+        return self._run_file_flow(files.import_reference, path)
+
+    def opened(self) -> None:
+        """A new drawing is in the document: clear undo and selection, fit it, update labels."""
         self.undo.clear()
         self.canvas.select(-1)
         self._update_title()
         self.canvas.fit()
-        if svg_path is not None and svg_path.exists():
-            add_recent_file(svg_path)
         self._update_status()
-
-    def open_rig(self, rig_file: Path) -> bool:
-        """Open our ``*.skin.json``: its SVG (rig.source name beside it, or asked for) + rig."""
-        from splineskin.core import rig as crig
-        from splineskin.core.svg import document as svgdoc
-        rig = crig.load_rig(str(rig_file))
-        name = (rig.source or {}).get("name")
-        svg = rig_file.with_name(Path(name).name) if name else None
-        if svg is None or not svg.exists():
-            picked = self.ask_path("open", f"Where is the drawing of {rig_file.name}?",
-                                   str(rig_file.parent), SVG_FILTER)
-            if not picked:
-                return False
-            svg = Path(picked)
-        doc = svgdoc.load(str(svg))
-        sha = (rig.source or {}).get("sha256")
-        self.doc.set_source(doc, svg)
-        if sha and sha != doc.sha256:
-            self.report("warning", f"{rig_file.name} was made for a different version of "
-                                   f"{svg.name} (SHA-256 differs); handles may not fit")
-        self.doc.apply_rig(rig)
-        self._opened(svg)
-        self.rig_path = rig_file
-        add_recent_file(rig_file)
-        return True
 
     def load_rig_onto_current(self, rig_file) -> bool:
         """--rig: apply a rig (ours or a reference one) to the drawing already open."""
-        p = Path(rig_file)
         try:
-            from splineskin.core import rig as crig
-            if "gHandles" in p.read_text(encoding="utf-8")[:200000]:
-                rig, _svg = crig.load_reference_rig(str(p))
-            else:
-                rig = crig.load_rig(str(p))
-                sha = (rig.source or {}).get("sha256")
-                if sha and self.doc.source is not None and sha != self.doc.source.sha256:
-                    self.report("warning", f"{p.name} was made for a different drawing "
-                                           "(SHA-256 differs); handles may not fit")
-            self.doc.apply_rig(rig)
+            warnings = files.apply_rig_file(self.doc, rig_file)
         except (SplineSkinError, OSError) as err:
             self.report("error", str(err))
             return False
+        for text in warnings:
+            self.report("warning", text)
         self.undo.clear()
         self.canvas.fit()
-        return True
-
-    def import_reference(self, path) -> bool:
-        """Import the paper's ``*-deformation.json`` (with its SVG when it carries one)."""
-        from splineskin.core import rig as crig
-        from splineskin.core.svg import document as svgdoc
-        p = Path(path)
-        try:
-            rig, svg_text = crig.load_reference_rig(str(p))
-            if svg_text:
-                name = p.name.replace("-deformation.json", ".svg")
-                doc = svgdoc.load(svg_text.encode("utf-8"), name=name)
-                self.doc.set_source(doc, None)
-            elif self.doc.source is None:
-                raise SplineSkinError(f"{p.name} carries no SVG; open its drawing first")
-            self.doc.apply_rig(rig)
-        except SplineSkinError as err:
-            self.report("error", str(err))
-            return False
-        self._opened(None)
-        self.rig_path = None
         return True
 
     def save_rig(self) -> bool:
@@ -472,34 +422,14 @@ class MainWindow(QMainWindow):
     def save_rig_as(self) -> bool:
         if self.doc.source is None:
             return False
-        if self.doc.path is not None:
-            start = rig_path_for(self.doc.path)
-        else:
-            start = Path.cwd() / (Path(self.doc.source.name).stem + RIG_SUFFIX)
+        start = files.default_rig_path(self.doc)
         path = self.ask_path("save", "Save rig", str(start), "Rigs (*.skin.json)")
-        if not path:
-            return False
-        p = Path(path)
-        if not p.name.endswith(".json"):
-            p = p.with_name(p.name + RIG_SUFFIX)
-        return self._write_rig(p)
+        return bool(path) and self._write_rig(files.with_rig_suffix(Path(path)))
 
     def _write_rig(self, path: Path) -> bool:
         """Write the rig; after a bake, also the baked rest drawing beside it."""
-        from splineskin.core import fileio
-        from splineskin.core import rig as crig
-        d = self.doc
         try:
-            src = None
-            if d.baked or d.path is None:
-                # The rest pose is not a file on disk: write it beside the rig.
-                rest_svg = path.with_name(path.name.replace(RIG_SUFFIX, "").replace(".json", "")
-                                          + "-rest.svg")
-                fileio.write_atomic(str(rest_svg), d.source.source)
-                src = {"name": rest_svg.name, "sha256": d.source.sha256}
-            elif d.path.parent.resolve() != path.parent.resolve():
-                src = {"name": str(Path(d.path).resolve()), "sha256": d.source.sha256}
-            crig.save_rig(d.to_rig(src), str(path))
+            files.write_rig(self.doc, path)
         except (SplineSkinError, OSError) as err:
             self.report("error", f"cannot save the rig: {err}")
             return False
@@ -510,30 +440,25 @@ class MainWindow(QMainWindow):
         return True
 
     def export_dialog(self) -> bool:
-        d = self.doc
-        if d.source is None:
+        if self.doc.source is None:
             return False
-        base = d.path if d.path is not None else Path.cwd() / Path(d.source.name).name
-        start = base.with_name(base.stem + "-deformed.svg")
+        start = files.default_export_path(self.doc)
         path = self.ask_path("save", "Export deformed SVG", str(start), SVG_FILTER)
         return bool(path) and self.export_svg(path)
 
     def export_svg(self, path) -> bool:
         """Write the deformed drawing; asks before overwriting the input file."""
-        from splineskin.core.svg import document as svgdoc
-        d = self.doc
         p = Path(path)
-        allow = False
-        if d.path is not None and p.exists() and p.resolve() == d.path.resolve():
+        allow = files.is_input(self.doc, p)
+        if allow:
             answer = self.ask("Overwrite the input?",
                               f"{p.name} is the drawing you opened. Overwrite it with the "
                               "deformed drawing?", QMessageBox.Yes | QMessageBox.No,
                               QMessageBox.No)
             if answer != QMessageBox.Yes:
                 return False
-            allow = True
         try:
-            svgdoc.export(d.source, d.per_spline(), str(p), allow_overwrite_input=allow)
+            files.export_svg(self.doc, p, allow_overwrite_input=allow)
         except (SplineSkinError, OSError) as err:
             self.report("error", str(err))
             return False

@@ -122,11 +122,6 @@ class Worker(QObject):
         """Id of the newest submitted request; a result with another id is stale."""
         return self._latest_id
 
-    def is_busy(self) -> bool:
-        """True while a request is pending or running."""
-        with self._cond:
-            return self._pending is not None or self._running is not None
-
     def submit(self, request: Request) -> Request:
         """Queue ``request``, superseding whatever was pending or running; returns it."""
         if not isinstance(request, Request):
@@ -152,17 +147,6 @@ class Worker(QObject):
             dropped, self._pending = self._pending, None
         if dropped is not None:
             self.cancelled.emit(dropped)
-
-    def wait_idle(self, timeout: float = 60.0) -> bool:
-        """Block until nothing is pending or running (tests/bench only); True when idle."""
-        deadline = time.monotonic() + timeout
-        with self._cond:
-            while self._pending is not None or self._running is not None:
-                left = deadline - time.monotonic()
-                if left <= 0:
-                    return False
-                self._cond.wait(left)
-        return True
 
     def shutdown(self, timeout_ms: int = 5000) -> None:
         """Stop the thread (cancelling the running job); call before the app exits."""

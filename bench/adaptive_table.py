@@ -17,7 +17,7 @@ from pathlib import Path
 import splineskin.core  # noqa: F401
 from splineskin.core.skin2d import adaptive
 from splineskin.core import pipeline
-from splineskin.core.cli.skin import load_drawing
+from splineskin.core.rig import load_drawing
 
 PAPER = Path(__file__).resolve().parents[2] / "shared" / "paper"
 CASES = [

@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/bench3d.py [--updates 2000]
 
-Prints a markdown table (the one in docs/3D.md) from :func:`core.cli3d.bench3d`; the paper's
+Prints a markdown table (the one in docs/3D.md) from :func:`splineskin.core.benchmark.bench3d`; the paper's
 C++ row (rabbit, 4,139 control vertices) is printed beside it for reference.
 """
 from __future__ import annotations
@@ -13,7 +13,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-from splineskin.core.cli.surface import bench3d  # noqa: E402
+from splineskin.core.benchmark import bench3d  # noqa: E402
 from splineskin.core.surface.obj import load_obj  # noqa: E402
 
 

@@ -22,7 +22,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 
 from splineskin.core.surface.obj import load_obj  # noqa: E402
-from splineskin.core.surface.skinning import precompute  # noqa: E402
+from splineskin.core.surface.skinning import WEIGHT_KINDS_3D, precompute  # noqa: E402
 from splineskin.core.surface.subdiv import limit_surface  # noqa: E402
 
 
@@ -117,7 +117,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cage", default=str(ROOT / "resources" / "cages" / "creature.obj"))
     ap.add_argument("--out", default=str(ROOT / "docs" / "images" / "bent_cage.png"))
-    ap.add_argument("--weights", default="bbw", choices=("bbw", "shepard"))
+    ap.add_argument("--weights", default="bbw", choices=WEIGHT_KINDS_3D)
     ap.add_argument("--levels", type=int, default=2)
     args = ap.parse_args()
 

@@ -2,7 +2,7 @@
 
     python bench/run_all.py [--json]
 
-Runs ``splineskin bench``'s measurement (core.cli_skin.run_bench) on the paper's clam, octopus
+Runs ``splineskin bench``'s measurement (splineskin.core.benchmark.run_bench) on the paper's clam, octopus
 and seven turtles (from ../shared/paper, skipped when absent), the project's shell sample and a
 10,000-curve page of glyph outlines (tools/make_glyph_page.py, generated on first use), with
 Shepard (3 handles, as the reference's numbers) and BBW (4 handles). Prints a Markdown table.
@@ -18,7 +18,8 @@ import sys
 from pathlib import Path
 
 import splineskin.core  # noqa: F401  (single-threaded BLAS before numpy loads)
-from splineskin.core.cli.skin import format_table, load_drawing, run_bench
+from splineskin.core.benchmark import format_table, run_bench
+from splineskin.core.rig import load_drawing
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT.parent / "shared" / "paper"

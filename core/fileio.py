@@ -1,9 +1,44 @@
-"""Atomic file writes: a reader never sees a half-written file, a crash never truncates one."""
+"""Writing files safely: atomic writes, and never over the file a command read.
+
+:func:`write_atomic`: a reader never sees a half-written file, a crash never truncates one.
+:func:`refuse_overwrite`: the one rule that an output may not replace its input (the CLI's
+``deform`` and ``deform3d``, OBJ saving and the editor's export all ask it).
+"""
 from __future__ import annotations
 
 import os
 import tempfile
 from pathlib import Path
+
+from splineskin.core.errors import SplineSkinError
+
+
+def same_file(a, b) -> bool:
+    """True when paths ``a`` and ``b`` name the same file (an existing one: by inode; else by
+    resolved path)."""
+    a, b = Path(a), Path(b)
+    try:
+        if a.exists() and b.exists():
+            return os.path.samefile(a, b)
+    except OSError:
+        pass
+    return a.resolve() == b.resolve()
+
+
+def refuse_overwrite(output, source, *, error: type[SplineSkinError] = SplineSkinError,
+                     what: str = "input file", hint: str = "choose another output path") -> None:
+    """Raise ``error`` when writing ``output`` would replace ``source`` (``None``: nothing to
+    protect).
+
+    Example
+    -------
+    >>> refuse_overwrite("out.svg", "in.svg")
+    >>> refuse_overwrite("in.svg", "in.svg")
+    Traceback (most recent call last):
+    splineskin.core.errors.SplineSkinError: refusing to overwrite the input file 'in.svg'; choose another output path
+    """
+    if source is not None and same_file(output, source):
+        raise error(f"refusing to overwrite the {what} {str(source)!r}; {hint}")
 
 
 def write_atomic(path, data: bytes) -> None:

@@ -13,32 +13,46 @@ Our format (``*.skin.json``)::
 
 Only ``format``, ``version`` and ``handles`` are required. Transforms are in SVG matrix order
 (x' = a x + c y + e, y' = b x + d y + f) and apply to rest positions. Joint indices follow
-:mod:`core.joints` (a spline whose two ends coincide counts as closed).
+:mod:`splineskin.core.skin2d.joints` (a spline whose two ends coincide counts as closed).
 
-The reference implementation's ``*-deformation.json`` (``../shared/paper/README.md``) is read by
-:func:`load_reference_rig`.
+The reference implementation's ``*-deformation.json`` (``../shared/paper/README.md``) is the
+other format; :func:`load_rig` tells them apart (:func:`is_reference_rig`) and reads both, and
+:func:`native_rig` maps the reference's joint indices onto our splines. :func:`load_drawing`
+is the one place that turns an SVG path and/or a rig path into a drawing and its rig (the CLI,
+the benchmarks and the editor's bench use it).
+
+Joint settings have one form from file to solver: a :data:`JointMap`, ``{(spline, joint):
+Joint}`` of the joints that differ from what the drawing's shape implies. The rig carries it,
+the editor's document holds it, :func:`apply_joint_overrides` lays it over the inferred joints
+(per spline lists of :class:`~splineskin.core.skin2d.joints.Joint`, what the solver takes).
 """
 from __future__ import annotations
 
 import json
 import math
-import os
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Dict, Tuple
 
 import numpy as np
 
-from splineskin.core.errors import RigError
+from splineskin.core import fileio
+from splineskin.core.errors import RigError, SplineSkinWarning, SvgError
 from splineskin.core.geometry import affine
-from splineskin.core.skin2d.joints import JOINT_KINDS
+from splineskin.core.skin2d import baselines
+from splineskin.core.skin2d.joints import JOINT_KINDS, Joint, joint_count
+from splineskin.core.skin2d.operator import MEASURES
+from splineskin.core.svg import document as svgdoc
+from splineskin.core.weights.fields import WEIGHT_KINDS
 
 FORMAT = "splineskin-rig"
 VERSION = 1
 SOLVE_MODES = ("regular", "flexible")
-MEASURES = ("length", "arclength")
-WEIGHT_KINDS = ("bbw", "shepard", "harmonic")
 #: The reference's baselines (``engineType``) besides its method ``ours``.
-ENGINES = ("ours", "fourcontrols", "twoendpoints", "jacobian")
+ENGINES = ("ours", *baselines.ENGINES)
+#: Joint settings that differ from the inferred ones: ``(spline, joint)`` → Joint.
+JointMap = Dict[Tuple[int, int], Joint]
 MAX_RIG_BYTES = 20 * 2**20
 IDENTITY = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
 
@@ -51,16 +65,6 @@ class Handle:
     transform: np.ndarray = field(default_factory=lambda: np.array([[1.0, 0, 0], [0, 1.0, 0]]))
 
 
-@dataclass(frozen=True)
-class JointOverride:
-    """Kind/pin of joint ``joint`` of spline ``spline`` (indices as :mod:`core.joints`)."""
-
-    spline: int
-    joint: int
-    kind: str
-    pinned: bool = False
-
-
 @dataclass
 class Rig:
     """Everything a deformation needs besides the drawing."""
@@ -68,7 +72,8 @@ class Rig:
     handles: list = field(default_factory=list)
     weights: dict = field(default_factory=lambda: {"kind": "bbw"})
     solve: str = "regular"
-    joints: list = field(default_factory=list)
+    #: :data:`JointMap`: the joints whose kind or pin differs from the inferred one.
+    joints: dict = field(default_factory=dict)
     measure: str = "length"
     source: dict | None = None
     adaptive: dict | None = None
@@ -76,6 +81,8 @@ class Rig:
     reference_paths: bool = False
     #: reference rigs only: which engine made it (``ours`` or a naive baseline).
     engine: str = "ours"
+    #: reference rigs only: the input drawing the file carries (``gInputSVGText``), or None.
+    svg_text: str | None = None
 
     @property
     def weight_kind(self) -> str:
@@ -88,16 +95,6 @@ class Rig:
     def rest_handles(self) -> np.ndarray:
         """(k,2) rest positions of all handles."""
         return np.array([h.position for h in self.handles], dtype=np.float64).reshape(-1, 2)
-
-
-def transforms(rig: Rig) -> np.ndarray:
-    """(k,2,3) transforms of ``rig``'s handles."""
-    return rig.transforms()
-
-
-def rest_handles(rig: Rig) -> np.ndarray:
-    """(k,2) rest positions of ``rig``'s handles."""
-    return rig.rest_handles()
 
 
 # -- validation helpers ----------------------------------------------------------------------
@@ -140,10 +137,10 @@ def _parse_handles(raw, where="handles") -> list[Handle]:
     return out
 
 
-def _parse_joints(raw) -> list[JointOverride]:
+def _parse_joints(raw) -> JointMap:
     if not isinstance(raw, list):
         raise RigError("'joints' must be a list")
-    out = []
+    out: JointMap = {}
     for i, j in enumerate(raw):
         if not isinstance(j, dict):
             raise RigError(f"joints[{i}] must be an object")
@@ -157,7 +154,7 @@ def _parse_joints(raw) -> list[JointOverride]:
         pinned = j.get("pinned", False)
         if not isinstance(pinned, bool):
             raise RigError(f"joints[{i}].pinned must be true or false, got {pinned!r}")
-        out.append(JointOverride(j["spline"], j["joint"], kind, pinned))
+        out[(j["spline"], j["joint"])] = Joint(kind, pinned)
     return out
 
 
@@ -188,16 +185,28 @@ def _parse_json(text: str, where: str):
     return data
 
 
-def load_rig(path_or_text) -> Rig:
-    """Read and validate a ``*.skin.json`` rig (a path, JSON text or bytes). Raises RigError.
+def is_reference_rig(data: dict) -> bool:
+    """True when the parsed JSON object ``data`` is the reference's ``*-deformation.json``."""
+    return "gHandles" in data
 
-    A reference ``*-deformation.json`` is recognised and read with :func:`load_reference_rig`.
+
+def load_rig(path_or_text) -> Rig:
+    """Read and validate a rig of either format (a path, JSON text or bytes). Raises RigError.
+
+    Ours (``*.skin.json``) or the reference's ``*-deformation.json`` (:func:`is_reference_rig`);
+    a reference rig comes back with ``reference_paths`` set (map it with :func:`native_rig`)
+    and the drawing it carries, if any, in ``svg_text``.
     """
     text, path = _read_text(path_or_text)
     where = path or "rig"
     data = _parse_json(text, where)
-    if "gHandles" in data:
-        return reference_rig_from_dict(data, where)[0]
+    if is_reference_rig(data):
+        return reference_rig_from_dict(data, where)
+    return _rig_from_dict(data, where)
+
+
+def _rig_from_dict(data: dict, where: str) -> Rig:
+    """Validate our format's parsed JSON ``data``."""
     if data.get("format") != FORMAT:
         raise RigError(f"{where}: 'format' must be {FORMAT!r}, got {data.get('format')!r}")
     if data.get("version") != VERSION:
@@ -251,8 +260,8 @@ def rig_to_dict(rig: Rig) -> dict:
                      "transform": affine.to_abcdef(h.transform)} for h in rig.handles],
         "weights": dict(rig.weights),
         "solve": rig.solve,
-        "joints": [{"spline": j.spline, "joint": j.joint, "kind": j.kind, "pinned": j.pinned}
-                   for j in rig.joints],
+        "joints": [{"spline": s, "joint": j, "kind": jt.kind, "pinned": jt.pinned}
+                   for (s, j), jt in sorted(rig.joints.items())],
         "measure": rig.measure,
     }
     if rig.source:
@@ -265,97 +274,164 @@ def rig_to_dict(rig: Rig) -> dict:
 def rig_to_json(rig: Rig) -> str:
     """``rig`` as pretty JSON text (round-trips through :func:`load_rig`)."""
     if rig.reference_paths:
-        raise RigError("convert reference joint indices with pipeline.native_rig() before saving")
+        raise RigError("convert reference joint indices with rig.native_rig() before saving")
     return json.dumps(rig_to_dict(rig), indent=2) + "\n"
 
 
 def save_rig(rig: Rig, path) -> None:
     """Write ``rig`` to ``path`` atomically (temporary file in the same folder, then rename)."""
-    from splineskin.core.fileio import write_atomic
-
-    write_atomic(os.fspath(path), rig_to_json(rig).encode("utf-8"))
+    fileio.write_atomic(path, rig_to_json(rig).encode("utf-8"))
 
 
 # -- the reference implementation's rigs ------------------------------------------------------
 _REF_KINDS = {"C0": "C0", "C1": "C1", "G1": "G1", "A": "A", "None": "free", None: "free"}
 
 
-def load_reference_rig(path_or_text) -> tuple[Rig, str | None]:
-    """Read the reference implementation's ``*-deformation.json``.
+def reference_rig_from_dict(data: dict, where: str = "reference rig") -> Rig:
+    """Validate the reference's parsed ``*-deformation.json`` ``data`` → Rig.
 
-    Returns
-    -------
-    (Rig, svg_text or None)
-        ``svg_text`` is ``gInputSVGText`` when the file carries its input drawing. Joint overrides
-        count the reference's "paths" (sub-paths of ``<path>`` elements), flagged by
-        ``rig.reference_paths``; :func:`core.pipeline.native_rig` maps them to our splines.
+    Joint keys count the reference's "paths" (sub-paths of ``<path>`` elements), flagged by
+    ``rig.reference_paths``; :func:`native_rig` maps them to our splines. ``rig.svg_text`` is
+    ``gInputSVGText`` when the file carries its input drawing.
     """
-    text, path = _read_text(path_or_text)
-    where = path or "reference rig"
-    return reference_rig_from_dict(_parse_json(text, where), where)
-
-
-def reference_rig_from_dict(data: dict, where: str = "reference rig") -> tuple[Rig, str | None]:
     try:
-        raw = data.get("gHandles")
-        if not isinstance(raw, list):
-            raise RigError("'gHandles' must be a list")
-        handles = []
-        for i, h in enumerate(raw):
-            if not isinstance(h, dict) or "pos" not in h:
-                raise RigError(f"gHandles[{i}] must be an object with 'pos'")
-            pos = _vector(h["pos"], 2, f"gHandles[{i}].pos")
-            t = h.get("transform", {})
-            if not isinstance(t, dict):
-                raise RigError(f"gHandles[{i}].transform must be an object with a..f")
-            m = [_number(t.get(key, dflt), f"gHandles[{i}].transform.{key}")
-                 for key, dflt in zip("abcdef", IDENTITY)]
-            handles.append(Handle(pos, _check_transform(affine.from_abcdef(m), f"gHandles[{i}].transform")))
+        handles = _reference_handles(data.get("gHandles"))
         kind = data.get("weightFunction", "bbw")
         if kind not in WEIGHT_KINDS:
             raise RigError(f"weightFunction must be one of {', '.join(WEIGHT_KINDS)}, got {kind!r}")
         engine = data.get("engineType", "ours") or "ours"
         if engine not in ENGINES:
             raise RigError(f"engineType must be one of {', '.join(ENGINES)}, got {engine!r}")
-        joints = []
-        cons = data.get("gPathsControlPointConstraints", [])
-        if not isinstance(cons, list):
-            raise RigError("gPathsControlPointConstraints must be a list of lists")
-        flexible = False
-        for p, row in enumerate(cons):
-            if not isinstance(row, list):
-                raise RigError(f"gPathsControlPointConstraints[{p}] must be a list")
-            for j, c in enumerate(row):
-                if not isinstance(c, dict):
-                    raise RigError(f"gPathsControlPointConstraints[{p}][{j}] must be an object")
-                cont = c.get("continuity", "C0")
-                if cont not in _REF_KINDS:
-                    raise RigError(f"gPathsControlPointConstraints[{p}][{j}].continuity "
-                                   f"{cont!r} is not one of C0, C1, G1, A, None")
-                k = _REF_KINDS[cont]
-                flexible |= k in ("G1", "A")
-                joints.append(JointOverride(p, j, k, bool(c.get("fixed", False))))
+        joints = _reference_joints(data.get("gPathsControlPointConstraints", []))
         svg = data.get("gInputSVGText")
         if svg is not None and not isinstance(svg, str):
             raise RigError("gInputSVGText must be a string")
     except RigError as err:
         raise RigError(f"{where}: {err}") from None
     measure = "arclength" if data.get("usingArcLengthParameterization") else "length"
-    rig = Rig(handles=handles, weights={"kind": kind}, solve="flexible" if flexible else "regular",
-              joints=joints, measure=measure, reference_paths=True, engine=engine)
-    return rig, svg
+    flexible = any(jt.kind in ("G1", "A") for jt in joints.values())
+    return Rig(handles=handles, weights={"kind": kind}, solve="flexible" if flexible else "regular",
+               joints=joints, measure=measure, reference_paths=True, engine=engine, svg_text=svg)
 
 
-def apply_joint_overrides(default_joints, overrides) -> list[list]:
-    """Default joints (per spline lists) with ``overrides`` applied; RigError if out of range."""
-    from splineskin.core.skin2d.joints import Joint
+def _reference_handles(raw) -> list[Handle]:
+    if not isinstance(raw, list):
+        raise RigError("'gHandles' must be a list")
+    handles = []
+    for i, h in enumerate(raw):
+        if not isinstance(h, dict) or "pos" not in h:
+            raise RigError(f"gHandles[{i}] must be an object with 'pos'")
+        pos = _vector(h["pos"], 2, f"gHandles[{i}].pos")
+        t = h.get("transform", {})
+        if not isinstance(t, dict):
+            raise RigError(f"gHandles[{i}].transform must be an object with a..f")
+        m = [_number(t.get(key, dflt), f"gHandles[{i}].transform.{key}")
+             for key, dflt in zip("abcdef", IDENTITY)]
+        handles.append(Handle(pos, _check_transform(affine.from_abcdef(m), f"gHandles[{i}].transform")))
+    return handles
 
+
+def _reference_joints(cons) -> JointMap:
+    if not isinstance(cons, list):
+        raise RigError("gPathsControlPointConstraints must be a list of lists")
+    joints: JointMap = {}
+    for p, row in enumerate(cons):
+        if not isinstance(row, list):
+            raise RigError(f"gPathsControlPointConstraints[{p}] must be a list")
+        for j, c in enumerate(row):
+            if not isinstance(c, dict):
+                raise RigError(f"gPathsControlPointConstraints[{p}][{j}] must be an object")
+            cont = c.get("continuity", "C0")
+            if cont not in _REF_KINDS:
+                raise RigError(f"gPathsControlPointConstraints[{p}][{j}].continuity "
+                               f"{cont!r} is not one of C0, C1, G1, A, None")
+            joints[(p, j)] = Joint(_REF_KINDS[cont], bool(c.get("fixed", False)))
+    return joints
+
+
+def reference_path_splines(doc) -> list[int]:
+    """Our spline indices of the reference's "paths": sub-paths of ``<path>`` elements, in order."""
+    return [i for i, s in enumerate(doc.splines) if doc.elements[s.element].tag == "path"]
+
+
+def native_rig(doc, rig: Rig) -> Rig:
+    """``rig`` with reference joint indices mapped to the splines of ``doc`` (a Document).
+
+    Our own rigs come back unchanged. Raises RigError when the rig names a path the drawing
+    does not have.
+    """
+    if not rig.reference_paths:
+        return rig
+    paths = reference_path_splines(doc)
+    offsets, closed = doc.spline_offsets(), doc.closed_flags()
+    joints: JointMap = {}
+    for (p, j), jt in rig.joints.items():
+        if p >= len(paths):
+            raise RigError(f"the rig constrains path {p}, but the drawing has {len(paths)} paths")
+        sp = paths[p]
+        # The reference decides open/closed and drops zero-length curves differently at times
+        # (an open chain whose ends meet after a zero-length tail): one joint more or less than
+        # ours. Its extra end entry is dropped; a missing one leaves our open end free.
+        if j < joint_count(int(offsets[sp + 1] - offsets[sp]), bool(closed[sp])):
+            joints[(sp, j)] = jt
+    return Rig(handles=rig.handles, weights=dict(rig.weights), solve=rig.solve, joints=joints,
+               measure=rig.measure, source=rig.source, adaptive=rig.adaptive, engine=rig.engine)
+
+
+def apply_joint_overrides(default_joints, overrides: JointMap) -> list[list[Joint]]:
+    """Default joints (per spline lists of Joint) with ``overrides`` laid over them.
+
+    RigError when an override names a spline or joint the drawing does not have.
+    """
     out = [list(js) for js in default_joints]
-    for o in overrides:
-        if o.spline >= len(out):
-            raise RigError(f"joint override for spline {o.spline}, but the drawing has {len(out)} splines")
-        if o.joint >= len(out[o.spline]):
-            raise RigError(f"joint override for joint {o.joint} of spline {o.spline}, "
-                           f"which has {len(out[o.spline])} joints")
-        out[o.spline][o.joint] = Joint(o.kind, o.pinned)
+    for (s, j), jt in sorted(overrides.items()):
+        if s >= len(out):
+            raise RigError(f"joint override for spline {s}, but the drawing has {len(out)} splines")
+        if j >= len(out[s]):
+            raise RigError(f"joint override for joint {j} of spline {s}, "
+                           f"which has {len(out[s])} joints")
+        out[s][j] = jt
     return out
+
+
+def joint_map(joints) -> JointMap:
+    """Every joint of per spline lists ``joints`` as a :data:`JointMap` (to keep them all)."""
+    return {(s, j): jt for s, row in enumerate(joints) for j, jt in enumerate(row)}
+
+
+# -- a drawing and its rig --------------------------------------------------------------------
+def load_drawing(path: str | None, rig_path: str | None = None):
+    """(Document, Rig | None) from an SVG path and/or a rig path of either format.
+
+    ``path`` may itself be a reference ``*-deformation.json`` that carries its drawing; with no
+    ``path``, the rig must carry one. Raises SvgError / RigError.
+    """
+    rig = load_rig(rig_path) if rig_path else None
+    if path and path.endswith(".json"):
+        ref = load_rig(path)
+        if ref.svg_text is None:
+            raise RigError(f"{path}: this rig does not carry its input SVG")
+        return svgdoc.load(ref.svg_text.encode("utf-8"), name=Path(path).stem + ".svg"), rig or ref
+    if path:
+        return svgdoc.load(path), rig
+    if rig is None or rig.svg_text is None:
+        raise SvgError("no input SVG given (and the rig does not carry one)")
+    return svgdoc.load(rig.svg_text.encode("utf-8"), name=Path(rig_path).stem + ".svg"), rig
+
+
+def source_mismatch(doc, rig: Rig) -> str | None:
+    """The warning to give when ``rig`` was saved for another drawing than ``doc`` (its
+    ``source.sha256`` differs), else None."""
+    src = rig.source or {}
+    if src.get("sha256") and src["sha256"] != doc.sha256:
+        return (f"the rig was made for {src.get('name', 'another file')!r} (different SHA-256); "
+                "its handles may not fit this drawing")
+    return None
+
+
+def check_source(doc, rig: Rig) -> None:
+    """Warn (SplineSkinWarning) when ``rig`` was made for another drawing (:func:`source_mismatch`)."""
+    text = source_mismatch(doc, rig)
+    if text:
+        warnings.warn(text, SplineSkinWarning, stacklevel=2)
+

@@ -34,14 +34,24 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Run one headless subcommand with ``argv`` (default ``sys.argv[1:]``); the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    args = build_parser().parse_args(argv)
+    if getattr(args, "func", None) is None:
+        build_parser().print_help()
+        return 2
+    return run_reporting(args.func, args)
+
+
+def run_reporting(fn, *args, capture_warnings: bool = True) -> int:
+    """``fn(*args)`` as a command, returning its exit code: a domain error becomes one line
+    ``splineskin: error: ...`` and exit code 2, Ctrl-C exit code 130; with
+    ``capture_warnings`` the warnings are printed after it as ``splineskin: warning: ...``.
+    The console entry runs the editor through it too (without capturing warnings)."""
     try:
-        args = build_parser().parse_args(argv)
-        if getattr(args, "func", None) is None:
-            build_parser().print_help()
-            return 2
+        if not capture_warnings:
+            return int(fn(*args) or 0)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            rc = args.func(args)
+            rc = fn(*args)
         for w in caught:
             print(f"splineskin: warning: {w.message}", file=sys.stderr)
         return int(rc or 0)

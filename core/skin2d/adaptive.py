@@ -21,8 +21,9 @@ from dataclasses import dataclass, field as dc_field, replace
 
 import numpy as np
 
+from splineskin.core.errors import SolverError
 from splineskin.core.geometry import bezier
-from splineskin.core.errors import Cancelled
+from splineskin.core.progress import checkpoint
 from splineskin.core.skin2d.integrals import concat, curve_integrals, drawing_scale, take
 from splineskin.core.skin2d.joints import Joint
 from splineskin.core.skin2d.operator import precompute
@@ -93,16 +94,13 @@ def refine(deformer, T: np.ndarray, *, max_error: float, max_curves: int | None 
     mode : "regular" | "flexible"
 
     Returns a new deformer and its fit; ``deformer`` itself is unchanged, so "undo" is
-    dropping the result. Thread: any (slow-ish: run it in a worker).
+    dropping the result. Raises SolverError for a bad ``max_error`` or ``max_curves``
+    (:func:`check_budget`). Thread: any (slow-ish: run it in a worker).
     """
-    if not max_error > 0:
-        raise ValueError(f"max_error must be positive, got {max_error!r}")
     t_start = time.perf_counter()
     d = deformer
     S0 = d.n_curves
-    budget = int(max_curves) if max_curves is not None else 4 * S0
-    if budget < S0:
-        raise ValueError(f"max_curves ({budget}) is below the drawing's {S0} curves")
+    budget = check_budget(max_error, max_curves, S0)
     state = _State(rest=d.rest, offsets=d.offsets, joints=[list(js) for js in d.joints],
                    integrals=d.operator.integrals, origin=np.arange(S0),
                    interval=np.tile([0.0, 1.0], (S0, 1)), operator=d.operator)
@@ -111,8 +109,7 @@ def refine(deformer, T: np.ndarray, *, max_error: float, max_curves: int | None 
     err, peak = errors_and_peaks(state.operator, X, T, samples)
     rounds = 0
     while err.max() > max_error and len(state.rest) < budget:
-        if cancelled is not None and cancelled():
-            raise Cancelled("refinement cancelled")
+        checkpoint(None, cancelled, 0.0, f"round {rounds + 1}", "refinement")
         splittable = bezier.arc_lengths(state.rest) > MIN_LENGTH * diag
         offenders = _offenders(err, max_error, splittable, budget - len(state.rest))
         if len(offenders) == 0:
@@ -126,15 +123,34 @@ def refine(deformer, T: np.ndarray, *, max_error: float, max_curves: int | None 
         if progress is not None:
             progress(min(1.0, len(state.rest) / budget), f"refined to {len(state.rest)} curves")
     op = state.operator
-    effective = [[Joint(k, p) for k, p in zip(ks, ps)] for ks, ps in zip(op.param.kinds, op.param.pinned)]
     # a copy of the caller's deformer type: this module does not know (or import) the pipeline
-    new = replace(d, rest=state.rest, offsets=state.offsets, joints=effective, operator=op,
+    new = replace(d, rest=state.rest, offsets=state.offsets, joints=op.param.joints, operator=op,
                   timings=dict(d.timings))
     return AdaptiveResult(deformer=new, points=X, errors=err, origin=state.origin,
                           interval=state.interval, curves_before=S0,
                           curves_after=len(state.rest), rounds=rounds,
                           converged=bool(err.max() <= max_error),
                           timings={"refine_s": time.perf_counter() - t_start})
+
+
+def check_budget(max_error, max_curves, n_curves: int, *,
+                 names: tuple[str, str] = ("max_error", "max_curves")) -> int:
+    """The curve budget of :func:`refine` for a drawing of ``n_curves`` curves (default four
+    times as many). SolverError when ``max_error`` is not a positive number or ``max_curves``
+    not an integer at least ``n_curves``; the message calls them ``names`` (the CLI passes its
+    flags, and calls this before any precompute)."""
+    err_name, curves_name = names
+    if isinstance(max_error, bool) or not isinstance(max_error, (int, float, np.floating)) \
+            or not max_error > 0:
+        raise SolverError(f"{err_name} must be a positive number, got {max_error!r}")
+    if max_curves is None:
+        return 4 * int(n_curves)
+    if isinstance(max_curves, bool) or not isinstance(max_curves, (int, np.integer)):
+        raise SolverError(f"{curves_name} must be an integer, got {max_curves!r}")
+    if max_curves < n_curves:
+        raise SolverError(f"{curves_name} ({max_curves}) is below the drawing's {n_curves} "
+                          "curves (the budget counts all curves after refinement)")
+    return int(max_curves)
 
 
 @dataclass

@@ -24,7 +24,7 @@ substitutions); a joint where that is impossible is kept C0 with a warning.
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -68,8 +68,9 @@ class Parameterization:
     var_pos, e_pos : (n_vars,), (E,) int64
         Position of the owning curve in a chain order (cyclic splines zig-zagged) — used to
         give the flexible solve's normal matrix a narrow band.
-    kinds : list of list of str
-        Effective joint kinds after degenerate-tangent downgrades.
+    joints : list of list of Joint
+        Per spline, the joints in effect: the requested ones, with open ends ``free`` and
+        tangent joints that cannot hold (degenerate tangents) downgraded to ``C0``.
     """
 
     n_vars: int
@@ -85,8 +86,7 @@ class Parameterization:
     e_joint: np.ndarray
     var_pos: np.ndarray
     e_pos: np.ndarray
-    kinds: list = field(default_factory=list)
-    pinned: list = field(default_factory=list)
+    joints: list = field(default_factory=list)
 
     # -- evaluation -------------------------------------------------------------------
     def slots(self, y: np.ndarray, s: np.ndarray | None = None) -> np.ndarray:
@@ -145,151 +145,207 @@ def build_parameterization(rest: np.ndarray, offsets: np.ndarray, closed: np.nda
         Curves of spline ``i`` are ``offsets[i]:offsets[i+1]``.
     closed : (nsplines,) bool array
     joints : list of list of Joint
-        Per spline, :func:`core.joints.joint_count` joints (reference index convention).
+        Per spline, :func:`~splineskin.core.skin2d.joints.joint_count` joints (reference index
+        convention).
 
+    Steps: give every joint point and inner control point a variable (or a constant when
+    pinned), tie zero-length handles next to tangent joints to their joint point, eliminate
+    one tangent slot per tangent joint, renumber the variables that are left.
     Cost: one Python pass over the joints (precompute only).
     """
     rest = np.asarray(rest, dtype=np.float64)
-    S = rest.shape[0]
-    z = rest[..., 0] + 1j * rest[..., 1]  # (S,4)
-    zf = z.reshape(-1)
     offsets = np.asarray(offsets, dtype=np.int64)
     closed = np.asarray(closed, dtype=bool)
     if len(joints) != len(offsets) - 1:
         raise SolverError(f"expected joints for {len(offsets) - 1} splines, got {len(joints)}")
+    slots = _Slots.empty(rest, chain_positions(offsets, closed))
     tol = degenerate_tolerance(rest)
-    pos = chain_positions(offsets, closed)
-
-    var = np.full(4 * S, -1, dtype=np.int64)
-    const = np.zeros(4 * S, dtype=np.complex128)
-    var_owner: list[int] = []
-
-    def new_var(owner_curve: int) -> int:
-        var_owner.append(int(pos[owner_curve]))
-        return len(var_owner) - 1
-
-    kinds_out: list[list[str]] = []
-    pinned_out: list[list[bool]] = []
-    tangent: list[tuple] = []  # (spline, joint, prev, nxt, k, m, flex)
+    effective: list[list[Joint]] = []
+    tangent: list[_TangentJoint] = []
     for sp in range(len(offsets) - 1):
-        a, b = int(offsets[sp]), int(offsets[sp + 1])
-        n = b - a
-        jl = joints[sp]
-        nj = joint_count(n, bool(closed[sp]))
-        if len(jl) != nj:
-            raise SolverError(f"spline {sp}: expected {nj} joints, got {len(jl)}")
-        kinds = []
-        pins = []
-        for j, jt in enumerate(jl):
-            if jt.kind not in JOINT_KINDS:
-                raise SolverError(f"spline {sp} joint {j}: unknown kind {jt.kind!r}")
-            prev, nxt = joint_curves(j, n, bool(closed[sp]))
-            prev = None if prev is None else a + prev
-            nxt = None if nxt is None else a + nxt
-            kind = jt.kind
-            sides = [4 * prev + 3] if prev is not None else []
-            sides += [4 * nxt] if nxt is not None else []
-            if kind == "free" or prev is None or nxt is None:
-                for slot in sides:  # each side on its own
-                    if jt.pinned:
-                        const[slot] = zf[slot]
-                    else:
-                        var[slot] = new_var(slot // 4)
-                kind = "free" if (prev is None or nxt is None or kind == "free") else kind
-            else:
-                if jt.pinned:
-                    for slot in sides:
-                        const[slot] = zf[slot]
-                else:
-                    v = new_var(nxt)
-                    for slot in sides:
-                        var[slot] = v
-                if kind in TANGENT_KINDS:
-                    k = end_tangent_slot(rest[prev], tol)
-                    m = start_tangent_slot(rest[nxt], tol)
-                    if k is None or m is None:
-                        warnings.warn(f"spline {sp} joint {j}: a curve there has no tangent "
-                                      f"(all control points coincide); kept C0", SplineSkinWarning)
-                        kind = "C0"
-                    else:
-                        tangent.append((sp, j, prev, nxt, k, m, kind in ("G1", "A")))
-            kinds.append(kind)
-            pins.append(bool(jt.pinned))
-        kinds_out.append(kinds)
-        pinned_out.append(pins)
-        for c in range(a, b):  # inner control points start as free variables
-            for i in (1, 2):
-                var[4 * c + i] = new_var(c)
+        row, tj = _spline_slots(slots, rest, sp, int(offsets[sp]), int(offsets[sp + 1]),
+                                bool(closed[sp]), joints[sp], tol)
+        effective.append(row)
+        tangent += tj
+    involve, tied = _tie_degenerate_handles(slots, tangent)
+    eliminated = [e for e in (_eliminate(slots, t, involve, tied, effective) for t in tangent)
+                  if e is not None]
+    return _assemble(slots, eliminated, effective)
 
-    # Tie zero-length handles next to tangent joints to their joint point; count how many
-    # constraints touch each slot so that eliminated slots take part in exactly one.
-    involve = np.zeros(4 * S, dtype=np.int64)
-    tied = np.zeros(4 * S, dtype=bool)
-    for (_sp, _j, prev, nxt, k, m, _f) in tangent:
-        involve[4 * prev + k] += 1
-        involve[4 * nxt + m] += 1
-        for i in range(k + 1, 3):
-            tied[4 * prev + i] = True
-            involve[4 * prev + i] += 1
-            var[4 * prev + i] = var[4 * prev + 3]
-            const[4 * prev + i] = const[4 * prev + 3]
-        for i in range(1, m):
-            tied[4 * nxt + i] = True
-            involve[4 * nxt + i] += 1
-            var[4 * nxt + i] = var[4 * nxt]
-            const[4 * nxt + i] = const[4 * nxt]
 
-    e_rows = []
-    for (sp, j, prev, nxt, k, m, flex) in tangent:
-        q_slot, p_slot = 4 * nxt + m, 4 * prev + k
-        J_slot = 4 * nxt
+@dataclass
+class _Slots:
+    """Working state of :func:`build_parameterization`: the variable or constant of each slot."""
 
-        def eliminable(slot):
-            return slot % 4 in (1, 2) and involve[slot] == 1 and not tied[slot]
+    z: np.ndarray            # (4S,) complex rest value of each slot
+    pos: np.ndarray          # (S,) chain position of each curve
+    var: np.ndarray          # (4S,) int64 variable of each slot, -1: constant
+    const: np.ndarray        # (4S,) complex constant of constant slots
+    owner: list              # chain position of the curve owning each variable
 
-        if eliminable(q_slot):
-            e, r = q_slot, p_slot
-        elif eliminable(p_slot):
-            e, r = p_slot, q_slot
+    @classmethod
+    def empty(cls, rest: np.ndarray, pos: np.ndarray) -> "_Slots":
+        n = 4 * rest.shape[0]
+        return cls(z=(rest[..., 0] + 1j * rest[..., 1]).reshape(-1), pos=pos,
+                   var=np.full(n, -1, dtype=np.int64), const=np.zeros(n, dtype=np.complex128),
+                   owner=[])
+
+    def new_var(self, curve: int) -> int:
+        self.owner.append(int(self.pos[curve]))
+        return len(self.owner) - 1
+
+    def pin_or_share(self, sides: list[int], pinned: bool, shared: bool) -> None:
+        """Slots ``sides`` of one joint: pinned to rest, one shared variable, or one each."""
+        if pinned:
+            self.const[sides] = self.z[sides]
+        elif shared:
+            self.var[sides] = self.new_var(sides[-1] // 4)
         else:
-            warnings.warn(f"spline {sp} joint {j}: its tangent handles are shared with a "
-                          f"neighbouring joint (degenerate handles); kept C0", SplineSkinWarning)
-            kinds_out[sp][j] = "C0"
-            continue
-        s = (zf[e] - zf[J_slot]) / (zf[J_slot] - zf[r])
-        e_rows.append((e, var[J_slot], const[J_slot], var[r], const[r], s, flex, sp, j))
-        var[e] = -1
-        const[e] = 0.0
+            for slot in sides:
+                self.var[slot] = self.new_var(slot // 4)
 
-    E = len(e_rows)
-    cols = list(zip(*e_rows)) if E else [[]] * 9
-    e_slot = np.array(cols[0], dtype=np.int64)
-    # variables orphaned by elimination are renumbered away
-    used = np.unique(np.concatenate([var[var >= 0], np.array(cols[1], dtype=np.int64),
-                                     np.array(cols[3], dtype=np.int64)]))
+
+@dataclass(frozen=True)
+class _TangentJoint:
+    """A joint whose tangents are coupled: curves ``prev``/``nxt`` (global), tangent slots
+    ``k`` (of prev) and ``m`` (of nxt), ``flex`` for G1/A."""
+
+    spline: int
+    joint: int
+    prev: int
+    nxt: int
+    k: int
+    m: int
+    flex: bool
+
+
+@dataclass(frozen=True)
+class _Elimination:
+    """One eliminated slot ``x_e = J + s (J - x_ref)`` (variables -1 where constant)."""
+
+    slot: int
+    jvar: int
+    jconst: complex
+    rvar: int
+    rconst: complex
+    s: complex
+    flex: bool
+    spline: int
+    joint: int
+
+
+def _spline_slots(slots: _Slots, rest: np.ndarray, sp: int, a: int, b: int, closed: bool,
+                  row: list[Joint], tol: float) -> tuple[list[Joint], list[_TangentJoint]]:
+    """Variables of spline ``sp`` (curves ``a:b``): its joint points, then its inner control
+    points. Returns its effective joints and its tangent joints."""
+    n = b - a
+    nj = joint_count(n, closed)
+    if len(row) != nj:
+        raise SolverError(f"spline {sp}: expected {nj} joints, got {len(row)}")
+    effective, tangent = [], []
+    for j, jt in enumerate(row):
+        if jt.kind not in JOINT_KINDS:
+            raise SolverError(f"spline {sp} joint {j}: unknown kind {jt.kind!r}")
+        prev, nxt = joint_curves(j, n, closed)
+        prev = None if prev is None else a + prev
+        nxt = None if nxt is None else a + nxt
+        sides = ([4 * prev + 3] if prev is not None else []) + ([4 * nxt] if nxt is not None else [])
+        coupled = jt.kind != "free" and prev is not None and nxt is not None
+        slots.pin_or_share(sides, jt.pinned, shared=coupled)
+        kind = jt.kind if coupled else "free"
+        if coupled and kind in TANGENT_KINDS:
+            k = end_tangent_slot(rest[prev], tol)
+            m = start_tangent_slot(rest[nxt], tol)
+            if k is None or m is None:
+                warnings.warn(f"spline {sp} joint {j}: a curve there has no tangent "
+                              f"(all control points coincide); kept C0", SplineSkinWarning)
+                kind = "C0"
+            else:
+                tangent.append(_TangentJoint(sp, j, prev, nxt, k, m, kind in ("G1", "A")))
+        effective.append(jt if kind == jt.kind else replace(jt, kind=kind))
+    for c in range(a, b):  # inner control points start as free variables
+        for i in (1, 2):
+            slots.var[4 * c + i] = slots.new_var(c)
+    return effective, tangent
+
+
+def _tie_degenerate_handles(slots: _Slots, tangent: list[_TangentJoint]):
+    """Tie zero-length handles next to tangent joints to their joint point; count how many
+    constraints touch each slot, so that eliminated slots take part in exactly one.
+
+    Returns ``involve`` (4S,) int64 and ``tied`` (4S,) bool."""
+    involve = np.zeros(len(slots.var), dtype=np.int64)
+    tied = np.zeros(len(slots.var), dtype=bool)
+    for t in tangent:
+        involve[4 * t.prev + t.k] += 1
+        involve[4 * t.nxt + t.m] += 1
+        for slot, joint_slot in ([(4 * t.prev + i, 4 * t.prev + 3) for i in range(t.k + 1, 3)]
+                                 + [(4 * t.nxt + i, 4 * t.nxt) for i in range(1, t.m)]):
+            tied[slot] = True
+            involve[slot] += 1
+            slots.var[slot] = slots.var[joint_slot]
+            slots.const[slot] = slots.const[joint_slot]
+    return involve, tied
+
+
+def _eliminate(slots: _Slots, t: _TangentJoint, involve: np.ndarray, tied: np.ndarray,
+               effective: list[list[Joint]]) -> _Elimination | None:
+    """Eliminate one tangent slot of joint ``t`` (the next curve's if it can be); None (and
+    the joint kept C0, with a warning) when neither side's slot is free of other constraints."""
+    q_slot, p_slot, J_slot = 4 * t.nxt + t.m, 4 * t.prev + t.k, 4 * t.nxt
+
+    def eliminable(slot):
+        return slot % 4 in (1, 2) and involve[slot] == 1 and not tied[slot]
+
+    if eliminable(q_slot):
+        e, r = q_slot, p_slot
+    elif eliminable(p_slot):
+        e, r = p_slot, q_slot
+    else:
+        warnings.warn(f"spline {t.spline} joint {t.joint}: its tangent handles are shared with a "
+                      f"neighbouring joint (degenerate handles); kept C0", SplineSkinWarning)
+        row = effective[t.spline]
+        row[t.joint] = replace(row[t.joint], kind="C0")
+        return None
+    z, var, const = slots.z, slots.var, slots.const
+    out = _Elimination(e, int(var[J_slot]), const[J_slot], int(var[r]), const[r],
+                       (z[e] - z[J_slot]) / (z[J_slot] - z[r]), t.flex, t.spline, t.joint)
+    var[e] = -1
+    const[e] = 0.0
+    return out
+
+
+def _assemble(slots: _Slots, eliminated: list[_Elimination],
+              effective: list[list[Joint]]) -> Parameterization:
+    """Renumber the variables still in use (elimination orphans some) → Parameterization."""
+    E = len(eliminated)
+
+    def column(name, dtype):
+        return np.array([getattr(e, name) for e in eliminated], dtype=dtype)
+
+    e_slot, e_jvar, e_rvar = (column(n, np.int64) for n in ("slot", "jvar", "rvar"))
+    var = slots.var
+    used = np.unique(np.concatenate([var[var >= 0], e_jvar, e_rvar]))
     used = used[used >= 0]
-    remap = np.full(len(var_owner), -1, dtype=np.int64)
+    remap = np.full(len(slots.owner), -1, dtype=np.int64)
     remap[used] = np.arange(len(used))
 
     def rm(a):
-        a = np.asarray(a, dtype=np.int64)
         return np.where(a >= 0, remap[np.maximum(a, 0)], -1)
 
-    owner = np.asarray(var_owner, dtype=np.int64)
     return Parameterization(
         n_vars=len(used),
         var=rm(var),
-        const=const,
+        const=slots.const,
         e_slot=e_slot,
-        e_jvar=rm(cols[1]),
-        e_jconst=np.array(cols[2], dtype=np.complex128),
-        e_rvar=rm(cols[3]),
-        e_rconst=np.array(cols[4], dtype=np.complex128),
-        e_s=np.array(cols[5], dtype=np.complex128),
-        e_flex=np.array(cols[6], dtype=bool),
-        e_joint=np.array([cols[7], cols[8]], dtype=np.int64).T.reshape(-1, 2),
-        var_pos=owner[used],
-        e_pos=pos[e_slot // 4] if E else np.zeros(0, dtype=np.int64),
-        kinds=kinds_out,
-        pinned=pinned_out,
+        e_jvar=rm(e_jvar),
+        e_jconst=column("jconst", np.complex128),
+        e_rvar=rm(e_rvar),
+        e_rconst=column("rconst", np.complex128),
+        e_s=column("s", np.complex128),
+        e_flex=column("flex", bool),
+        e_joint=np.array([column("spline", np.int64), column("joint", np.int64)]).T.reshape(-1, 2),
+        var_pos=np.asarray(slots.owner, dtype=np.int64)[used],
+        e_pos=slots.pos[e_slot // 4] if E else np.zeros(0, dtype=np.int64),
+        joints=effective,
     )

@@ -1,6 +1,6 @@
 """Flexible solve: G1 and fixed-angle (A) joints exact, handle lengths free.
 
-With the parameterisation of :mod:`core.constraints`, a G1/A joint's eliminated tangent slot is
+With the parameterisation of :mod:`splineskin.core.skin2d.constraints`, a G1/A joint's eliminated tangent slot is
 ``x_e = J + σ ρ (J − x_ref)`` with ``ρ`` the rest rotation and ``σ > 0`` a free length ratio. Every
 constraint holds for any value of the unknowns (complex points as real pairs, plus one ``σ`` per
 G1/A joint), so the flexible solve is an *unconstrained* nonlinear least-squares problem,
@@ -64,7 +64,7 @@ class FlexibleResult:
 
 
 class FlexibleSolver:
-    """Symbolic part of the flexible solve for one :class:`core.skinning.SkinningOperator`."""
+    """Symbolic part of the flexible solve for one :class:`splineskin.core.skin2d.operator.SkinningOperator`."""
 
     def __init__(self, op):
         self.op = op

@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from splineskin.core.errors import SolverError
+
 JOINT_KINDS = ("free", "C0", "C1", "G1", "A")
 #: Kinds whose tangent relation is fixed at rest (regular solve handles G1/A as C1).
 TANGENT_KINDS = ("C1", "G1", "A")
@@ -42,7 +44,7 @@ class Joint:
 
     def __post_init__(self):
         if self.kind not in JOINT_KINDS:
-            raise ValueError(f"joint kind must be one of {', '.join(JOINT_KINDS)}, got {self.kind!r}")
+            raise SolverError(f"joint kind must be one of {', '.join(JOINT_KINDS)}, got {self.kind!r}")
 
 
 def joint_count(n_curves: int, closed: bool) -> int:
@@ -122,7 +124,7 @@ def infer_joints(points: np.ndarray, closed: bool, *, flexible: bool = False) ->
     Example
     -------
     >>> import numpy as np
-    >>> from core.bezier import line_to_cubic
+    >>> from splineskin.core.geometry.bezier import line_to_cubic
     >>> sq = np.array([line_to_cubic(a, b) for a, b in [((0,0),(1,0)), ((1,0),(1,1)),
     ...                                                 ((1,1),(0,1)), ((0,1),(0,0))]])
     >>> [j.kind for j in infer_joints(sq, True)]
@@ -130,7 +132,7 @@ def infer_joints(points: np.ndarray, closed: bool, *, flexible: bool = False) ->
     """
     P = np.asarray(points, dtype=np.float64)
     if P.ndim != 3 or P.shape[1:] != (4, 2):
-        raise ValueError(f"points must be (s,4,2), got {P.shape}")
+        raise SolverError(f"points must be (s,4,2), got {P.shape}")
     n = len(P)
     tol = degenerate_tolerance(P)
     smooth = "G1" if flexible else "C1"

@@ -7,7 +7,7 @@ control points whose curves match the linear-blend-skinning (LBS) target
 Points are complex numbers ``x + iy``. An affine map is ``A z + e = α z + β z̄ + e`` with
 ``α = ((a+d) + i(b−c))/2``, ``β = ((a−d) + i(b+c))/2``, so the target is complex-linear in the
 ``3k`` coefficients ``c = (α_j, β_j, e_j)``. The constraint parameterisation
-(:mod:`core.constraints`) is complex-linear too (C1's rest similarity is a complex factor), hence
+(:mod:`splineskin.core.skin2d.constraints`) is complex-linear too (C1's rest similarity is a complex factor), hence
 the constrained optimum is ``x = G c + z₀`` with a dense complex ``G`` (4S, 3k): the regular
 update is one complex matrix-vector product — half the memory traffic of the real (8S, 6k)
 operator.
@@ -18,14 +18,12 @@ Energy per curve (measure ``length``, the reference's default)::
 
 Normal equations per curve: ``Gram_c X = Σ_j (α_j R^α_cj + β_j R^β_cj + e_j R^e_cj)`` where
 ``R^α_cj = ∫ μ w_j(p) b p dt`` etc. (the paper's Ŵ_j, complexified) — computed once by
-composite Gauss–Legendre quadrature (:mod:`core.quadrature`).
+composite Gauss–Legendre quadrature (:mod:`splineskin.core.skin2d.quadrature`).
 """
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field as dc_field
-from typing import Callable
-
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
@@ -35,7 +33,8 @@ from splineskin.core.geometry.affine import complex_coefficients
 from splineskin.core.skin2d import quadrature
 from splineskin.core.skin2d.integrals import curve_integrals
 from splineskin.core.skin2d.constraints import Parameterization, build_parameterization
-from splineskin.core.errors import Cancelled, SolverError
+from splineskin.core.errors import SolverError
+from splineskin.core.progress import IsCancelled, Progress, checkpoint
 
 MEASURES = ("length", "arclength")
 #: Dense operator size (bytes) above which ``solve`` back-substitutes instead.
@@ -45,9 +44,9 @@ DENSE_LIMIT_BYTES = 256 * 2**20
 def _check_transforms(T, k: int) -> np.ndarray:
     T = np.asarray(T, dtype=np.float64)
     if T.shape != (k, 2, 3):
-        raise ValueError(f"transforms must be ({k},2,3), got {T.shape}")
+        raise SolverError(f"transforms must be ({k},2,3), got {T.shape}")
     if not np.isfinite(T).all():
-        raise ValueError("transforms contain NaN or infinite values")
+        raise SolverError("transforms contain NaN or infinite values")
     return T
 
 
@@ -76,7 +75,7 @@ class SkinningOperator:
     G: np.ndarray | None             # (4S,3k) complex dense operator (None: back-substitute)
     z0: np.ndarray                   # (4S,) complex
     field: object = None
-    integrals: object = None         # core.integrals.CurveIntegrals (reused by refinement)
+    integrals: object = None         # splineskin.core.skin2d.integrals.CurveIntegrals (reused by refinement)
     timings: dict = dc_field(default_factory=dict)
     _flex: object = None
     _targets: dict = dc_field(default_factory=dict)
@@ -105,7 +104,7 @@ class SkinningOperator:
         """Flexible solve: G1/A joints keep their rest angle exactly, handle lengths free.
 
         Deterministic: Gauss–Newton from the regular solution for the same ``T``, so the result
-        depends only on ``T``. See :mod:`core.flexible`.
+        depends only on ``T``. See :mod:`splineskin.core.skin2d.flexible`.
         """
         from splineskin.core.skin2d.flexible import FlexibleSolver
 
@@ -126,7 +125,7 @@ class SkinningOperator:
         """L2 misfit Σ_c E_c(X) of control points ``X`` (S,4,2) to the LBS target of ``T``."""
         X = np.asarray(X, dtype=np.float64)
         if X.shape != self.rest.shape:
-            raise ValueError(f"control points must be {self.rest.shape}, got {X.shape}")
+            raise SolverError(f"control points must be {self.rest.shape}, got {X.shape}")
         Xc = X[..., 0] + 1j * X[..., 1]
         fit = np.einsum("qi,qi->q", self.quad.basis, Xc[self.quad.curve])
         return float(np.sum(self.mu * np.abs(fit - self.target_nodes(T)) ** 2))
@@ -152,22 +151,24 @@ class SkinningOperator:
         fit = bezier.evaluate(X, t)
         return np.linalg.norm(fit - self.lbs_target(T, samples), axis=-1).max(axis=1)
 
-    def per_spline(self, X: np.ndarray) -> list[np.ndarray]:
-        """Split flat control points (S,4,2) into per-spline views."""
-        return [X[self.offsets[i]:self.offsets[i + 1]] for i in range(len(self.offsets) - 1)]
 
 
-def _stage(progress, cancelled, frac, label):
-    if cancelled is not None and cancelled():
-        raise Cancelled("precompute cancelled")
-    if progress is not None:
-        progress(frac, label)
+def per_spline(X: np.ndarray, offsets: np.ndarray) -> list[np.ndarray]:
+    """Views (s_i,4,2) of flat control points ``X`` (S,4,2), one per spline of ``offsets``
+    (nsplines+1,) — the form ``svg.document.save`` and ``export`` take.
+
+    Example
+    -------
+    >>> [len(P) for P in per_spline(np.zeros((5, 4, 2)), np.array([0, 2, 5]))]
+    [2, 3]
+    """
+    return [X[offsets[i]:offsets[i + 1]] for i in range(len(offsets) - 1)]
 
 
 def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str = "length",
                quad_density: float = 6.0, quad_order: int = 4, integrals=None,
-               progress: Callable[[float, str], None] | None = None,
-               cancelled: Callable[[], bool] | None = None) -> SkinningOperator:
+               progress: Progress | None = None,
+               cancelled: IsCancelled | None = None) -> SkinningOperator:
     """Build the skinning operator for rest splines and a weight field.
 
     Parameters
@@ -176,16 +177,19 @@ def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str
         Rest control points of all curves (splines concatenated).
     offsets : (nsplines+1,) int array
     closed : (nsplines,) bool array
-    joints : list of list of core.joints.Joint
-    field : core.weights.WeightField
+    joints : list of list of Joint
+        Per spline (:mod:`splineskin.core.skin2d.joints`).
+    field : splineskin.core.weights.fields.WeightField
         Anything with ``handles`` (k,2), ``evaluate(points (q,2)) -> (q,k)`` and optionally
         ``mesh_edge_length``.
     measure : "length" | "arclength"
     quad_density : float
         Quadrature panels per mesh edge length of arc length.
-    integrals : core.integrals.CurveIntegrals, optional
+    integrals : splineskin.core.skin2d.integrals.CurveIntegrals, optional
         Precomputed per-curve integrals for ``rest`` and ``field`` (adaptive refinement reuses
         those of unchanged curves).
+    progress, cancelled : see :mod:`splineskin.core.progress`; raises ``Cancelled`` between
+        stages.
 
     Returns
     -------
@@ -196,6 +200,44 @@ def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str
     """
     t0 = time.perf_counter()
     timings: dict[str, float] = {}
+    rest, offsets, closed = _check_rest(rest, offsets, closed, measure)
+    k, S = len(field.handles), len(rest)
+
+    checkpoint(progress, cancelled, 0.05, "integrals", "precompute")
+    if integrals is None:
+        integrals = curve_integrals(rest, field, measure=measure, quad_density=quad_density,
+                                    quad_order=quad_order, timings=timings)
+    elif integrals.n_curves != S or integrals.R.shape[2] != 3 * k:
+        raise SolverError("precomputed integrals do not match the curves and handles")
+    R = integrals.R.reshape(4 * S, 3 * k)
+
+    checkpoint(progress, cancelled, 0.5, "constraints", "precompute")
+    t1 = time.perf_counter()
+    param = build_parameterization(rest, offsets, closed, joints)
+    B, x0 = slot_matrix(param, 4 * S)
+    timings["constraints"] = time.perf_counter() - t1
+
+    checkpoint(progress, cancelled, 0.6, "factorisation", "precompute")
+    t1 = time.perf_counter()
+    system = _factorise(B, gram_matrix(integrals.gram), x0)
+    timings["factorise"] = time.perf_counter() - t1
+
+    checkpoint(progress, cancelled, 0.8, "operator", "precompute")
+    t1 = time.perf_counter()
+    z0, G = _dense_operator(system, R)
+    timings["operator"] = time.perf_counter() - t1
+    timings["total"] = time.perf_counter() - t0
+    op = SkinningOperator(rest=rest, offsets=offsets, closed=closed, k=k, measure=measure,
+                          param=param, quad=integrals.quad, mu=integrals.mu, W=integrals.W,
+                          gram=integrals.gram, R=R, B=B, x0=x0, lu=system.lu, G=G, z0=z0,
+                          field=field, timings=timings, integrals=integrals)
+    op._Bh_H_x0 = system.Bh_H_x0
+    checkpoint(progress, cancelled, 1.0, "done", "precompute")
+    return op
+
+
+def _check_rest(rest, offsets, closed, measure: str):
+    """The caller's rest curves (S,4,2), offsets and closed flags as checked arrays."""
     rest = np.ascontiguousarray(rest, dtype=np.float64)
     if rest.ndim != 3 or rest.shape[1:] != (4, 2) or len(rest) == 0:
         raise SolverError(f"rest control points must be (S,4,2) with S ≥ 1, got {rest.shape}")
@@ -204,58 +246,42 @@ def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str
     if measure not in MEASURES:
         raise SolverError(f"measure must be one of {', '.join(MEASURES)}, got {measure!r}")
     offsets = np.asarray(offsets, dtype=np.int64)
-    closed = np.asarray(closed, dtype=bool)
     if offsets[0] != 0 or offsets[-1] != len(rest) or np.any(np.diff(offsets) < 1):
         raise SolverError("spline offsets must rise from 0 to the number of curves")
-    handles = np.asarray(field.handles, dtype=np.float64)
-    k = len(handles)
-    S = len(rest)
+    return rest, offsets, np.asarray(closed, dtype=bool)
 
-    _stage(progress, cancelled, 0.05, "integrals")
-    if integrals is None:
-        integrals = curve_integrals(rest, field, measure=measure, quad_density=quad_density,
-                                    quad_order=quad_order, timings=timings)
-    elif integrals.n_curves != S or integrals.R.shape[2] != 3 * k:
-        raise SolverError("precomputed integrals do not match the curves and handles")
-    quad, mu, W, gram = integrals.quad, integrals.mu, integrals.W, integrals.gram
-    R = integrals.R.reshape(4 * S, 3 * k)
 
-    _stage(progress, cancelled, 0.5, "constraints")
-    t1 = time.perf_counter()
-    param = build_parameterization(rest, offsets, closed, joints)
-    B, x0 = slot_matrix(param, 4 * S)
-    timings["constraints"] = time.perf_counter() - t1
+@dataclass(frozen=True)
+class _System:
+    """The factorised constrained normal matrix ``K = Bᴴ H B`` and what the solves reuse."""
 
-    _stage(progress, cancelled, 0.6, "factorisation")
-    t1 = time.perf_counter()
-    H = gram_matrix(gram)
+    B: sp.csr_matrix        # (4S,n) complex slot parameterisation
+    Bh: sp.csr_matrix       # its conjugate transpose
+    x0: np.ndarray          # (4S,) complex constant part
+    lu: object              # splu of K
+    Bh_H_x0: np.ndarray     # (n,) complex
+
+
+def _factorise(B: sp.csr_matrix, H: sp.csr_matrix, x0: np.ndarray) -> _System:
     Bh = B.conj().T.tocsr()
     K = (Bh @ H @ B).tocsc()
     try:
         lu = spla.splu(K)
     except RuntimeError as err:  # singular: a variable no curve constrains
         raise SolverError(f"the constrained skinning system is singular ({err})") from err
-    timings["factorise"] = time.perf_counter() - t1
+    return _System(B, Bh, x0, lu, Bh @ (H @ x0))
 
-    _stage(progress, cancelled, 0.8, "operator")
-    t1 = time.perf_counter()
-    Bh_H_x0 = Bh @ (H @ x0)
-    y0 = lu.solve(-Bh_H_x0)
-    z0 = B @ y0 + x0
-    G = None
-    if 4 * S * 3 * k * 16 <= DENSE_LIMIT_BYTES:
-        Y = lu.solve(np.ascontiguousarray(Bh @ R))
-        G = np.ascontiguousarray(B @ Y)
-        if not np.isfinite(G).all():
-            raise SolverError("the constrained skinning system is singular (non-finite operator)")
-    timings["operator"] = time.perf_counter() - t1
-    timings["total"] = time.perf_counter() - t0
-    op = SkinningOperator(rest=rest, offsets=offsets, closed=closed, k=k, measure=measure,
-                          param=param, quad=quad, mu=mu, W=W, gram=gram, R=R, B=B, x0=x0,
-                          lu=lu, G=G, z0=z0, field=field, timings=timings, integrals=integrals)
-    op._Bh_H_x0 = Bh_H_x0
-    _stage(progress, cancelled, 1.0, "done")
-    return op
+
+def _dense_operator(system: _System, R: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """(z0 (4S,), G (4S,3k) or None when it would pass :data:`DENSE_LIMIT_BYTES`)."""
+    B, lu = system.B, system.lu
+    z0 = B @ lu.solve(-system.Bh_H_x0) + system.x0
+    if R.shape[0] * R.shape[1] * 16 > DENSE_LIMIT_BYTES:
+        return z0, None
+    G = np.ascontiguousarray(B @ lu.solve(np.ascontiguousarray(system.Bh @ R)))
+    if not np.isfinite(G).all():
+        raise SolverError("the constrained skinning system is singular (non-finite operator)")
+    return z0, G
 
 
 def slot_matrix(param: Parameterization, n_slots: int) -> tuple[sp.csr_matrix, np.ndarray]:

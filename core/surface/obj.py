@@ -13,7 +13,7 @@ inconsistent orientation, an empty file. Size limit: :data:`MAX_BYTES` (256 MiB)
 :data:`MAX_VERTICES` (2,000,000) vertices; larger cages are refused before any work.
 
 Write: :func:`save_obj` writes ``v``/``f`` lines with the shortest digits that round-trip
-float64 exactly, atomically (:func:`core.fileio.write_atomic`: temporary file in the same folder +
+float64 exactly, atomically (:func:`splineskin.core.fileio.write_atomic`: temporary file in the same folder +
 ``os.replace``).
 
 Example
@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from splineskin.core.errors import ObjError
-from splineskin.core.fileio import write_atomic
+from splineskin.core.fileio import refuse_overwrite, write_atomic
 from splineskin.core.surface.subdiv import PolyMesh, Topology
 
 #: Largest OBJ text accepted, in bytes.
@@ -46,7 +46,7 @@ _IGNORED = {"vt", "vn", "vp", "g", "o", "s", "usemtl", "mtllib", "l", "p", "csty
 
 
 def load_obj(path: str | os.PathLike) -> PolyMesh:
-    """Read and validate an OBJ cage file → :class:`~core.subdiv.PolyMesh` (0-based faces).
+    """Read and validate an OBJ cage file → :class:`~splineskin.core.surface.subdiv.PolyMesh` (0-based faces).
 
     Raises ``ObjError`` (message starts with the file name) for anything listed in the module
     docstring, including a missing or unreadable file.
@@ -70,7 +70,7 @@ def load_obj(path: str | os.PathLike) -> PolyMesh:
 
 
 def parse_obj(text: str) -> PolyMesh:
-    """Parse OBJ ``text`` into a validated :class:`~core.subdiv.PolyMesh`. Raises ``ObjError``.
+    """Parse OBJ ``text`` into a validated :class:`~splineskin.core.surface.subdiv.PolyMesh`. Raises ``ObjError``.
 
     Cost: one Python pass over the lines (about 1 s per 10⁶ lines) plus O(c log c) checks.
     """
@@ -195,23 +195,12 @@ def save_obj(mesh: PolyMesh, path: str | os.PathLike, *, comment: str | None = N
     """Write ``mesh`` to ``path`` atomically; ``forbid`` names a file that must not be replaced
     (the input cage): writing onto it raises ``ObjError``."""
     path = Path(path)
-    if forbid is not None and _same_file(path, Path(forbid)):
-        raise ObjError(f"refusing to overwrite the input cage {str(forbid)!r}; choose another "
-                       "output path")
+    refuse_overwrite(path, forbid, error=ObjError, what="input cage")
     _write_atomic(path, obj_text(mesh, comment=comment).encode("utf-8"))
 
 
-def _same_file(a: Path, b: Path) -> bool:
-    try:
-        if a.exists() and b.exists():
-            return os.path.samefile(a, b)
-    except OSError:
-        pass
-    return a.resolve() == b.resolve()
-
-
 def _write_atomic(path: Path, data: bytes) -> None:
-    """:func:`core.fileio.write_atomic`, with ``OSError`` turned into ``ObjError``."""
+    """:func:`splineskin.core.fileio.write_atomic`, with ``OSError`` turned into ``ObjError``."""
     try:
         write_atomic(path, data)
     except OSError as err:

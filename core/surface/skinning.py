@@ -6,7 +6,7 @@ limit surface::
 
     E(C') = ∫ ‖M C' − Σ_j w_j(p) T_j [p; 1]‖² dA,   p = (M C)(sample)
 
-With ``M = L S_k`` (:mod:`core.subdiv`) and ``A`` the diagonal of per-sample areas, the normal
+With ``M = L S_k`` (:mod:`splineskin.core.surface.subdiv`) and ``A`` the diagonal of per-sample areas, the normal
 equations give ``C' = Σ_j X_j T_jᵀ`` with ``X_j = K⁻¹ MᵀA diag(w_j) [M C, 1]`` (n,4) and
 ``K = MᵀAM`` (n,n) sparse. :func:`precompute` factorises ``K`` once and stacks the ``X_j`` into
 one (n,4k) matrix, so :meth:`SubdivSkinning.solve` is a single dense product.
@@ -20,7 +20,7 @@ without changing the answer elsewhere (:data:`REGULARISATION`, :data:`PROXIMAL_S
 Example
 -------
 >>> import numpy as np
->>> from core.obj import parse_obj
+>>> from splineskin.core.surface.obj import parse_obj
 >>> cube = parse_obj("v -1 -1 -1\\nv -1 -1 1\\nv -1 1 -1\\nv -1 1 1\\nv 1 -1 -1\\nv 1 -1 1\\n"
 ...                  "v 1 1 -1\\nv 1 1 1\\nf 1 2 4 3\\nf 5 7 8 6\\nf 1 5 6 2\\nf 3 4 8 7\\n"
 ...                  "f 1 3 7 5\\nf 2 6 8 4\\n")
@@ -33,14 +33,13 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Callable
-
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
 
-from splineskin.core.errors import Cancelled, ObjError, SolverError, WeightsError
+from splineskin.core.errors import ObjError, SolverError, WeightsError
+from splineskin.core.progress import IsCancelled, Progress, checkpoint
 from splineskin.core.surface.subdiv import LimitSurface, PolyMesh, limit_surface, triangulate_quads, vertex_areas
 
 WEIGHT_KINDS_3D = ("bbw", "shepard")
@@ -49,9 +48,6 @@ REGULARISATION = 1e-6
 #: Proximal iterations ``X ← (K+εI)⁻¹(B + εX)``; each shrinks the regulariser's bias on a mode
 #: of eigenvalue λ by ε/(λ+ε) (≤ 1e-4 on the bundled cages), so 3 steps leave ≤ 1e-12.
 PROXIMAL_STEPS = 3
-
-Progress = Callable[[float, str], None]
-
 
 def shepard_weights(points: np.ndarray, handles: np.ndarray, power: float = 2.0) -> np.ndarray:
     """Shepard (inverse distance) weights ``‖x−h_j‖⁻ᵖ / Σ_i ‖x−h_i‖⁻ᵖ``.
@@ -206,7 +202,7 @@ def check_transforms(T: np.ndarray, k: int) -> np.ndarray:
     """``T`` as a (k,3,4) float64 array of affine maps ``x' = T[:, :3] x + T[:, 3]``."""
     T = np.asarray(T, dtype=np.float64)
     if T.shape != (k, 3, 4):
-        raise ValueError(f"transforms must be ({k},3,4), got {T.shape}")
+        raise SolverError(f"transforms must be ({k},3,4), got {T.shape}")
     return T
 
 
@@ -275,7 +271,7 @@ class SubdivSkinning:
 
 def precompute(cage: PolyMesh, handles: np.ndarray, *, levels: int = 2, weights: str = "bbw",
                bbw_level: int = 0, progress: Progress | None = None,
-               cancelled: Callable[[], bool] | None = None) -> SubdivSkinning:
+               cancelled: IsCancelled | None = None) -> SubdivSkinning:
     """Everything slow: refinement, limit masks, weights, ``K = MᵀAM``, its factorisation, ``X_j``.
 
     Parameters
@@ -284,56 +280,83 @@ def precompute(cage: PolyMesh, handles: np.ndarray, *, levels: int = 2, weights:
     handles : (k,3) rest handle positions
     levels : refinement levels before the limit masks (≥ 1 when the cage has non-quads)
     weights : "bbw" | "shepard"; bbw_level : see :func:`compute_weights3d`
-    progress, cancelled : see docs/API.md; raises ``Cancelled`` between stages
+    progress, cancelled : see :mod:`splineskin.core.progress`; raises ``Cancelled`` between stages
 
     Cost (4,058-vertex cage, 2 levels, 65k samples, this machine): about 0.3 s without weights
     (BBW weights about 3 s more).
-    Worker thread. Raises ``ObjError`` (zero-area surface), ``WeightsError``, ``SolverError``.
+    Worker thread. Raises ``ObjError`` (no faces, zero-area surface, levels 0 on a cage with
+    non-quads), ``WeightsError``, ``SolverError`` (handles not (k,3), singular system).
     """
     H = np.asarray(handles, dtype=np.float64)
     if H.ndim != 2 or H.shape[1] != 3 or H.shape[0] == 0:
-        raise ValueError(f"handles must be (k,3) with k >= 1, got {H.shape}")
+        raise SolverError(f"handles must be (k,3) with k >= 1, got {H.shape}")
     if not cage.face_sizes.size:
         raise ObjError("the cage has no faces")
     if levels == 0 and np.any(cage.face_sizes != 4):
-        raise ValueError("levels must be >= 1 for a cage with non-quad faces")
+        raise ObjError("levels must be >= 1 for a cage with non-quad faces")
 
-    def report(fraction: float, label: str) -> None:
-        if cancelled is not None and cancelled():
-            raise Cancelled(f"3D precompute cancelled before {label}")
-        if progress is not None:
-            progress(fraction, label)
-
-    report(0.0, "refine")
+    checkpoint(progress, cancelled, 0.0, "refine", "3D precompute")
     surface = limit_surface(cage, levels)
     timings = dict(surface.timings)
     t = time.perf_counter()
     rest = surface.M @ cage.vertices
-    areas = vertex_areas(rest, surface.quads)
-    total = float(areas.sum())
-    scale = float(np.ptp(cage.vertices, axis=0).max())
-    if not np.isfinite(total) or total <= 1e-14 * max(scale, 1e-300) ** 2:
-        raise ObjError(f"the cage's limit surface has zero area ({total:.3g}): degenerate cage")
+    areas = _sample_areas(rest, surface.quads, cage)
     timings["areas"] = time.perf_counter() - t
 
-    report(0.2, "weights")
+    checkpoint(progress, cancelled, 0.2, "weights", "3D precompute")
     field3d = compute_weights3d(weights, H, cage, surface, bbw_level=bbw_level)
     timings["weights"] = field3d.timings["weights"]
 
-    report(0.7, "assemble")
+    checkpoint(progress, cancelled, 0.7, "assemble", "3D precompute")
     t = time.perf_counter()
-    M = surface.M
-    AM = sp.diags(areas) @ M
-    K = (M.T @ AM).tocsc()
+    K = (surface.M.T @ (sp.diags(areas) @ surface.M)).tocsc()
     timings["assemble_K"] = time.perf_counter() - t
 
-    report(0.75, "factorise")
+    checkpoint(progress, cancelled, 0.75, "factorise", "3D precompute")
     t = time.perf_counter()
+    system = _factorise(K)
+    timings["factorise"] = time.perf_counter() - t
+
+    checkpoint(progress, cancelled, 0.85, "X_j", "3D precompute")
+    t = time.perf_counter()
+    X = _fit_operators(system, surface.M, areas, rest, field3d.values, cage)
+    timings["X_j"] = time.perf_counter() - t
+    timings["precompute"] = sum(timings[key] for key in
+                                ("refine", "limit_masks", "areas", "assemble_K", "factorise",
+                                 "X_j"))
+    checkpoint(progress, cancelled, 1.0, "done", "3D precompute")
+    return SubdivSkinning(cage, surface, field3d, rest, areas, X, timings)
+
+
+def _sample_areas(rest: np.ndarray, quads: np.ndarray, cage: PolyMesh) -> np.ndarray:
+    """(q,) area of each limit sample; ObjError when the surface has (almost) no area."""
+    areas = vertex_areas(rest, quads)
+    total = float(areas.sum())
+    scale = _cage_scale(cage)
+    if not np.isfinite(total) or total <= 1e-14 * max(scale, 1e-300) ** 2:
+        raise ObjError(f"the cage's limit surface has zero area ({total:.3g}): degenerate cage")
+    return areas
+
+
+def _cage_scale(cage: PolyMesh) -> float:
+    return float(np.ptp(cage.vertices, axis=0).max())
+
+
+@dataclass(frozen=True)
+class _Factorised:
+    """``K + eps I`` factorised (``lu``) and the Tikhonov weight ``eps`` it carries."""
+
+    lu: object
+    eps: float
+
+
+def _factorise(K: sp.csc_matrix) -> _Factorised:
     # K can be exactly singular for a valid cage: on the cube (all vertices of valence 3) the
     # alternating "checkerboard" displacement is annihilated by one Catmull-Clark step, so it
     # never reaches the limit surface. A Tikhonov term eps‖C' − C'_LBS‖² toward the LBS of the
     # cage vertices keeps K + eps I definite; it changes nothing for identity and affine maps
-    # (both minimisers agree there), and two proximal steps below remove its bias elsewhere.
+    # (both minimisers agree there), and the proximal steps of _fit_operators remove its bias
+    # elsewhere.
     eps = REGULARISATION * float(K.diagonal().mean())
     Kr = (K + eps * sp.identity(K.shape[0], format="csc")).tocsc()
     try:
@@ -344,35 +367,32 @@ def precompute(cage: PolyMesh, handles: np.ndarray, *, levels: int = 2, weights:
     except RuntimeError as err:
         raise SolverError(f"the cage's fitting system K = MᵀAM is singular ({err}); the cage "
                           "is probably degenerate (collapsed faces or coincident vertices)") from err
-    timings["factorise"] = time.perf_counter() - t
+    return _Factorised(lu, eps)
 
-    report(0.85, "X_j")
-    t = time.perf_counter()
-    k = H.shape[0]
-    q = rest.shape[0]
+
+def _fit_operators(system: _Factorised, M: sp.csr_matrix, areas: np.ndarray, rest: np.ndarray,
+                   W: np.ndarray, cage: PolyMesh) -> np.ndarray:
+    """The stacked ``X_j`` (n,4k): proximal steps ``X ← (K+εI)⁻¹(B + εX)`` from the LBS of the
+    cage, ``B = MᵀA diag(w_j) [M C, 1]``; then the identity self-check."""
+    q, k = W.shape
     n = cage.n_vertices
     Hbar = np.concatenate([rest, np.ones((q, 1))], axis=1)                  # (q,4)
-    rhs = (areas[:, None, None] * field3d.values[:, :, None] * Hbar[:, None, :]).reshape(q, 4 * k)
+    rhs = (areas[:, None, None] * W[:, :, None] * Hbar[:, None, :]).reshape(q, 4 * k)
     B = np.asarray(M.T @ rhs)                                               # (n,4k)
     Cbar = np.concatenate([cage.vertices, np.ones((n, 1))], axis=1)
-    X = (field3d.values[:n, :, None] * Cbar[:, None, :]).reshape(n, 4 * k)   # LBS of the cage
+    X = (W[:n, :, None] * Cbar[:, None, :]).reshape(n, 4 * k)               # LBS of the cage
     for _ in range(PROXIMAL_STEPS):
-        X = lu.solve(B + eps * X)
+        X = system.lu.solve(B + system.eps * X)
     X = np.ascontiguousarray(X)
-    timings["X_j"] = time.perf_counter() - t
     if not np.isfinite(X).all():
         raise SolverError("the fitting system produced NaN/inf: degenerate cage")
     # Cheap self-check: Σ_j X_j [I 0]ᵀ must give back the cage (weights sum to 1).
     ident = X @ np.tile(np.eye(3, 4), (k, 1, 1)).transpose(0, 2, 1).reshape(-1, 3)
-    err = np.abs(ident - cage.vertices).max() / max(scale, 1e-300)
+    err = np.abs(ident - cage.vertices).max() / max(_cage_scale(cage), 1e-300)
     if not err < 1e-6:
         raise SolverError(f"the fitting system is ill-conditioned (identity reproduces the cage "
                           f"only to {err:.2g} relative): degenerate cage")
-    timings["precompute"] = sum(timings[key] for key in
-                                ("refine", "limit_masks", "areas", "assemble_K", "factorise",
-                                 "X_j"))
-    report(1.0, "done")
-    return SubdivSkinning(cage, surface, field3d, rest, areas, X, timings)
+    return X
 
 
 def farthest_point_handles(points: np.ndarray, k: int) -> np.ndarray:
@@ -383,9 +403,9 @@ def farthest_point_handles(points: np.ndarray, k: int) -> np.ndarray:
     """
     P = np.asarray(points, dtype=np.float64)
     if P.ndim != 2 or P.shape[1] != 3 or P.shape[0] == 0:
-        raise ValueError(f"points must be (p,3) with p >= 1, got {P.shape}")
+        raise SolverError(f"points must be (p,3) with p >= 1, got {P.shape}")
     if not isinstance(k, (int, np.integer)) or not 1 <= k <= P.shape[0]:
-        raise ValueError(f"k must be an int in [1, {P.shape[0]}], got {k!r}")
+        raise SolverError(f"k must be an int in [1, {P.shape[0]}], got {k!r}")
     chosen = [int(np.argmax(((P - P.mean(axis=0)) ** 2).sum(axis=1)))]
     d = ((P - P[chosen[0]]) ** 2).sum(axis=1)
     for _ in range(k - 1):

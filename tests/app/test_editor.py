@@ -9,6 +9,7 @@ from PySide6.QtCore import Qt
 from PySide6.QtWidgets import QMessageBox
 
 from splineskin.core.svg import document as svgdoc
+from splineskin.core.skin2d.joints import Joint
 
 SAMPLES = Path(__file__).resolve().parents[2] / "sample_svgs"
 
@@ -172,7 +173,7 @@ def test_joint_tool_changes_a_joint_kind(make_window, mouse_for, qtbot):
     act = next(a for a in menu.actions() if a.data() == "C0")
     act.trigger()
     menu.close()
-    assert win.doc.overrides[(spline, joint)] == ("C0", False)
+    assert win.doc.overrides[(spline, joint)] == Joint("C0", False)
     assert win.doc.operator_ready
     assert win.doc.deformer.joints[spline][joint].kind == "C0"
     pin = next(a for a in win.canvas.show_joint_menu(spline, joint).actions()
@@ -258,7 +259,7 @@ def test_inspector_typed_values_set_the_transform(make_window, mouse_for):
     insp.x.setValue(150.0)
     insp.angle.setValue(90.0)
     insp._edited()
-    from splineskin.app.document import decompose
+    from splineskin.app.values import decompose
     pos, ang, sc = decompose(win.doc.transforms[0], win.doc.handles[0])
     np.testing.assert_allclose(pos, [150.0, 150.0], atol=1e-9)
     assert np.degrees(ang) == pytest.approx(90.0) and sc == pytest.approx(1.0)
@@ -344,8 +345,8 @@ def test_reference_rig_import_matches_headless_replay(make_window, paper_dir):
     ref = paper_dir / "clam-songrun" / "clam-Our-shepard" / "clam-songrun-deformation.json"
     win = make_window(ref)
     assert win.doc.operator_ready, win.messages
-    rig, text = crig.load_reference_rig(str(ref))
-    doc = svgdoc.load(text.encode("utf-8"))
+    rig = crig.load_rig(ref)
+    doc = svgdoc.load(rig.svg_text.encode("utf-8"))
     expected = np.concatenate(pipeline.deform(doc, rig, mode="regular"))
     np.testing.assert_allclose(win.doc.points, expected, atol=1e-9)
     assert not np.allclose(win.doc.points, doc.rest_points())

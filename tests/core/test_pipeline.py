@@ -12,21 +12,23 @@ from splineskin.core import pipeline
 from splineskin.core.svg import document as svgdoc
 from splineskin.core import rig as rigmod
 from splineskin.core.rig import Handle, Rig
+from splineskin.core.skin2d.joints import Joint
 
 
 def case(paper_dir, name):
     """(input Document, reference Rig, reference output Document) of a paper case folder."""
     folder = paper_dir / name
     rig_file = next(folder.glob("*-deformation.json"))
-    rig, svg = rigmod.load_reference_rig(rig_file)
+    rig = rigmod.load_rig(rig_file)
+    svg = rig.svg_text
     out = next(p for p in folder.glob("*.svg") if "overlay" not in p.name)
     return svgdoc.load(svg.encode()), rig, svgdoc.load(out)
 
 
 def path_distances(doc, per_spline, ref_doc):
     """Hausdorff distance per reference "path" between our result and the reference output."""
-    ours = pipeline.reference_path_splines(doc)
-    theirs = pipeline.reference_path_splines(ref_doc)
+    ours = rigmod.reference_path_splines(doc)
+    theirs = rigmod.reference_path_splines(ref_doc)
     assert len(ours) == len(theirs)
     return np.array([compare.hausdorff(per_spline[a], ref_doc.splines[b].points)
                      for a, b in zip(ours, theirs)])
@@ -118,8 +120,8 @@ def test_general_affine_moves_the_clam_exactly_with_c0_joints(paper_dir):
     lo, hi = rest.reshape(-1, 2).min(0), rest.reshape(-1, 2).max(0)
     A = np.array([[1.3, -0.4, 12.0], [0.25, 0.8, -7.0]])
     d0 = pipeline.build(doc, [lo, hi], weights="shepard")
-    c0 = [rigmod.JointOverride(i, j, "C0" if jt.kind != "free" else "free")
-          for i, js in enumerate(d0.joints) for j, jt in enumerate(js)]
+    c0 = {(i, j): Joint("C0" if jt.kind != "free" else "free")
+          for i, js in enumerate(d0.joints) for j, jt in enumerate(js)}
     for kind in ("shepard", "bbw"):
         rig = Rig(handles=[Handle(lo + (hi - lo) * f, A) for f in (0.2, 0.5, 0.8)],
                   weights={"kind": kind}, joints=c0)

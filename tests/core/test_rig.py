@@ -1,4 +1,5 @@
-"""Rig files: ours round-trip and validate; the reference's load."""
+"""Rig files: ours round-trip and validate; the reference's load; one loader for both; the
+drawing a rig belongs to."""
 from __future__ import annotations
 
 import json
@@ -9,7 +10,8 @@ import pytest
 from splineskin.core import rig as rigmod
 from splineskin.core.errors import RigError
 from splineskin.core.skin2d.joints import Joint
-from splineskin.core.rig import Handle, JointOverride, Rig
+from splineskin.core.rig import Handle, Rig
+from splineskin.core.svg import document as svgdoc
 
 
 def minimal(**extra):
@@ -29,7 +31,7 @@ def test_minimal_rig_defaults():
 def test_round_trip_through_a_file(tmp_path):
     r = Rig(handles=[Handle(np.array([3.0, 4.0]), np.array([[0.0, -1, 2], [1, 0, 3]]))],
             weights={"kind": "harmonic"}, solve="flexible",
-            joints=[JointOverride(0, 2, "A", True)], measure="arclength",
+            joints={(0, 2): Joint("A", True)}, measure="arclength",
             source={"name": "a.svg", "sha256": "00"}, adaptive={"max_error": 0.5})
     path = tmp_path / "a.skin.json"
     rigmod.save_rig(r, path)
@@ -81,30 +83,82 @@ def test_reference_rig_fields():
         "gPathsControlPointConstraints": [[{"continuity": "None", "fixed": False},
                                            {"continuity": "G1", "fixed": True}]],
     }
-    r, svg = rigmod.load_reference_rig(json.dumps(data))
-    assert svg.startswith("<svg") and r.reference_paths and r.engine == "fourcontrols"
+    r = rigmod.load_rig(json.dumps(data))
+    assert r.svg_text.startswith("<svg") and r.reference_paths and r.engine == "fourcontrols"
     assert r.weight_kind == "shepard" and r.measure == "arclength" and r.solve == "flexible"
-    assert r.joints == [JointOverride(0, 0, "free", False), JointOverride(0, 1, "G1", True)]
+    assert r.joints == {(0, 0): Joint("free", False), (0, 1): Joint("G1", True)}
     np.testing.assert_array_equal(r.transforms()[0], [[1, 0, 3], [0, 1, 4]])
     data["gPathsControlPointConstraints"][0][0]["continuity"] = "C7"
     with pytest.raises(RigError, match="C7"):
-        rigmod.load_reference_rig(json.dumps(data))
+        rigmod.load_rig(json.dumps(data))
 
 
 def test_paper_rigs_load(paper_dir):
     files = sorted(paper_dir.rglob("*-deformation.json"))
     assert len(files) > 10
     for f in files:
-        r, _svg = rigmod.load_reference_rig(f)
+        r = rigmod.load_rig(f)
+        assert r.reference_paths
         assert r.transforms().shape == (len(r.handles), 2, 3)
         assert r.engine in rigmod.ENGINES
 
 
 def test_apply_joint_overrides_range():
     base = [[Joint("free"), Joint("C1"), Joint("free")]]
-    out = rigmod.apply_joint_overrides(base, [JointOverride(0, 1, "A", True)])
+    out = rigmod.apply_joint_overrides(base, {(0, 1): Joint("A", True)})
     assert out[0][1] == Joint("A", True) and base[0][1] == Joint("C1")
     with pytest.raises(RigError, match="spline 3"):
-        rigmod.apply_joint_overrides(base, [JointOverride(3, 0, "C0")])
+        rigmod.apply_joint_overrides(base, {(3, 0): Joint("C0")})
     with pytest.raises(RigError, match="joint 5 of spline 0"):
-        rigmod.apply_joint_overrides(base, [JointOverride(0, 5, "C0")])
+        rigmod.apply_joint_overrides(base, {(0, 5): Joint("C0")})
+    assert rigmod.joint_map(out) == {(0, 0): Joint("free"), (0, 1): Joint("A", True),
+                                     (0, 2): Joint("free")}
+
+
+def test_joint_settings_keep_one_form_from_file_to_solver(sample_dir, tmp_path):
+    """The rig's JointMap goes through save/load unchanged and reaches the operator as Joints."""
+    from splineskin.core import pipeline
+
+    doc = svgdoc.load(sample_dir / "corners.svg")
+    box = doc.bbox()
+    joints = {(0, 1): Joint("C0", True)}
+    r = Rig(handles=[Handle(box[:2].copy()), Handle(box[2:].copy())], weights={"kind": "shepard"},
+            joints=joints)
+    rigmod.save_rig(r, tmp_path / "c.skin.json")
+    back = rigmod.load_rig(tmp_path / "c.skin.json")
+    assert back.joints == joints
+    d = pipeline.build_from_rig(doc, back)
+    assert d.joints[0][1] == Joint("C0", True)
+    assert d.joints is d.operator.param.joints
+
+
+def _minimal_svg(tmp_path, name="a.svg"):
+    f = tmp_path / name
+    f.write_text("<svg xmlns='http://www.w3.org/2000/svg'><path d='M0 0 C1 1 2 1 3 0'/></svg>")
+    return f
+
+
+def test_load_drawing_reads_either_rig_format(tmp_path):
+    svg = _minimal_svg(tmp_path)
+    ours = tmp_path / "a.skin.json"
+    ours.write_text(minimal())
+    doc, rig = rigmod.load_drawing(str(svg), str(ours))
+    assert doc.curve_count() == 1 and not rig.reference_paths
+    ref = tmp_path / "a-deformation.json"
+    ref.write_text(json.dumps({"gInputSVGText": svg.read_text(),
+                               "gHandles": [{"pos": [0, 0]}]}))
+    for args in ((None, str(ref)), (str(ref), None)):
+        doc, rig = rigmod.load_drawing(*args)
+        assert doc.curve_count() == 1 and rig.reference_paths
+    with pytest.raises(RigError, match="does not carry its input SVG"):
+        rigmod.load_drawing(str(ours))
+
+
+def test_source_mismatch_is_one_warning(tmp_path):
+    doc = svgdoc.load(_minimal_svg(tmp_path))
+    r = rigmod.load_rig(minimal(source={"name": "b.svg", "sha256": "00"}))
+    assert "'b.svg'" in rigmod.source_mismatch(doc, r)
+    with pytest.warns(rigmod.SplineSkinWarning, match="different SHA-256"):
+        rigmod.check_source(doc, r)
+    r.source["sha256"] = doc.sha256
+    assert rigmod.source_mismatch(doc, r) is None

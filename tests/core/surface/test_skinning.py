@@ -6,13 +6,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from splineskin.core.errors import Cancelled, ObjError, WeightsError
+from splineskin.core.errors import Cancelled, ObjError, SolverError, WeightsError
 from splineskin.core.surface.obj import load_obj
 from splineskin.core.surface.skinning import (compute_weights3d, farthest_point_handles, precompute,
                          shepard_weights)
 from splineskin.core.surface.subdiv import PolyMesh, limit_surface
 
-CAGES = Path(__file__).resolve().parents[2] / "resources" / "cages"
+CAGES = Path(__file__).resolve().parents[3] / "resources" / "cages"
 
 
 def cage(name: str) -> PolyMesh:
@@ -164,12 +164,12 @@ def test_bad_inputs():
     with pytest.raises(WeightsError, match="snap to the same surface vertex"):
         precompute(mesh, np.array([H[0], H[0] + 1e-6]), weights="bbw")
     op = precompute(mesh, H, levels=1, weights="shepard")
-    with pytest.raises(ValueError, match=r"transforms must be \(2,3,4\), got \(3, 3, 4\)"):
+    with pytest.raises(SolverError, match=r"transforms must be \(2,3,4\), got \(3, 3, 4\)"):
         op.solve(identity(3))
     flat = mesh.with_vertices(np.zeros_like(mesh.vertices))
     with pytest.raises(ObjError, match="zero area"):
         precompute(flat, H, weights="shepard")
-    with pytest.raises(ValueError, match="levels must be >= 1"):
+    with pytest.raises(ObjError, match="levels must be >= 1"):
         precompute(cage("pyramid"), H, levels=0)
 
 

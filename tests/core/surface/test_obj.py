@@ -9,7 +9,7 @@ import pytest
 from splineskin.core.errors import ObjError
 from splineskin.core.surface.obj import MAX_VERTICES, load_obj, obj_text, parse_obj, save_obj
 
-CAGES = Path(__file__).resolve().parents[2] / "resources" / "cages"
+CAGES = Path(__file__).resolve().parents[3] / "resources" / "cages"
 
 QUAD = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
 

@@ -11,7 +11,7 @@ from splineskin.core.skin2d import operator as skinning
 from splineskin.core.errors import SolverError
 from splineskin.core.skin2d.joints import Joint
 from splineskin.core.weights.fields import compute_weights
-from tests.core.solver_cases import (
+from tests.core.skin2d.solver_cases import (
     IDENTITY,
     all_joints,
     circle_spline,
@@ -261,9 +261,9 @@ def test_bad_inputs():
     rest, offsets, closed = drawing()
     field = field_for("shepard", rest)
     op = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "C1"), field)
-    with pytest.raises(ValueError, match=r"\(4,2,3\)"):
+    with pytest.raises(SolverError, match=r"\(4,2,3\)"):
         op.solve(np.zeros((3, 2, 3)))
-    with pytest.raises(ValueError, match="NaN"):
+    with pytest.raises(SolverError, match="NaN"):
         op.solve(np.full((4, 2, 3), np.nan))
     with pytest.raises(SolverError, match="measure"):
         skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "C1"), field,

@@ -10,7 +10,7 @@ from splineskin.core.surface.obj import load_obj
 from splineskin.core.surface.subdiv import (PolyMesh, Topology, limit_mask, limit_surface, quad_areas, refine,
                          triangulate_quads, vertex_areas)
 
-CAGES = Path(__file__).resolve().parents[2] / "resources" / "cages"
+CAGES = Path(__file__).resolve().parents[3] / "resources" / "cages"
 SMALL = ["cube", "pyramid", "prism6", "torus", "grid_patch"]
 
 

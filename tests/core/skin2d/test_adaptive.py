@@ -4,13 +4,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from splineskin.core.errors import SolverError
 from splineskin.core.skin2d import adaptive
 from splineskin.core.geometry import bezier
 from splineskin.core import pipeline
 from splineskin.core import rig as rigmod
 from splineskin.core.svg import document as svgdoc
 from splineskin.core.rig import Handle, Rig
-from tests.core.solver_cases import IDENTITY, drawing, handles_for
+from tests.core.skin2d.solver_cases import IDENTITY, drawing, handles_for
 
 
 @pytest.fixture(scope="module")
@@ -68,10 +69,12 @@ def test_budget_is_respected(bent):
     budget = d.n_curves + 3
     res = adaptive.refine(d, T, max_error=1e-4, max_curves=budget)
     assert res.curves_after <= budget and not res.converged
-    with pytest.raises(ValueError, match="max_curves"):
+    with pytest.raises(SolverError, match="max_curves"):
         adaptive.refine(d, T, max_error=1.0, max_curves=d.n_curves - 1)
-    with pytest.raises(ValueError, match="positive"):
+    with pytest.raises(SolverError, match="positive"):
         adaptive.refine(d, T, max_error=0.0)
+    with pytest.raises(SolverError, match="--max-curves .* integer"):
+        adaptive.check_budget(1.0, 2.5, 3, names=("--max-error", "--max-curves"))
 
 
 def test_original_deformer_is_untouched(bent):
@@ -103,9 +106,9 @@ def test_export_of_refined_curves_renders_the_rest_shape(tmp_path, sample_dir):
 
 def test_paper_clam_goal(paper_dir):
     # the goal: --max-error 0.5 within 0.5 units of the exact Shepard target, ≤ 1.5×
-    rig, svg = rigmod.load_reference_rig(paper_dir / "clam-songrun" / "clam-Our-shepard"
-                                         / "clam-songrun-deformation.json")
-    doc = svgdoc.load(svg.encode())
+    rig = rigmod.load_rig(paper_dir / "clam-songrun" / "clam-Our-shepard"
+                          / "clam-songrun-deformation.json")
+    doc = svgdoc.load(rig.svg_text.encode())
     d = pipeline.build_from_rig(doc, rig)
     T = rig.transforms()
     res = adaptive.refine(d, T, max_error=0.5)

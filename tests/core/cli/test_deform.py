@@ -6,10 +6,11 @@ import json
 import numpy as np
 import pytest
 
-from splineskin.core.geometry import affine
-from splineskin.core.geometry import bezier
-from splineskin.core.svg import document as svgdoc
+from splineskin.app import launch
+from splineskin.core import rig as rigmod
 from splineskin.core.cli.main import main
+from splineskin.core.geometry import affine, bezier, compare
+from splineskin.core.svg import document as svgdoc
 
 
 def run(argv, capsys):
@@ -85,10 +86,8 @@ def test_reference_rig_runs_unchanged(tmp_path, paper_dir, capsys):
     out = tmp_path / "clam.svg"
     rc, text, err = run(["deform", "--rig", str(rig), "-o", str(out)], capsys)
     assert rc == 0, err
-    from splineskin.core.geometry import compare
-    from splineskin.core import pipeline
     ours, ref = svgdoc.load(out), svgdoc.load(rig.parent / "clam-songrun.svg")
-    for a, b in zip(pipeline.reference_path_splines(ours), pipeline.reference_path_splines(ref)):
+    for a, b in zip(rigmod.reference_path_splines(ours), rigmod.reference_path_splines(ref)):
         assert compare.hausdorff(ours.splines[a].points, ref.splines[b].points) <= 1.0
 
 
@@ -102,3 +101,50 @@ def test_bench_json(sample_dir, capsys):
         assert key in rec
     assert rec["handles"] == 3 and rec["weights"] == "shepard" and rec["curves"] > 40
     assert rec["regular_update_ms"] > 0 and rec["precompute_s"] > 0
+
+
+@pytest.fixture()
+def shell_rig(tmp_path, sample_dir):
+    """(input SVG copy, a two-handle Shepard rig for it) in ``tmp_path``."""
+    svg = tmp_path / "in.svg"
+    svg.write_bytes((sample_dir / "shell.svg").read_bytes())
+    box = svgdoc.load(svg).bbox()
+    rig = tmp_path / "r.skin.json"
+    rig.write_text(json.dumps({"format": "splineskin-rig", "version": 1, "weights": {"kind": "shepard"},
+                               "handles": [{"position": box[:2].tolist()},
+                                           {"position": box[2:].tolist(),
+                                            "transform": [1, 0, 0.2, 1, 5, 0]}]}))
+    return svg, rig
+
+
+@pytest.mark.parametrize("entry", [main, launch.main], ids=["core.cli.main", "app.launch"])
+@pytest.mark.parametrize("flags, message", [
+    (["--max-error", "0.5", "--max-curves", "3"], "--max-curves (3) is below the drawing's"),
+    (["--max-error", "-1"], "--max-error must be a positive number"),
+    (["--max-curves", "100"], "--max-curves needs --max-error"),
+])
+def test_bad_adaptive_flags_are_one_error_line_before_any_precompute(
+        entry, flags, message, shell_rig, tmp_path, capsys, monkeypatch):
+    from splineskin.core import pipeline
+
+    def no_precompute(*args, **kwargs):
+        raise AssertionError("the precompute ran before the arguments were checked")
+
+    monkeypatch.setattr(pipeline, "build_from_rig", no_precompute)
+    svg, rig = shell_rig
+    out = tmp_path / "out.svg"
+    rc = entry(["deform", str(svg), "--rig", str(rig), "-o", str(out), *flags])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.startswith("splineskin: error: ") and err.count("\n") == 1, err
+    assert message in err and "Traceback" not in err
+    assert not out.exists()
+
+
+def test_adaptive_deform_within_budget(shell_rig, tmp_path, capsys):
+    svg, rig = shell_rig
+    out = tmp_path / "out.svg"
+    n = svgdoc.load(svg).curve_count()
+    rc, text, err = run(["deform", str(svg), "--rig", str(rig), "-o", str(out),
+                         "--max-error", "0.05", "--max-curves", str(n + 5)], capsys)
+    assert rc == 0, err
+    assert "adaptive:" in text and n <= svgdoc.load(out).curve_count() <= n + 5

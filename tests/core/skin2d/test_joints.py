@@ -4,6 +4,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from splineskin.core.errors import SolverError
+
 from splineskin.core.geometry import bezier
 from splineskin.core.skin2d.joints import (
     Joint,
@@ -14,7 +16,7 @@ from splineskin.core.skin2d.joints import (
     rest_angle_deg,
     start_tangent_slot,
 )
-from tests.core.solver_cases import circle_spline, open_wave, square_spline
+from tests.core.skin2d.solver_cases import circle_spline, open_wave, square_spline
 
 
 def test_counts_and_curves_follow_the_reference_convention():
@@ -74,7 +76,7 @@ def test_degenerate_curve_gives_c0():
 
 
 def test_bad_kind_and_shape():
-    with pytest.raises(ValueError, match="joint kind"):
+    with pytest.raises(SolverError, match="joint kind"):
         Joint("G2")
-    with pytest.raises(ValueError, match=r"\(s,4,2\)"):
+    with pytest.raises(SolverError, match=r"\(s,4,2\)"):
         infer_joints(np.zeros((3, 3, 2)), True)

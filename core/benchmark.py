@@ -1,0 +1,177 @@
+"""Benchmark harness (Qt-free): deterministic handles, drag replays, timing records, tables.
+
+``splineskin bench`` / ``bench3d`` (:mod:`splineskin.core.cli`) and the scripts in ``bench/``
+print what these functions measure; the editor's ``bench --gui`` places its handles with
+:func:`spread_handles` too. Timings are wall-clock medians; nothing here asserts on them.
+"""
+from __future__ import annotations
+
+import time
+import warnings
+
+import numpy as np
+
+from splineskin.core import pipeline
+from splineskin.core.errors import ObjError, RigError, SplineSkinWarning
+from splineskin.core.geometry import bezier
+from splineskin.core.surface.skinning import farthest_point_handles, precompute
+from splineskin.core.surface.subdiv import PolyMesh
+
+
+# -- 2D: ``splineskin bench`` ----------------------------------------------------------------
+def spread_handles(rest: np.ndarray, k: int, kind: str) -> np.ndarray:
+    """``k`` deterministic handle positions (k,2) for rest curves ``rest`` (S,4,2).
+
+    Farthest-point sampling on points of the curves (five per curve), starting from the one
+    nearest the centre of the bounding box. For harmonic coordinates the handles must form a
+    simple cage around the art, so they go on an ellipse around the bounding box instead, in
+    angular order. Used by ``splineskin bench`` and the editor's ``bench --gui``.
+    """
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+        raise RigError(f"the number of handles must be an integer >= 1, got {k!r}")
+    pts = bezier.evaluate(rest, np.linspace(0, 1, 5)).reshape(-1, 2)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    if kind == "harmonic":
+        c, r = (lo + hi) / 2, (hi - lo) / 2 * 1.25 + 1e-3
+        a = np.linspace(0, 2 * np.pi, k, endpoint=False) + np.pi / 4
+        return c + np.c_[r[0] * np.cos(a), r[1] * np.sin(a)]
+    first = np.argmin(np.linalg.norm(pts - (lo + hi) / 2, axis=1))
+    chosen = [first]
+    d = np.linalg.norm(pts - pts[first], axis=1)
+    for _ in range(1, k):
+        nxt = int(np.argmax(d))
+        chosen.append(nxt)
+        d = np.minimum(d, np.linalg.norm(pts - pts[nxt], axis=1))
+    return pts[chosen]
+
+
+def drag_transforms(handles: np.ndarray, diag: float, steps: int) -> list[np.ndarray]:
+    """One handle translated by 10% of the diagonal in ``steps`` steps, then rotated up to 30°."""
+    k = len(handles)
+    out = []
+    base = np.tile(np.eye(2, 3), (k, 1, 1))
+    j = k - 1
+    for i in range(1, steps + 1):
+        T = base.copy()
+        T[j, :, 2] = [0.1 * diag * i / steps * 0.8, 0.1 * diag * i / steps * 0.6]
+        out.append(T)
+    move = out[-1][j, :, 2].copy()
+    h = handles[j]
+    for i in range(1, steps + 1):
+        a = np.radians(30.0) * i / steps
+        R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+        T = base.copy()
+        T[j, :, :2] = R
+        T[j, :, 2] = h - R @ h + move
+        out.append(T)
+    return out
+
+
+def _median_ms(fn, items, repeat: int) -> float:
+    times = []
+    for T in items:
+        t0 = time.perf_counter()
+        for _ in range(repeat):
+            fn(T)
+        times.append((time.perf_counter() - t0) / repeat * 1e3)
+    return float(np.median(times))
+
+
+def run_bench(doc, k: int, kind: str, *, vertex_budget: int = 3000, steps: int = 20,
+              flexible: bool = True) -> dict:
+    """Benchmark record for ``doc`` with ``k`` spread handles (see ``splineskin bench``)."""
+    rest = doc.rest_points()
+    handles = spread_handles(rest, k, kind)
+    t0 = time.perf_counter()
+    d = pipeline.build(doc, handles, weights=kind, vertex_budget=vertex_budget, flexible=True)
+    precompute_s = time.perf_counter() - t0
+    diag = float(np.hypot(*(doc.bbox()[2:] - doc.bbox()[:2])))
+    drag = drag_transforms(handles, diag, steps)
+    op = d.operator
+    op.solve(drag[0])
+    reg = _median_ms(op.solve, drag, repeat=50 if d.n_curves < 5000 else 10)
+    rec = {
+        "file": doc.name,
+        "curves": int(d.n_curves),
+        "splines": int(len(d.offsets) - 1),
+        "handles": int(k),
+        "weights": kind,
+        "precompute_s": precompute_s,
+        "regular_update_ms": reg,
+        "flexible_update_ms": None,
+        "flexible_iterations": None,
+        "g1_joints": int(op.param.e_flex.sum()),
+        "parts_s": {key: float(v) for key, v in d.timings.items()},
+    }
+    if flexible:
+        t1 = time.perf_counter()
+        op.solve_flexible(drag[0])  # builds the symbolic structure once
+        rec["parts_s"]["flexible_setup"] = time.perf_counter() - t1
+        its = []
+        times = []
+        sample = drag[:: max(1, len(drag) // 10)]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SplineSkinWarning)
+            for T in sample:
+                t1 = time.perf_counter()
+                r = op.solve_flexible(T)
+                times.append((time.perf_counter() - t1) * 1e3)
+                its.append(r.iterations)
+        rec["flexible_update_ms"] = float(np.median(times))
+        rec["flexible_iterations"] = float(np.median(its))
+    return rec
+
+
+def format_table(rows: list[dict]) -> str:
+    head = ["file", "curves", "handles", "weights", "precompute s", "regular ms", "flexible ms", "GN its"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        fl = "—" if r["flexible_update_ms"] is None else f"{r['flexible_update_ms']:.1f}"
+        it = "—" if r["flexible_iterations"] is None else f"{r['flexible_iterations']:.0f}"
+        lines.append(f"| {r['file']} | {r['curves']} | {r['handles']} | {r['weights']} | "
+                     f"{r['precompute_s']:.3f} | {r['regular_update_ms']:.4f} | {fl} | {it} |")
+    return "\n".join(lines)
+
+
+# -- 3D: ``splineskin bench3d`` --------------------------------------------------------------
+def random_transforms(rng: np.random.Generator, k: int, scale: float) -> np.ndarray:
+    """(k,3,4) rotations up to ~0.3 rad about random axes plus translations up to ``scale``/10."""
+    axes = rng.normal(size=(k, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    angles = rng.uniform(-0.3, 0.3, size=k)
+    Kx = np.zeros((k, 3, 3))
+    Kx[:, 0, 1], Kx[:, 0, 2], Kx[:, 1, 2] = -axes[:, 2], axes[:, 1], -axes[:, 0]
+    Kx -= Kx.transpose(0, 2, 1)
+    s, c = np.sin(angles)[:, None, None], np.cos(angles)[:, None, None]
+    R = np.eye(3) + s * Kx + (1 - c) * (Kx @ Kx)                    # Rodrigues
+    t = rng.uniform(-0.1, 0.1, size=(k, 3, 1)) * scale
+    return np.concatenate([R, t], axis=2)
+
+
+def bench3d(cage: PolyMesh, k: int, *, levels: int = 2, weights: str = "bbw",
+            updates: int = 500, seed: int = 0) -> dict:
+    """Time one precompute and ``updates`` solves → dict of the bench3d keys (seconds, ms)."""
+    if k < 1 or k > cage.n_vertices:
+        raise ObjError(f"--handles must be in [1, {cage.n_vertices}], got {k}")
+    if updates < 1:
+        raise ObjError(f"--updates must be >= 1, got {updates}")
+    handles = farthest_point_handles(cage.vertices, k)
+    op = precompute(cage, handles, levels=levels, weights=weights)
+    rng = np.random.default_rng(seed)
+    scale = float(np.ptp(cage.vertices, axis=0).max())
+    Ts = [random_transforms(rng, k, scale) for _ in range(min(updates, 64))]
+    times = []
+    for i in range(updates):
+        T = Ts[i % len(Ts)]
+        t0 = time.perf_counter()
+        op.solve(T)
+        times.append(time.perf_counter() - t0)
+    tm = op.timings
+    return {
+        "control_vertices": cage.n_vertices, "faces": cage.n_faces, "handles": k,
+        "levels": levels, "samples": op.surface.n_samples, "weights": weights,
+        "weights_s": tm["weights"], "precompute_s": tm["precompute"],
+        "refine_s": tm["refine"], "limit_masks_s": tm["limit_masks"], "areas_s": tm["areas"],
+        "assemble_K_s": tm["assemble_K"], "factorise_s": tm["factorise"], "X_j_s": tm["X_j"],
+        "update_ms": 1e3 * float(np.median(times)), "updates": updates,
+    }
