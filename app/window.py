@@ -147,59 +147,41 @@ class MainWindow(QMainWindow):
                                icon_name=ic, checkable=True, tip=f"Show the {text.replace('&', '')}")
             self.overlay_actions[key] = act
 
+    @staticmethod
+    def _add_actions(container, actions) -> None:
+        """Add ``actions`` to a menu or toolbar in order; ``None`` is a separator."""
+        for act in actions:
+            if act is None:
+                container.addSeparator()
+            else:
+                container.addAction(act)
+
     def _build_menus(self) -> None:
         mb = self.menuBar()
+        overlays = list(self.overlay_actions.values())
         m = mb.addMenu("&File")
         m.addAction(self.act_open)
         self.recent_menu = m.addMenu("Open &Recent")
         self.recent_menu.aboutToShow.connect(self._fill_recent)
-        m.addAction(self.act_import)
-        m.addSeparator()
-        m.addAction(self.act_save)
-        m.addAction(self.act_save_as)
-        m.addAction(self.act_export)
-        m.addSeparator()
-        m.addAction(self.act_quit)
-        m = mb.addMenu("&Edit")
-        m.addAction(self.act_undo)
-        m.addAction(self.act_redo)
-        m.addSeparator()
-        m.addAction(self.act_delete)
-        m.addAction(self.act_reset)
-        m.addAction(self.act_recompute)
-        m = mb.addMenu("&View")
-        m.addAction(self.act_fit)
-        m.addAction(self.act_zoom_in)
-        m.addAction(self.act_zoom_out)
-        m.addSeparator()
-        for act in self.overlay_actions.values():
-            m.addAction(act)
-        m.addSeparator()
-        m.addAction(self.settings_panel.toggleViewAction())
-        m.addAction(self.inspector.toggleViewAction())
-        m = mb.addMenu("&Tools")
-        m.addAction(self.act_tool_handle)
-        m.addAction(self.act_tool_joint)
-        m = mb.addMenu("&Help")
-        m.addAction(self._action("&Gestures", self._show_help))
+        self._add_actions(m, [self.act_import, None, self.act_save, self.act_save_as,
+                              self.act_export, None, self.act_quit])
+        self._add_actions(mb.addMenu("&Edit"), [self.act_undo, self.act_redo, None,
+                                                self.act_delete, self.act_reset,
+                                                self.act_recompute])
+        self._add_actions(mb.addMenu("&View"), [
+            self.act_fit, self.act_zoom_in, self.act_zoom_out, None, *overlays, None,
+            self.settings_panel.toggleViewAction(), self.inspector.toggleViewAction()])
+        self._add_actions(mb.addMenu("&Tools"), [self.act_tool_handle, self.act_tool_joint])
+        mb.addMenu("&Help").addAction(self._action("&Gestures", self._show_help))
 
     def _build_toolbar(self) -> None:
         tb = QToolBar("Main", self)
         tb.setObjectName("MainToolbar")
         tb.setIconSize(QSize(22, 22))
-        for act in (self.act_open, self.act_save, self.act_export):
-            tb.addAction(act)
-        tb.addSeparator()
-        tb.addAction(self.act_undo)
-        tb.addAction(self.act_redo)
-        tb.addSeparator()
-        tb.addAction(self.act_tool_handle)
-        tb.addAction(self.act_tool_joint)
-        tb.addSeparator()
-        for act in self.overlay_actions.values():
-            tb.addAction(act)
-        tb.addSeparator()
-        tb.addAction(self.act_fit)
+        self._add_actions(tb, [self.act_open, self.act_save, self.act_export, None,
+                               self.act_undo, self.act_redo, None,
+                               self.act_tool_handle, self.act_tool_joint, None,
+                               *self.overlay_actions.values(), None, self.act_fit])
         self.addToolBar(tb)
 
     def _build_status(self) -> None:

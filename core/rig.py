@@ -113,6 +113,12 @@ def _vector(v, n: int, what: str) -> np.ndarray:
     return np.array([_number(x, f"{what}[{i}]") for i, x in enumerate(v)])
 
 
+def _choice(value, choices: tuple, what: str):
+    if value not in choices:
+        raise RigError(f"{what} must be one of {', '.join(choices)}, got {value!r}")
+    return value
+
+
 def _check_transform(T: np.ndarray, what: str) -> np.ndarray:
     det = T[0, 0] * T[1, 1] - T[0, 1] * T[1, 0]
     scale = max(1.0, float(np.abs(T[:, :2]).max()))
@@ -121,13 +127,19 @@ def _check_transform(T: np.ndarray, what: str) -> np.ndarray:
     return T
 
 
-def _parse_handles(raw, where="handles") -> list[Handle]:
+def _items(raw, where: str, kind: type = dict, noun: str = "an object"):
+    """(index, item) of the JSON list ``raw`` (named ``where``), each checked to be ``kind``."""
     if not isinstance(raw, list):
         raise RigError(f"'{where}' must be a list, got {type(raw).__name__}")
+    for i, item in enumerate(raw):
+        if not isinstance(item, kind):
+            raise RigError(f"{where}[{i}] must be {noun}, got {type(item).__name__}")
+        yield i, item
+
+
+def _parse_handles(raw, where="handles") -> list[Handle]:
     out = []
-    for i, h in enumerate(raw):
-        if not isinstance(h, dict):
-            raise RigError(f"{where}[{i}] must be an object with 'position' and 'transform'")
+    for i, h in _items(raw, where, noun="an object with 'position' and 'transform'"):
         if "position" not in h:
             raise RigError(f"{where}[{i}] has no 'position'")
         pos = _vector(h["position"], 2, f"{where}[{i}].position")
@@ -138,12 +150,8 @@ def _parse_handles(raw, where="handles") -> list[Handle]:
 
 
 def _parse_joints(raw) -> JointMap:
-    if not isinstance(raw, list):
-        raise RigError("'joints' must be a list")
     out: JointMap = {}
-    for i, j in enumerate(raw):
-        if not isinstance(j, dict):
-            raise RigError(f"joints[{i}] must be an object")
+    for i, j in _items(raw, "joints"):
         for key in ("spline", "joint"):
             v = j.get(key)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
@@ -226,12 +234,8 @@ def _rig_from_dict(data: dict, where: str) -> Rig:
             vb = weights["vertex_budget"]
             if isinstance(vb, bool) or not isinstance(vb, int) or vb < 50:
                 raise RigError(f"weights.vertex_budget must be an integer ≥ 50, got {vb!r}")
-        solve = data.get("solve", "regular")
-        if solve not in SOLVE_MODES:
-            raise RigError(f"'solve' must be one of {', '.join(SOLVE_MODES)}, got {solve!r}")
-        measure = data.get("measure", "length")
-        if measure not in MEASURES:
-            raise RigError(f"'measure' must be one of {', '.join(MEASURES)}, got {measure!r}")
+        solve = _choice(data.get("solve", "regular"), SOLVE_MODES, "'solve'")
+        measure = _choice(data.get("measure", "length"), MEASURES, "'measure'")
         joints = _parse_joints(data.get("joints", []))
         source = data.get("source")
         if source is not None and not isinstance(source, dict):
@@ -296,12 +300,8 @@ def reference_rig_from_dict(data: dict, where: str = "reference rig") -> Rig:
     """
     try:
         handles = _reference_handles(data.get("gHandles"))
-        kind = data.get("weightFunction", "bbw")
-        if kind not in WEIGHT_KINDS:
-            raise RigError(f"weightFunction must be one of {', '.join(WEIGHT_KINDS)}, got {kind!r}")
-        engine = data.get("engineType", "ours") or "ours"
-        if engine not in ENGINES:
-            raise RigError(f"engineType must be one of {', '.join(ENGINES)}, got {engine!r}")
+        kind = _choice(data.get("weightFunction", "bbw"), WEIGHT_KINDS, "weightFunction")
+        engine = _choice(data.get("engineType", "ours") or "ours", ENGINES, "engineType")
         joints = _reference_joints(data.get("gPathsControlPointConstraints", []))
         svg = data.get("gInputSVGText")
         if svg is not None and not isinstance(svg, str):
@@ -315,12 +315,10 @@ def reference_rig_from_dict(data: dict, where: str = "reference rig") -> Rig:
 
 
 def _reference_handles(raw) -> list[Handle]:
-    if not isinstance(raw, list):
-        raise RigError("'gHandles' must be a list")
     handles = []
-    for i, h in enumerate(raw):
-        if not isinstance(h, dict) or "pos" not in h:
-            raise RigError(f"gHandles[{i}] must be an object with 'pos'")
+    for i, h in _items(raw, "gHandles", noun="an object with 'pos'"):
+        if "pos" not in h:
+            raise RigError(f"gHandles[{i}] has no 'pos'")
         pos = _vector(h["pos"], 2, f"gHandles[{i}].pos")
         t = h.get("transform", {})
         if not isinstance(t, dict):
@@ -332,15 +330,10 @@ def _reference_handles(raw) -> list[Handle]:
 
 
 def _reference_joints(cons) -> JointMap:
-    if not isinstance(cons, list):
-        raise RigError("gPathsControlPointConstraints must be a list of lists")
+    where = "gPathsControlPointConstraints"
     joints: JointMap = {}
-    for p, row in enumerate(cons):
-        if not isinstance(row, list):
-            raise RigError(f"gPathsControlPointConstraints[{p}] must be a list")
-        for j, c in enumerate(row):
-            if not isinstance(c, dict):
-                raise RigError(f"gPathsControlPointConstraints[{p}][{j}] must be an object")
+    for p, row in _items(cons, where, list, "a list"):
+        for j, c in _items(row, f"{where}[{p}]"):
             cont = c.get("continuity", "C0")
             if cont not in _REF_KINDS:
                 raise RigError(f"gPathsControlPointConstraints[{p}][{j}].continuity "

@@ -62,45 +62,53 @@ class FlexibleResult:
         return self._partial_regular + self._c()
 
 
-
 class FlexibleSolver:
     """Symbolic part of the flexible solve for one :class:`splineskin.core.skin2d.operator.SkinningOperator`."""
 
     def __init__(self, op):
         self.op = op
         p = op.param
-        S = op.n_curves
-        self.S = S
-        n = p.n_vars
+        self.S = op.n_curves
         flex = np.flatnonzero(p.e_flex)
         self.flex = flex                     # indices into the eliminated list
         nf = len(flex)
         self.nf = nf
         self.rho = p.e_s[flex] / np.abs(p.e_s[flex]) if nf else np.zeros(0, complex)
         self.sigma_rest = np.abs(p.e_s[flex])
-        self.n_real = 2 * n + nf
+        self.n_real = 2 * p.n_vars + nf
+        self._order_unknowns()
+        local_vars, terms, e_of_slot = self._slot_terms()
+        self._local_blocks(local_vars, terms, e_of_slot)
+        self._band_structure()
+        self.var_slot = p.first_slot_of_var()
+        self.gram_inv = np.linalg.inv(op.gram)      # (S,4,4): per-curve unconstrained optimum
+        self.scale = float(np.ptp(op.rest.reshape(-1, 2), axis=0).max()) or 1.0
 
-        # Order real unknowns along the chains: key = owning curve position.
-        key = np.concatenate([np.repeat(p.var_pos, 2), p.e_pos[flex]])
+    def _order_unknowns(self) -> None:
+        """``perm``: real unknowns ordered along the chains (key = owning curve position)."""
+        p, n, nf = self.op.param, self.op.param.n_vars, self.nf
+        key = np.concatenate([np.repeat(p.var_pos, 2), p.e_pos[self.flex]])
         tie = np.concatenate([np.arange(2 * n), 2 * n + np.arange(nf)])
         order = np.lexsort((tie, key))
         self.perm = np.empty(self.n_real, dtype=np.int64)
         self.perm[order] = np.arange(self.n_real)   # unpermuted index -> banded index
 
-        # Terms of each slot: (slot, kind, unknown) with kind 0 = base var, 1 = J var,
-        # 2 = ref var, 3 = sigma. Local columns per curve are built from them.
+    def _slot_terms(self):
+        """Terms of each slot: (slot, kind, real index of the unknown's first component) with
+        kind 0 = base var, 1 = J var, 2 = ref var, 3 = sigma; and the real unknowns each curve
+        touches, in first-seen order. Returns (local_vars, terms, e_of_slot)."""
+        p, S, n = self.op.param, self.S, self.op.param.n_vars
         e_of_slot = np.full(4 * S, -1, dtype=np.int64)
         e_of_slot[p.e_slot] = np.arange(len(p.e_slot))
         flex_of_e = np.full(len(p.e_slot), -1, dtype=np.int64)
-        flex_of_e[flex] = np.arange(nf)
+        flex_of_e[self.flex] = np.arange(self.nf)
         self.flex_of_e = flex_of_e
         local_vars: list[list[int]] = [[] for _ in range(S)]
-        terms = []  # (slot, kind, real_index_of_first_component)
+        terms = []
 
-        def add(c, ridx):
+        def add(c, *ridx):
             lv = local_vars[c]
-            if ridx not in lv:
-                lv.append(ridx)
+            lv.extend(r for r in ridx if r not in lv)
 
         for slot in range(4 * S):
             c = slot // 4
@@ -108,17 +116,23 @@ class FlexibleSolver:
             if e < 0:
                 if p.var[slot] >= 0:
                     v = 2 * p.var[slot]
-                    add(c, v), add(c, v + 1)
+                    add(c, v, v + 1)
                     terms.append((slot, 0, v))
                 continue
             for kind, v in ((1, p.e_jvar[e]), (2, p.e_rvar[e])):
                 if v >= 0:
-                    add(c, 2 * v), add(c, 2 * v + 1)
+                    add(c, 2 * v, 2 * v + 1)
                     terms.append((slot, kind, 2 * v))
             if flex_of_e[e] >= 0:
                 r = 2 * n + flex_of_e[e]
                 add(c, r)
                 terms.append((slot, 3, r))
+        return local_vars, terms, e_of_slot
+
+    def _local_blocks(self, local_vars, terms, e_of_slot) -> None:
+        """Local columns of each curve's (8 × NL) Jacobian block and where each term's partial
+        derivatives go in it."""
+        S = self.S
         NL = max(1, max(len(lv) for lv in local_vars))
         self.NL = NL
         gidx = np.full((S, NL), -1, dtype=np.int64)   # banded index of each local column
@@ -128,7 +142,6 @@ class FlexibleSolver:
                 gidx[c, j] = self.perm[r]
                 col_of[(c, r)] = j
         self.gidx = gidx
-
         t = np.array(terms, dtype=np.int64).reshape(-1, 3)
         self.t_slot, self.t_kind, self.t_real = t[:, 0], t[:, 1], t[:, 2]
         self.t_curve = self.t_slot // 4
@@ -136,14 +149,15 @@ class FlexibleSolver:
         self.t_col = np.array([col_of[(c, r)] for c, r in zip(self.t_curve, self.t_real)],
                               dtype=np.int64)
         self.t_e = e_of_slot[self.t_slot]
-        # Where each term's partial derivatives go in the per-curve (8 × NL) Jacobian blocks:
         # d x/d(re), d y/d(re) (or d/dσ), then d x/d(im), d y/d(im) for complex unknowns.
         base = (self.t_curve * 8 + self.t_row) * NL + self.t_col
         self.t_complex = self.t_kind != 3
         cx = self.t_complex
         self.jl_index = np.concatenate([base, base + NL, base[cx] + 1, base[cx] + NL + 1])
 
-        # Banded scatter indices for the upper triangle of every per-curve block.
+    def _band_structure(self) -> None:
+        """Banded scatter indices for the upper triangle of every per-curve block."""
+        S, NL, gidx = self.S, self.NL, self.gidx
         gi = gidx[:, :, None]
         gj = gidx[:, None, :]
         valid = (gi >= 0) & (gj >= 0) & (gi <= gj)
@@ -157,9 +171,6 @@ class FlexibleSolver:
         gl = np.broadcast_to(gidx, (S, NL)).ravel()
         self.vec_sel = np.flatnonzero(gl >= 0)
         self.vec_index = gl[self.vec_sel]
-        self.var_slot = p.first_slot_of_var()
-        self.gram_inv = np.linalg.inv(op.gram)      # (S,4,4): per-curve unconstrained optimum
-        self.scale = float(np.ptp(op.rest.reshape(-1, 2), axis=0).max()) or 1.0
 
     # -- state <-> slots ----------------------------------------------------------------
     def _similarities(self, sigma):
