@@ -20,8 +20,12 @@ import time
 from dataclasses import replace
 
 import numpy as np
+from PySide6.QtCore import QPointF, Qt
+from PySide6.QtGui import QMouseEvent
+from PySide6.QtWidgets import QApplication
 
 from splineskin.app.main import application, wait_until
+from splineskin.app.window import MainWindow
 from splineskin.core.benchmark import spread_handles
 from splineskin.core.errors import SplineSkinError
 from splineskin.core.rig import load_drawing
@@ -29,10 +33,6 @@ from splineskin.core.rig import load_drawing
 
 def measure(win, moves: int = 60, radius_frac: float = 0.08) -> dict:
     """Replay a circular drag of handle 0 with ``moves`` mouse-move events; timings in ms."""
-    from PySide6.QtCore import QPointF, Qt
-    from PySide6.QtGui import QMouseEvent
-    from PySide6.QtWidgets import QApplication
-
     canvas = win.canvas
     vp = canvas.viewport()
     doc = win.doc
@@ -94,9 +94,6 @@ def _open_editor(path: str, weights: str):
     reference rig carrying its drawing, as ``bench``), weight kind ``weights``."""
     if not os.environ.get("DISPLAY"):
         os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
-    import splineskin.app  # noqa: F401  (applies the PySide6 workaround in app/__init__)
-    from splineskin.app.window import MainWindow
-
     qapp = application()
     win = MainWindow(quiet=True)
     win.resize(1280, 800)

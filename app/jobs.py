@@ -7,8 +7,7 @@ pattern, after napari's layer slicer). The request's ``context`` is what
 :meth:`splineskin.app.document.EditorDocument._on_job_finished` compares with the state at delivery time to
 drop a stale result. Applying results stays in the document, which owns the state.
 
-They sit apart from the document so that what runs off the UI thread can be read in one place;
-``core`` is imported lazily, when a job is built, as before (importing the editor stays cheap).
+They sit apart from the document so that what runs off the UI thread can be read in one place.
 
 Thread: builders on the UI thread; the returned job functions on the worker thread.
 """
@@ -18,6 +17,8 @@ import numpy as np
 
 from splineskin.app.values import EditorSettings
 from splineskin.app.workers import Request
+from splineskin.core import pipeline
+from splineskin.core.skin2d import adaptive
 
 
 def precompute_request(source, handles: np.ndarray, settings: EditorSettings, overrides: dict,
@@ -28,7 +29,6 @@ def precompute_request(source, handles: np.ndarray, settings: EditorSettings, ov
     :data:`splineskin.core.rig.JointMap` (copied here), ``key`` the document's ``rest_key()`` for this state (the
     request's context). Cost of the job: the meshing, weights and precompute, seconds.
     """
-    from splineskin.core import pipeline
     handles, overrides = handles.copy(), dict(overrides)
     s = settings
 
@@ -62,7 +62,6 @@ def refine_request(deformer, transforms: np.ndarray, key: tuple | None,
 
     Context: ``(key, T)``, as for :func:`flexible_request`.
     """
-    from splineskin.core.skin2d import adaptive
     d, T, s = deformer, transforms.copy(), settings
 
     def job(progress, cancelled):

@@ -12,7 +12,17 @@ from __future__ import annotations
 import argparse
 import sys
 
+from splineskin.app.main import parse_size  # no Qt at import: Qt loads in run_editor
 from splineskin.core.cli.main import SUBCOMMANDS, build_parser, main as headless_main, run_reporting
+
+
+def _size(text: str) -> str:
+    """``--size``: checked while parsing, so a bad value is an argparse error (exit 2)."""
+    try:
+        parse_size(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+    return text
 
 
 def _editor_parser() -> argparse.ArgumentParser:
@@ -25,7 +35,8 @@ def _editor_parser() -> argparse.ArgumentParser:
     parser.add_argument("--rig", help="rig (*.skin.json or reference *-deformation.json) to load")
     parser.add_argument("--screenshot", metavar="OUT.png",
                         help="open offscreen, fit the drawing, save a screenshot of the window, exit")
-    parser.add_argument("--size", default="1280x800", help="window size for --screenshot (WxH)")
+    parser.add_argument("--size", default="1280x800", type=_size,
+                        help="window size for --screenshot (WxH)")
     return parser
 
 

@@ -1,5 +1,5 @@
 """Start the editor: ``run_editor`` is what ``splineskin [FILE] [--rig R] [--screenshot OUT]``
-calls (core/cli.py)."""
+calls (``app/launch.py``)."""
 from __future__ import annotations
 
 import os
@@ -7,7 +7,8 @@ import sys
 from pathlib import Path
 
 
-def _parse_size(size: str) -> tuple[int, int]:
+def parse_size(size: str) -> tuple[int, int]:
+    """(width, height) of a ``WxH`` window size; ValueError naming what was expected."""
     try:
         w, h = (int(v) for v in str(size).lower().split("x"))
     except ValueError:
@@ -51,7 +52,7 @@ def run_editor(file=None, rig=None, screenshot=None, size="1280x800") -> int:
     fitted (and, with ``rig``, deformed once its weights are ready), saved with QWidget.grab,
     and the function returns without entering the event loop. Returns the exit code.
     """
-    width, height = _parse_size(size)
+    width, height = parse_size(size)
     if screenshot and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
         os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
     app = application()

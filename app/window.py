@@ -21,7 +21,7 @@ from PySide6.QtGui import QAction, QIcon, QKeySequence, QUndoStack
 from PySide6.QtWidgets import (QFileDialog, QLabel, QMainWindow, QMessageBox, QProgressBar,
                                QPushButton, QToolBar)
 
-from splineskin.app import commands, files
+from splineskin.app import canvas, commands, files
 from splineskin.app.canvas import Canvas
 from splineskin.app.document import EditorDocument
 from splineskin.app.values import decompose, similarity_transform
@@ -310,7 +310,6 @@ class MainWindow(QMainWindow):
         return None
 
     def _show_help(self) -> None:
-        from splineskin.app import canvas
         QMessageBox.information(self, "SplineSkin gestures", canvas.__doc__.split("Gestures", 1)[-1])
 
     # ------------------------------------------------------------------ files

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from splineskin.core.errors import SolverError
+
 ENGINES = ("fourcontrols", "twoendpoints", "jacobian")
 
 
@@ -38,7 +40,7 @@ def _linear_part(field, T, pts, jacobian: bool) -> np.ndarray:
 def run(engine: str, rest: np.ndarray, offsets: np.ndarray, field, T: np.ndarray) -> np.ndarray:
     """Deformed control points (S,4,2) by baseline ``engine``."""
     if engine not in ENGINES:
-        raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+        raise SolverError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
     T = np.asarray(T, dtype=np.float64)
     S = len(rest)
     if engine == "fourcontrols":

@@ -12,6 +12,7 @@ rearrange them without recomputation.
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,8 +51,6 @@ def curve_integrals(rest: np.ndarray, field, *, measure: str = "length", diag: f
     zero-length curve still weighs something); by default the size of ``rest`` itself.
     Cost: O(q k), q ≈ S · 4 · panels.
     """
-    import time
-
     t0 = time.perf_counter()
     timings = {} if timings is None else timings
     k = len(field.handles)

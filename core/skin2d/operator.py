@@ -33,6 +33,7 @@ from splineskin.core.geometry.affine import complex_coefficients
 from splineskin.core.skin2d import quadrature
 from splineskin.core.skin2d.integrals import curve_integrals
 from splineskin.core.skin2d.constraints import Parameterization, build_parameterization
+from splineskin.core.skin2d.flexible import FlexibleResult, FlexibleSolver
 from splineskin.core.errors import SolverError
 from splineskin.core.progress import IsCancelled, Progress, checkpoint
 
@@ -106,8 +107,6 @@ class SkinningOperator:
         Deterministic: Gauss–Newton from the regular solution for the same ``T``, so the result
         depends only on ``T``. See :mod:`splineskin.core.skin2d.flexible`.
         """
-        from splineskin.core.skin2d.flexible import FlexibleSolver
-
         T = _check_transforms(T, self.k)
         if self._flex is None:
             self._flex = FlexibleSolver(self)

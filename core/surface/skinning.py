@@ -40,7 +40,8 @@ from scipy.spatial import cKDTree
 
 from splineskin.core.errors import ObjError, SolverError, WeightsError
 from splineskin.core.progress import IsCancelled, Progress, checkpoint
-from splineskin.core.surface.subdiv import LimitSurface, PolyMesh, limit_surface, triangulate_quads, vertex_areas
+from splineskin.core.surface.subdiv import (LimitSurface, PolyMesh, limit_surface, refine,
+                                            triangulate_quads, vertex_areas)
 
 WEIGHT_KINDS_3D = ("bbw", "shepard")
 #: Tikhonov weight relative to mean(diag K); see :func:`precompute`.
@@ -185,7 +186,6 @@ def compute_weights3d(kind: str, handles: np.ndarray, cage: PolyMesh, surface: L
 
 
 def _quads_at_level(cage: PolyMesh, level: int) -> np.ndarray:
-    from splineskin.core.surface.subdiv import refine
     return refine(cage, level).quads
 
 

@@ -38,6 +38,7 @@ Example
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -69,14 +70,14 @@ class PolyMesh:
         fv = np.ascontiguousarray(self.face_vertices, dtype=np.int64)
         fo = np.ascontiguousarray(self.face_offsets, dtype=np.int64)
         if V.ndim != 2 or V.shape[1] != 3:
-            raise ValueError(f"vertices must be (n,3), got {V.shape}")
+            raise ObjError(f"vertices must be (n,3), got {V.shape}")
         if fv.ndim != 1 or fo.ndim != 1 or fo.size < 1 or fo[0] != 0 or fo[-1] != fv.size:
-            raise ValueError(f"face_offsets must run from 0 to len(face_vertices)={fv.size}, "
+            raise ObjError(f"face_offsets must run from 0 to len(face_vertices)={fv.size}, "
                              f"got {fo[:1].tolist()}..{fo[-1:].tolist()}")
         if np.any(np.diff(fo) < 3):
-            raise ValueError("every face needs at least 3 vertices")
+            raise ObjError("every face needs at least 3 vertices")
         if fv.size and (fv.min() < 0 or fv.max() >= V.shape[0]):
-            raise ValueError(f"face vertex indices must be in [0, {V.shape[0]}), "
+            raise ObjError(f"face vertex indices must be in [0, {V.shape[0]}), "
                              f"got [{fv.min()}, {fv.max()}]")
         object.__setattr__(self, "vertices", V)
         object.__setattr__(self, "face_vertices", fv)
@@ -113,7 +114,7 @@ class PolyMesh:
         """The same faces with new positions (n,3)."""
         vertices = np.asarray(vertices, dtype=np.float64)
         if vertices.shape != self.vertices.shape:
-            raise ValueError(f"vertices must be {self.vertices.shape}, got {vertices.shape}")
+            raise ObjError(f"vertices must be {self.vertices.shape}, got {vertices.shape}")
         return PolyMesh(vertices, self.face_vertices, self.face_offsets)
 
 
@@ -334,10 +335,10 @@ def limit_mask(topo: Topology) -> sp.csr_matrix:
 
     Interior valence-n vertex ``(n² P + 4 Σ eᵢ + Σ dᵢ) / (n(n+5))``, boundary ``(a+4P+b)/6``,
     corner ``P``. Valid on any all-quad mesh, e.g. after one or more refinement levels.
-    Raises ``ValueError`` when a face is not a quad.
+    Raises ``ObjError`` when a face is not a quad.
     """
     if not topo.is_all_quads:
-        raise ValueError("limit masks need an all-quad mesh (refine at least one level), got "
+        raise ObjError("limit masks need an all-quad mesh (refine at least one level), got "
                          f"face sizes {sorted(set(np.diff(topo.fo).tolist()))}")
     n = topo.n
     val = topo.valence.astype(np.float64)
@@ -380,10 +381,10 @@ def refine(mesh: PolyMesh, levels: int, *, topology: Topology | None = None) -> 
     """Compose ``levels`` Catmull-Clark steps of ``mesh`` into one sparse matrix.
 
     Cost: each level multiplies the face count by about 4 (by the face size at the first level).
-    Raises ``ObjError`` for a non-manifold mesh, ``ValueError`` for ``levels`` outside [0, 6].
+    Raises ``ObjError`` for a non-manifold mesh or ``levels`` outside [0, 6].
     """
     if not isinstance(levels, (int, np.integer)) or not 0 <= levels <= 6:
-        raise ValueError(f"levels must be an int in [0, 6], got {levels!r}")
+        raise ObjError(f"levels must be an int in [0, 6], got {levels!r}")
     topo = topology or Topology.build(mesh.n_vertices, mesh.face_vertices, mesh.face_offsets)
     S = sp.identity(mesh.n_vertices, format="csr")
     steps = []
@@ -442,8 +443,6 @@ def limit_surface(mesh: PolyMesh, levels: int = 2, *,
     >>> s.M.shape, float(abs(s.M.sum(axis=1) - 1).max()) < 1e-12
     ((9, 4), True)
     """
-    import time
-
     t0 = time.perf_counter()
     ref = refine(mesh, levels, topology=topology)
     t1 = time.perf_counter()

@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from splineskin.core.errors import ObjError
 from splineskin.core.surface.obj import load_obj
 from splineskin.core.surface.subdiv import (PolyMesh, Topology, limit_mask, limit_surface, quad_areas, refine,
                          triangulate_quads, vertex_areas)
@@ -181,11 +182,11 @@ def test_areas_of_a_flat_patch_are_exact():
 def test_limit_mask_needs_quads_and_levels_are_checked():
     pyr = cage("pyramid")
     topo = Topology.build(pyr.n_vertices, pyr.face_vertices, pyr.face_offsets)
-    with pytest.raises(ValueError, match="all-quad mesh"):
+    with pytest.raises(ObjError, match="all-quad mesh"):
         limit_mask(topo)
-    with pytest.raises(ValueError, match="levels must be an int"):
+    with pytest.raises(ObjError, match="levels must be an int"):
         refine(pyr, 7)
-    with pytest.raises(ValueError, match="vertices must be"):
+    with pytest.raises(ObjError, match="vertices must be"):
         PolyMesh(np.zeros((3, 2)), np.arange(3), np.array([0, 3]))
 
 
