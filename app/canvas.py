@@ -342,7 +342,7 @@ class Canvas(GestureMixin, QGraphicsView):
             self.errors_item.set_errors(doc.points, errors, scale)
         self._refresh_field(d)
 
-    def _lbs_vertices(self, d, V: np.ndarray, W: np.ndarray) -> np.ndarray:
+    def _lbs_vertices(self, V: np.ndarray, W: np.ndarray) -> np.ndarray:
         """Mesh vertices moved by LBS with the current transforms (so overlays follow the art)."""
         T = self.doc.transforms
         Vh = np.column_stack([V, np.ones(len(V))])
@@ -372,7 +372,7 @@ class Canvas(GestureMixin, QGraphicsView):
             F = np.concatenate([np.column_stack([a, a + 1, a + g + 1]),
                                 np.column_stack([a, a + g + 1, a + g])])
             W = np.asarray(field.evaluate(V), dtype=np.float64)
-        Vd = self._lbs_vertices(d, V, W)
+        Vd = self._lbs_vertices(V, W)
         if show_w:
             self.field_item.set_mesh(Vd, F, W[:, self.selected])
         if show_m and mesh is not None:

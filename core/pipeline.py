@@ -144,7 +144,7 @@ def deform(doc, rig: Rig, *, mode: str | None = None, deformer: Deformer | None 
     d = deformer or build_from_rig(doc, rig)
     T = rig.transforms()
     if rig.engine != "ours":
-        X = baselines.run(rig.engine, d.rest, d.offsets, d.field, T)
+        X = baselines.run(rig.engine, d.rest, d.field, T)
     else:
         mode = mode or rig.solve
         X = d.solve(T, mode)

@@ -37,7 +37,7 @@ def _linear_part(field, T, pts, jacobian: bool) -> np.ndarray:
     return np.stack(cols, axis=-1)  # (q,2,2): column = d/dx_axis
 
 
-def run(engine: str, rest: np.ndarray, offsets: np.ndarray, field, T: np.ndarray) -> np.ndarray:
+def run(engine: str, rest: np.ndarray, field, T: np.ndarray) -> np.ndarray:
     """Deformed control points (S,4,2) by baseline ``engine``."""
     if engine not in ENGINES:
         raise SolverError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")

@@ -220,7 +220,7 @@ class Topology:
             bad = int(np.flatnonzero(n_boundary > 2)[0])
             raise ObjError(f"non-manifold vertex {bad}: it has {n_boundary[bad]} boundary edges "
                            "(two surface sheets touch there)")
-        _check_single_fans(n, fv, face_of_corner, next_corner, order, first, two)
+        _check_single_fans(n, fv, next_corner, order, first, two)
 
         vertex_class = np.zeros(n, dtype=np.int8)
         vertex_class[n_boundary == 2] = cls.BOUNDARY
@@ -252,7 +252,7 @@ class Topology:
         return self._cache[key]
 
 
-def _check_single_fans(n, fv, face_of_corner, next_corner, order, first, two) -> None:
+def _check_single_fans(n, fv, next_corner, order, first, two) -> None:
     """Raise ``ObjError`` when the faces around a vertex form more than one fan.
 
     Corners (face, vertex) are linked when their faces share an edge at that vertex; a manifold

@@ -71,13 +71,13 @@ def test_fit_beats_the_naive_baselines_on_the_clam(paper_dir):
     T = rig.transforms()
     target = d.operator.lbs_target(T, samples=200)
     ours = compare.parametric_l2(d.solve(T), target)
-    four = compare.parametric_l2(baselines.run("fourcontrols", d.rest, d.offsets, d.field, T), target)
-    two = compare.parametric_l2(baselines.run("twoendpoints", d.rest, d.offsets, d.field, T), target)
+    four = compare.parametric_l2(baselines.run("fourcontrols", d.rest, d.field, T), target)
+    two = compare.parametric_l2(baselines.run("twoendpoints", d.rest, d.field, T), target)
     print(f"RMS distance to the LBS target: ours {ours:.3f}, four controls {four:.3f}, "
           f"two endpoints {two:.3f}")
     assert ours < four and ours < two
     assert d.operator.energy(d.solve(T), T) < d.operator.energy(
-        baselines.run("fourcontrols", d.rest, d.offsets, d.field, T), T)
+        baselines.run("fourcontrols", d.rest, d.field, T), T)
 
 
 def test_reference_baseline_rig_replays(paper_dir):

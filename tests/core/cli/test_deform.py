@@ -9,7 +9,7 @@ import pytest
 from splineskin.app import launch
 from splineskin.core import rig as rigmod
 from splineskin.core.cli.main import main
-from splineskin.core.geometry import affine, bezier, compare
+from splineskin.core.geometry import affine, compare
 from splineskin.core.svg import document as svgdoc
 
 

@@ -152,8 +152,8 @@ def test_energy_ordering_flexible_regular_naive(art):
     T = random_transforms(len(field.handles), seed=11, scale=0.7, shift=20)
     e_flex = op.solve_flexible(T).energy
     e_reg = op.energy(op.solve(T), T)
-    e_four = op.energy(baselines.run("fourcontrols", rest, offsets, field, T), T)
-    e_two = op.energy(baselines.run("twoendpoints", rest, offsets, field, T), T)
+    e_four = op.energy(baselines.run("fourcontrols", rest, field, T), T)
+    e_two = op.energy(baselines.run("twoendpoints", rest, field, T), T)
     assert e_flex <= e_reg <= min(e_four, e_two)
 
 
