@@ -5,6 +5,7 @@ import numpy as np
 
 from splineskin.core.geometry import bezier
 from splineskin.core.skin2d.joints import Joint
+from splineskin.core.weights.fields import compute_weights
 
 IDENTITY = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
@@ -88,3 +89,13 @@ def tangents(X: np.ndarray, offsets, closed):
             P = X[a + (j - 1) % n]
             Q = X[a + j]
             yield i, j, P[3] - P[2], Q[1] - Q[0], P[3], Q[0]
+
+
+def field_for(kind, rest, k=4, seed=0):
+    """A weight field of ``kind`` for rest curves ``rest`` (harmonic: a cage around them)."""
+    if kind == "harmonic":  # the handles must be a simple cage around the art
+        lo, hi = rest.reshape(-1, 2).min(0) - 20, rest.reshape(-1, 2).max(0) + 20
+        H = np.array([lo, [hi[0], lo[1]], hi, [lo[0], hi[1]]])[:k]
+    else:
+        H = handles_for(rest, k, seed)
+    return compute_weights(kind, H, rest.reshape(-1, 2), vertex_budget=800)

@@ -1,4 +1,5 @@
-"""The spline-skinning solver: properties first (identity, affine, constraints), then energies."""
+"""The spline-skinning solver (constraints + operator): properties first (identity, affine,
+constraints), then energies. The flexible solve: test_flexible.py."""
 from __future__ import annotations
 
 import numpy as np
@@ -16,6 +17,7 @@ from tests.core.skin2d.solver_cases import (
     all_joints,
     circle_spline,
     drawing,
+    field_for,
     handles_for,
     random_transforms,
     square_spline,
@@ -23,15 +25,6 @@ from tests.core.skin2d.solver_cases import (
 )
 
 KINDS = ["free", "C0", "C1", "G1", "A"]
-
-
-def field_for(kind, rest, k=4, seed=0):
-    if kind == "harmonic":  # the handles must be a simple cage around the art
-        lo, hi = rest.reshape(-1, 2).min(0) - 20, rest.reshape(-1, 2).max(0) + 20
-        H = np.array([lo, [hi[0], lo[1]], hi, [lo[0], hi[1]]])[:k]
-    else:
-        H = handles_for(rest, k, seed)
-    return compute_weights(kind, H, rest.reshape(-1, 2), vertex_budget=800)
 
 
 @pytest.fixture(scope="module")
@@ -117,32 +110,6 @@ def test_constraints_hold_after_a_solve(art, kind):
                     c = a + j if j < b - a else b - 1
                     idx = 0 if j < b - a else 3
                     assert np.abs(X[c, idx] - rest[c, idx]).max() <= 1e-9
-
-
-def test_flexible_lengths_actually_change_and_lower_the_energy(art):
-    rest, offsets, closed = art
-    field = field_for("shepard", rest)
-    op = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "G1"), field)
-    T = random_transforms(len(field.handles), seed=5, scale=0.8, shift=30)
-    reg = op.solve(T)
-    res = op.solve_flexible(T)
-    assert res.converged
-    assert res.energy < res.energy_regular
-    assert np.isclose(res.energy, op.energy(res.points, T), rtol=1e-6, atol=1e-12)
-    assert np.isclose(res.energy_regular, op.energy(reg, T), rtol=1e-6, atol=1e-12)
-    assert np.abs(res.points - reg).max() > 1e-3   # the extra freedom is used
-
-
-def test_flexible_depends_only_on_the_current_transforms(art):
-    rest, offsets, closed = art
-    field = field_for("bbw", rest)
-    op = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "G1"), field)
-    T = random_transforms(len(field.handles), seed=7, scale=0.6, shift=25)
-    direct = op.solve_flexible(T).points
-    for seed in (8, 9):  # two different drag histories before reaching T
-        for step in np.linspace(0, 1, 4):
-            op.solve_flexible(IDENTITY + step * (random_transforms(len(field.handles), seed) - IDENTITY))
-        np.testing.assert_array_equal(op.solve_flexible(T).points, direct)
 
 
 def test_energy_ordering_flexible_regular_naive(art):
@@ -244,17 +211,6 @@ def test_pinned_open_ends_stay():
         np.testing.assert_allclose(X[0, 0], rest[0, 0], atol=1e-9)
         np.testing.assert_allclose(X[-1, 3], rest[-1, 3], atol=1e-9)
         assert np.abs(X - rest).max() > 1.0       # the rest of it did move
-
-
-def test_square_corners_keep_their_angle_in_flexible():
-    rest = square_spline()
-    field = compute_weights("shepard", np.array([[0.0, 0.0], [40.0, 40.0]]), rest.reshape(-1, 2))
-    op = skinning.precompute(rest, [0, 4], [True], [[Joint("A")] * 4], field)
-    T = np.tile(IDENTITY, (2, 1, 1))
-    T[1] = [[1.2, 0.3, 10.0], [-0.2, 0.9, 5.0]]
-    X = op.solve_flexible(T).points
-    for (_s, _j, u, v, _p, _q) in tangents(X, [0, 4], [True]):
-        assert abs(u @ v) <= 1e-6 * np.linalg.norm(u) * np.linalg.norm(v)
 
 
 def test_bad_inputs():
