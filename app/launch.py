@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from splineskin.app.main import parse_size  # no Qt at import: Qt loads in run_editor
+from splineskin.app.main import parse_size, run_editor  # no Qt at import: Qt loads in run_editor
 from splineskin.core.cli.main import SUBCOMMANDS, build_parser, main as headless_main, run_reporting
 
 
@@ -41,14 +41,13 @@ def _editor_parser() -> argparse.ArgumentParser:
 
 
 def _bench_gui(args) -> int:
-    from splineskin.app.bench_gui import run  # Qt is imported only on this path
+    # Lazy on purpose: bench_gui imports Qt at its top, and the headless path must not load it.
+    from splineskin.app.bench_gui import run
 
     return run(args)
 
 
 def _editor(args) -> int:
-    from splineskin.app.main import run_editor  # Qt is imported only on this path
-
     return run_editor(file=args.file, rig=args.rig, screenshot=args.screenshot, size=args.size)
 
 
