@@ -28,7 +28,8 @@ from PySide6.QtWidgets import QGraphicsItem, QGraphicsRectItem, QGraphicsScene, 
 from PySide6.QtSvg import QSvgRenderer
 from PySide6.QtSvgWidgets import QGraphicsSvgItem
 
-from splineskin.app.document import EditorDocument, decompose
+from splineskin.app.document import EditorDocument
+from splineskin.app.values import decompose
 from splineskin.app.gestures import NEAR_PX, ROTATE_RAD_PER_PX, SCALE_LOG_PER_PX, GestureMixin
 from splineskin.app.items import (HANDLE_RADIUS, KNOB_RADIUS, ControlPolygonItem, CurveErrorItem,
                        HandleItem, JointBadgesItem, MeshFieldItem, PathBuilder, RingItem,
@@ -341,7 +342,7 @@ class Canvas(GestureMixin, QGraphicsView):
             self.errors_item.set_errors(doc.points, errors, scale)
         self._refresh_field(d)
 
-    def _lbs_vertices(self, d, V: np.ndarray, W: np.ndarray) -> np.ndarray:
+    def _lbs_vertices(self, V: np.ndarray, W: np.ndarray) -> np.ndarray:
         """Mesh vertices moved by LBS with the current transforms (so overlays follow the art)."""
         T = self.doc.transforms
         Vh = np.column_stack([V, np.ones(len(V))])
@@ -371,7 +372,7 @@ class Canvas(GestureMixin, QGraphicsView):
             F = np.concatenate([np.column_stack([a, a + 1, a + g + 1]),
                                 np.column_stack([a, a + g + 1, a + g])])
             W = np.asarray(field.evaluate(V), dtype=np.float64)
-        Vd = self._lbs_vertices(d, V, W)
+        Vd = self._lbs_vertices(V, W)
         if show_w:
             self.field_item.set_mesh(Vd, F, W[:, self.selected])
         if show_m and mesh is not None:

@@ -12,8 +12,17 @@ from __future__ import annotations
 import argparse
 import sys
 
-from splineskin.core.cli.main import SUBCOMMANDS, main as headless_main
-from splineskin.core.errors import SplineSkinError
+from splineskin.app.main import parse_size, run_editor  # no Qt at import: Qt loads in run_editor
+from splineskin.core.cli.main import SUBCOMMANDS, build_parser, main as headless_main, run_reporting
+
+
+def _size(text: str) -> str:
+    """``--size``: checked while parsing, so a bad value is an argparse error (exit 2)."""
+    try:
+        parse_size(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+    return text
 
 
 def _editor_parser() -> argparse.ArgumentParser:
@@ -26,43 +35,31 @@ def _editor_parser() -> argparse.ArgumentParser:
     parser.add_argument("--rig", help="rig (*.skin.json or reference *-deformation.json) to load")
     parser.add_argument("--screenshot", metavar="OUT.png",
                         help="open offscreen, fit the drawing, save a screenshot of the window, exit")
-    parser.add_argument("--size", default="1280x800", help="window size for --screenshot (WxH)")
+    parser.add_argument("--size", default="1280x800", type=_size,
+                        help="window size for --screenshot (WxH)")
     return parser
 
 
-def _bench_gui(argv: list[str]) -> int:
-    """``splineskin bench FILE --gui``: core's bench arguments, timed in the real editor."""
-    from splineskin.core.cli.main import build_parser
+def _bench_gui(args) -> int:
+    # Lazy on purpose: bench_gui imports Qt at its top, and the headless path must not load it.
+    from splineskin.app.bench_gui import run
 
-    args = build_parser().parse_args(argv)
-    try:
-        from splineskin.app.bench_gui import run
+    return run(args)
 
-        return run(args)
-    except SplineSkinError as err:
-        print(f"splineskin: error: {err}", file=sys.stderr)
-        return 2
+
+def _editor(args) -> int:
+    return run_editor(file=args.file, rig=args.rig, screenshot=args.screenshot, size=args.size)
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``splineskin`` with ``argv`` (default ``sys.argv[1:]``) and return the exit code."""
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv and argv[0] == "bench" and "--gui" in argv:
-        return _bench_gui(argv)
+        # ``splineskin bench FILE --gui``: core's bench arguments, timed in the real editor.
+        return run_reporting(_bench_gui, build_parser().parse_args(argv))
     if argv and (argv[0] in SUBCOMMANDS or argv[0] in ("-h", "--help")):
         return headless_main(argv)
-    args = _editor_parser().parse_args(argv)
-    try:
-        from splineskin.app.main import run_editor  # Qt is imported only on this path
-
-        return run_editor(file=args.file, rig=args.rig, screenshot=args.screenshot,
-                          size=args.size)
-    except SplineSkinError as err:
-        print(f"splineskin: error: {err}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("splineskin: interrupted", file=sys.stderr)
-        return 130
+    return run_reporting(_editor, _editor_parser().parse_args(argv), capture_warnings=False)
 
 
 if __name__ == "__main__":  # pragma: no cover

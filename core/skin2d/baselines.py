@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from splineskin.core.errors import SolverError
+
 ENGINES = ("fourcontrols", "twoendpoints", "jacobian")
 
 
@@ -35,10 +37,10 @@ def _linear_part(field, T, pts, jacobian: bool) -> np.ndarray:
     return np.stack(cols, axis=-1)  # (q,2,2): column = d/dx_axis
 
 
-def run(engine: str, rest: np.ndarray, offsets: np.ndarray, field, T: np.ndarray) -> np.ndarray:
+def run(engine: str, rest: np.ndarray, field, T: np.ndarray) -> np.ndarray:
     """Deformed control points (S,4,2) by baseline ``engine``."""
     if engine not in ENGINES:
-        raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
+        raise SolverError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
     T = np.asarray(T, dtype=np.float64)
     S = len(rest)
     if engine == "fourcontrols":
