@@ -14,5 +14,5 @@ def test_bench_gui_json(qapp, capsys):
     args = Namespace(file=str(SAMPLES / "shell.svg"), handles=3, weights="shepard", json=True)
     assert bench_gui.run(args) == 0
     out = json.loads(capsys.readouterr().out)
-    assert out["handles"] == 3 and out["weights"] == "shepard" and out["curves"] == 53
+    assert out["handles"] == 3 and out["weights"] == "shepard" and out["curves"] == 53 + 4  # the art and the caption's box
     assert out["moves"] == 60 and out["drag_event_ms"] > 0 and out["solve_ms"] > 0
