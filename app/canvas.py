@@ -33,7 +33,8 @@ from splineskin.app.gestures import NEAR_PX, ROTATE_RAD_PER_PX, SCALE_LOG_PER_PX
 from splineskin.app.items import (HANDLE_RADIUS, KNOB_RADIUS, ControlPolygonItem, CurveErrorItem,
                        HandleItem, JointBadgesItem, MeshFieldItem, PathBuilder, RingItem,
                        cosmetic_pen, make_art_item, polyline_path, static_backdrop_svg)
-from splineskin.app.paint import GradientResolver, make_paint, qtransform
+from splineskin.app.paint import make_paint, qtransform
+from splineskin.core.svg.paint import GradientResolver
 from splineskin.core.errors import SplineSkinError
 
 OVERLAYS = ("control", "lbs", "weights", "mesh", "errors")

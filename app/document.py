@@ -325,8 +325,9 @@ class EditorDocument(QObject):
         if self.source is None or self.is_identity():
             return False
         from splineskin.core.svg import document as svgdoc
+        from splineskin.core.svg import writer as svgwriter
         joints = self.current_joints()
-        data = svgdoc.save(self.source, self.per_spline())
+        data = svgwriter.save(self.source, self.per_spline())
         new = svgdoc.load(data, name=self.source.name)
         new_o = np.asarray(new.spline_offsets())
         if len(new_o) != len(self.offsets) or not np.array_equal(new_o, self.offsets):

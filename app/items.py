@@ -16,8 +16,7 @@ import math
 
 import numpy as np
 from PySide6.QtCore import QByteArray, QDataStream, QLineF, QPointF, QRectF, Qt
-from PySide6.QtGui import (QBrush, QColor, QFont, QPainter, QPainterPath, QPen, QPolygonF,
-                           QTransform)
+from PySide6.QtGui import QBrush, QColor, QFont, QPainter, QPainterPath, QPen, QPolygonF
 from PySide6.QtWidgets import QGraphicsItem, QGraphicsPathItem
 
 _REC = np.dtype([("t", ">i4"), ("x", ">f8"), ("y", ">f8")])
@@ -436,11 +435,6 @@ class CurveErrorItem(QGraphicsItem):
         for pen, path in self._paths:
             painter.setPen(pen)
             painter.drawPath(path)
-
-
-def viewbox_qtransform(T: np.ndarray) -> QTransform:
-    from splineskin.app.paint import qtransform
-    return qtransform(T)
 
 
 #: Drawable SVG content the solver does not deform (drawn as a static backdrop).

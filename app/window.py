@@ -520,7 +520,7 @@ class MainWindow(QMainWindow):
 
     def export_svg(self, path) -> bool:
         """Write the deformed drawing; asks before overwriting the input file."""
-        from splineskin.core.svg import document as svgdoc
+        from splineskin.core.svg import writer as svgwriter
         d = self.doc
         p = Path(path)
         allow = False
@@ -533,7 +533,7 @@ class MainWindow(QMainWindow):
                 return False
             allow = True
         try:
-            svgdoc.export(d.source, d.per_spline(), str(p), allow_overwrite_input=allow)
+            svgwriter.export(d.source, d.per_spline(), str(p), allow_overwrite_input=allow)
         except (SplineSkinError, OSError) as err:
             self.report("error", str(err))
             return False

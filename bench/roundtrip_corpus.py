@@ -31,6 +31,7 @@ import numpy as np
 os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
 
 from splineskin.core.svg import document as svgdoc  # noqa: E402
+from splineskin.core.svg import writer as svgwriter  # noqa: E402
 from splineskin.core.errors import SvgError  # noqa: E402
 
 DEFAULT_ROOTS = ["/usr/share", "/usr/lib/python3", "/root/.rustup", "/usr/local/share",
@@ -92,8 +93,8 @@ def check(path: Path, tmp: Path) -> dict:
         return row
     row["curves"] = doc.curve_count()
     try:
-        ident = svgdoc.save(doc, doc.rest_points())
-        moved = svgdoc.save(doc, doc.rest_points() + 1e-7)
+        ident = svgwriter.save(doc, doc.rest_points())
+        moved = svgwriter.save(doc, doc.rest_points() + 1e-7)
     except SvgError as err:
         row["status"], row["detail"] = "rejected", f"save: {err}"
         return row

@@ -81,7 +81,7 @@ def check_source(doc, rig) -> None:
 
 def cmd_deform(args) -> int:
     from splineskin.core import pipeline
-    from splineskin.core.svg import document as svgdoc
+    from splineskin.core.svg import writer as svgwriter
 
     doc, rig = load_drawing(args.input, args.rig)
     out = os.path.abspath(args.output)
@@ -91,7 +91,7 @@ def cmd_deform(args) -> int:
         raise SvgError(f"refusing to overwrite the input file {args.input}; "
                        "pass --force or choose another -o")
     if rig is None:
-        svgdoc.export(doc, doc.rest_points(), out, allow_overwrite_input=args.force)
+        svgwriter.export(doc, doc.rest_points(), out, allow_overwrite_input=args.force)
         print(f"wrote {args.output} (identity round trip, {len(doc.rest_points())} curves)")
         return 0
     check_source(doc, rig)
@@ -123,7 +123,7 @@ def cmd_deform(args) -> int:
     else:
         per_spline = pipeline.deform(doc, rig, deformer=d)
         note = ""
-    svgdoc.export(doc, per_spline, out, allow_overwrite_input=args.force)
+    svgwriter.export(doc, per_spline, out, allow_overwrite_input=args.force)
     dt = time.perf_counter() - t0
     print(f"wrote {args.output} ({d.n_curves} curves, {len(rig.handles)} handles, "
           f"{rig.weight_kind}, {rig.solve}, {dt:.2f} s{note})")

@@ -108,6 +108,12 @@ def max_scale(T: np.ndarray) -> float:
     return float(np.linalg.norm(np.asarray(T, dtype=np.float64)[:, :2], 2))
 
 
+def mean_scale(T: np.ndarray) -> float:
+    """Mean linear scale √|det| of ``T`` (2,3) (how much it grows a length on average);
+    1 for a singular map, so that a stroke width never collapses to zero."""
+    return math.sqrt(abs(determinant(T))) or 1.0
+
+
 def from_abcdef(m) -> np.ndarray:
     """SVG/rig order ``(a, b, c, d, e, f)`` → (2,3) ``[[a, c, e], [b, d, f]]``."""
     a, b, c, d, e, f = (float(v) for v in m)

@@ -1,4 +1,4 @@
-"""The SVG document model: load art as cubic splines, write deformed splines back.
+"""The SVG document model and its reader: load art as cubic splines.
 
 :func:`load` turns every drawable geometry element (``path``, ``rect``, ``circle``,
 ``ellipse``, ``line``, ``polyline``, ``polygon``) into splines — one per sub-path, ``(s,4,2)``
@@ -6,14 +6,11 @@ float64 cubic control points in document user coordinates (the element's CTM app
 ancestor ``transform``, nested ``<svg>`` viewports and the element's own ``transform``; the root
 ``viewBox`` mapping is kept apart in :attr:`Document.viewbox_transform`).
 
-:func:`save` / :func:`export` write each spline back into its own element, in the element's
-local coordinates (inverse CTM; cubics are affine-invariant, so this is exact). Writing is a
-byte splice of the original file: only the start tag (and, for a shape turned into a path, the
-end tag) of elements whose control points changed is rewritten, so comments, DOCTYPE,
-whitespace, namespaces and their prefixes, text, gradients, metadata stay byte-for-byte — and
-an identity export is the input file itself.
+:mod:`splineskin.core.svg.writer` writes deformed splines back into the original bytes
+(:func:`~splineskin.core.svg.writer.save`, :func:`~splineskin.core.svg.writer.export`); the
+reader records what it needs for that: each element's byte offsets and its CTM.
 
-Conventions (see also :mod:`core.svgpath`):
+Conventions (see also :mod:`splineskin.core.svg.pathdata`):
 
 - Skipped (not drawn directly): everything inside ``defs``, ``clipPath``, ``mask``,
   ``symbol``, ``marker``, ``pattern``, ``text``, ``foreignObject`` and foreign-namespace
@@ -32,15 +29,11 @@ Example
 >>> doc = load(b'<svg xmlns="http://www.w3.org/2000/svg"><path d="M0 0 L3 0"/></svg>')
 >>> doc.rest_points().shape, doc.closed_flags().tolist()
 ((1, 4, 2), [False])
->>> save(doc, doc.rest_points()) == doc.source
-True
 """
 from __future__ import annotations
 
 import hashlib
 import math
-import os
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -48,36 +41,25 @@ from xml.etree import ElementTree as ET
 import numpy as np
 
 from splineskin.core.geometry import affine, bezier
-from splineskin.core.svg import pathdata as svgpath
+from splineskin.core.svg import pathdata
 from splineskin.core.svg import transform
 from splineskin.core.errors import SvgError
-from splineskin.core.fileio import write_atomic
+from splineskin.core.svg.numbers import parse_length, scan_numbers
 from splineskin.core.svg.style import StyleSheet, compute_style
-from splineskin.core.svg.xmltree import TreeParser, read_input, to_utf8
-
-SVG_NS = "http://www.w3.org/2000/svg"
-XLINK_NS = "http://www.w3.org/1999/xlink"
+from splineskin.core.svg.xmltree import SVG_NS, TreeParser, read_input, split_tag, to_utf8
 
 #: Largest input accepted, in bytes (50 MiB): bigger files are refused with an SvgError.
 MAX_BYTES = 50 * 1024 * 1024
 
 #: Arcs, circles and rounded corners stay this close (user units) to the true ellipse.
-ARC_TOLERANCE = 1e-4
+ARC_TOLERANCE = pathdata.ARC_TOLERANCE
 
 SHAPES = ("path", "rect", "circle", "ellipse", "line", "polyline", "polygon")
 CONTAINERS = ("svg", "g", "a", "switch")
-#: Attributes a shape loses when it is rewritten as a path.
-GEOMETRY_ATTRIBUTES = frozenset({"x", "y", "width", "height", "rx", "ry", "cx", "cy", "r",
-                                 "points", "x1", "y1", "x2", "y2"})
 _NOT_DRAWN = frozenset({"defs", "clipPath", "mask", "symbol", "marker", "pattern", "text",
                         "foreignObject", "style", "script", "title", "desc", "metadata",
                         "linearGradient", "radialGradient", "filter", "font", "font-face",
                         "image", "view", "cursor", "animate", "set"})
-
-_LENGTH_RE = re.compile(r"^\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*"
-                        r"(px|pt|pc|mm|cm|in|em|ex|%)?\s*$")
-_UNITS = {None: 1.0, "px": 1.0, "pt": 96 / 72, "pc": 16.0, "mm": 96 / 25.4, "cm": 96 / 2.54,
-          "in": 96.0, "em": 16.0, "ex": 8.0}
 
 
 @dataclass
@@ -96,7 +78,7 @@ class ElementRef:
     hidden: bool = False
     label: str = ""
     style: dict = field(default_factory=dict, repr=False)
-    subpaths: list = field(default_factory=list, repr=False)  # svgpath.SubPath, local coords
+    subpaths: list = field(default_factory=list, repr=False)  # pathdata.SubPath, local coords
     first_spline: int = 0
     _start: int = field(default=-1, repr=False)   # byte offset of '<' of its start tag
     _end: int = field(default=-1, repr=False)     # byte offset expat reported at its end
@@ -164,49 +146,27 @@ class Document:
 
 # --- reading ----------------------------------------------------------------------------
 
-def _split_tag(tag: str) -> tuple[str, str]:
-    if tag.startswith("{"):
-        uri, local = tag[1:].split("}", 1)
-        return uri, local
-    return "", tag
-
-
 def _length(value: str | None, what: str, label: str, default: float | None,
             percent_of: float) -> float | None:
     """An SVG length in user units (px); ``%`` is relative to ``percent_of``."""
     if value is None or not value.strip():
         return default
-    m = _LENGTH_RE.match(value)
-    if not m:
+    v = parse_length(value, percent_of=percent_of)
+    if v is None:
         raise SvgError(f"bad {what}={value!r} on {label}: expected a number with an optional "
                        "unit (px, pt, pc, mm, cm, in, em, ex, %)")
-    v = float(m.group(1))
     if not math.isfinite(v):
         raise SvgError(f"bad {what}={value!r} on {label}: not a finite number")
-    unit = m.group(2)
-    return v * percent_of / 100.0 if unit == "%" else v * _UNITS[unit]
+    return v
 
 
 def _numbers(text: str | None, what: str, label: str) -> np.ndarray:
-    if text is None:
-        return np.zeros(0)
-    parts = [p for p in re.split(r"[\s,]+", text.strip()) if p]
-    try:
-        vals = np.array([float(p) for p in parts], dtype=np.float64)
-    except ValueError:
-        bad = next(p for p in parts if not _is_float(p))
-        raise SvgError(f"bad {what} on {label}: expected numbers, got {bad!r}") from None
-    if not np.isfinite(vals).all():
+    vals, bad = scan_numbers(text)
+    if bad is not None:
+        raise SvgError(f"bad {what} on {label}: expected numbers, got {bad!r}")
+    if not all(map(math.isfinite, vals)):
         raise SvgError(f"bad {what} on {label}: non-finite number")
-    return vals
-
-
-def _is_float(s: str) -> bool:
-    try:
-        float(s)
-    except ValueError:
-        return False
-    return re.fullmatch(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?", s) is not None
+    return np.array(vals, dtype=np.float64)
 
 
 def _label(local: str, node: ET.Element, index: int) -> str:
@@ -222,7 +182,7 @@ class _Loader:
         self.elements: list[ElementRef] = []
         self.splines: list[Spline] = []
         self.warnings: list[str] = []
-        self.counts = dict.fromkeys(svgpath.SEGMENT_KINDS, 0)
+        self.counts = dict.fromkeys(pathdata.SEGMENT_KINDS, 0)
         self.sheet = StyleSheet()
         self.uses = 0
         self.zero_length = 0
@@ -230,7 +190,7 @@ class _Loader:
 
     def collect_styles(self) -> None:
         for node in self.root.iter():
-            ns, local = _split_tag(node.tag) if isinstance(node.tag, str) else ("", "")
+            ns, local = split_tag(node.tag)
             if local == "style" and ns in (SVG_NS, "") and (node.get("type") or "text/css") \
                     .strip().lower() == "text/css":
                 self.sheet.add_css("".join(node.itertext()))
@@ -241,7 +201,7 @@ class _Loader:
 
     def walk(self, node: ET.Element, ctm: np.ndarray, parent_style: dict | None,
              hidden: bool, is_root: bool = False) -> None:
-        ns, local = _split_tag(node.tag)
+        ns, local = split_tag(node.tag)
         if ns not in (SVG_NS, "") or local in _NOT_DRAWN:
             return
         if local == "use":
@@ -285,30 +245,30 @@ class _Loader:
             return _length(node.get(attr), attr, label, default, ref)
 
         if local == "path":
-            parsed = svgpath.parse_path(node.get("d"), element=label, tolerance=tol)
+            parsed = pathdata.parse_path(node.get("d"), element=label, tolerance=tol)
             subs, counts = parsed.subpaths, parsed.segments
             self.zero_length += parsed.zero_length
         elif local == "rect":
             rx = L("rx", pw, None)
             ry = L("ry", ph, None)
-            subs, counts = svgpath.rect_subpaths(L("x", pw), L("y", ph), L("width", pw),
+            subs, counts = pathdata.rect_subpaths(L("x", pw), L("y", ph), L("width", pw),
                                                  L("height", ph), rx, ry, tol)
         elif local == "circle":
             r = L("r", pd)
-            subs, counts = svgpath.ellipse_subpaths(L("cx", pw), L("cy", ph), r, r, tol)
+            subs, counts = pathdata.ellipse_subpaths(L("cx", pw), L("cy", ph), r, r, tol)
         elif local == "ellipse":
-            subs, counts = svgpath.ellipse_subpaths(L("cx", pw), L("cy", ph), L("rx", pw),
+            subs, counts = pathdata.ellipse_subpaths(L("cx", pw), L("cy", ph), L("rx", pw),
                                                     L("ry", ph), tol)
         elif local == "line":
             pts = np.array([[L("x1", pw), L("y1", ph)], [L("x2", pw), L("y2", ph)]])
-            subs, counts = svgpath.poly_subpaths(pts, closed=False)
+            subs, counts = pathdata.poly_subpaths(pts, closed=False)
         else:  # polyline / polygon
             vals = _numbers(node.get("points"), "points", label)
             if len(vals) % 2:
                 self.warnings.append(f"{label}: odd number of coordinates in points, "
                                      "the last one is ignored")
                 vals = vals[:-1]
-            subs, counts = svgpath.poly_subpaths(vals.reshape(-1, 2), closed=local == "polygon")
+            subs, counts = pathdata.poly_subpaths(vals.reshape(-1, 2), closed=local == "polygon")
         if not subs:
             return
         for k, v in counts.items():
@@ -377,7 +337,7 @@ def load(path_or_bytes, name: str | None = None) -> Document:
     data = to_utf8(data)
     parser = TreeParser(data, label)
     root = parser.parse()
-    ns, local = _split_tag(root.tag)
+    ns, local = split_tag(root.tag)
     if local != "svg" or ns not in (SVG_NS, ""):
         raise SvgError(f"{label}: not an SVG document (the root element is <{local}>"
                        f"{' in namespace ' + ns if ns else ''})")
@@ -408,210 +368,3 @@ def load(path_or_bytes, name: str | None = None) -> Document:
         width=float(w), height=float(h), warnings=loader.warnings,
         segment_counts=loader.counts, sha256=hashlib.sha256(source).hexdigest(), name=label,
         source=data, path=path, root=root, stylesheet=loader.sheet)
-
-
-# --- writing ----------------------------------------------------------------------------
-
-_ATTR_RE = re.compile(rb"""(\s+)([^\s=/>]+)(\s*=\s*)("[^"]*"|'[^']*')""")
-_NAME_RE = re.compile(rb"<([^\s/>]+)")
-
-
-def _tag_end(src: bytes, start: int) -> int:
-    """Offset just past the '>' of the start tag beginning at ``start`` (quote-aware)."""
-    quote = None
-    i = start
-    n = len(src)
-    while i < n:
-        c = src[i]
-        if quote is not None:
-            if c == quote:
-                quote = None
-        elif c in (0x22, 0x27):
-            quote = c
-        elif c == 0x3E:
-            return i + 1
-        i += 1
-    raise SvgError("cannot locate an element's start tag in the source")
-
-
-def _per_spline(doc: Document, control_points) -> list[np.ndarray]:
-    n = len(doc.splines)
-    if isinstance(control_points, np.ndarray) or not isinstance(control_points, (list, tuple)):
-        X = np.asarray(control_points, dtype=np.float64)
-        S = doc.curve_count()
-        if X.shape != (S, 4, 2):
-            raise ValueError(f"control_points must be ({S},4,2) or a list of {n} (s_i,4,2) "
-                             f"arrays, got an array of shape {X.shape}")
-        off = doc.spline_offsets()
-        out = [X[off[i]:off[i + 1]] for i in range(n)]
-    else:
-        if len(control_points) != n:
-            raise ValueError(f"control_points must list {n} per-spline arrays, "
-                             f"got {len(control_points)}")
-        out = []
-        for i, P in enumerate(control_points):
-            P = np.asarray(P, dtype=np.float64)
-            if P.ndim != 3 or P.shape[1:] != (4, 2) or len(P) == 0:
-                raise ValueError(f"control_points[{i}] must be (s,4,2) with s >= 1, "
-                                 f"got {P.shape}")
-            out.append(P)
-    for i, P in enumerate(out):
-        if not np.isfinite(P).all():
-            raise ValueError(f"control_points of spline {i} contain NaN or infinity")
-    return out
-
-
-def _inline_tag_rules(doc: Document, ref: ElementRef, old_style: bytes | None) -> str | None:
-    """When a shape becomes a path, rules selected by its old tag name would stop (and
-    ``path`` rules start) applying: write the old matching rules into ``style`` instead."""
-    sheet = doc.stylesheet
-    if sheet is None or not any(r.tag in (ref.tag, "path") for r in sheet.rules):
-        return None
-    normal, _ = sheet.matching(ref.tag, ref.node.get("class"), ref.node.get("id"))
-    if not normal:
-        return None
-    decls = "; ".join(f"{k}: {v}" for k, v in normal.items())
-    if old_style:
-        return decls + "; " + old_style.decode("utf-8")
-    return decls
-
-
-def _rewrite_element(doc: Document, ref: ElementRef, d: str) -> list[tuple[int, int, bytes]]:
-    src = doc.source
-    start = ref._start
-    if start < 0 or src[start:start + 1] != b"<":
-        raise SvgError(f"{doc.name}: cannot locate {ref.label} in the source")
-    end = _tag_end(src, start)
-    tag_text = src[start:end]
-    raw_name = _NAME_RE.match(tag_text).group(1)
-    to_path = ref.tag != "path"
-    if to_path:
-        prefix = raw_name.rsplit(b":", 1)[0] + b":" if b":" in raw_name else b""
-        new_name = prefix + b"path"
-    else:
-        new_name = raw_name
-    body_start = 1 + len(raw_name)
-    attrs = list(_ATTR_RE.finditer(tag_text, body_start))
-    tail_start = attrs[-1].end() if attrs else body_start
-    pieces = [b"<" + new_name]
-    wrote_d = False
-    style_value = None
-    new_style = None
-    if to_path:
-        for m in attrs:
-            if m.group(2) == b"style":
-                style_value = m.group(4)[1:-1]
-        new_style = _inline_tag_rules(doc, ref, style_value)
-    for m in attrs:
-        attr = m.group(2)
-        if to_path and attr.decode("utf-8", "replace") in GEOMETRY_ATTRIBUTES:
-            continue
-        if attr == b"d":
-            pieces.append(m.group(1) + b"d" + m.group(3) + b'"' + d.encode("ascii") + b'"')
-            wrote_d = True
-        elif attr == b"style" and new_style is not None:
-            q = m.group(4)[:1]
-            val = new_style.encode("utf-8")
-            if q == b'"':
-                val = val.replace(b'"', b"&quot;")
-            else:
-                val = val.replace(b"'", b"&apos;")
-            pieces.append(m.group(1) + b"style" + m.group(3) + q + val + q)
-            new_style = None
-        else:
-            pieces.append(m.group(0))
-    if new_style is not None:
-        pieces.append(b' style="' + new_style.encode("utf-8").replace(b'"', b"&quot;") + b'"')
-    if not wrote_d:
-        pieces.append(b' d="' + d.encode("ascii") + b'"')
-    pieces.append(tag_text[tail_start:])
-    edits = [(start, end, b"".join(pieces))]
-    self_closing = tag_text.rstrip(b">").rstrip().endswith(b"/")
-    if to_path and not self_closing:
-        e0 = ref._end
-        if e0 < 0 or src[e0:e0 + 2] != b"</":
-            raise SvgError(f"{doc.name}: cannot locate the end tag of {ref.label}")
-        e1 = src.index(b">", e0) + 1
-        edits.append((e0, e1, b"</" + new_name + b">"))
-    return edits
-
-
-def save(document: Document, control_points) -> bytes:
-    """The SVG bytes of ``document`` with its splines replaced by ``control_points``.
-
-    Parameters
-    ----------
-    document : Document
-    control_points : (S,4,2) array or list of (s_i,4,2) arrays
-        New control points in document user coordinates, all splines concatenated in
-        document order, or one array per spline; per-spline curve counts may differ from
-        the loaded ones (adaptive refinement splits curves).
-
-    Returns
-    -------
-    bytes
-        The original file with only changed elements rewritten (as ``path`` with new ``d``;
-        shapes drop their geometry attributes, keep everything else). Unchanged input gives
-        the input bytes exactly.
-
-    Raises
-    ------
-    ValueError
-        Wrong shapes or non-finite values.
-    SvgError
-        A changed element has a singular CTM.
-    """
-    per = _per_spline(document, control_points)
-    edits: list[tuple[int, int, bytes]] = []
-    for ref in document.elements:
-        first, count = ref.first_spline, len(ref.subpaths)
-        idx = range(first, first + count)
-        if all(per[i].shape == document.splines[i].points.shape
-               and np.array_equal(per[i], document.splines[i].points) for i in idx):
-            continue
-        if affine.is_singular(ref.ctm):
-            raise SvgError(f"cannot write {ref.label} of {document.name}: its transform is "
-                           f"singular (det={affine.determinant(ref.ctm):g}), so deformed "
-                           "points have no local coordinates")
-        inv = affine.invert(ref.ctm)
-        subs = [(affine.apply(inv, per[i]), document.splines[i].closepath) for i in idx]
-        d = svgpath.format_path(subs)
-        edits.extend(_rewrite_element(document, ref, d))
-    if not edits:
-        return document.source
-    edits.sort()
-    out = []
-    pos = 0
-    src = document.source
-    for a, b_, text in edits:
-        out.append(src[pos:a])
-        out.append(text)
-        pos = b_
-    out.append(src[pos:])
-    return b"".join(out)
-
-
-def export(document: Document, control_points, path, *, allow_overwrite_input: bool = False
-           ) -> None:
-    """:func:`save` and write the result to ``path`` atomically (:func:`core.fileio.write_atomic`).
-
-    The input file is never overwritten unless ``path`` is it and ``allow_overwrite_input``
-    is True (otherwise ``SvgError("refusing to overwrite the input ...")``). Write failures
-    become ``SvgError``.
-    """
-    path = Path(path)
-    src = document.path
-    if src is not None and not allow_overwrite_input:
-        same = False
-        try:
-            same = path.exists() and os.path.samefile(path, src)
-        except OSError:
-            same = path.resolve() == src.resolve()
-        if same:
-            raise SvgError(f"refusing to overwrite the input {src} (choose another output "
-                           "file, or pass allow_overwrite_input=True)")
-    data = save(document, control_points)
-    try:
-        write_atomic(path, data)
-    except OSError as err:
-        raise SvgError(f"cannot write {path}: {err.strerror or err}") from None

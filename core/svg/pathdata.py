@@ -36,7 +36,7 @@ import numpy as np
 
 from splineskin.core.geometry import bezier
 from splineskin.core.errors import SvgError
-from splineskin.core.svg.transform import format_number
+from splineskin.core.svg.numbers import format_number
 
 #: Default largest distance (local units) between an arc and its cubic approximation.
 ARC_TOLERANCE = 1e-4

@@ -17,8 +17,22 @@ from xml.parsers import expat
 
 from splineskin.core.errors import SvgError
 
+SVG_NS = "http://www.w3.org/2000/svg"
+XLINK_NS = "http://www.w3.org/1999/xlink"
+
 _MAX_ENTITY_CHARS = 1024
 _MAX_ENTITIES = 256
+
+
+def split_tag(tag) -> tuple[str, str]:
+    """ElementTree tag ``"{uri}local"`` → ``(uri, local)``; ``("", "")`` for comments and
+    processing instructions (whose tag is not a string)."""
+    if not isinstance(tag, str):
+        return "", ""
+    if tag.startswith("{"):
+        uri, local = tag[1:].split("}", 1)
+        return uri, local
+    return "", tag
 
 
 def read_input(path_or_bytes, name: str | None, max_bytes: int) -> tuple[bytes, str, Path | None]:

@@ -1,4 +1,4 @@
-"""app.style and app.items: SVG paint → Qt, paths built from control points."""
+"""app.paint and app.items: core paint values → Qt, paths built from control points."""
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
@@ -8,29 +8,10 @@ import pytest
 from PySide6.QtGui import QColor, QPainterPath
 
 from splineskin.app.items import PathBuilder, polyline_path
-from splineskin.app.paint import GradientResolver, make_paint, parse_color, parse_length
+from splineskin.app.paint import make_paint
+from splineskin.core.svg.paint import GradientResolver
 
 I = np.array([[1.0, 0, 0], [0, 1.0, 0]])
-
-
-@pytest.mark.parametrize("text, rgba", [
-    ("red", (255, 0, 0, 255)),             # SVG named colour
-    ("#0f0", (0, 255, 0, 255)),            # short hex
-    ("#11223380", (17, 34, 51, 128)),      # SVG2 #rrggbbaa (Qt alone would read #aarrggbb)
-    ("rgb(10, 20, 30)", (10, 20, 30, 255)),
-    ("rgb(100%, 0%, 50%)", (255, 0, 128, 255)),
-    ("rgba(0,0,255,0.5)", (0, 0, 255, 128)),
-])
-def test_parse_color(qapp, text, rgba):
-    c = parse_color(text)
-    assert (c.red(), c.green(), c.blue()) == rgba[:3]
-    assert abs(c.alpha() - rgba[3]) <= 1
-
-
-def test_parse_color_none_and_current(qapp):
-    assert parse_color("none") is None
-    assert parse_color("currentColor", current="blue") == QColor("blue")
-    assert parse_length("2mm") == pytest.approx(2 * 96 / 25.4)
 
 
 def test_paint_scales_stroke_by_the_ctm_and_applies_opacities(qapp):
@@ -104,6 +85,7 @@ def test_polyline_path(qapp):
 def test_static_backdrop_shows_text_but_hides_the_deformed_art(qapp, make_window):
     from splineskin.app.items import static_backdrop_svg
     from splineskin.core.svg import document as svgdoc
+    from splineskin.core.svg import writer as svgwriter
     from tests.conftest import SAMPLE_DIR
 
     doc = svgdoc.load(SAMPLE_DIR / "shell.svg")
@@ -115,7 +97,7 @@ def test_static_backdrop_shows_text_but_hides_the_deformed_art(qapp, make_window
     assert len(hidden) == len(doc.elements)                    # every deformed element hidden
     # the document itself is left as it was
     assert all(ref.node.get("display") is None for ref in doc.elements)
-    assert svgdoc.save(doc, doc.rest_points()) == doc.source
+    assert svgwriter.save(doc, doc.rest_points()) == doc.source
     # the window draws it behind the art; a drawing without text gets no backdrop
     win = make_window(SAMPLE_DIR / "shell.svg")
     assert win.canvas._backdrop is not None and win.canvas._backdrop.zValue() < 0

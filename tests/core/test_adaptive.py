@@ -9,6 +9,7 @@ from splineskin.core.geometry import bezier
 from splineskin.core import pipeline
 from splineskin.core import rig as rigmod
 from splineskin.core.svg import document as svgdoc
+from splineskin.core.svg import writer as svgwriter
 from splineskin.core.rig import Handle, Rig
 from tests.core.solver_cases import IDENTITY, drawing, handles_for
 
@@ -90,7 +91,7 @@ def test_export_of_refined_curves_renders_the_rest_shape(tmp_path, sample_dir):
     d = pipeline.build_from_rig(doc, rig)
     res = adaptive.refine(d, rig.transforms(), max_error=0.5)
     per = res.deformer.per_spline(res.deformer.rest)
-    back = svgdoc.load(svgdoc.save(doc, per))
+    back = svgdoc.load(svgwriter.save(doc, per))
     got = back.rest_points()
     assert len(got) == res.curves_after
     u = np.linspace(0, 1, 17)

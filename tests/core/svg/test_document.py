@@ -1,23 +1,19 @@
-"""The SVG document model: loading, transforms, styles, writing back, bad input."""
+"""core.svg.document: the model and the reader (CTMs, viewports, shapes, styles, bad input)."""
 from __future__ import annotations
 
-import os
-import re
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from splineskin.core.geometry import bezier
 from splineskin.core.svg import document as svgdoc
+from splineskin.core.svg import writer as svgwriter
 from splineskin.core.svg import xmltree as svgxml
 from splineskin.core.geometry import affine
 from splineskin.core.svg import transform as tf
 from splineskin.core.errors import SvgError
-from splineskin.core.fileio import write_atomic
 
-HERE = Path(__file__).resolve().parent
-SAMPLES = HERE.parents[1] / "sample_svgs"
+
 NS = 'xmlns="http://www.w3.org/2000/svg"'
 
 
@@ -28,8 +24,6 @@ def svg(body: str, attrs: str = "") -> bytes:
 def local_subpaths(doc, i):
     return [s.points for s in doc.elements[i].subpaths]
 
-
-# --- the document API -------------------------------------------------------------------------
 
 def test_document_arrays_and_offsets():
     doc = svgdoc.load(svg('<path d="M0 0 L1 0 L1 1 Z M5 5 L6 6"/><circle cx="0" cy="0" r="1"/>'))
@@ -66,8 +60,6 @@ def test_sha256_and_name(tmp_path):
     assert doc.name == "a.svg" and doc.path == f
 
 
-# --- transforms ---------------------------------------------------------------------------------
-
 NESTED = '''
 <g transform="translate(30 -4)">
   <g transform="rotate(25 10 10) scale(1.5 0.7)">
@@ -101,7 +93,7 @@ def test_nested_transforms_load_like_the_flattened_twin():
 def test_export_restores_original_local_coordinates():
     src = svg(NESTED)
     doc = svgdoc.load(src)
-    out = svgdoc.save(doc, doc.rest_points() + 1e-7)
+    out = svgwriter.save(doc, doc.rest_points() + 1e-7)
     # the transforms are kept, only d changed, in local coordinates
     assert out.count(b"transform=") == src.count(b"transform=")
     again = svgdoc.load(out)
@@ -116,19 +108,6 @@ def test_nested_svg_viewport_is_part_of_the_ctm():
                           '<path d="M0 0 L10 5"/></svg>'))
     np.testing.assert_allclose(doc.rest_points()[0, [0, 3]], [[10, 20], [110, 70]])
 
-
-def test_singular_ctm_is_skipped_with_warning_and_refused_on_export():
-    doc = svgdoc.load(svg('<path d="M0 0 L1 1"/><g transform="scale(0)"><path id="flat" d="M0 0 L5 5"/></g>'))
-    assert [e.id for e in doc.elements] == [None]
-    assert any("<path id='flat'>: skipped" in w and "singular" in w for w in doc.warnings)
-    # save refuses to map points through a singular CTM (defensive: load never makes one)
-    doc.elements[0].ctm = affine.scale(0.0, 1.0)
-    assert svgdoc.save(doc, doc.rest_points()) == doc.source   # untouched: fine
-    with pytest.raises(SvgError, match="cannot write <path> .*singular"):
-        svgdoc.save(doc, doc.rest_points() + 1.0)
-
-
-# --- what is drawn -----------------------------------------------------------------------------
 
 def test_not_drawn_containers_are_skipped_and_use_is_reported():
     body = ''.join(f'<{t}><path d="M0 0 L9 9"/></{t}>' for t in
@@ -168,7 +147,7 @@ def test_shapes_load_as_splines():
 def test_zero_length_path_loads():
     doc = svgdoc.load(svg('<path d="M0 0 L0 0"/>'))
     assert doc.rest_points().shape == (1, 4, 2)
-    assert svgdoc.save(doc, doc.rest_points()) == doc.source
+    assert svgwriter.save(doc, doc.rest_points()) == doc.source
 
 
 def test_lengths_with_units_on_shapes():
@@ -177,8 +156,6 @@ def test_lengths_with_units_on_shapes():
     np.testing.assert_allclose([pts[:, 0].min(), pts[:, 0].max()],
                                [96 - 96 / 2.54, 96 + 96 / 2.54], atol=1e-4)
 
-
-# --- styles ------------------------------------------------------------------------------------
 
 def test_element_style_cascade():
     doc = svgdoc.load(svg(
@@ -202,133 +179,6 @@ def test_element_style_cascade():
     with pytest.raises(IndexError):
         doc.element_style(5)
 
-
-# --- writing back ------------------------------------------------------------------------------
-
-SHAPE_DOC = ('<?xml version="1.0"?>\n<!-- keep me -->\n'
-             '<svg xmlns="http://www.w3.org/2000/svg" xmlns:ink="http://www.inkscape.org/namespaces/inkscape" '
-             'width="100" height="100">\n'
-             '  <metadata><ink:data ink:x="1">meta</ink:data></metadata>\n'
-             '  <rect id="r" class="c" ink:label="box" x="10" y="10" width="30" height="20" rx="5" '
-             'fill="#123456" style="stroke:red"><title>box</title></rect>\n'
-             '  <circle id="c" cx="70" cy="70" r="10" fill="blue"/>\n'
-             '  <text x="5" y="95">text stays</text>\n'
-             '</svg>\n').encode()
-
-
-def test_changed_shape_becomes_path_keeping_everything_else():
-    doc = svgdoc.load(SHAPE_DOC)
-    pts = [s.points.copy() for s in doc.splines]
-    pts[0] = pts[0] + [1.0, 0.0]          # move the rect only
-    out = svgdoc.save(doc, pts)
-    text = out.decode()
-    tag = re.search(r"<path [^>]*>", text).group()
-    for attr in ('id="r"', 'class="c"', 'ink:label="box"', 'fill="#123456"', 'style="stroke:red"'):
-        assert attr in tag
-    for gone in ("x=", "y=", "width=", "rx="):
-        assert f" {gone}" not in tag
-    assert "<title>box</title></path>" in text          # end tag renamed too
-    assert '<circle id="c" cx="70" cy="70" r="10" fill="blue"/>' in text  # unchanged: verbatim
-    for keep in ("<!-- keep me -->", '<ink:data ink:x="1">meta</ink:data>', "text stays",
-                 '<?xml version="1.0"?>'):
-        assert keep in text
-    again = svgdoc.load(out)
-    np.testing.assert_allclose(again.splines[0].points, pts[0], atol=1e-8)
-    assert again.elements[0].tag == "path" and again.closed_flags()[0]
-
-
-def test_prefixed_svg_namespace_keeps_its_prefix():
-    src = (b'<s:svg xmlns:s="http://www.w3.org/2000/svg"><s:circle id="c" cx="5" cy="5" r="2"/>'
-           b'</s:svg>')
-    doc = svgdoc.load(src)
-    out = svgdoc.save(doc, doc.rest_points() * 2)
-    assert out.startswith(b'<s:svg xmlns:s="http://www.w3.org/2000/svg"><s:path id="c" d="M')
-    np.testing.assert_allclose(svgdoc.load(out).rest_points(), doc.rest_points() * 2, atol=1e-8)
-
-
-def test_tag_rules_follow_a_shape_turned_into_a_path():
-    doc = svgdoc.load(svg('<style>rect { fill: red } path { fill: blue }</style>'
-                          '<rect id="r" width="4" height="4" style="stroke: green"/>'))
-    out = svgdoc.save(doc, doc.rest_points() + 1)
-    again = svgdoc.load(out)
-    assert again.elements[0].tag == "path"
-    assert again.element_style(0)["fill"] == "red" and again.element_style(0)["stroke"] == "green"
-
-
-def test_identity_export_is_byte_for_byte():
-    for f in sorted(SAMPLES.glob("*.svg")):
-        doc = svgdoc.load(f)
-        assert svgdoc.save(doc, doc.rest_points()) == f.read_bytes()
-        assert svgdoc.save(doc, [s.points for s in doc.splines]) == f.read_bytes()
-
-
-def test_numbers_keep_ten_significant_digits():
-    doc = svgdoc.load(svg('<path d="M1000 1000 L1001 1001"/>'))
-    out = svgdoc.save(doc, doc.rest_points() + 1e-6)
-    assert b"M1000.000001,1000.000001" in out
-
-
-def test_save_accepts_more_curves_per_spline():
-    doc = svgdoc.load(svg('<path d="M0 0 C0 10 10 10 10 0 Z"/><path d="M20 0 L30 0"/>'))
-    closed = doc.splines[0].points
-    a, b = bezier.split(closed[0], 0.3)
-    out = svgdoc.save(doc, [np.array([a, b, *closed[1:]]), doc.splines[1].points])
-    again = svgdoc.load(out)
-    assert [len(s.points) for s in again.splines] == [len(closed) + 1, 1]
-    assert again.closed_flags().tolist() == [True, False]
-    np.testing.assert_allclose(again.splines[0].points[:2], [a, b], atol=1e-9)
-
-
-@pytest.mark.parametrize("bad, message", [
-    (np.zeros((3, 4, 2)), r"must be \(2,4,2\)"),
-    ([np.zeros((1, 4, 2))], "must list 2 per-spline arrays"),
-    ([np.zeros((1, 4, 2)), np.zeros((0, 4, 2))], r"control_points\[1\] must be \(s,4,2\) with s >= 1"),
-    ([np.zeros((1, 4, 2)), np.full((1, 4, 2), np.nan)], "NaN or infinity"),
-])
-def test_save_checks_its_input(bad, message):
-    doc = svgdoc.load(svg('<path d="M0 0 L1 0"/><path d="M0 0 L2 0"/>'))
-    with pytest.raises(ValueError, match=message):
-        svgdoc.save(doc, bad)
-
-
-# --- files -------------------------------------------------------------------------------------
-
-def test_export_is_atomic_and_refuses_to_overwrite_the_input(tmp_path):
-    f = tmp_path / "in.svg"
-    f.write_bytes(svg('<path d="M0 0 L1 0"/>'))
-    doc = svgdoc.load(f)
-    moved = doc.rest_points() + 1
-    with pytest.raises(SvgError, match="refusing to overwrite the input"):
-        svgdoc.export(doc, moved, f)
-    with pytest.raises(SvgError, match="refusing to overwrite the input"):
-        svgdoc.export(doc, moved, tmp_path / "." / "in.svg")
-    assert f.read_bytes() == doc.source
-    out = tmp_path / "out.svg"
-    svgdoc.export(doc, moved, out)
-    np.testing.assert_allclose(svgdoc.load(out).rest_points(), moved)
-    svgdoc.export(doc, moved, f, allow_overwrite_input=True)
-    assert f.read_bytes() == out.read_bytes()
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.svg", "out.svg"]  # no temp files
-    with pytest.raises(SvgError, match="cannot write"):
-        svgdoc.export(doc, moved, tmp_path / "missing-folder" / "x.svg")
-
-
-def test_write_atomic_keeps_the_old_file_on_failure(tmp_path, monkeypatch):
-    f = tmp_path / "a.txt"
-    write_atomic(f, b"old")
-
-    def broken_replace(src, dst):
-        raise OSError("disk full")
-
-    monkeypatch.setattr(os, "replace", broken_replace)
-    with pytest.raises(OSError, match="disk full"):
-        write_atomic(f, b"new")
-    assert f.read_bytes() == b"old" and [p.name for p in tmp_path.iterdir()] == ["a.txt"]
-    with pytest.raises(TypeError, match="bytes"):
-        write_atomic(f, "text")
-
-
-# --- bad input ---------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("data, message", [
     # each case: the input and what the one-line message must say
@@ -359,23 +209,6 @@ def test_bad_input_gives_one_line_svg_error(data, message):
     assert "\n" not in str(info.value)
 
 
-def test_illustrator_namespace_entities_are_allowed():
-    src = (b'<!DOCTYPE svg PUBLIC "-//W3C//DTD SVG 1.1//EN" "http://www.w3.org/Graphics/SVG/1.1/DTD/svg11.dtd" ['
-           b'<!ENTITY ns_svg "http://www.w3.org/2000/svg">]>'
-           b'<svg xmlns="&ns_svg;"><path d="M0 0 L1 1"/></svg>')
-    doc = svgdoc.load(src)
-    assert doc.curve_count() == 1
-    assert svgdoc.save(doc, doc.rest_points() + 1).startswith(src[:150])
-
-
-def test_entity_expansion_is_bounded():
-    ents = "".join(f'<!ENTITY e{i} "{"x" * 1000}">' for i in range(3))
-    refs = "&e0;&e1;&e2;" * 2000   # 6 MB of text from a 40 kB file
-    data = f'<!DOCTYPE svg [{ents}]><svg {NS}><desc>{refs}</desc></svg>'.encode()
-    with pytest.raises(SvgError, match="entity expansion"):
-        svgdoc.load(data)
-
-
 def test_file_errors(tmp_path, monkeypatch):
     with pytest.raises(SvgError, match="no such file"):
         svgdoc.load(tmp_path / "missing.svg")
@@ -398,12 +231,3 @@ def test_file_errors(tmp_path, monkeypatch):
         svgdoc.load(f)
     with pytest.raises(TypeError, match="path or bytes"):
         svgdoc.load(42)
-
-
-def test_utf16_input_loads_and_writes():
-    text = '<?xml version="1.0" encoding="UTF-16"?><svg xmlns="http://www.w3.org/2000/svg"><path id="é" d="M0 0 L1 1"/></svg>'
-    doc = svgdoc.load(text.encode("utf-16"))
-    out = svgdoc.save(doc, doc.rest_points() + 1)
-    again = svgdoc.load(out)
-    assert again.elements[0].id == "é"
-    np.testing.assert_allclose(again.rest_points(), doc.rest_points() + 1)

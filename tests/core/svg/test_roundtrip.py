@@ -13,10 +13,11 @@ import pytest
 
 from splineskin.core.geometry import bezier
 from splineskin.core.svg import document as svgdoc
+from splineskin.core.svg import writer as svgwriter
 
 HERE = Path(__file__).resolve().parent
-SAMPLES = sorted((HERE.parents[1] / "sample_svgs").glob("*.svg"))
-PAPER = HERE.parents[2] / "shared" / "paper"
+SAMPLES = sorted((HERE.parents[2] / "sample_svgs").glob("*.svg"))
+PAPER = HERE.parents[3] / "shared" / "paper"
 
 
 def _paper_inputs() -> list[tuple[str, bytes]]:
@@ -58,10 +59,10 @@ def _check_roundtrip(data: bytes, render, name: str) -> None:
     doc = svgdoc.load(data, name=name)
     rest = doc.rest_points()
     # Identity: byte-for-byte.
-    assert svgdoc.save(doc, rest) == doc.source
+    assert svgwriter.save(doc, rest) == doc.source
     before = render(data)
     # A tiny perturbation rewrites every element as a path with new d.
-    moved = svgdoc.save(doc, rest + 1e-7)
+    moved = svgwriter.save(doc, rest + 1e-7)
     assert moved != data
     assert_same_render(before, render(moved), f"{name} (perturbed)")
     # The rewritten document loads back to the same control points.
@@ -97,10 +98,10 @@ def _split_all(doc) -> list[np.ndarray]:
 
 @pytest.mark.parametrize("name", ["shell.svg", "shapes.svg", "groups.svg"])
 def test_split_curves_render_alike(name, render):
-    data = (HERE.parents[1] / "sample_svgs" / name).read_bytes()
+    data = (HERE.parents[2] / "sample_svgs" / name).read_bytes()
     doc = svgdoc.load(data)
     split = _split_all(doc)
-    out = svgdoc.save(doc, split)
+    out = svgwriter.save(doc, split)
     assert_same_render(render(data), render(out), f"{name} split")
     again = svgdoc.load(out)
     assert again.curve_count() == 2 * doc.curve_count()
@@ -111,8 +112,8 @@ def test_split_curves_render_alike(name, render):
 
 def test_a_real_change_is_caught_by_the_render_check(render):
     """The render comparison must fail when geometry really moves (guards the guard)."""
-    data = (HERE.parents[1] / "sample_svgs" / "shell.svg").read_bytes()
+    data = (HERE.parents[2] / "sample_svgs" / "shell.svg").read_bytes()
     doc = svgdoc.load(data)
-    moved = svgdoc.save(doc, doc.rest_points() + np.array([4.0, 0.0]))
+    moved = svgwriter.save(doc, doc.rest_points() + np.array([4.0, 0.0]))
     with pytest.raises(AssertionError, match="renders differ"):
         assert_same_render(render(data), render(moved), "shell shifted")

@@ -1,4 +1,4 @@
-"""SVG transform grammar and 2×3 affine helpers."""
+"""core.svg.transform: the transform and viewBox grammars, preserveAspectRatio."""
 from __future__ import annotations
 
 import math
@@ -9,29 +9,6 @@ import pytest
 from splineskin.core.geometry import affine
 from splineskin.core.svg import transform as tf
 from splineskin.core.errors import SvgError
-
-RNG = np.random.default_rng(7)
-
-
-def random_affine() -> np.ndarray:
-    T = RNG.normal(size=(2, 3))
-    T[:, :2] += np.eye(2) * 2  # keep it well conditioned
-    return T
-
-
-def test_compose_applies_right_first():
-    A, B = random_affine(), random_affine()
-    p = RNG.normal(size=(10, 2))
-    np.testing.assert_allclose(affine.apply(affine.compose(A, B), p), affine.apply(A, affine.apply(B, p)))
-
-
-def test_invert_round_trips_and_identity_is_neutral():
-    T = random_affine()
-    p = RNG.normal(size=(10, 2))
-    np.testing.assert_allclose(affine.apply(affine.invert(T), affine.apply(T, p)), p, atol=1e-12)
-    np.testing.assert_allclose(affine.compose(T, affine.IDENTITY), T)
-    with pytest.raises(ValueError, match="singular"):
-        affine.invert(affine.scale(0.0, 1.0))
 
 
 @pytest.mark.parametrize("text, expected", [
@@ -95,12 +72,3 @@ def test_viewbox_maps_its_corners_into_the_viewport():
     T = tf.viewbox_transform((-50, -50, 500, 400), 250, 200)
     np.testing.assert_allclose(affine.apply(T, [[-50, -50], [450, 350]]), [[0, 0], [250, 200]])
     assert tf.parse_viewbox("0 0 -1 5") is None and tf.parse_viewbox("1,2,3,4") == (1, 2, 3, 4)
-
-
-@pytest.mark.parametrize("value, text", [
-    (1.0, "1"), (-0.0, "0"), (0.1 + 0.2, "0.3"), (100.0000001, "100.0000001"),
-    (123456.789012345, "123456.789"), (1e-12, "1e-12"), (2.5e20, "2.5e20"),
-])
-def test_format_number_keeps_ten_significant_digits(value, text):
-    assert tf.format_number(value) == text
-    assert abs(float(tf.format_number(value)) - value) <= 1e-9 * max(1.0, abs(value))

@@ -1,0 +1,149 @@
+"""core.svg.writer: the splice writer (byte-for-byte identity, shapes turned into paths, export)."""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from splineskin.core.geometry import bezier
+from splineskin.core.svg import document as svgdoc
+from splineskin.core.svg import writer as svgwriter
+from splineskin.core.geometry import affine
+from splineskin.core.errors import SvgError
+
+
+HERE = Path(__file__).resolve().parent
+SAMPLES = HERE.parents[2] / "sample_svgs"
+NS = 'xmlns="http://www.w3.org/2000/svg"'
+
+
+def svg(body: str, attrs: str = "") -> bytes:
+    return f'<svg {NS} {attrs}>{body}</svg>'.encode()
+
+
+def test_singular_ctm_is_skipped_with_warning_and_refused_on_export():
+    doc = svgdoc.load(svg('<path d="M0 0 L1 1"/><g transform="scale(0)"><path id="flat" d="M0 0 L5 5"/></g>'))
+    assert [e.id for e in doc.elements] == [None]
+    assert any("<path id='flat'>: skipped" in w and "singular" in w for w in doc.warnings)
+    # save refuses to map points through a singular CTM (defensive: load never makes one)
+    doc.elements[0].ctm = affine.scale(0.0, 1.0)
+    assert svgwriter.save(doc, doc.rest_points()) == doc.source   # untouched: fine
+    with pytest.raises(SvgError, match="cannot write <path> .*singular"):
+        svgwriter.save(doc, doc.rest_points() + 1.0)
+
+
+SHAPE_DOC = ('<?xml version="1.0"?>\n<!-- keep me -->\n'
+             '<svg xmlns="http://www.w3.org/2000/svg" xmlns:ink="http://www.inkscape.org/namespaces/inkscape" '
+             'width="100" height="100">\n'
+             '  <metadata><ink:data ink:x="1">meta</ink:data></metadata>\n'
+             '  <rect id="r" class="c" ink:label="box" x="10" y="10" width="30" height="20" rx="5" '
+             'fill="#123456" style="stroke:red"><title>box</title></rect>\n'
+             '  <circle id="c" cx="70" cy="70" r="10" fill="blue"/>\n'
+             '  <text x="5" y="95">text stays</text>\n'
+             '</svg>\n').encode()
+
+
+def test_changed_shape_becomes_path_keeping_everything_else():
+    doc = svgdoc.load(SHAPE_DOC)
+    pts = [s.points.copy() for s in doc.splines]
+    pts[0] = pts[0] + [1.0, 0.0]          # move the rect only
+    out = svgwriter.save(doc, pts)
+    text = out.decode()
+    tag = re.search(r"<path [^>]*>", text).group()
+    for attr in ('id="r"', 'class="c"', 'ink:label="box"', 'fill="#123456"', 'style="stroke:red"'):
+        assert attr in tag
+    for gone in ("x=", "y=", "width=", "rx="):
+        assert f" {gone}" not in tag
+    assert "<title>box</title></path>" in text          # end tag renamed too
+    assert '<circle id="c" cx="70" cy="70" r="10" fill="blue"/>' in text  # unchanged: verbatim
+    for keep in ("<!-- keep me -->", '<ink:data ink:x="1">meta</ink:data>', "text stays",
+                 '<?xml version="1.0"?>'):
+        assert keep in text
+    again = svgdoc.load(out)
+    np.testing.assert_allclose(again.splines[0].points, pts[0], atol=1e-8)
+    assert again.elements[0].tag == "path" and again.closed_flags()[0]
+
+
+def test_prefixed_svg_namespace_keeps_its_prefix():
+    src = (b'<s:svg xmlns:s="http://www.w3.org/2000/svg"><s:circle id="c" cx="5" cy="5" r="2"/>'
+           b'</s:svg>')
+    doc = svgdoc.load(src)
+    out = svgwriter.save(doc, doc.rest_points() * 2)
+    assert out.startswith(b'<s:svg xmlns:s="http://www.w3.org/2000/svg"><s:path id="c" d="M')
+    np.testing.assert_allclose(svgdoc.load(out).rest_points(), doc.rest_points() * 2, atol=1e-8)
+
+
+def test_tag_rules_follow_a_shape_turned_into_a_path():
+    doc = svgdoc.load(svg('<style>rect { fill: red } path { fill: blue }</style>'
+                          '<rect id="r" width="4" height="4" style="stroke: green"/>'))
+    out = svgwriter.save(doc, doc.rest_points() + 1)
+    again = svgdoc.load(out)
+    assert again.elements[0].tag == "path"
+    assert again.element_style(0)["fill"] == "red" and again.element_style(0)["stroke"] == "green"
+
+
+def test_identity_export_is_byte_for_byte():
+    for f in sorted(SAMPLES.glob("*.svg")):
+        doc = svgdoc.load(f)
+        assert svgwriter.save(doc, doc.rest_points()) == f.read_bytes()
+        assert svgwriter.save(doc, [s.points for s in doc.splines]) == f.read_bytes()
+
+
+def test_numbers_keep_ten_significant_digits():
+    doc = svgdoc.load(svg('<path d="M1000 1000 L1001 1001"/>'))
+    out = svgwriter.save(doc, doc.rest_points() + 1e-6)
+    assert b"M1000.000001,1000.000001" in out
+
+
+def test_save_accepts_more_curves_per_spline():
+    doc = svgdoc.load(svg('<path d="M0 0 C0 10 10 10 10 0 Z"/><path d="M20 0 L30 0"/>'))
+    closed = doc.splines[0].points
+    a, b = bezier.split(closed[0], 0.3)
+    out = svgwriter.save(doc, [np.array([a, b, *closed[1:]]), doc.splines[1].points])
+    again = svgdoc.load(out)
+    assert [len(s.points) for s in again.splines] == [len(closed) + 1, 1]
+    assert again.closed_flags().tolist() == [True, False]
+    np.testing.assert_allclose(again.splines[0].points[:2], [a, b], atol=1e-9)
+
+
+@pytest.mark.parametrize("bad, message", [
+    (np.zeros((3, 4, 2)), r"must be \(2,4,2\)"),
+    ([np.zeros((1, 4, 2))], "must list 2 per-spline arrays"),
+    ([np.zeros((1, 4, 2)), np.zeros((0, 4, 2))], r"control_points\[1\] must be \(s,4,2\) with s >= 1"),
+    ([np.zeros((1, 4, 2)), np.full((1, 4, 2), np.nan)], "NaN or infinity"),
+])
+def test_save_checks_its_input(bad, message):
+    doc = svgdoc.load(svg('<path d="M0 0 L1 0"/><path d="M0 0 L2 0"/>'))
+    with pytest.raises(ValueError, match=message):
+        svgwriter.save(doc, bad)
+
+
+def test_export_is_atomic_and_refuses_to_overwrite_the_input(tmp_path):
+    f = tmp_path / "in.svg"
+    f.write_bytes(svg('<path d="M0 0 L1 0"/>'))
+    doc = svgdoc.load(f)
+    moved = doc.rest_points() + 1
+    with pytest.raises(SvgError, match="refusing to overwrite the input"):
+        svgwriter.export(doc, moved, f)
+    with pytest.raises(SvgError, match="refusing to overwrite the input"):
+        svgwriter.export(doc, moved, tmp_path / "." / "in.svg")
+    assert f.read_bytes() == doc.source
+    out = tmp_path / "out.svg"
+    svgwriter.export(doc, moved, out)
+    np.testing.assert_allclose(svgdoc.load(out).rest_points(), moved)
+    svgwriter.export(doc, moved, f, allow_overwrite_input=True)
+    assert f.read_bytes() == out.read_bytes()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.svg", "out.svg"]  # no temp files
+    with pytest.raises(SvgError, match="cannot write"):
+        svgwriter.export(doc, moved, tmp_path / "missing-folder" / "x.svg")
+
+
+def test_utf16_input_loads_and_writes():
+    text = '<?xml version="1.0" encoding="UTF-16"?><svg xmlns="http://www.w3.org/2000/svg"><path id="é" d="M0 0 L1 1"/></svg>'
+    doc = svgdoc.load(text.encode("utf-16"))
+    out = svgwriter.save(doc, doc.rest_points() + 1)
+    again = svgdoc.load(out)
+    assert again.elements[0].id == "é"
+    np.testing.assert_allclose(again.rest_points(), doc.rest_points() + 1)

@@ -1,0 +1,34 @@
+"""core.svg.xmltree: safe XML (DOCTYPE entities, expansion limits)."""
+from __future__ import annotations
+
+import pytest
+
+from splineskin.core.svg import document as svgdoc
+from splineskin.core.svg import writer as svgwriter
+from splineskin.core.errors import SvgError
+from splineskin.core.svg.xmltree import SVG_NS, split_tag
+
+NS = f'xmlns="{SVG_NS}"'
+
+
+def test_illustrator_namespace_entities_are_allowed():
+    src = (b'<!DOCTYPE svg PUBLIC "-//W3C//DTD SVG 1.1//EN" "http://www.w3.org/Graphics/SVG/1.1/DTD/svg11.dtd" ['
+           b'<!ENTITY ns_svg "http://www.w3.org/2000/svg">]>'
+           b'<svg xmlns="&ns_svg;"><path d="M0 0 L1 1"/></svg>')
+    doc = svgdoc.load(src)
+    assert doc.curve_count() == 1
+    assert svgwriter.save(doc, doc.rest_points() + 1).startswith(src[:150])
+
+
+def test_entity_expansion_is_bounded():
+    ents = "".join(f'<!ENTITY e{i} "{"x" * 1000}">' for i in range(3))
+    refs = "&e0;&e1;&e2;" * 2000   # 6 MB of text from a 40 kB file
+    data = f'<!DOCTYPE svg [{ents}]><svg {NS}><desc>{refs}</desc></svg>'.encode()
+    with pytest.raises(SvgError, match="entity expansion"):
+        svgdoc.load(data)
+
+
+def test_split_tag():
+    assert split_tag(f"{{{SVG_NS}}}path") == (SVG_NS, "path")
+    assert split_tag("path") == ("", "path")
+    assert split_tag(None) == ("", "")   # comments and processing instructions
