@@ -81,17 +81,20 @@ def split(P: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def line_to_cubic(a, b) -> np.ndarray:
-    """A line A→B as the cubic (A, A+(B−A)/3, A+2(B−A)/3, B) → (4,2); never zero-length handles."""
+    """Lines A→B (...,2) as the cubics (A, A+(B−A)/3, A+2(B−A)/3, B) → (...,4,2).
+
+    Never zero-length handles; one line (2,) each gives (4,2), s lines (s,2) give (s,4,2).
+    """
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
     d = b - a
-    return np.array([a, a + d / 3.0, a + 2.0 * d / 3.0, b])
+    return np.stack([a, a + d / 3.0, a + 2.0 * d / 3.0, b], axis=-2)
 
 
 def quad_to_cubic(p0, p1, p2) -> np.ndarray:
-    """Exact degree elevation of a quadratic (p0,p1,p2) → cubic (4,2)."""
+    """Exact degree elevation of quadratics (p0, p1, p2), each (...,2) → cubics (...,4,2)."""
     p0, p1, p2 = (np.asarray(p, dtype=np.float64) for p in (p0, p1, p2))
-    return np.array([p0, p0 + 2.0 / 3.0 * (p1 - p0), p2 + 2.0 / 3.0 * (p1 - p2), p2])
+    return np.stack([p0, p0 + 2.0 / 3.0 * (p1 - p0), p2 + 2.0 / 3.0 * (p1 - p2), p2], axis=-2)
 
 
 def bbox(P: np.ndarray) -> np.ndarray:

@@ -41,7 +41,7 @@ from xml.etree import ElementTree as ET
 import numpy as np
 
 from splineskin.core.geometry import affine, bezier
-from splineskin.core.svg import pathdata
+from splineskin.core.svg import pathdata, shapes
 from splineskin.core.svg import transform
 from splineskin.core.errors import SvgError
 from splineskin.core.svg.numbers import parse_length, scan_numbers
@@ -251,24 +251,24 @@ class _Loader:
         elif local == "rect":
             rx = L("rx", pw, None)
             ry = L("ry", ph, None)
-            subs, counts = pathdata.rect_subpaths(L("x", pw), L("y", ph), L("width", pw),
+            subs, counts = shapes.rect_subpaths(L("x", pw), L("y", ph), L("width", pw),
                                                  L("height", ph), rx, ry, tol)
         elif local == "circle":
             r = L("r", pd)
-            subs, counts = pathdata.ellipse_subpaths(L("cx", pw), L("cy", ph), r, r, tol)
+            subs, counts = shapes.ellipse_subpaths(L("cx", pw), L("cy", ph), r, r, tol)
         elif local == "ellipse":
-            subs, counts = pathdata.ellipse_subpaths(L("cx", pw), L("cy", ph), L("rx", pw),
+            subs, counts = shapes.ellipse_subpaths(L("cx", pw), L("cy", ph), L("rx", pw),
                                                     L("ry", ph), tol)
         elif local == "line":
             pts = np.array([[L("x1", pw), L("y1", ph)], [L("x2", pw), L("y2", ph)]])
-            subs, counts = pathdata.poly_subpaths(pts, closed=False)
+            subs, counts = shapes.poly_subpaths(pts, closed=False)
         else:  # polyline / polygon
             vals = _numbers(node.get("points"), "points", label)
             if len(vals) % 2:
                 self.warnings.append(f"{label}: odd number of coordinates in points, "
                                      "the last one is ignored")
                 vals = vals[:-1]
-            subs, counts = pathdata.poly_subpaths(vals.reshape(-1, 2), closed=local == "polygon")
+            subs, counts = shapes.poly_subpaths(vals.reshape(-1, 2), closed=local == "polygon")
         if not subs:
             return
         for k, v in counts.items():

@@ -31,14 +31,16 @@ import re
 #: The SVG number token as a regular expression source (no groups).
 NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
 NUMBER_RE = re.compile(NUMBER)
-#: comma-wsp between two numbers: white space, at most one comma, white space.
-COMMA_WSP_RE = re.compile(r"\s*,?\s*")
+#: comma-wsp between two numbers: white space, at most one comma, white space. Written so that
+#: a string splits into separators one way only (no backtracking blow-up on bad input).
+COMMA_WSP = r"\s*(?:,\s*)?"
+COMMA_WSP_RE = re.compile(COMMA_WSP)
 _WS_RE = re.compile(r"\s*")
 
 #: User units (px) per unit; ``""`` is a plain number. ``%`` is handled by the caller's reference.
 UNITS = {"": 1.0, "px": 1.0, "in": 96.0, "cm": 96.0 / 2.54, "mm": 96.0 / 25.4,
          "pt": 96.0 / 72.0, "pc": 16.0, "em": 16.0, "ex": 8.0}
-_LENGTH_RE = re.compile(r"\s*(" + NUMBER + r")\s*(" + "|".join(u for u in UNITS if u) + r"|%)?\s*")
+_UNIT_RE = re.compile(r"\s*(" + "|".join(u for u in UNITS if u) + r"|%)?\s*")
 
 
 def scan_numbers(text: str | None) -> tuple[list[float], str | None]:
@@ -81,10 +83,12 @@ def parse_length(text: str | None, *, percent_of: float | None = None) -> float 
     """
     if text is None:
         return None
-    m = _LENGTH_RE.fullmatch(text)
-    if m is None:
+    # match, then fullmatch of the rest: linear time whatever the input
+    m = NUMBER_RE.match(text, _WS_RE.match(text).end())
+    u = _UNIT_RE.fullmatch(text, m.end()) if m else None
+    if u is None:
         return None
-    value, unit = float(m.group(1)), m.group(2) or ""
+    value, unit = float(m.group()), u.group(1) or ""
     if unit == "%":
         return None if percent_of is None else value * percent_of / 100.0
     return value * UNITS[unit]

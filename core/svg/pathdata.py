@@ -1,9 +1,10 @@
-"""SVG path data (``d``) and basic shapes → cubic Bézier sub-paths, and cubics → path data.
+"""SVG path data (``d``) → cubic Bézier sub-paths, and cubics → path data.
 
 Everything becomes cubics: a line A→B is ``(A, A+(B−A)/3, A+2(B−A)/3, B)`` (never zero-length
-handles, :func:`core.bezier.line_to_cubic`), quadratics are raised exactly, elliptical arcs are
-split into pieces of at most 90° (more when the radius is large, so that the cubic stays within
-``tolerance`` of the true arc, see :func:`arc_to_cubics`).
+handles, :func:`splineskin.core.geometry.bezier.line_to_cubic`), quadratics are raised exactly,
+elliptical arcs are split into pieces of at most 90° (more when the radius is large, so that
+the cubic stays within ``tolerance`` of the true arc, see :func:`arc_to_cubics`). Numbers and
+separators follow :mod:`splineskin.core.svg.numbers`.
 
 Rules (SVG 1.1 §8.3 plus the project's conventions):
 
@@ -18,13 +19,48 @@ Rules (SVG 1.1 §8.3 plus the project's conventions):
   nothing else, then one degenerate curve is kept so the element still round-trips;
 - a sub-path of a lone ``M`` (or ``M … Z`` without segments) draws nothing and is dropped.
 
-Errors are :class:`core.errors.SvgError` naming the element and quoting the bad token.
+Errors are :class:`splineskin.core.errors.SvgError` naming the element and quoting the bad
+token. Every regular expression here matches without backtracking blow-up, so bad data of any
+length is rejected in linear time.
+
+Why our own parser and not svgpathtools
+---------------------------------------
+Measured on 2026-12-15 (tools/make_glyph_page.py page and the paper's octopus, best of 7,
+interleaved in one process on the shared CPU; svgpathtools 1.8.0 timed with the conversion of
+its segments to cubic arrays, arcs excluded as it cannot convert them)::
+
+    drawing (curves)            ours before   ours now   svgpathtools
+    glyph page (10,026)            111 ms       82 ms        36 ms
+    octopus (1,706)                 17 ms       12 ms         6 ms
+    turtles-seven (1,322)           15 ms       12 ms         5 ms
+
+    bad data        ours                                      svgpathtools
+    M0 0 L1 2 X5 5  "expected a path command or number         accepted, X dropped
+                    after 'L', got 'X5' at character 10"
+    L1 1            "expected a moveto 'M' or 'm' first"       accepted (starts at 0,0)
+    A1 1 0 2 0 3 3  "expected an arc flag 0 or 1 ... '2'"      accepted as flag 1
+    M0 0 L1e 2      "expected a number after 'L', got 'e'"     accepted as L1 2
+    M0 0 L1         names the element, the command, the        ValueError without element
+                    position                                   or position
+
+    exactness       arcs: within the tolerance (1e-4 measured on 50 random arcs) as cubics;
+                    svgpathtools keeps Arc objects, a cubic converter is needed anyway.
+                    quadratics: exact in both (4e-14 on 50 random ones).
+
+svgpathtools parses about twice as fast, but accepts invalid data silently (a browser would
+stop drawing there), its errors name neither element nor position, and it leaves arcs,
+closing rules and zero-length segments to us; parsing is well under the load time of a
+drawing. So svgpathtools is only a test dependency (the independent arc reference).
 
 Example
 -------
->>> sub = parse_path("M0 0 H3 V3 Z", element="<path id='sq'>").subpaths[0]
->>> sub.points.shape, sub.closed
-((4, 4, 2), True)
+>>> sub = parse_path("M0 0 H3 V3 Z", element="<path id='tri'>").subpaths[0]
+>>> sub.points.shape, sub.closed          # two lines and the closing line
+((3, 4, 2), True)
+>>> parse_path("M0 0 L1").subpaths
+Traceback (most recent call last):
+  ...
+splineskin.core.errors.SvgError: bad path data in <path>: expected a number after 'L', got the end of the data at character 7
 """
 from __future__ import annotations
 
@@ -36,17 +72,18 @@ import numpy as np
 
 from splineskin.core.geometry import bezier
 from splineskin.core.errors import SvgError
-from splineskin.core.svg.numbers import format_number
+from splineskin.core.svg.numbers import (COMMA_WSP, COMMA_WSP_RE, NUMBER, NUMBER_RE,
+                                         format_number)
 
 #: Default largest distance (local units) between an arc and its cubic approximation.
 ARC_TOLERANCE = 1e-4
 
 SEGMENT_KINDS = ("line", "quad", "cubic", "arc")
 
-_COMMANDS = set("MmZzLlHhVvCcSsQqTtAa")
-_NUMBER_RE = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
-_SEP_RE = re.compile(r"[\s,]*")
-_WS_RE = re.compile(r"\s*")
+_SPLIT_RE = re.compile(r"([MmZzLlHhVvCcSsQqTtAa])")
+_SEPARATORS_RE = re.compile(COMMA_WSP)
+_NUMBER_AT_RE = re.compile(COMMA_WSP + "(" + NUMBER + ")")
+_RUN_RE = re.compile("(?:" + COMMA_WSP + NUMBER + ")+")
 _ARGS = {"M": 2, "L": 2, "H": 1, "V": 1, "C": 6, "S": 4, "Q": 4, "T": 2, "A": 7, "Z": 0}
 
 
@@ -178,36 +215,46 @@ class _Reader:
                         f"at character {self.pos}")
 
     def skip(self) -> None:
-        self.pos = _SEP_RE.match(self.d, self.pos).end()
-
-    def at_end(self) -> bool:
-        self.pos = _WS_RE.match(self.d, self.pos).end()
-        return self.pos >= len(self.d)
-
-    def command(self) -> str | None:
-        """The next command letter, or None when a number follows (an implicit repeat)."""
-        self.skip()
-        if self.pos < len(self.d) and self.d[self.pos] in _COMMANDS:
-            c = self.d[self.pos]
-            self.pos += 1
-            return c
-        return None
+        self.pos = COMMA_WSP_RE.match(self.d, self.pos).end()
 
     def starts_number(self) -> bool:
-        self.skip()
-        return bool(self.pos < len(self.d) and _NUMBER_RE.match(self.d, self.pos))
+        return _NUMBER_AT_RE.match(self.d, self.pos) is not None
+
+    def _finite(self, text: str, at: int) -> float:
+        v = float(text)
+        if not math.isfinite(v):
+            raise SvgError(f"bad path data in {self.element}: non-finite number {text!r} "
+                           f"at character {at}")
+        return v
 
     def number(self, after: str) -> float:
-        self.skip()
-        m = _NUMBER_RE.match(self.d, self.pos)
+        m = _NUMBER_AT_RE.match(self.d, self.pos)
         if not m:
+            self.skip()
             raise self.error("a number", after)
-        v = float(m.group())
-        if not math.isfinite(v):
-            raise SvgError(f"bad path data in {self.element}: non-finite number {m.group()!r} "
-                           f"at character {self.pos}")
         self.pos = m.end()
-        return v
+        return self._finite(m.group(1), m.start(1))
+
+    def numbers(self, cmd: str, arity: int) -> list[float]:
+        """All numbers after command ``cmd`` (its implicit repeats too): a non-empty list whose
+        length is a multiple of ``arity``. One regular-expression match for the whole run."""
+        m = _RUN_RE.match(self.d, self.pos)
+        if m is None:
+            self.skip()
+            raise self.error("a number", cmd)
+        tokens = NUMBER_RE.findall(m.group())
+        try:
+            values = [float(t) for t in tokens]
+        except ValueError:  # pragma: no cover - the grammar only lets float literals through
+            raise self.error("a number", cmd) from None
+        if not all(map(math.isfinite, values)):
+            for t in NUMBER_RE.finditer(self.d, m.start(), m.end()):
+                self._finite(t.group(), t.start())
+        self.pos = m.end()
+        if len(values) % arity:
+            self.skip()
+            raise self.error("a number", cmd if len(values) < arity else f"{cmd} (repeated)")
+        return values
 
     def flag(self, after: str) -> bool:
         self.skip()
@@ -219,34 +266,244 @@ class _Reader:
 
 # --- path data → cubics -----------------------------------------------------------------
 
+_CUBIC, _LINE, _QUAD = 0, 1, 2
+
+
 class _Builder:
-    """Collects cubic segments into sub-paths, applying the closing rules."""
+    """Collects segments into sub-paths, then applies the closing rules to all at once.
 
-    def __init__(self, result: ParsedPath):
-        self.result = result
-        self.segs: list[np.ndarray] = []
-        self.start = np.zeros(2)
+    Segments are kept as 8 floats (four control points; a line keeps its ends, a quadratic
+    its three points) and converted to cubics in one numpy step per path
+    (:func:`bezier.line_to_cubic`, :func:`bezier.quad_to_cubic`); sub-paths are spans of
+    that array.
+    """
 
-    def add(self, cubics: np.ndarray) -> None:
-        if cubics.ndim == 2:
-            cubics = cubics[None]
-        self.segs.extend(cubics)
+    def __init__(self):
+        self.segs: list[tuple[float, ...]] = []
+        self.kinds: list[int] = []
+        self.begin = 0  # first segment of the open sub-path
+        self.spans: list[tuple[int, int, bool, tuple[float, float] | None]] = []
+        self.start = (0.0, 0.0)
 
-    def finish(self, closepath: bool) -> None:
-        segs = self.segs
-        self.segs = []
-        if not segs:
+    def drawing(self) -> bool:
+        """True when the open sub-path has segments."""
+        return len(self.segs) > self.begin
+
+    def line(self, x0: float, y0: float, x1: float, y1: float) -> None:
+        self.segs.append((x0, y0, x0, y0, x1, y1, x1, y1))
+        self.kinds.append(_LINE)
+
+    def quad(self, x0: float, y0: float, qx: float, qy: float, x1: float, y1: float) -> None:
+        self.segs.append((x0, y0, qx, qy, qx, qy, x1, y1))
+        self.kinds.append(_QUAD)
+
+    def cubic(self, *xy: float) -> None:
+        self.segs.append(xy)
+        self.kinds.append(_CUBIC)
+
+    def cubics(self, pts: np.ndarray) -> None:
+        self.segs.extend(map(tuple, pts.reshape(-1, 8).tolist()))
+        self.kinds.extend([_CUBIC] * len(pts))
+
+    def finish(self, closepath: bool, snap: bool = False) -> None:
+        """End the open sub-path; ``snap`` moves its last point exactly onto its start."""
+        if self.drawing():
+            self.spans.append((self.begin, len(self.segs), closepath,
+                               self.start if snap else None))
+        self.begin = len(self.segs)
+
+    def _points(self) -> np.ndarray:
+        """All segments as cubics (S,4,2), sub-path ends snapped."""
+        pts = np.array(self.segs, dtype=np.float64).reshape(-1, 4, 2)
+        kinds = np.array(self.kinds)
+        lines, quads = kinds == _LINE, kinds == _QUAD
+        if lines.any():
+            pts[lines] = bezier.line_to_cubic(pts[lines, 0], pts[lines, 3])
+        if quads.any():
+            pts[quads] = bezier.quad_to_cubic(pts[quads, 0], pts[quads, 1], pts[quads, 3])
+        for _, end, _, start in self.spans:
+            if start is not None:
+                pts[end - 1, 3] = start
+        return pts
+
+    def build(self, result: ParsedPath) -> None:
+        """The sub-paths into ``result``: zero-length segments dropped (one kept when the
+        sub-path has nothing else), closed when Z or when the end meets the start exactly."""
+        if not self.spans:
             return
-        pts = np.array(segs, dtype=np.float64)
-        degenerate = np.all(pts == pts[:, :1], axis=(1, 2))
-        if degenerate.all():
-            self.result.zero_length += len(pts) - 1
-            pts = pts[:1]
-        elif degenerate.any():
-            self.result.zero_length += int(degenerate.sum())
-            pts = pts[~degenerate]
-        closed = closepath or (not degenerate.all() and np.array_equal(pts[0, 0], pts[-1, 3]))
-        self.result.subpaths.append(SubPath(pts, bool(closed), closepath))
+        pts = self._points()
+        degenerate = np.all(pts == pts[:, :1], axis=(1, 2)).tolist()
+        firsts, lasts = pts[:, 0].tolist(), pts[:, 3].tolist()
+        for begin, end, closepath, _ in self.spans:
+            keep = [i for i in range(begin, end) if not degenerate[i]]
+            if not keep:
+                result.zero_length += end - begin - 1
+                result.subpaths.append(SubPath(pts[begin:begin + 1].copy(), closepath, closepath))
+                continue
+            result.zero_length += end - begin - len(keep)
+            sub = pts[begin:end].copy() if len(keep) == end - begin else pts[keep]
+            closed = closepath or firsts[keep[0]] == lasts[keep[-1]]
+            result.subpaths.append(SubPath(sub, closed, closepath))
+
+
+class _PathParser:
+    """One run of :func:`parse_path`: the cursor, the builder, the current point and the
+    control point that ``S`` / ``T`` reflect. Each command letter has one method."""
+
+    def __init__(self, d: str, element: str, tolerance: float):
+        self.rd = _Reader(d, element)
+        self.result = ParsedPath([])
+        self.b = _Builder()
+        self.tolerance = tolerance
+        self.cur = (0.0, 0.0)
+        self.last_ctrl = (0.0, 0.0)
+        self.last_kind = ""  # "C" or "Q" when the previous segment was one (S / T reflect)
+        self.steps = {"M": self.moveto, "L": self.lineto, "H": self.lineto, "V": self.lineto,
+                      "C": self.curveto, "S": self.curveto, "Q": self.quadto, "T": self.quadto}
+
+    def parse(self) -> ParsedPath:
+        """Split the data at command letters (one regular-expression call), then run each
+        command on its numbers; text that is neither is reported by :meth:`_bad_arguments`."""
+        rd = self.rd
+        parts = _SPLIT_RE.split(rd.d)
+        if _SEPARATORS_RE.fullmatch(parts[0]) is None or len(parts) < 2 \
+                or parts[1] not in ("M", "m"):
+            if _SEPARATORS_RE.fullmatch(rd.d):
+                return self.result
+            raise rd.error("a moveto 'M' or 'm' first")
+        pos = len(parts[0])
+        for i in range(1, len(parts), 2):
+            cmd, args = parts[i], parts[i + 1]
+            pos += 1
+            upper = cmd.upper()
+            if upper == "Z":
+                self.closepath()
+                if _SEPARATORS_RE.fullmatch(args) is None:
+                    rd.pos = pos
+                    rd.skip()
+                    raise rd.error("a command after 'Z'")
+            elif upper == "A":
+                rd.pos = pos
+                self.arcto(cmd)
+                if _SEPARATORS_RE.fullmatch(rd.d, rd.pos, pos + len(args)) is None:
+                    raise self._bad_arguments(cmd, rd.pos, reread=False)
+            else:
+                self.steps[upper](upper, cmd.islower(), self._numbers(cmd, args, pos))
+            pos += len(args)
+        self.b.finish(closepath=False)
+        self.b.build(self.result)
+        return self.result
+
+    def _numbers(self, cmd: str, args: str, pos: int) -> list[float]:
+        """The numbers of command ``cmd`` from its argument text at ``pos`` (fast path)."""
+        arity = _ARGS[cmd.upper()]
+        run = _RUN_RE.match(args)  # greedy and never backtracks: linear on any input
+        if run is not None and _SEPARATORS_RE.fullmatch(args, run.end()) is not None:
+            values = [float(t) for t in NUMBER_RE.findall(args, 0, run.end())]
+            if values and len(values) % arity == 0 and all(map(math.isfinite, values)):
+                return values
+        raise self._bad_arguments(cmd, pos)
+
+    def _bad_arguments(self, cmd: str, pos: int, reread: bool = True) -> SvgError:
+        """The error for bad text at ``pos`` after ``cmd``; ``reread`` reads the numbers from
+        there again one run at a time (raising for a short or non-finite run)."""
+        rd = self.rd
+        rd.pos = pos
+        if reread:
+            rd.numbers(cmd, _ARGS[cmd.upper()])
+        rd.skip()
+        return rd.error("a path command or number", cmd)
+
+    def moveto(self, upper: str, rel: bool, v: list[float]) -> None:
+        """``M x y`` starts a sub-path; further pairs are implicit line-tos."""
+        x, y = (v[0] + self.cur[0], v[1] + self.cur[1]) if rel else (v[0], v[1])
+        self.b.finish(closepath=False)
+        self.b.start = self.cur = (x, y)
+        self.lineto("L", rel, v[2:])
+
+    def lineto(self, upper: str, rel: bool, v: list[float]) -> None:
+        """``L x y``, ``H x``, ``V y`` (and their repeats) as lines."""
+        x, y = self.cur
+        step = 2 if upper == "L" else 1
+        for i in range(0, len(v), step):
+            if upper == "L":
+                nx, ny = (v[i] + x, v[i + 1] + y) if rel else (v[i], v[i + 1])
+            elif upper == "H":
+                nx, ny = (v[i] + x if rel else v[i]), y
+            else:
+                nx, ny = x, (v[i] + y if rel else v[i])
+            self.b.line(x, y, nx, ny)
+            x, y = nx, ny
+        self.result.segments["line"] += len(v) // step
+        self.cur = (x, y)
+        self.last_kind = ""
+
+    def curveto(self, upper: str, rel: bool, v: list[float]) -> None:
+        """``C x1 y1 x2 y2 x y``; ``S x2 y2 x y`` reflects the previous second control point."""
+        n = 6 if upper == "C" else 4
+        for i in range(0, len(v), n):
+            x, y = self.cur
+            ox, oy = (x, y) if rel else (0.0, 0.0)
+            g = v[i:i + n]
+            if upper == "C":
+                c1 = (g[0] + ox, g[1] + oy)
+                g = g[2:]
+            elif self.last_kind == "C":
+                c1 = (2 * x - self.last_ctrl[0], 2 * y - self.last_ctrl[1])
+            else:
+                c1 = (x, y)
+            c2, p = (g[0] + ox, g[1] + oy), (g[2] + ox, g[3] + oy)
+            self.b.cubic(x, y, *c1, *c2, *p)
+            self.cur, self.last_ctrl, self.last_kind = p, c2, "C"
+        self.result.segments["cubic"] += len(v) // n
+
+    def quadto(self, upper: str, rel: bool, v: list[float]) -> None:
+        """``Q x1 y1 x y``; ``T x y`` reflects the previous quadratic control point."""
+        n = 4 if upper == "Q" else 2
+        for i in range(0, len(v), n):
+            x, y = self.cur
+            ox, oy = (x, y) if rel else (0.0, 0.0)
+            if upper == "Q":
+                q, p = (v[i] + ox, v[i + 1] + oy), (v[i + 2] + ox, v[i + 3] + oy)
+            else:
+                q = (2 * x - self.last_ctrl[0], 2 * y - self.last_ctrl[1]) \
+                    if self.last_kind == "Q" else (x, y)
+                p = (v[i] + ox, v[i + 1] + oy)
+            self.b.quad(x, y, *q, *p)
+            self.cur, self.last_ctrl, self.last_kind = p, q, "Q"
+        self.result.segments["quad"] += len(v) // n
+
+    def arcto(self, cmd: str) -> None:
+        """``A rx ry rotation large-arc sweep x y`` (and repeats; flags may be packed)."""
+        rd, rel = self.rd, cmd.islower()
+        tag = cmd
+        while True:
+            rx, ry, rot = rd.number(tag), rd.number(tag), rd.number(tag)
+            large, sweep = rd.flag(tag), rd.flag(tag)
+            x, y = rd.number(tag), rd.number(tag)
+            if rel:
+                x, y = x + self.cur[0], y + self.cur[1]
+            self.b.cubics(arc_to_cubics(self.cur, rx, ry, rot, large, sweep, (x, y),
+                                        self.tolerance))
+            self.result.segments["arc"] += 1
+            self.cur = (x, y)
+            self.last_kind = ""
+            if not rd.starts_number():
+                return
+            tag = f"{cmd} (repeated)"
+
+    def closepath(self) -> None:
+        """``Z``: snap onto the start when already there (within 1e-9), else a closing line."""
+        b = self.b
+        if b.drawing():
+            (x, y), (sx, sy) = self.cur, b.start
+            near = max(abs(x - sx), abs(y - sy)) <= 1e-9 * max(1.0, abs(sx), abs(sy))
+            if not near:
+                b.line(x, y, sx, sy)
+                self.result.segments["line"] += 1
+            b.finish(closepath=True, snap=near)
+        self.cur = b.start
+        self.last_kind = ""
 
 
 def parse_path(d: str | None, *, element: str = "<path>",
@@ -268,196 +525,15 @@ def parse_path(d: str | None, *, element: str = "<path>",
         ``subpaths`` with ``points`` (s,4,2) float64; ``segments`` counts line/quad/cubic/arc
         commands as written (before conversion; closing lines count as lines).
 
-    Cost: linear in the length of ``d``, a few µs per command.
+    Cost: linear in the length of ``d``, about 3 µs per command (see the module docstring).
     """
-    result = ParsedPath([])
     if d is None or not d.strip():
-        return result
-    rd = _Reader(d, element)
-    b = _Builder(result)
-    seg = result.segments
-    cur = np.zeros(2)
-    last_ctrl: np.ndarray | None = None  # reflected by S (cubic) / T (quadratic)
-    last_kind = ""
-    cmd = rd.command()
-    if cmd not in ("M", "m"):
-        if rd.at_end():
-            return result
-        rd.pos = 0
-        raise rd.error("a moveto 'M' or 'm' first")
-    first = True
-    while True:
-        upper = cmd.upper()
-        rel = cmd.islower()
-        if upper == "Z":
-            if b.segs:
-                if np.array_equal(cur, b.start) or (
-                        np.abs(cur - b.start).max() <= 1e-9 * max(1.0, np.abs(b.start).max())):
-                    b.segs[-1] = b.segs[-1].copy()
-                    b.segs[-1][3] = b.start  # snap: the spline closes exactly
-                else:
-                    b.add(bezier.line_to_cubic(cur, b.start))
-                    seg["line"] += 1
-            b.finish(closepath=True)
-            cur = b.start.copy()
-            last_ctrl, last_kind = None, ""
-        else:
-            repeat = False
-            while True:
-                tag = cmd if not repeat else f"{cmd} (repeated)"
-                if upper == "M":
-                    x, y = rd.number(tag), rd.number(tag)
-                    p = np.array([x, y]) + (cur if rel and not first else 0.0)
-                    if not repeat:
-                        b.finish(closepath=False)
-                        b.start = p.copy()
-                    else:  # pairs after a moveto are implicit line-tos
-                        b.add(bezier.line_to_cubic(cur, p))
-                        seg["line"] += 1
-                    cur = p
-                    last_kind = ""
-                elif upper in ("L", "H", "V"):
-                    if upper == "L":
-                        p = np.array([rd.number(tag), rd.number(tag)]) + (cur if rel else 0.0)
-                    elif upper == "H":
-                        v = rd.number(tag)
-                        p = np.array([v + cur[0] if rel else v, cur[1]])
-                    else:
-                        v = rd.number(tag)
-                        p = np.array([cur[0], v + cur[1] if rel else v])
-                    b.add(bezier.line_to_cubic(cur, p))
-                    seg["line"] += 1
-                    cur = p
-                    last_kind = ""
-                elif upper in ("C", "S"):
-                    if upper == "C":
-                        c1 = np.array([rd.number(tag), rd.number(tag)]) + (cur if rel else 0.0)
-                    else:
-                        c1 = 2 * cur - last_ctrl if last_kind == "C" else cur.copy()
-                    c2 = np.array([rd.number(tag), rd.number(tag)]) + (cur if rel else 0.0)
-                    p = np.array([rd.number(tag), rd.number(tag)]) + (cur if rel else 0.0)
-                    b.add(np.array([cur, c1, c2, p]))
-                    seg["cubic"] += 1
-                    cur, last_ctrl, last_kind = p, c2, "C"
-                elif upper in ("Q", "T"):
-                    if upper == "Q":
-                        q = np.array([rd.number(tag), rd.number(tag)]) + (cur if rel else 0.0)
-                    else:
-                        q = 2 * cur - last_ctrl if last_kind == "Q" else cur.copy()
-                    p = np.array([rd.number(tag), rd.number(tag)]) + (cur if rel else 0.0)
-                    b.add(bezier.quad_to_cubic(cur, q, p))
-                    seg["quad"] += 1
-                    cur, last_ctrl, last_kind = p, q, "Q"
-                else:  # A
-                    rx, ry = rd.number(tag), rd.number(tag)
-                    rot = rd.number(tag)
-                    large, sweep = rd.flag(tag), rd.flag(tag)
-                    p = np.array([rd.number(tag), rd.number(tag)]) + (cur if rel else 0.0)
-                    b.add(arc_to_cubics(cur, rx, ry, rot, large, sweep, p, tolerance))
-                    seg["arc"] += 1
-                    cur = p
-                    last_kind = ""
-                first = False
-                if not rd.starts_number():
-                    break
-                repeat = True
-        if rd.at_end():
-            break
-        nxt = rd.command()
-        if nxt is None:
-            if upper == "Z":
-                raise rd.error("a command after 'Z'")
-            raise rd.error("a path command or number", cmd)
-        if upper == "Z" and nxt not in ("M", "m"):
-            b.start = cur.copy()  # drawing after Z starts a new sub-path at the closed start
-        cmd = nxt
-    b.finish(closepath=False)
+        return ParsedPath([])
+    result = _PathParser(d, element, tolerance).parse()
     for sub in result.subpaths:
         if not np.isfinite(sub.points).all():
             raise SvgError(f"bad path data in {element}: coordinates overflow to infinity")
     return result
-
-
-# --- basic shapes -----------------------------------------------------------------------
-
-def rect_subpaths(x: float, y: float, w: float, h: float, rx: float | None, ry: float | None,
-                  tolerance: float = ARC_TOLERANCE) -> tuple[list[SubPath], dict[str, int]]:
-    """``<rect>`` as one closed sub-path; rx/ry follow SVG's auto rules (a missing one copies
-    the other, both are clamped to half the width/height). Zero width or height draws nothing."""
-    counts = dict.fromkeys(SEGMENT_KINDS, 0)
-    if w <= 0 or h <= 0:
-        return [], counts
-    if rx is None and ry is None:
-        rx = ry = 0.0
-    elif rx is None:
-        rx = ry
-    elif ry is None:
-        ry = rx
-    rx = min(max(rx, 0.0), w / 2.0)
-    ry = min(max(ry, 0.0), h / 2.0)
-    if rx == 0.0 or ry == 0.0:
-        corners = np.array([[x, y], [x + w, y], [x + w, y + h], [x, y + h], [x, y]])
-        segs = [bezier.line_to_cubic(corners[i], corners[i + 1]) for i in range(4)]
-        counts["line"] = 4
-        return [SubPath(np.array(segs), True, True)], counts
-    segs: list[np.ndarray] = []
-    half_pi = math.pi / 2
-
-    def edge(a, b_):
-        if not np.array_equal(a, b_):  # rx = w/2 leaves no straight edge
-            segs.append(bezier.line_to_cubic(a, b_))
-            counts["line"] += 1
-
-    def corner(cx, cy, theta0):
-        segs.extend(ellipse_arc_cubics((cx, cy), rx, ry, 0.0, theta0, half_pi, tolerance))
-        counts["arc"] += 1
-
-    # Clockwise on screen (y down) from the top edge, like Inkscape's rect→path.
-    edge(np.array([x + rx, y]), np.array([x + w - rx, y]))
-    corner(x + w - rx, y + ry, -half_pi)
-    edge(np.array([x + w, y + ry]), np.array([x + w, y + h - ry]))
-    corner(x + w - rx, y + h - ry, 0.0)
-    edge(np.array([x + w - rx, y + h]), np.array([x + rx, y + h]))
-    corner(x + rx, y + h - ry, half_pi)
-    edge(np.array([x, y + h - ry]), np.array([x, y + ry]))
-    corner(x + rx, y + ry, math.pi)
-    pts = np.array(segs)
-    pts[1:, 0] = pts[:-1, 3]  # join pieces exactly
-    pts[-1, 3] = pts[0, 0]
-    return [SubPath(pts, True, True)], counts
-
-
-def ellipse_subpaths(cx: float, cy: float, rx: float, ry: float,
-                     tolerance: float = ARC_TOLERANCE) -> tuple[list[SubPath], dict[str, int]]:
-    """``<circle>``/``<ellipse>`` as one closed sub-path starting at (cx+rx, cy), clockwise on
-    screen (SVG 2's direction). A zero or negative radius draws nothing."""
-    counts = dict.fromkeys(SEGMENT_KINDS, 0)
-    if rx <= 0 or ry <= 0:
-        return [], counts
-    pts = ellipse_arc_cubics((cx, cy), rx, ry, 0.0, 0.0, 2 * math.pi, tolerance)
-    pts[-1, 3] = pts[0, 0]
-    counts["arc"] = 1
-    return [SubPath(pts, True, True)], counts
-
-
-def poly_subpaths(coords: np.ndarray, closed: bool) -> tuple[list[SubPath], dict[str, int]]:
-    """``<polyline>`` / ``<polygon>`` / ``<line>`` from vertices (p,2) as one sub-path of lines."""
-    counts = dict.fromkeys(SEGMENT_KINDS, 0)
-    coords = np.asarray(coords, dtype=np.float64).reshape(-1, 2)
-    if len(coords) < 2:
-        return [], counts
-    if closed and not np.array_equal(coords[0], coords[-1]):
-        coords = np.concatenate([coords, coords[:1]])
-    a, b_ = coords[:-1], coords[1:]
-    d = b_ - a
-    pts = np.stack([a, a + d / 3.0, a + 2.0 * d / 3.0, b_], axis=1)
-    counts["line"] = len(pts)
-    keep = ~np.all(pts == pts[:, :1], axis=(1, 2))
-    if not keep.any():
-        keep[0] = True
-    pts = pts[keep]
-    is_closed = closed or (len(pts) > 1 and np.array_equal(pts[0, 0], pts[-1, 3]))
-    return [SubPath(pts, bool(is_closed), closed)], counts
 
 
 # --- cubics → path data -----------------------------------------------------------------

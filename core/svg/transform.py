@@ -17,13 +17,13 @@ import re
 import numpy as np
 
 from splineskin.core.errors import SvgError
-from splineskin.core.svg.numbers import scan_numbers
+from splineskin.core.svg.numbers import COMMA_WSP, scan_numbers
 from splineskin.core.geometry.affine import (IDENTITY, compose, matrix, rotate, scale,
                                              skew_x, skew_y, translate)
 
 # --- the SVG transform attribute --------------------------------------------------------
 
-_FUNC_RE = re.compile(r"\s*,?\s*([A-Za-z]+)\s*\(([^()]*)\)\s*")
+_FUNC_RE = re.compile(COMMA_WSP + r"([A-Za-z]+)\s*\(([^()]*)\)\s*")
 # SVG function names are case-sensitive.
 _ARG_COUNTS = {"matrix": (6,), "translate": (1, 2), "scale": (1, 2), "rotate": (1, 3),
                "skewX": (1,), "skewY": (1,)}

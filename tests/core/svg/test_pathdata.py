@@ -1,4 +1,5 @@
-"""Path data → cubics: lines, quadratics, arcs, closing rules, shapes, errors, writing back."""
+"""core.svg.pathdata: path data → cubics (lines, quadratics, arcs, closing rules), errors,
+writing back."""
 from __future__ import annotations
 
 import math
@@ -9,12 +10,12 @@ from scipy.spatial import cKDTree
 from svgpathtools import Arc
 
 from splineskin.core.geometry import bezier
-from splineskin.core.svg import pathdata as svgpath
+from splineskin.core.svg import pathdata
 from splineskin.core.errors import SvgError
 
 
 def curves(d: str) -> list[np.ndarray]:
-    return [s.points for s in svgpath.parse_path(d, element="<path id='t'>").subpaths]
+    return [s.points for s in pathdata.parse_path(d, element="<path id='t'>").subpaths]
 
 
 def dense(P: np.ndarray, n: int = 200) -> np.ndarray:
@@ -66,52 +67,52 @@ def test_smooth_cubic_without_previous_cubic_uses_current_point():
 
 
 def test_segment_counts_before_conversion():
-    r = svgpath.parse_path("M0 0 L1 0 H2 V2 Q3 3 4 2 T6 2 C7 3 8 3 9 2 S11 1 12 2 A1 1 0 0 1 14 2 Z")
+    r = pathdata.parse_path("M0 0 L1 0 H2 V2 Q3 3 4 2 T6 2 C7 3 8 3 9 2 S11 1 12 2 A1 1 0 0 1 14 2 Z")
     assert r.segments == {"line": 4, "quad": 2, "cubic": 2, "arc": 1}
 
 
 # --- closing rules ------------------------------------------------------------------------------
 
 def test_z_at_start_point_adds_nothing_and_closes_exactly():
-    (sub,) = svgpath.parse_path("M0 0 C1 1 2 1 3 0 C2 -1 1 -1 0 0 Z").subpaths
+    (sub,) = pathdata.parse_path("M0 0 C1 1 2 1 3 0 C2 -1 1 -1 0 0 Z").subpaths
     assert len(sub.points) == 2 and sub.closed and sub.closepath
     np.testing.assert_array_equal(sub.points[-1, 3], sub.points[0, 0])
 
 
 def test_z_away_from_start_adds_a_closing_line():
-    (sub,) = svgpath.parse_path("M0 0 L3 0 L3 3 Z").subpaths
+    (sub,) = pathdata.parse_path("M0 0 L3 0 L3 3 Z").subpaths
     assert len(sub.points) == 3 and sub.closed
     np.testing.assert_allclose(sub.points[2], bezier.line_to_cubic([3, 3], [0, 0]))
 
 
 def test_z_with_rounding_noise_snaps_instead_of_adding_a_tiny_line():
-    (sub,) = svgpath.parse_path("m0 0 l0.1 0 l0.2 0 l-0.3 0.3 l0 -0.3 z").subpaths
+    (sub,) = pathdata.parse_path("m0 0 l0.1 0 l0.2 0 l-0.3 0.3 l0 -0.3 z").subpaths
     assert len(sub.points) == 4
     np.testing.assert_array_equal(sub.points[-1, 3], [0, 0])
 
 
 def test_end_equal_to_start_without_z_is_closed_like_the_reference():
-    (sub,) = svgpath.parse_path("M0 0 C1 1 2 1 3 0 C2 -1 1 -1 0 0").subpaths
+    (sub,) = pathdata.parse_path("M0 0 C1 1 2 1 3 0 C2 -1 1 -1 0 0").subpaths
     assert sub.closed and not sub.closepath
 
 
 def test_drawing_after_z_starts_at_the_closed_start():
-    subs = svgpath.parse_path("M1 1 L4 1 L4 4 Z L0 9").subpaths
+    subs = pathdata.parse_path("M1 1 L4 1 L4 4 Z L0 9").subpaths
     assert len(subs) == 2
     np.testing.assert_allclose(subs[1].points[0], bezier.line_to_cubic([1, 1], [0, 9]))
     assert not subs[1].closed
 
 
 def test_lone_moveto_and_empty_data_draw_nothing():
-    assert svgpath.parse_path("M5 5").subpaths == []
-    assert svgpath.parse_path("M5 5 Z").subpaths == []
-    assert svgpath.parse_path("").subpaths == [] and svgpath.parse_path(None).subpaths == []
+    assert pathdata.parse_path("M5 5").subpaths == []
+    assert pathdata.parse_path("M5 5 Z").subpaths == []
+    assert pathdata.parse_path("").subpaths == [] and pathdata.parse_path(None).subpaths == []
 
 
 def test_zero_length_segments_load_without_crashing():
-    (sub,) = svgpath.parse_path("M0 0 L0 0").subpaths
+    (sub,) = pathdata.parse_path("M0 0 L0 0").subpaths
     assert sub.points.shape == (1, 4, 2) and not sub.closed
-    r = svgpath.parse_path("M0 0 L0 0 L5 0 L5 0 L5 5")
+    r = pathdata.parse_path("M0 0 L0 0 L5 0 L5 0 L5 5")
     assert len(r.subpaths[0].points) == 2 and r.zero_length == 2
     assert np.isfinite(r.subpaths[0].points).all()
 
@@ -160,7 +161,7 @@ ARC_CASES = [
 @pytest.mark.parametrize("case", ARC_CASES)
 def test_arc_within_tolerance_of_true_ellipse(case):
     p0, rx, ry, rot, large, sweep, p1 = case
-    cub = svgpath.arc_to_cubics(p0, rx, ry, rot, large, sweep, p1)
+    cub = pathdata.arc_to_cubics(p0, rx, ry, rot, large, sweep, p1)
     np.testing.assert_array_equal(cub[0, 0], p0)
     np.testing.assert_array_equal(cub[-1, 3], p1)
     np.testing.assert_allclose(cub[1:, 0], cub[:-1, 3])   # pieces chain
@@ -172,7 +173,7 @@ def test_arc_within_tolerance_of_true_ellipse(case):
 
 
 def test_arc_pieces_span_at_most_90_degrees():
-    cub = svgpath.arc_to_cubics((0, 0), 10, 10, 0, True, True, (0, 0.001))
+    cub = pathdata.arc_to_cubics((0, 0), 10, 10, 0, True, True, (0, 0.001))
     # almost a full circle: at least 4 pieces, each chord at most the 90° chord r·√2
     chords = np.linalg.norm(cub[:, 3] - cub[:, 0], axis=-1)
     assert len(cub) >= 4 and chords.max() <= 10 * math.sqrt(2) + 1e-9
@@ -180,63 +181,17 @@ def test_arc_pieces_span_at_most_90_degrees():
 
 def test_parse_path_arc_uses_the_tolerance_argument():
     d = "M0 0 A100 100 0 0 1 200 0"
-    coarse = svgpath.parse_path(d, tolerance=1.0).subpaths[0].points
-    fine = svgpath.parse_path(d, tolerance=1e-6).subpaths[0].points
+    coarse = pathdata.parse_path(d, tolerance=1.0).subpaths[0].points
+    fine = pathdata.parse_path(d, tolerance=1e-6).subpaths[0].points
     assert len(coarse) == 2 and len(fine) > len(coarse)
 
 
 def test_degenerate_arcs():
-    line = svgpath.arc_to_cubics((0, 0), 0, 10, 0, False, True, (5, 5))   # zero radius: line
+    line = pathdata.arc_to_cubics((0, 0), 0, 10, 0, False, True, (5, 5))   # zero radius: line
     np.testing.assert_allclose(line, [bezier.line_to_cubic([0, 0], [5, 5])])
-    assert len(svgpath.arc_to_cubics((3, 3), 5, 5, 0, False, True, (3, 3))) == 0  # no-op
+    assert len(pathdata.arc_to_cubics((3, 3), 5, 5, 0, False, True, (3, 3))) == 0  # no-op
     (P,) = curves("M0 0 A0 0 0 0 1 4 0")
     np.testing.assert_allclose(P, [bezier.line_to_cubic([0, 0], [4, 0])])
-
-
-# --- shapes --------------------------------------------------------------------------------------
-
-def test_rect_auto_radius_rules():
-    def corner_radii(rx, ry):
-        (sub,), _ = svgpath.rect_subpaths(0, 0, 100, 40, rx, ry)
-        pts = dense(sub.points)
-        # the top edge is straight between x = rx' and 100 − rx'
-        top = pts[np.abs(pts[:, 1]) < 1e-9]
-        return top[:, 0].min(), sub
-
-    assert corner_radii(10, None)[0] == pytest.approx(10)    # ry copies rx
-    assert corner_radii(None, 10)[0] == pytest.approx(10)    # rx copies ry
-    assert corner_radii(80, None)[0] == pytest.approx(50)    # clamped to half the width
-    x0, sub = corner_radii(None, None)
-    assert x0 == 0 and len(sub.points) == 4 and sub.closed   # sharp rect: 4 lines
-
-
-def test_rounded_rect_corner_is_elliptic():
-    (sub,), counts = svgpath.rect_subpaths(0, 0, 100, 40, 20, 10)
-    assert counts == {"line": 4, "quad": 0, "cubic": 0, "arc": 4}
-    pts = dense(sub.points)
-    corner = pts[(pts[:, 0] > 80 + 1e-9) & (pts[:, 1] < 10 - 1e-9)]
-    r = ((corner[:, 0] - 80) / 20) ** 2 + ((corner[:, 1] - 10) / 10) ** 2
-    np.testing.assert_allclose(r, 1.0, atol=1e-4)
-    np.testing.assert_array_equal(sub.points[-1, 3], sub.points[0, 0])
-
-
-def test_circle_and_ellipse_are_closed_and_accurate():
-    (sub,), _ = svgpath.ellipse_subpaths(5, 6, 40, 40)
-    pts = dense(sub.points)
-    assert sub.closed
-    assert np.abs(np.linalg.norm(pts - [5, 6], axis=-1) - 40).max() <= 1e-4
-    (sub,), _ = svgpath.ellipse_subpaths(0, 0, 30, 10)
-    pts = dense(sub.points)
-    np.testing.assert_allclose((pts[:, 0] / 30) ** 2 + (pts[:, 1] / 10) ** 2, 1.0, atol=2e-5)
-    assert svgpath.ellipse_subpaths(0, 0, 0, 10)[0] == []
-
-
-def test_polyline_polygon_line():
-    (open_,), c = svgpath.poly_subpaths([[0, 0], [10, 0], [10, 10]], closed=False)
-    (closed,), _ = svgpath.poly_subpaths([[0, 0], [10, 0], [10, 10]], closed=True)
-    assert len(open_.points) == 2 and not open_.closed and c["line"] == 2
-    assert len(closed.points) == 3 and closed.closed and closed.closepath
-    assert svgpath.poly_subpaths([[1, 1]], closed=False)[0] == []
 
 
 # --- errors ---------------------------------------------------------------------------------------
@@ -254,7 +209,7 @@ def test_polyline_polygon_line():
 ])
 def test_bad_path_data_names_element_and_token(d, token):
     with pytest.raises(SvgError) as info:
-        svgpath.parse_path(d, element="<path id='leaf'>")
+        pathdata.parse_path(d, element="<path id='leaf'>")
     msg = str(info.value)
     assert "<path id='leaf'>" in msg and token in msg and "\n" not in msg
 
@@ -263,9 +218,9 @@ def test_bad_path_data_names_element_and_token(d, token):
 
 def test_format_path_round_trips():
     src = "M0 0 C1 2 3 2 4 0 S7 -2 8 0 Z M20 20 L30 25 A5 5 0 0 1 40 25"
-    subs = svgpath.parse_path(src).subpaths
-    text = svgpath.format_path([(s.points, s.closepath) for s in subs])
-    again = svgpath.parse_path(text).subpaths
+    subs = pathdata.parse_path(src).subpaths
+    text = pathdata.format_path([(s.points, s.closepath) for s in subs])
+    again = pathdata.parse_path(text).subpaths
     assert [s.closed for s in again] == [s.closed for s in subs]
     for a, b in zip(subs, again):
         np.testing.assert_allclose(a.points, b.points, rtol=1e-9, atol=1e-9)
@@ -273,9 +228,21 @@ def test_format_path_round_trips():
 
 def test_format_path_bridges_gaps_and_rejects_bad_input():
     P = np.array([bezier.line_to_cubic([0, 0], [1, 0]), bezier.line_to_cubic([2, 0], [3, 0])])
-    text = svgpath.format_path([(P, False)])
+    text = pathdata.format_path([(P, False)])
     assert "L2,0" in text
     with pytest.raises(ValueError, match="finite"):
-        svgpath.format_path([(P * np.nan, False)])
+        pathdata.format_path([(P * np.nan, False)])
     with pytest.raises(ValueError, match=r"\(s,4,2\)"):
-        svgpath.format_path([(np.zeros((2, 3, 2)), False)])
+        pathdata.format_path([(np.zeros((2, 3, 2)), False)])
+
+
+@pytest.mark.parametrize("d, token", [
+    # long runs that a backtracking regular expression would take ages to reject (the suite's
+    # timeout catches a regression); the message still quotes the bad token
+    ("M0 0 L" + "1" * 60 + "x", "'x'"),
+    ("M0 0 L" + "1.5" * 60 + "x", "'x'"),
+    ("M0 0 L1" + " " * 60 + "x", "'x'"),
+])
+def test_long_bad_runs_fail_fast(d, token):
+    with pytest.raises(SvgError, match=token):
+        pathdata.parse_path(d)
