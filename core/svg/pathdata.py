@@ -414,7 +414,7 @@ class _PathParser:
         rd.skip()
         return rd.error("a path command or number", cmd)
 
-    def moveto(self, upper: str, rel: bool, v: list[float]) -> None:
+    def moveto(self, _upper: str, rel: bool, v: list[float]) -> None:
         """``M x y`` starts a sub-path; further pairs are implicit line-tos."""
         x, y = (v[0] + self.cur[0], v[1] + self.cur[1]) if rel else (v[0], v[1])
         self.b.finish(closepath=False)
@@ -438,6 +438,15 @@ class _PathParser:
         self.cur = (x, y)
         self.last_kind = ""
 
+    def _reflected(self, kind: str) -> tuple[float, float]:
+        """The control point ``S`` (kind ``"C"``) or ``T`` (``"Q"``) implies: the previous one
+        reflected about the current point when the previous segment was of that kind, else
+        the current point (SVG 1.1 §8.3.6, §8.3.7)."""
+        x, y = self.cur
+        if self.last_kind != kind:
+            return x, y
+        return 2 * x - self.last_ctrl[0], 2 * y - self.last_ctrl[1]
+
     def curveto(self, upper: str, rel: bool, v: list[float]) -> None:
         """``C x1 y1 x2 y2 x y``; ``S x2 y2 x y`` reflects the previous second control point."""
         n = 6 if upper == "C" else 4
@@ -448,10 +457,8 @@ class _PathParser:
             if upper == "C":
                 c1 = (g[0] + ox, g[1] + oy)
                 g = g[2:]
-            elif self.last_kind == "C":
-                c1 = (2 * x - self.last_ctrl[0], 2 * y - self.last_ctrl[1])
             else:
-                c1 = (x, y)
+                c1 = self._reflected("C")
             c2, p = (g[0] + ox, g[1] + oy), (g[2] + ox, g[3] + oy)
             self.b.cubic(x, y, *c1, *c2, *p)
             self.cur, self.last_ctrl, self.last_kind = p, c2, "C"
@@ -466,8 +473,7 @@ class _PathParser:
             if upper == "Q":
                 q, p = (v[i] + ox, v[i + 1] + oy), (v[i + 2] + ox, v[i + 3] + oy)
             else:
-                q = (2 * x - self.last_ctrl[0], 2 * y - self.last_ctrl[1]) \
-                    if self.last_kind == "Q" else (x, y)
+                q = self._reflected("Q")
                 p = (v[i] + ox, v[i + 1] + oy)
             self.b.quad(x, y, *q, *p)
             self.cur, self.last_ctrl, self.last_kind = p, q, "Q"
