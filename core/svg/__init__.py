@@ -1,1 +1,12 @@
-"""core/svg"""
+"""SVG in and out, Qt-free: every SVG rule the project uses lives once in here.
+
+- :mod:`.numbers` — the number grammar, comma-wsp lists, lengths and their units, number text
+- :mod:`.xmltree` — safe XML reading (entities, limits) with byte offsets, namespaces
+- :mod:`.pathdata` — path data ``d`` → cubic sub-paths, elliptical arcs, cubics → ``d``
+- :mod:`.shapes` — rect, circle, ellipse, line, polyline, polygon → cubic sub-paths
+- :mod:`.transform` — the ``transform`` and ``viewBox`` / ``preserveAspectRatio`` grammars
+- :mod:`.style` — the presentation-style cascade (attributes, ``<style>`` rules, ``style``)
+- :mod:`.paint` — colours, opacity, gradients, strokes: what an element is painted with
+- :mod:`.document` — the document model and its reader (:func:`~.document.load`)
+- :mod:`.writer` — the splice writer (:func:`~.writer.save`, :func:`~.writer.export`)
+"""

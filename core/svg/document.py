@@ -51,9 +51,6 @@ from splineskin.core.svg.xmltree import SVG_NS, TreeParser, read_input, split_ta
 #: Largest input accepted, in bytes (50 MiB): bigger files are refused with an SvgError.
 MAX_BYTES = 50 * 1024 * 1024
 
-#: Arcs, circles and rounded corners stay this close (user units) to the true ellipse.
-ARC_TOLERANCE = pathdata.ARC_TOLERANCE
-
 SHAPES = ("path", "rect", "circle", "ellipse", "line", "polyline", "polygon")
 CONTAINERS = ("svg", "g", "a", "switch")
 _NOT_DRAWN = frozenset({"defs", "clipPath", "mask", "symbol", "marker", "pattern", "text",
@@ -235,9 +232,8 @@ class _Loader:
         inner = transform.viewbox_transform(vb, w, h, node.get("preserveAspectRatio"))
         return affine.compose(affine.translate(x, y), inner)
 
-    def _shape(self, node, local, label, ctm, style, hidden) -> None:
-        scale = affine.max_scale(ctm)
-        tol = ARC_TOLERANCE / scale if scale > 0 else ARC_TOLERANCE
+    def _subpaths(self, node, local: str, label: str, tol: float):
+        """The sub-paths (local coordinates) and segment counts of one shape element."""
         pw, ph = self.percent
         pd = math.hypot(pw, ph) / math.sqrt(2.0)
 
@@ -269,6 +265,14 @@ class _Loader:
                                      "the last one is ignored")
                 vals = vals[:-1]
             subs, counts = shapes.poly_subpaths(vals.reshape(-1, 2), closed=local == "polygon")
+        return subs, counts
+
+    def _shape(self, node, local, label, ctm, style, hidden) -> None:
+        """Read one shape's sub-paths and record it as an element with its splines."""
+        scale = affine.max_scale(ctm)
+        # arcs stay within pathdata.ARC_TOLERANCE of the true ellipse in *user* units
+        tol = pathdata.ARC_TOLERANCE / scale if scale > 0 else pathdata.ARC_TOLERANCE
+        subs, counts = self._subpaths(node, local, label, tol)
         if not subs:
             return
         for k, v in counts.items():

@@ -216,7 +216,8 @@ def save(document: Document, control_points) -> bytes:
 
 def export(document: Document, control_points, path, *, allow_overwrite_input: bool = False
            ) -> None:
-    """:func:`save` and write the result to ``path`` atomically (:func:`core.fileio.write_atomic`).
+    """:func:`save`, then write the result to ``path`` atomically
+    (:func:`splineskin.core.fileio.write_atomic`).
 
     The input file is never overwritten unless ``path`` is it and ``allow_overwrite_input``
     is True (otherwise ``SvgError("refusing to overwrite the input ...")``). Write failures

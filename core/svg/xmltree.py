@@ -3,7 +3,7 @@
 Expat runs with DTD loading off and parameter entities never parsed; a DOCTYPE internal subset
 may only declare short plain-text general entities (Illustrator's namespace entities). External
 or parameter entities, entities containing markup or references, and documents whose entity
-expansion grows beyond twice their size are refused with an :class:`~core.errors.SvgError`.
+expansion grows beyond twice their size are refused with an :class:`~splineskin.core.errors.SvgError`.
 The builder records every element's byte offsets, which the writer uses to splice changes into
 the original bytes.
 """
