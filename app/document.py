@@ -45,6 +45,7 @@ from splineskin.core.errors import SolverError, SplineSkinError
 from splineskin.core.skin2d.joints import Joint
 from splineskin.core.skin2d.operator import per_spline
 from splineskin.core.svg import document as svgdoc
+from splineskin.core.svg import writer as svgwriter
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -146,7 +147,7 @@ class EditorDocument(QObject):
         return np.einsum("kij,kj->ki", A, self.handles) + self.transforms[:, :, 2]
 
     def per_spline(self, X: np.ndarray | None = None) -> list[np.ndarray]:
-        """Deformed control points split per spline, for ``svgdoc.save`` / export."""
+        """Deformed control points split per spline, for ``svgwriter.save`` / export."""
         return per_spline(self.points if X is None else X, self.offsets)
 
     def default_joints(self) -> list:
@@ -313,7 +314,7 @@ class EditorDocument(QObject):
         if self.source is None or self.is_identity():
             return False
         joints = self.current_joints()
-        data = svgdoc.save(self.source, self.per_spline())
+        data = svgwriter.save(self.source, self.per_spline())
         new = svgdoc.load(data, name=self.source.name)
         new_o = np.asarray(new.spline_offsets())
         if len(new_o) != len(self.offsets) or not np.array_equal(new_o, self.offsets):

@@ -28,6 +28,7 @@ from splineskin.core import fileio
 from splineskin.core import rig as crig
 from splineskin.core.errors import RigError, SplineSkinError
 from splineskin.core.svg import document as svgdoc
+from splineskin.core.svg import writer as svgwriter
 
 RIG_SUFFIX = ".skin.json"
 #: ``ask_svg(caption, start_folder) -> path or ""``: the window's "where is the drawing?" dialog.
@@ -149,5 +150,5 @@ def write_rig(doc, path: Path) -> None:
 
 def export_svg(doc, path, *, allow_overwrite_input: bool = False) -> None:
     """Write the deformed drawing to ``path`` (never over the input unless allowed)."""
-    svgdoc.export(doc.source, doc.per_spline(), str(path),
+    svgwriter.export(doc.source, doc.per_spline(), str(path),
                   allow_overwrite_input=allow_overwrite_input)

@@ -3,7 +3,7 @@
     python bench/paint_follow.py [--icons DIR] [--limit N] [--size PX]
 
 For each drawing, one similarity (30° about the page centre, scale 0.8, a shift) moves every
-curve; the export (``svgdoc.save``) and the input wrapped in ``<g transform=…>`` are both
+curve; the export (``svgwriter.save``) and the input wrapped in ``<g transform=…>`` are both
 rendered by resvg (an independent renderer) and compared: the share of pixels whose colour
 differs by at most 24/255 per channel. "paint left behind" is the same export with gradients, patterns,
 strokes and filters left as they were (clips, masks, clones and text still follow), for contrast. Prints a Markdown table. Real icons
@@ -24,6 +24,7 @@ from splineskin.core.errors import SplineSkinError
 from splineskin.core.geometry import affine
 from splineskin.core.svg import document as svgdoc
 from splineskin.core.svg import follow
+from splineskin.core.svg import writer as svgwriter
 
 ROOT = Path(__file__).resolve().parents[1]
 ICONS = Path("/usr/share/icons/gartoon/scalable")
@@ -89,14 +90,14 @@ def measure(path: Path, size: int) -> dict | None:
     # the map acts in document (root user) space: conjugate by the root's viewBox map
     X = affine.apply(affine.compose(affine.invert(doc.viewbox_transform),
                                     affine.compose(T, doc.viewbox_transform)), doc.rest_points())
-    out = svgdoc.save(doc, X)
+    out = svgwriter.save(doc, X)
     want = render(wrapped(doc.source, affine.compose(affine.invert(doc.viewbox_transform),
                                                      affine.compose(T, doc.viewbox_transform))), size)
     got = render(out, size)
     orig = follow.PaintFollower
     try:
         follow.PaintFollower = _Inert
-        plain = render(svgdoc.save(doc, X), size)
+        plain = render(svgwriter.save(doc, X), size)
     finally:
         follow.PaintFollower = orig
     return {"file": path.name, "curves": doc.curve_count(), "follow": agreement(got, want),

@@ -17,6 +17,7 @@ from splineskin.core.fileio import refuse_overwrite
 from splineskin.core.rig import MEASURES, SOLVE_MODES, check_source, load_drawing
 from splineskin.core.skin2d import adaptive
 from splineskin.core.svg import document as svgdoc
+from splineskin.core.svg import writer as svgwriter
 from splineskin.core.weights.fields import WEIGHT_KINDS
 
 
@@ -73,7 +74,7 @@ def cmd_deform(args) -> int:
                          hint="pass --force or choose another -o")
     doc, rig = load_drawing(args.input, args.rig)
     if rig is None:
-        svgdoc.export(doc, doc.rest_points(), out, allow_overwrite_input=args.force)
+        svgwriter.export(doc, doc.rest_points(), out, allow_overwrite_input=args.force)
         print(f"wrote {args.output} (identity round trip, {len(doc.rest_points())} curves)")
         return 0
     max_error, max_curves = _check_args(args, doc.curve_count(), rig)
@@ -95,7 +96,7 @@ def cmd_deform(args) -> int:
     else:
         splines = pipeline.deform(doc, rig, deformer=d)
         note = ""
-    svgdoc.export(doc, splines, out, allow_overwrite_input=args.force)
+    svgwriter.export(doc, splines, out, allow_overwrite_input=args.force)
     dt = time.perf_counter() - t0
     print(f"wrote {args.output} ({d.n_curves} curves, {len(rig.handles)} handles, "
           f"{rig.weight_kind}, {rig.solve}, {dt:.2f} s{note})")

@@ -81,17 +81,20 @@ def split(P: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def line_to_cubic(a, b) -> np.ndarray:
-    """A line A→B as the cubic (A, A+(B−A)/3, A+2(B−A)/3, B) → (4,2); never zero-length handles."""
+    """Lines A→B (...,2) as the cubics (A, A+(B−A)/3, A+2(B−A)/3, B) → (...,4,2).
+
+    Never zero-length handles; one line (2,) each gives (4,2), s lines (s,2) give (s,4,2).
+    """
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
     d = b - a
-    return np.array([a, a + d / 3.0, a + 2.0 * d / 3.0, b])
+    return np.stack([a, a + d / 3.0, a + 2.0 * d / 3.0, b], axis=-2)
 
 
 def quad_to_cubic(p0, p1, p2) -> np.ndarray:
-    """Exact degree elevation of a quadratic (p0,p1,p2) → cubic (4,2)."""
+    """Exact degree elevation of quadratics (p0, p1, p2), each (...,2) → cubics (...,4,2)."""
     p0, p1, p2 = (np.asarray(p, dtype=np.float64) for p in (p0, p1, p2))
-    return np.array([p0, p0 + 2.0 / 3.0 * (p1 - p0), p2 + 2.0 / 3.0 * (p1 - p2), p2])
+    return np.stack([p0, p0 + 2.0 / 3.0 * (p1 - p0), p2 + 2.0 / 3.0 * (p1 - p2), p2], axis=-2)
 
 
 def bbox(P: np.ndarray) -> np.ndarray:
@@ -100,3 +103,23 @@ def bbox(P: np.ndarray) -> np.ndarray:
     if len(pts) == 0:
         return np.zeros(4)
     return np.concatenate([pts.min(axis=0), pts.max(axis=0)])
+
+
+def tight_bbox(P: np.ndarray) -> np.ndarray:
+    """Exact bounding box [x0, y0, x1, y1] of the curves ``P`` (s,4,2) (curve extrema, not
+    control points: what a renderer means by an element's ``objectBoundingBox``)."""
+    P = np.asarray(P, dtype=np.float64)
+    a = -P[:, 0] + 3 * P[:, 1] - 3 * P[:, 2] + P[:, 3]     # derivative/3 = a t² + b t + c
+    b = 2 * (P[:, 0] - 2 * P[:, 1] + P[:, 2])
+    c = P[:, 1] - P[:, 0]
+    ts = [np.zeros_like(a), np.ones_like(a)]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = np.sqrt(np.maximum(b * b - 4 * a * c, 0.0))
+        quad = np.abs(a) > 1e-12 * (np.abs(b) + np.abs(c) + 1e-300)
+        for sign in (1.0, -1.0):
+            t = np.where(quad, (-b + sign * disc) / (2 * a), -c / b)
+            ts.append(np.where(np.isfinite(t) & (t > 0) & (t < 1), t, 0.0))
+    T = np.stack(ts, axis=-1)                                  # (s,2,4): per axis, 4 params
+    B = bernstein(T.reshape(-1)).reshape(*T.shape, 4)   # (s,2,4,4)
+    vals = np.einsum("sdtk,skd->sdt", B, P)                    # (s,2,4)
+    return np.array([vals[:, 0].min(), vals[:, 1].min(), vals[:, 0].max(), vals[:, 1].max()])

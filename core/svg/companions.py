@@ -181,7 +181,7 @@ def _proxy(loader, item: Pending, owners: list[Owner], start: int) -> None:
     owner = Owner("proxy", item.node, item.ctm, None, start,
                   box=np.array([x0, y0, x0 + w, y0 + h]), span=loader.span(item.node))
     owners.append(owner)
-    subs, _counts = loader.svgpath.rect_subpaths(x0, y0, w, h, None, None, 1e-4)
+    subs = loader.box_subpaths(x0, y0, w, h)
     owner.elements = _run(loader, len(owners) - 1, "proxy",
                           lambda: loader.add_element(item.node, item.local, item.ctm, item.style,
                                                      item.hidden, subs))

@@ -37,7 +37,9 @@ from xml.etree import ElementTree as ET
 import numpy as np
 
 from splineskin.core.geometry import affine, bezier
-from splineskin.core.svg.transform import format_number, parse_transform
+from splineskin.core.svg import numbers
+from splineskin.core.svg.numbers import format_number
+from splineskin.core.svg.transform import parse_transform
 
 SVG_NS = "http://www.w3.org/2000/svg"
 XLINK_HREF = "{http://www.w3.org/1999/xlink}href"
@@ -46,7 +48,6 @@ XLINK_HREF = "{http://www.w3.org/1999/xlink}href"
 MAP_SAMPLES = np.linspace(0.0, 1.0, 8)
 
 _URL_RE = re.compile(r"^\s*url\(\s*['\"]?#([^)'\"]+)['\"]?\s*\)\s*(.*)$")
-_LENGTH_RE = re.compile(r"^\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*(px)?\s*$")
 _SERVER_TAGS = ("linearGradient", "radialGradient", "pattern", "filter")
 #: Coordinate attributes of each server and their initial values (SVG 1.1 §13.2, §13.3).
 _COORDS = {
@@ -106,26 +107,6 @@ def _at(S: np.ndarray, u: np.ndarray) -> np.ndarray:
     i = np.minimum((u * s).astype(np.int64), s - 1)
     t = u * s - i
     return np.einsum("qk,qkd->qd", bezier.bernstein(t), S[i])
-
-
-def tight_bbox(P: np.ndarray) -> np.ndarray:
-    """Exact bounding box [x0, y0, x1, y1] of the curves ``P`` (s,4,2) (curve extrema, not
-    control points: what a renderer means by an element's ``objectBoundingBox``)."""
-    P = np.asarray(P, dtype=np.float64)
-    a = -P[:, 0] + 3 * P[:, 1] - 3 * P[:, 2] + P[:, 3]     # derivative/3 = a t² + b t + c
-    b = 2 * (P[:, 0] - 2 * P[:, 1] + P[:, 2])
-    c = P[:, 1] - P[:, 0]
-    ts = [np.zeros_like(a), np.ones_like(a)]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        disc = np.sqrt(np.maximum(b * b - 4 * a * c, 0.0))
-        quad = np.abs(a) > 1e-12 * (np.abs(b) + np.abs(c) + 1e-300)
-        for sign in (1.0, -1.0):
-            t = np.where(quad, (-b + sign * disc) / (2 * a), -c / b)
-            ts.append(np.where(np.isfinite(t) & (t > 0) & (t < 1), t, 0.0))
-    T = np.stack(ts, axis=-1)                                  # (s,2,4): per axis, 4 params
-    B = bezier.bernstein(T.reshape(-1)).reshape(*T.shape, 4)   # (s,2,4,4)
-    vals = np.einsum("sdtk,skd->sdt", B, P)                    # (s,2,4)
-    return np.array([vals[:, 0].min(), vals[:, 1].min(), vals[:, 0].max(), vals[:, 1].max()])
 
 
 def stroke_scale(L: np.ndarray) -> float:
@@ -314,11 +295,9 @@ def _pattern_tile(chain: list[ET.Element], bbox: np.ndarray) -> dict[str, str]:
 
 
 def _fraction(text: str) -> float:
-    t = text.strip()
-    try:
-        return float(t[:-1]) / 100.0 if t.endswith("%") else float(t)
-    except ValueError:
-        return 0.0
+    """A bounding-box coordinate as a fraction: ``50%`` → 0.5, ``0.25`` → 0.25 (else 0)."""
+    v = numbers.parse_length(text, percent_of=1.0)
+    return v if v is not None and np.isfinite(v) else 0.0
 
 
 def matrix_text(M: np.ndarray) -> str:
@@ -343,7 +322,7 @@ def _scaled_stroke(style: dict[str, str], s: float) -> dict[str, str]:
     dashes = style.get("stroke-dasharray", "none") or "none"
     if dashes.strip() not in ("none", "inherit", ""):
         parts = [_length(p) for p in re.split(r"[\s,]+", dashes.strip()) if p]
-        if parts and all(p is not None for p in parts):
+        if parts and all(p is not None for p in parts):  # lengths may carry units: not scan_numbers
             out["stroke-dasharray"] = " ".join(format_number(p * s) for p in parts)
     offset = _length(style.get("stroke-dashoffset", "0"))
     if offset:
@@ -352,8 +331,9 @@ def _scaled_stroke(style: dict[str, str], s: float) -> dict[str, str]:
 
 
 def _length(text: str | None) -> float | None:
-    m = _LENGTH_RE.match(text or "")
-    return float(m.group(1)) if m else None
+    """A stroke length in px (units resolved); None for a percentage or anything else."""
+    v = numbers.parse_length(text)
+    return v if v is not None and np.isfinite(v) else None
 
 
 def _filter_lengths(el: ET.Element, lin: np.ndarray, s: float) -> dict[str, str]:
@@ -390,10 +370,9 @@ def _mapped_region(node: ET.Element, L: np.ndarray) -> dict[str, str]:
 
 
 def _numbers(text: str | None) -> list[float] | None:
-    try:
-        return [float(p) for p in re.split(r"[\s,]+", (text or "").strip()) if p]
-    except ValueError:
-        return None
+    """A comma-wsp number list, or None when it holds anything else."""
+    values, bad = numbers.scan_numbers(text)
+    return None if bad is not None else values
 
 
 def _serialise(node: ET.Element, root_attrs: dict, attrs_of) -> bytes:

@@ -3,7 +3,7 @@
 Expat runs with DTD loading off and parameter entities never parsed; a DOCTYPE internal subset
 may only declare short plain-text general entities (Illustrator's namespace entities). External
 or parameter entities, entities containing markup or references, and documents whose entity
-expansion grows beyond twice their size are refused with an :class:`~core.errors.SvgError`.
+expansion grows beyond twice their size are refused with an :class:`~splineskin.core.errors.SvgError`.
 The builder records every element's byte offsets, which the writer uses to splice changes into
 the original bytes.
 """
@@ -17,8 +17,22 @@ from xml.parsers import expat
 
 from splineskin.core.errors import SvgError
 
+SVG_NS = "http://www.w3.org/2000/svg"
+XLINK_NS = "http://www.w3.org/1999/xlink"
+
 _MAX_ENTITY_CHARS = 1024
 _MAX_ENTITIES = 256
+
+
+def split_tag(tag) -> tuple[str, str]:
+    """ElementTree tag ``"{uri}local"`` → ``(uri, local)``; ``("", "")`` for comments and
+    processing instructions (whose tag is not a string)."""
+    if not isinstance(tag, str):
+        return "", ""
+    if tag.startswith("{"):
+        uri, local = tag[1:].split("}", 1)
+        return uri, local
+    return "", tag
 
 
 def read_input(path_or_bytes, name: str | None, max_bytes: int) -> tuple[bytes, str, Path | None]:
@@ -136,3 +150,21 @@ class TreeParser:
         except RecursionError:
             raise SvgError(f"{self.label}: elements nested too deeply") from None
         return self.builder.close()
+
+
+def tag_end(src: bytes, start: int) -> int:
+    """Offset just past the '>' of the start tag beginning at ``start`` (quote-aware)."""
+    quote = None
+    i = start
+    n = len(src)
+    while i < n:
+        c = src[i]
+        if quote is not None:
+            if c == quote:
+                quote = None
+        elif c in (0x22, 0x27):
+            quote = c
+        elif c == 0x3E:
+            return i + 1
+        i += 1
+    raise SvgError("cannot locate an element's start tag in the source")

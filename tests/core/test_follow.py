@@ -10,9 +10,10 @@ import re
 import numpy as np
 import pytest
 
-from splineskin.core.geometry import affine
+from splineskin.core.geometry import affine, bezier
 from splineskin.core.svg import document as svgdoc
 from splineskin.core.svg import follow
+from splineskin.core.svg import writer as svgwriter
 from tests.conftest import SAMPLE_DIR, pixel_agreement, render_independent
 
 PAINT = sorted((SAMPLE_DIR / "paint").glob("*.svg"))
@@ -49,7 +50,7 @@ def test_one_map_on_all_curves_renders_as_the_wrapped_input(path, kind):
     if path.name in AXIS_ALIGNED_ONLY and kind != "scale":
         pytest.skip("resvg draws filters axis-aligned under rotation/shear (see AXIS_ALIGNED_ONLY)")
     doc = svgdoc.load(path)
-    out = svgdoc.save(doc, affine.apply(T, doc.rest_points()))
+    out = svgwriter.save(doc, affine.apply(T, doc.rest_points()))
     got = render_independent(out)
     want = render_independent(wrapped(doc.source, T))
     before = pixel_agreement(render_independent(doc.source), want)
@@ -65,7 +66,7 @@ def test_one_map_on_all_curves_renders_as_the_wrapped_input(path, kind):
 def test_identity_export_is_byte_identical():
     for path in PAINT:
         doc = svgdoc.load(path)
-        assert svgdoc.save(doc, doc.rest_points()) == doc.source
+        assert svgwriter.save(doc, doc.rest_points()) == doc.source
 
 
 def test_a_shared_gradient_is_copied_per_map_and_untouched_elements_keep_it():
@@ -74,7 +75,7 @@ def test_a_shared_gradient_is_copied_per_map_and_untouched_elements_keep_it():
     ids = [doc.elements[s.element].id for s in doc.splines]
     per[ids.index("left")] = affine.apply(affine.rotate(20, 55, 100), per[ids.index("left")])
     per[ids.index("right")] = affine.apply(affine.scale(1.2), per[ids.index("right")])
-    out = svgdoc.save(doc, per).decode("utf-8")
+    out = svgwriter.save(doc, per).decode("utf-8")
     fills = dict(re.findall(r'id="(left|right|still)"[^>]*?fill:url\(#([^)]+)\)', out))
     assert fills["left"] != fills["right"] and "g" not in (fills["left"], fills["right"])
     assert re.search(r'<rect id="still"[^>]*fill="url\(#g\)"', out)
@@ -84,7 +85,7 @@ def test_a_shared_gradient_is_copied_per_map_and_untouched_elements_keep_it():
 def test_elements_moving_alike_share_one_copy():
     doc = svgdoc.load(SAMPLE_DIR / "paint" / "shared-gradient.svg")
     T = affine.translate(5, 7)
-    out = svgdoc.save(doc, affine.apply(T, doc.rest_points())).decode("utf-8")
+    out = svgwriter.save(doc, affine.apply(T, doc.rest_points())).decode("utf-8")
     # user-space translation: same map for every element → one copy, bounding-box gradient:
     # each element's own box → one copy per element
     assert out.count("<linearGradient") == 1 + 3
@@ -92,10 +93,10 @@ def test_elements_moving_alike_share_one_copy():
 
 def test_strokes_scale_with_the_square_root_of_the_area_change():
     doc = svgdoc.load(SAMPLE_DIR / "paint" / "stroke-dash.svg")
-    out = svgdoc.save(doc, affine.apply(affine.scale(2.0), doc.rest_points())).decode("utf-8")
+    out = svgwriter.save(doc, affine.apply(affine.scale(2.0), doc.rest_points())).decode("utf-8")
     assert "stroke-width:12" in out and "stroke-dasharray:36 16" in out
     assert "stroke-dashoffset:10" in out and "stroke-width:8" in out
-    plain = svgdoc.save(doc, affine.apply(affine.scale(2.0), doc.rest_points()),
+    plain = svgwriter.save(doc, affine.apply(affine.scale(2.0), doc.rest_points()),
                         scale_strokes=False).decode("utf-8")
     assert "stroke-width:12" not in plain
 
@@ -111,13 +112,13 @@ def test_local_map_recovers_an_affine_map_exactly():
 
 def test_tight_bbox_uses_curve_extrema():
     P = np.array([[[0.0, 0.0], [0.0, 10.0], [10.0, 10.0], [10.0, 0.0]]])
-    np.testing.assert_allclose(follow.tight_bbox(P), [0, 0, 10, 7.5])
+    np.testing.assert_allclose(bezier.tight_bbox(P), [0, 0, 10, 7.5])
 
 
 def test_clones_kept_as_use_are_placed_by_their_local_map():
     doc = svgdoc.load(SAMPLE_DIR / "paint" / "use-clone.svg")
     T = MAPS["similarity"]
-    out = svgdoc.save(doc, affine.apply(T, doc.rest_points()), expand_clones=False)
+    out = svgwriter.save(doc, affine.apply(T, doc.rest_points()), expand_clones=False)
     assert out.decode().count("<use") == doc.source.decode().count("<use")
     agree = pixel_agreement(render_independent(out), render_independent(wrapped(doc.source, T)))
     assert agree >= 0.995
@@ -126,13 +127,13 @@ def test_clones_kept_as_use_are_placed_by_their_local_map():
 def test_fit_page_grows_the_page_to_hold_the_art():
     doc = svgdoc.load(SAMPLE_DIR / "paint" / "linear-user.svg")
     X = affine.apply(affine.translate(150, -60), doc.rest_points())
-    plain = svgdoc.save(doc, X)
-    grown = svgdoc.save(doc, X, fit_page=True)
+    plain = svgwriter.save(doc, X)
+    grown = svgwriter.save(doc, X, fit_page=True)
     assert plain != grown
     back = svgdoc.load(grown)
     vb = re.search(rb'viewBox="([^"]+)"', grown).group(1).split()
     x0, y0, w, h = map(float, vb)
-    bx = follow.tight_bbox(X)
+    bx = bezier.tight_bbox(X)
     assert x0 <= 0 and y0 <= bx[1] + 1e-6 and x0 + w >= bx[2] - 1e-6 and y0 + h >= 200
     assert back.width / back.height == pytest.approx(w / h)
     # everything drawn is inside the page: the render shows all of the blob's pixels

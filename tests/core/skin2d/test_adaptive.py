@@ -10,6 +10,7 @@ from splineskin.core.geometry import bezier
 from splineskin.core import pipeline
 from splineskin.core import rig as rigmod
 from splineskin.core.svg import document as svgdoc
+from splineskin.core.svg import writer as svgwriter
 from splineskin.core.rig import Handle, Rig
 from tests.core.skin2d.solver_cases import IDENTITY, drawing, handles_for
 
@@ -93,7 +94,7 @@ def test_export_of_refined_curves_renders_the_rest_shape(tmp_path, sample_dir):
     d = pipeline.build_from_rig(doc, rig)
     res = adaptive.refine(d, rig.transforms(), max_error=0.5)
     per = res.deformer.per_spline(res.deformer.rest)
-    back = svgdoc.load(svgdoc.save(doc, per))
+    back = svgdoc.load(svgwriter.save(doc, per))
     # the art is written back as curves (the text's box only lends the text its local map)
     art = [i for i, r in enumerate(back.spline_roles()) if r == "art"]
     got = np.concatenate([back.splines[i].points for i in art])

@@ -1,0 +1,472 @@
+"""The splice writer: deformed splines back into the original SVG bytes.
+
+:func:`save` / :func:`export` write each spline back into its own element, in the element's
+local coordinates (inverse CTM; cubics are affine-invariant, so this is exact). Writing is a
+byte splice of the original file: only the start tag (and, for a shape turned into a path, the
+end tag) of elements whose control points changed is rewritten, so comments, DOCTYPE,
+whitespace, namespaces and their prefixes, text, gradients, metadata stay byte-for-byte — and
+an identity export is the input file itself. A shape rewritten as a path loses its
+:data:`GEOMETRY_ATTRIBUTES`.
+
+Example
+-------
+>>> from splineskin.core.svg.document import load
+>>> doc = load(b'<svg xmlns="http://www.w3.org/2000/svg"><rect width="2" height="1"/></svg>')
+>>> save(doc, doc.rest_points()) == doc.source
+True
+>>> save(doc, doc.rest_points() * 2).decode()
+'<svg xmlns="http://www.w3.org/2000/svg"><path d="M0,0 C1.333333333,0 2.666666667,0 4,0 C4,0.6666666667 4,1.333333333 4,2 C2.666666667,2 1.333333333,2 0,2 C0,1.333333333 0,0.6666666667 0,0 Z"/></svg>'
+"""
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+
+import numpy as np
+
+from splineskin.core.errors import SvgError
+from splineskin.core.fileio import write_atomic
+from splineskin.core.geometry import affine, bezier
+from splineskin.core.svg import follow, numbers, pathdata, transform
+from splineskin.core.svg.xmltree import SVG_NS, tag_end
+from splineskin.core.svg.document import Document, ElementRef
+
+#: Attributes a shape loses when it is rewritten as a path.
+GEOMETRY_ATTRIBUTES = frozenset({"x", "y", "width", "height", "rx", "ry", "cx", "cy", "r",
+                                 "points", "x1", "y1", "x2", "y2"})
+
+_ATTR_RE = re.compile(rb"""(\s+)([^\s=/>]+)(\s*=\s*)("[^"]*"|'[^']*')""")
+_NAME_RE = re.compile(rb"<([^\s/>]+)")
+
+
+def _per_spline(doc: Document, control_points) -> list[np.ndarray]:
+    n = len(doc.splines)
+    if isinstance(control_points, np.ndarray) or not isinstance(control_points, (list, tuple)):
+        X = np.asarray(control_points, dtype=np.float64)
+        S = doc.curve_count()
+        if X.shape != (S, 4, 2):
+            raise ValueError(f"control_points must be ({S},4,2) or a list of {n} (s_i,4,2) "
+                             f"arrays, got an array of shape {X.shape}")
+        off = doc.spline_offsets()
+        out = [X[off[i]:off[i + 1]] for i in range(n)]
+    else:
+        if len(control_points) != n:
+            raise ValueError(f"control_points must list {n} per-spline arrays, "
+                             f"got {len(control_points)}")
+        out = []
+        for i, P in enumerate(control_points):
+            P = np.asarray(P, dtype=np.float64)
+            if P.ndim != 3 or P.shape[1:] != (4, 2) or len(P) == 0:
+                raise ValueError(f"control_points[{i}] must be (s,4,2) with s >= 1, "
+                                 f"got {P.shape}")
+            out.append(P)
+    for i, P in enumerate(out):
+        if not np.isfinite(P).all():
+            raise ValueError(f"control_points of spline {i} contain NaN or infinity")
+    return out
+
+
+def _inline_tag_rules(doc: Document, ref: ElementRef, old_style: bytes | None) -> str | None:
+    """When a shape becomes a path, rules selected by its old tag name would stop (and
+    ``path`` rules start) applying: write the old matching rules into ``style`` instead."""
+    sheet = doc.stylesheet
+    if sheet is None or not any(r.tag in (ref.tag, "path") for r in sheet.rules):
+        return None
+    normal, _ = sheet.matching(ref.tag, ref.node.get("class"), ref.node.get("id"))
+    if not normal:
+        return None
+    decls = "; ".join(f"{k}: {v}" for k, v in normal.items())
+    if old_style:
+        return decls + "; " + old_style.decode("utf-8")
+    return decls
+
+
+def _rewrite_element(doc: Document, ref: ElementRef, d: str,
+                     style: dict[str, str] | None = None, *, drop_id: bool = False
+                     ) -> list[tuple[int, int, bytes]]:
+    """Edits that rewrite ``ref``'s tags with path data ``d`` and the ``style`` properties set
+    (``drop_id``: for a copy of the element, which must not repeat its id)."""
+    src = doc.source
+    start = ref._start
+    if start < 0 or src[start:start + 1] != b"<":
+        raise SvgError(f"{doc.name}: cannot locate {ref.label} in the source")
+    end = tag_end(src, start)
+    tag_text = src[start:end]
+    raw_name = _NAME_RE.match(tag_text).group(1)
+    to_path = ref.tag != "path"
+    if to_path:
+        prefix = raw_name.rsplit(b":", 1)[0] + b":" if b":" in raw_name else b""
+        new_name = prefix + b"path"
+    else:
+        new_name = raw_name
+    body_start = 1 + len(raw_name)
+    attrs = list(_ATTR_RE.finditer(tag_text, body_start))
+    tail_start = attrs[-1].end() if attrs else body_start
+    pieces = [b"<" + new_name]
+    wrote_d = False
+    style_value = None
+    new_style = None
+    for m in attrs:
+        if m.group(2) == b"style":
+            style_value = m.group(4)[1:-1]
+    if to_path:
+        new_style = _inline_tag_rules(doc, ref, style_value)
+    if style:
+        base = new_style if new_style is not None else (
+            _unescape(style_value.decode("utf-8")) if style_value else None)
+        new_style = follow.merge_style(base, style)
+    for m in attrs:
+        attr = m.group(2)
+        if to_path and attr.decode("utf-8", "replace") in GEOMETRY_ATTRIBUTES:
+            continue
+        if drop_id and attr == b"id":
+            continue
+        if attr == b"d":
+            pieces.append(m.group(1) + b"d" + m.group(3) + b'"' + d.encode("ascii") + b'"')
+            wrote_d = True
+        elif attr == b"style" and new_style is not None:
+            q = m.group(4)[:1]
+            val = new_style.encode("utf-8")
+            if q == b'"':
+                val = val.replace(b'"', b"&quot;")
+            else:
+                val = val.replace(b"'", b"&apos;")
+            pieces.append(m.group(1) + b"style" + m.group(3) + q + val + q)
+            new_style = None
+        else:
+            pieces.append(m.group(0))
+    if new_style is not None:
+        pieces.append(b' style="' + new_style.encode("utf-8").replace(b'"', b"&quot;") + b'"')
+    if not wrote_d:
+        pieces.append(b' d="' + d.encode("ascii") + b'"')
+    pieces.append(tag_text[tail_start:])
+    edits = [(start, end, b"".join(pieces))]
+    self_closing = tag_text.rstrip(b">").rstrip().endswith(b"/")
+    if to_path and not self_closing:
+        e0 = ref._end
+        if e0 < 0 or src[e0:e0 + 2] != b"</":
+            raise SvgError(f"{doc.name}: cannot locate the end tag of {ref.label}")
+        e1 = src.index(b">", e0) + 1
+        edits.append((e0, e1, b"</" + new_name + b">"))
+    return edits
+
+
+def _unescape(text: str) -> str:
+    return text.replace("&quot;", '"').replace("&apos;", "'").replace("&lt;", "<") \
+        .replace("&gt;", ">").replace("&amp;", "&")
+
+
+def save(document: Document, control_points, *, scale_strokes: bool = True,
+         expand_clones: bool = True, fit_page: bool = False) -> bytes:
+    """The SVG bytes of ``document`` with its splines replaced by ``control_points``.
+
+    Parameters
+    ----------
+    document : Document
+    control_points : (S,4,2) array or list of (s_i,4,2) arrays
+        New control points in document user coordinates, all splines concatenated in
+        document order, or one array per spline; per-spline curve counts may differ from
+        the loaded ones (adaptive refinement splits curves).
+    scale_strokes : bool
+        Scale stroke widths and dashes with each element's local map (:mod:`.follow`).
+    expand_clones : bool
+        A ``<use>`` whose clone moved becomes a group with a deformed copy of what it draws;
+        with False it stays a ``<use>``, placed by the clone's local map.
+    fit_page : bool
+        Grow the page (``viewBox``, ``width``, ``height``) to hold the deformed drawing.
+
+    Returns
+    -------
+    bytes
+        The original file with only changed elements rewritten (as ``path`` with new ``d``;
+        shapes drop their geometry attributes, keep everything else), their paint following
+        them (:mod:`.follow`), and deformed copies of the clip paths, masks and clones of
+        moved companions (:mod:`.companions`). Unchanged input gives the input bytes exactly.
+
+    Raises
+    ------
+    ValueError
+        Wrong shapes or non-finite values.
+    SvgError
+        A changed element has a singular CTM.
+    """
+    per = _per_spline(document, control_points)
+    writer = _Writer(document, per, follow.PaintFollower(document.root, scale_strokes=scale_strokes))
+    writer.expand_clones = expand_clones
+    if fit_page:
+        writer.fit_page()
+    for owner in document.owners:
+        writer.owner(owner)
+    for ref in document.elements:
+        if ref.role == "art" and writer.changed(ref):
+            writer.art(ref)
+    writer.restyle_owners()
+    if not writer.edits:
+        return document.source
+    return _splice(document.source, writer.edits)
+
+
+def _splice(src: bytes, edits: list[tuple[int, int, bytes]]) -> bytes:
+    """``src`` with each (start, end, text) edit applied; edits must not overlap."""
+    out, pos = [], 0
+    for a, b_, text in sorted(edits, key=lambda e: (e[0], e[1])):
+        out.append(src[pos:a])
+        out.append(text)
+        pos = b_
+    out.append(src[pos:])
+    return b"".join(out)
+
+
+class _Writer:
+    """The edits of one :func:`save`: art rewritten in place, companions written as copies."""
+
+    def __init__(self, doc: Document, per: list[np.ndarray], follower: follow.PaintFollower):
+        self.doc, self.per, self.follower = doc, per, follower
+        self.edits: list[tuple[int, int, bytes]] = []
+        self.tag_style: dict[int, dict[str, str]] = {}   # owner start → style to set
+        self.tag_attrs: dict[int, dict[str, str]] = {}   # owner start → attributes to set
+        self.rewritten: set[int] = set()
+
+    def changed(self, ref: ElementRef) -> bool:
+        idx = range(ref.first_spline, ref.first_spline + len(ref.subpaths))
+        return not all(self.per[i].shape == self.doc.splines[i].points.shape
+                       and np.array_equal(self.per[i], self.doc.splines[i].points) for i in idx)
+
+    def geometry(self, ref: ElementRef, *, drop_id: bool = False) -> list[tuple[int, int, bytes]]:
+        """Edits writing ``ref``'s new points (its local coordinates), its paint following."""
+        doc = self.doc
+        if affine.is_singular(ref.ctm):
+            raise SvgError(f"cannot write {ref.label} of {doc.name}: its transform is "
+                           f"singular (det={affine.determinant(ref.ctm):g}), so deformed "
+                           "points have no local coordinates")
+        idx = range(ref.first_spline, ref.first_spline + len(ref.subpaths))
+        inv = affine.invert(ref.ctm)
+        d = pathdata.format_path([(affine.apply(inv, self.per[i]), doc.splines[i].closepath)
+                                 for i in idx])
+        rest = [doc.splines[i].points for i in idx]
+        L = follow.local_map(rest, [self.per[i] for i in idx], ref.ctm)
+        box = bezier.tight_bbox(affine.apply(inv, np.concatenate(rest)))
+        paint = self.follower.edit(ref.style, L, box)
+        style = {**paint.style, **self.tag_style.pop(ref._start, {})}
+        edits = _rewrite_element(doc, ref, d, style, drop_id=drop_id)
+        if paint.inserts:
+            edits.append((ref._start, ref._start, b"".join(paint.inserts)))
+        return edits
+
+    def art(self, ref: ElementRef) -> None:
+        self.rewritten.add(ref._start)
+        self.edits.extend(self.geometry(ref))
+
+    def owner(self, owner) -> None:
+        refs = [self.doc.elements[i] for i in owner.elements]
+        if not owner.span or not any(self.changed(r) for r in refs):
+            return
+        if owner.kind == "proxy" or (owner.kind == "clone" and not self.expand_clones):
+            idx = [i for r in refs for i in range(r.first_spline, r.first_spline + len(r.subpaths))]
+            L = follow.local_map(self._drawn_by_use(owner, refs), [self.per[i] for i in idx],
+                                 owner.ctm)
+            own = transform.parse_transform(owner.node.get("transform"))
+            self.tag_attrs.setdefault(owner.span[0], {})["transform"] = \
+                follow.matrix_text(affine.compose(own, L))
+        elif owner.kind in ("clip", "mask") and owner.server_span:
+            self._server_copy(owner, refs)
+        elif owner.kind == "clone" and owner.server_span:
+            self._expanded_clone(owner, refs)
+
+    def _drawn_by_use(self, owner, refs: list[ElementRef]) -> list[np.ndarray]:
+        """Where the owner draws its companions' geometry as written (per spline, document
+        coordinates): the rest boxes for a proxy; for a kept ``<use>``, its target as exported
+        — deformed in place when the target is drawn art itself."""
+        doc = self.doc
+        if owner.kind == "proxy":
+            return [doc.splines[i].points for r in refs
+                    for i in range(r.first_spline, r.first_spline + len(r.subpaths))]
+        art = {id(r.node): r for r in doc.elements if r.role == "art"}
+        out = []
+        for r in refs:
+            a = art.get(id(r.node))
+            for j in range(len(r.subpaths)):
+                if a is None:
+                    out.append(doc.splines[r.first_spline + j].points)
+                else:   # the clone's frame applied to the target's exported local points
+                    local = affine.apply(affine.invert(a.ctm), self.per[a.first_spline + j])
+                    out.append(affine.apply(r.ctm, local))
+        return out
+
+    def _copy(self, span: tuple[int, int], refs: list[ElementRef]) -> bytes:
+        """Source bytes ``span`` with the companions ``refs`` inside it rewritten (no ids)."""
+        a, b_ = span
+        inner = []
+        for r in refs:
+            if a <= r._start < b_:
+                inner.extend(self.geometry(r, drop_id=True))
+        shifted = [(s - a, e - a, text) for s, e, text in inner]
+        return _splice(self.doc.source[a:b_], shifted)
+
+    def _server_copy(self, owner, refs: list[ElementRef]) -> None:
+        s, tag_end, e0, e1 = owner.server_span
+        kind = "clipPath" if owner.kind == "clip" else "mask"
+        new_id = self.follower.fresh_id(owner.server or kind)
+        keep = _start_tag_attrs(self.doc.source[s:tag_end], drop={
+            "id", "transform", "clipPathUnits", "maskContentUnits"})
+        frame = follow.matrix_text(owner.frame)
+        inner = self._copy((tag_end, e0), refs) if e0 > tag_end else b""
+        if kind == "clipPath":
+            head = (f'<clipPath xmlns="{SVG_NS}" id="{new_id}" clipPathUnits="userSpaceOnUse" '
+                    f'transform="{frame}"').encode() + keep + b">"
+            body = inner
+        else:
+            head = (f'<mask xmlns="{SVG_NS}" id="{new_id}" maskContentUnits="userSpaceOnUse"'
+                    ).encode() + keep + b">"
+            body = f'<g transform="{frame}">'.encode() + inner + b"</g>"
+        self.edits.append((owner.span[0], owner.span[0], head + body + f"</{kind}>".encode()))
+        prop = "clip-path" if owner.kind == "clip" else "mask"
+        self.tag_style.setdefault(owner.span[0], {})[prop] = f"url(#{new_id})"
+
+    def _expanded_clone(self, owner, refs: list[ElementRef]) -> None:
+        """Replace the ``<use>`` with a group holding a deformed copy of what it draws."""
+        s, tag_end, e0, e1 = owner.span
+        keep = _start_tag_attrs(self.doc.source[s:tag_end], drop={
+            "href", "xlink:href", "x", "y", "width", "height"})
+        ts, t_end, t0, t1 = owner.server_span
+        target = self._target_local(owner)
+        if target == "symbol":
+            inner = self._copy((t_end, t0), refs) if t0 > t_end else b""
+            inner = (f'<g transform="{follow.matrix_text(self._symbol_map(owner, refs))}">'
+                     ).encode() + inner + b"</g>"
+        else:
+            inner = self._copy((ts, t1), refs)
+            inner = _drop_first_id(inner)
+        frame = follow.matrix_text(owner.frame)
+        text = (b"<g" + keep + b">" + f'<g transform="{frame}">'.encode() + inner
+                + b"</g></g>")
+        self.edits.append((s, e1, text))
+
+    def _target_local(self, owner) -> str:
+        ts, t_end = owner.server_span[:2]
+        m = _NAME_RE.match(self.doc.source[ts:t_end])
+        return m.group(1).decode("utf-8", "replace").rsplit(":", 1)[-1] if m else ""
+
+    def _symbol_map(self, owner, refs: list[ElementRef]) -> np.ndarray:
+        """The symbol's viewport map: what lies between the clone's frame and the content."""
+        base = affine.compose(owner.ctm, owner.frame)
+        ref = refs[0]
+        own = transform.parse_transform(ref.node.get("transform"))
+        # ref.ctm = base · symbol map · own  →  symbol map = base⁻¹ · ref.ctm · own⁻¹
+        return affine.compose(affine.invert(base), affine.compose(ref.ctm, affine.invert(own)))
+
+    def fit_page(self) -> None:
+        """Grow the root's viewBox (and its size, in proportion) to hold what is drawn."""
+        doc = self.doc
+        drawn = [self.per[i] for i, r in enumerate(doc.spline_roles())
+                 if r in ("art", "clone", "proxy")]
+        if not drawn or doc.root is None:
+            return
+        x0, y0, x1, y1 = bezier.tight_bbox(np.concatenate(drawn))
+        vb = transform.parse_viewbox(doc.root.get("viewBox"))
+        # the root's user space is the document space; without a viewBox it is the page in px
+        vx, vy, vw, vh = vb if vb else (0.0, 0.0, doc.width, doc.height)
+        nx, ny = min(vx, x0), min(vy, y0)
+        nw, nh = max(vx + vw, x1) - nx, max(vy + vh, y1) - ny
+        if (nx, ny, nw, nh) == (vx, vy, vw, vh) or vw <= 0 or vh <= 0:
+            return
+        start = self._root_start()
+        attrs = {"viewBox": " ".join(numbers.format_number(v) for v in (nx, ny, nw, nh)),
+                 "width": _scaled_length(doc.root.get("width"), nw / vw, doc.width * nw / vw),
+                 "height": _scaled_length(doc.root.get("height"), nh / vh, doc.height * nh / vh)}
+        self.tag_attrs.setdefault(start, {}).update(attrs)
+
+    def _root_start(self) -> int:
+        m = re.search(rb"<(?:[A-Za-z_][\w.-]*:)?svg[\s>/]", self.doc.source)
+        return m.start() if m else 0
+
+    def restyle_owners(self) -> None:
+        """Start tags of owners that were not rewritten as art get their new style/attributes."""
+        for start in sorted(set(self.tag_style) | set(self.tag_attrs)):
+            style = self.tag_style.get(start, {})
+            attrs = self.tag_attrs.get(start, {})
+            if start in self.rewritten and not attrs:
+                continue
+            end = tag_end(self.doc.source, start)
+            self.edits.append((start, end, _retag(self.doc.source[start:end], style, attrs)))
+
+
+def _scaled_length(value: str | None, factor: float, fallback: float) -> str:
+    """A root ``width``/``height`` scaled by ``factor``, keeping its unit."""
+    m = re.fullmatch(r"\s*(" + numbers.NUMBER + r")\s*([a-z]*)\s*", value or "")
+    if not m or m.group(2) not in numbers.UNITS:
+        return numbers.format_number(fallback)
+    return numbers.format_number(float(m.group(1)) * factor) + m.group(2)
+
+
+def _start_tag_attrs(tag: bytes, drop: set[str]) -> bytes:
+    """The attributes of start tag ``tag`` (as source text, leading spaces kept) less ``drop``."""
+    m = _NAME_RE.match(tag)
+    body = 1 + len(m.group(1)) if m else 1
+    kept = [a.group(0) for a in _ATTR_RE.finditer(tag, body)
+            if a.group(2).decode("utf-8", "replace") not in drop]
+    return b"".join(kept)
+
+
+def _drop_first_id(copy: bytes) -> bytes:
+    """``copy`` (an element's source) without the id of its outermost element."""
+    end = tag_end(copy, 0)
+    m = _NAME_RE.match(copy)
+    tag = copy[:end]
+    kept = _start_tag_attrs(tag, {"id"})
+    tail = tag[len(b"<" + m.group(1)):]
+    last = list(_ATTR_RE.finditer(tag, 1 + len(m.group(1))))
+    rest = tag[last[-1].end():] if last else tail
+    return b"<" + m.group(1) + kept + rest + copy[end:]
+
+
+def _retag(tag: bytes, style: dict[str, str], attrs: dict[str, str]) -> bytes:
+    """Start tag ``tag`` with ``style`` properties merged into its style attribute and
+    ``attrs`` set (replacing the same attributes)."""
+    m = _NAME_RE.match(tag)
+    found = list(_ATTR_RE.finditer(tag, 1 + len(m.group(1))))
+    tail = tag[found[-1].end():] if found else tag[1 + len(m.group(1)):]
+    pieces = [b"<" + m.group(1)]
+    old_style = None
+    for a in found:
+        name = a.group(2).decode("utf-8", "replace")
+        if name == "style":
+            old_style = _unescape(a.group(4)[1:-1].decode("utf-8"))
+        elif name not in attrs:
+            pieces.append(a.group(0))
+    for name, value in attrs.items():
+        pieces.append(f' {name}="{value}"'.encode())
+    if style or old_style is not None:
+        merged = follow.merge_style(old_style, style) if style else old_style
+        pieces.append(b' style="' + merged.replace('"', "&quot;").encode("utf-8") + b'"')
+    pieces.append(tail)
+    return b"".join(pieces)
+
+
+def export(document: Document, control_points, path, *, allow_overwrite_input: bool = False,
+           **options) -> None:
+    """:func:`save`, then write the result to ``path`` atomically
+    (:func:`splineskin.core.fileio.write_atomic`).
+
+    ``options`` are those of :func:`save` (``scale_strokes``, ``expand_clones``, ``fit_page``).
+    The input file is never overwritten unless ``path`` is it and ``allow_overwrite_input``
+    is True (otherwise ``SvgError("refusing to overwrite the input ...")``). Write failures
+    become ``SvgError``.
+    """
+    path = Path(path)
+    src = document.path
+    if src is not None and not allow_overwrite_input:
+        same = False
+        try:
+            same = path.exists() and os.path.samefile(path, src)
+        except OSError:
+            same = path.resolve() == src.resolve()
+        if same:
+            raise SvgError(f"refusing to overwrite the input {src} (choose another output "
+                           "file, or pass allow_overwrite_input=True)")
+    data = save(document, control_points, **options)
+    try:
+        write_atomic(path, data)
+    except OSError as err:
+        raise SvgError(f"cannot write {path}: {err.strerror or err}") from None
