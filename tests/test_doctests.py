@@ -2,7 +2,7 @@
 
 One test per module of ``splineskin.core`` (found by walking the package, so a new module is
 covered without listing it). Examples that need files use inline data instead; a module whose
-examples fail because its owner has not fixed them yet is marked below with the reason.
+examples fail for a known reason is marked below (the list is empty: every example runs).
 """
 from __future__ import annotations
 
@@ -15,10 +15,7 @@ import pytest
 import splineskin.core
 
 #: module → why its examples fail today (kept short; remove the entry when fixed).
-KNOWN_FAILURES = {
-    "splineskin.core.skin2d.joints": "infer_joints' example imports core.bezier (old flat layout)",
-    "splineskin.core.surface.skinning": "the module example imports core.obj (old flat layout)",
-}
+KNOWN_FAILURES: dict[str, str] = {}
 
 
 def _module_names() -> list[str]:
