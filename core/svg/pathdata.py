@@ -208,7 +208,7 @@ class _Reader:
 
     def error(self, expected: str, after: str | None = None) -> SvgError:
         rest = self.d[self.pos:].strip()
-        token = re.match(r"[^\s,]*", rest).group()[:20] if rest else ""
+        token = re.match(r",?[^\s,]*", rest).group()[:20] if rest else ""
         where = f" after {after!r}" if after else ""
         got = repr(token) if token else "the end of the data"
         return SvgError(f"bad path data in {self.element}: expected {expected}{where}, got {got} "

@@ -206,6 +206,7 @@ def test_degenerate_arcs():
     ("M0 0 K 5 5", "'K'"),
     ("M0 0 L nan 5", "'nan'"),
     ("M0 0 L 1e999 5", "'1e999'"),
+    ("M0 0 L1,,2", "',2'"),                 # at most one comma between numbers
 ])
 def test_bad_path_data_names_element_and_token(d, token):
     with pytest.raises(SvgError) as info:
