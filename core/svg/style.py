@@ -12,6 +12,15 @@ Cascade, lowest to highest priority (SVG 1.1 §6.4, CSS 2.1 §6.4):
 5. ``!important`` declarations (rules, then ``style``).
 
 ``inherit`` takes the parent's value; ``currentColor`` resolves to the computed ``color``.
+
+Example
+-------
+>>> sheet = StyleSheet()
+>>> sheet.add_css(".leaf { fill: green; stroke: red !important }")
+>>> parent = compute_style("g", {"stroke-width": "3"}, None)
+>>> s = compute_style("path", {"class": "leaf", "style": "fill: blue; stroke: blue"}, parent, sheet)
+>>> s["fill"], s["stroke"], s["stroke-width"]     # style beats rules, !important beats style
+('blue', 'red', '3')
 """
 from __future__ import annotations
 
