@@ -19,14 +19,13 @@ True
 """
 from __future__ import annotations
 
-import os
 import re
 from pathlib import Path
 
 import numpy as np
 
 from splineskin.core.errors import SvgError
-from splineskin.core.fileio import write_atomic
+from splineskin.core.fileio import refuse_overwrite, write_atomic
 from splineskin.core.geometry import affine, bezier
 from splineskin.core.svg import follow, numbers, pathdata, transform
 from splineskin.core.svg.xmltree import SVG_NS, tag_end
@@ -46,24 +45,24 @@ def _per_spline(doc: Document, control_points) -> list[np.ndarray]:
         X = np.asarray(control_points, dtype=np.float64)
         S = doc.curve_count()
         if X.shape != (S, 4, 2):
-            raise ValueError(f"control_points must be ({S},4,2) or a list of {n} (s_i,4,2) "
+            raise SvgError(f"control_points must be ({S},4,2) or a list of {n} (s_i,4,2) "
                              f"arrays, got an array of shape {X.shape}")
         off = doc.spline_offsets()
         out = [X[off[i]:off[i + 1]] for i in range(n)]
     else:
         if len(control_points) != n:
-            raise ValueError(f"control_points must list {n} per-spline arrays, "
+            raise SvgError(f"control_points must list {n} per-spline arrays, "
                              f"got {len(control_points)}")
         out = []
         for i, P in enumerate(control_points):
             P = np.asarray(P, dtype=np.float64)
             if P.ndim != 3 or P.shape[1:] != (4, 2) or len(P) == 0:
-                raise ValueError(f"control_points[{i}] must be (s,4,2) with s >= 1, "
+                raise SvgError(f"control_points[{i}] must be (s,4,2) with s >= 1, "
                                  f"got {P.shape}")
             out.append(P)
     for i, P in enumerate(out):
         if not np.isfinite(P).all():
-            raise ValueError(f"control_points of spline {i} contain NaN or infinity")
+            raise SvgError(f"control_points of spline {i} contain NaN or infinity")
     return out
 
 
@@ -186,10 +185,8 @@ def save(document: Document, control_points, *, scale_strokes: bool = True,
 
     Raises
     ------
-    ValueError
-        Wrong shapes or non-finite values.
     SvgError
-        A changed element has a singular CTM.
+        Wrong shapes or non-finite values, or a changed element has a singular CTM.
     """
     per = _per_spline(document, control_points)
     writer = _Writer(document, per, follow.PaintFollower(document.root, scale_strokes=scale_strokes))
@@ -455,16 +452,9 @@ def export(document: Document, control_points, path, *, allow_overwrite_input: b
     become ``SvgError``.
     """
     path = Path(path)
-    src = document.path
-    if src is not None and not allow_overwrite_input:
-        same = False
-        try:
-            same = path.exists() and os.path.samefile(path, src)
-        except OSError:
-            same = path.resolve() == src.resolve()
-        if same:
-            raise SvgError(f"refusing to overwrite the input {src} (choose another output "
-                           "file, or pass allow_overwrite_input=True)")
+    if not allow_overwrite_input:
+        refuse_overwrite(path, document.path, error=SvgError, what="input",
+                         hint="choose another output file, or pass allow_overwrite_input=True")
     data = save(document, control_points, **options)
     try:
         write_atomic(path, data)

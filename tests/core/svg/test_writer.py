@@ -116,7 +116,7 @@ def test_save_accepts_more_curves_per_spline():
 ])
 def test_save_checks_its_input(bad, message):
     doc = svgdoc.load(svg('<path d="M0 0 L1 0"/><path d="M0 0 L2 0"/>'))
-    with pytest.raises(ValueError, match=message):
+    with pytest.raises(SvgError, match=message):
         svgwriter.save(doc, bad)
 
 
