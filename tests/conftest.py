@@ -58,16 +58,18 @@ def render(qapp):
     return render_svg
 
 
-def render_independent(data: bytes, width: int = 200, height: int | None = None) -> np.ndarray:
+def render_independent(data: bytes, width: int = 200, height: int | None = None,
+                       **options) -> np.ndarray:
     """Rasterise SVG bytes with resvg (an independent renderer: never the code under test) on
-    white → (h,w,4) uint8 RGBA; ``width`` (and ``height``) in pixels."""
+    white → (h,w,4) uint8 RGBA; ``width`` (and ``height``) in pixels; ``options`` go to
+    ``resvg_py.svg_to_bytes`` (font families)."""
     import io
 
     import resvg_py
     from PIL import Image
 
     png = resvg_py.svg_to_bytes(svg_string=data.decode("utf-8"), width=width, height=height,
-                                background="#ffffff")
+                                background="#ffffff", **options)
     return np.asarray(Image.open(io.BytesIO(bytes(png))).convert("RGBA"))
 
 

@@ -161,3 +161,25 @@ def fit(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
     D, *_ = np.linalg.lstsq(X, Y - X, rcond=1e-10)
     Lin = np.eye(2) + D.T
     return np.concatenate([Lin, (cq - Lin @ cp)[:, None]], axis=1)
+
+
+def fit_similarity(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """Least-squares similarity (rotation, uniform scale, translation) taking ``P`` (n,2) to
+    ``Q`` (n,2) → (2,3); a reflection is never chosen.
+
+    >>> P = np.array([[0.0, 0], [2, 0]])
+    >>> bool(np.allclose(fit_similarity(P, 3 * P + 1), [[3, 0, 1], [0, 3, 1]]))
+    True
+    """
+    P = np.asarray(P, dtype=np.float64).reshape(-1, 2)
+    Q = np.asarray(Q, dtype=np.float64).reshape(-1, 2)
+    if P.shape != Q.shape or len(P) == 0:
+        raise ValueError(f"fit needs two (n,2) point sets of one size, got {P.shape} and {Q.shape}")
+    p = P[:, 0] + 1j * P[:, 1]
+    q = Q[:, 0] + 1j * Q[:, 1]
+    cp, cq = p.mean(), q.mean()
+    x, y = p - cp, q - cq
+    norm = float(np.vdot(x, x).real)
+    a = complex(np.vdot(x, y) / norm) if norm > 0 else 1.0   # q ≈ a p + b in complex numbers
+    b = cq - a * cp
+    return np.array([[a.real, -a.imag, b.real], [a.imag, a.real, b.imag]])

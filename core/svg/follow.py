@@ -81,8 +81,21 @@ def local_map(rest: list[np.ndarray], new: list[np.ndarray], ctm: np.ndarray) ->
             # so pair points at equal fractions of arc length instead (exact for similarities)
             P.append(_arc_samples(S0, 8 * max(len(S0), len(S1))))
             Q.append(_arc_samples(S1, 8 * max(len(S0), len(S1))))
-    A = affine.fit(np.concatenate(P), np.concatenate(Q))
+    P, Q = np.concatenate(P), np.concatenate(Q)
+    A = affine.fit(P, Q) if _spread(P) > THIN else affine.fit_similarity(P, Q)
     return affine.compose(affine.invert(ctm), affine.compose(A, ctm))
+
+
+#: Below this ratio of its samples' second to first principal extent an element counts as
+#: thin (a stroke, a rib): its map across itself is not determined by its own points, so it
+#: gets the best similarity (a stroke then scales with its length change, as in Illustrator).
+THIN = 0.2
+
+
+def _spread(P: np.ndarray) -> float:
+    """Second over first singular value of the centred points ``P`` (n,2): 0 for a line."""
+    s = np.linalg.svd(P - P.mean(axis=0), compute_uv=False)
+    return float(s[1] / s[0]) if len(s) > 1 and s[0] > 0 else 0.0
 
 
 def _spline_samples(S: np.ndarray) -> np.ndarray:

@@ -389,6 +389,24 @@ class _Writer:
             self.edits.append((start, end, _retag(self.doc.source[start:end], style, attrs)))
 
 
+def with_viewport(data: bytes, viewbox: tuple[float, float, float, float], width: int,
+                  height: int) -> bytes:
+    """SVG bytes ``data`` (a document this module wrote, or any SVG) seen through another
+    window: the root's ``viewBox`` set to ``viewbox`` (user units), its size to ``width`` ×
+    ``height`` px and ``preserveAspectRatio="none"`` — so a renderer draws only that region, at
+    that resolution (the editor renders the part of the page it shows this way)."""
+    m = re.search(rb"<(?:[A-Za-z_][\w.-]*:)?svg[\s>/]", data)
+    if m is None:
+        raise SvgError("not an SVG document (no <svg> root)")
+    start = m.start()
+    end = tag_end(data, start)
+    vb = " ".join(numbers.format_number(v) for v in viewbox)
+    tag = _retag(data[start:end], {}, {"viewBox": vb, "width": str(int(width)),
+                                       "height": str(int(height)),
+                                       "preserveAspectRatio": "none"})
+    return data[:start] + tag + data[end:]
+
+
 def _scaled_length(value: str | None, factor: float, fallback: float) -> str:
     """A root ``width``/``height`` scaled by ``factor``, keeping its unit."""
     m = re.fullmatch(r"\s*(" + numbers.NUMBER + r")\s*([a-z]*)\s*", value or "")

@@ -1,0 +1,42 @@
+"""Exact drawing of SVG bytes for the window: resvg (through ``resvg-py``) into a QPixmap.
+
+resvg is a standards renderer (it draws gradient ``href`` chains, clip paths, masks, patterns
+and filters as browsers do, where QtSvg drops some); the canvas shows the settled drawing with
+it, so the window matches the export. The generic font families (``sans-serif`` …) resolve to
+the fonts Qt (fontconfig) picks on this system: resvg's own defaults (Arial, Times New Roman)
+are often absent on Linux, and text would then vanish.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import resvg_py
+from PySide6.QtGui import QFont, QFontInfo, QPixmap
+
+
+@lru_cache(maxsize=1)
+def generic_families() -> dict[str, str]:
+    """resvg's generic-family options → installed family names (cached; UI thread)."""
+    hints = {"serif_family": QFont.Serif, "sans_serif_family": QFont.SansSerif,
+             "monospace_family": QFont.Monospace, "cursive_family": QFont.Cursive,
+             "fantasy_family": QFont.Fantasy}
+    out = {}
+    for option, hint in hints.items():
+        font = QFont()
+        font.setStyleHint(hint)
+        font.setFamily(font.defaultFamily())
+        family = QFontInfo(font).family()
+        if family:
+            out[option] = family
+    return out
+
+
+def render_pixmap(data: bytes, width: int, height: int) -> QPixmap | None:
+    """SVG bytes drawn at ``width`` × ``height`` device pixels; None when resvg refuses them."""
+    try:
+        png = bytes(resvg_py.svg_to_bytes(svg_string=data.decode("utf-8"), width=width,
+                                          height=height, **generic_families()))
+    except (ValueError, UnicodeDecodeError):
+        return None
+    pixmap = QPixmap()
+    return pixmap if pixmap.loadFromData(png, "PNG") else None

@@ -1,0 +1,75 @@
+"""Window = export: once the points settle, the canvas shows what the exported file renders.
+
+The settled view is the export's bytes drawn by resvg, so this checks the editor's side —
+that the view shown is the export of the current pose, placed and scaled onto the page, with
+nothing of the fast view left over — against resvg's render of ``writer.save`` made here; that
+the export itself is right is judged by tests/core/test_follow.py (resvg on the export against
+resvg on the input wrapped in the map: two different documents). At rest and after a non-rigid
+pose of three handles, on every paint-feature sample.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from splineskin.core.geometry import affine
+from splineskin.core.svg import writer as svgwriter
+from tests.conftest import SAMPLE_DIR, pixel_agreement, render_independent
+
+PAINT = sorted((SAMPLE_DIR / "paint").glob("*.svg"))
+
+
+def page_grab(win) -> tuple[np.ndarray, tuple[float, float, float, float]]:
+    """The page area of the canvas viewport as (h,w,4) RGBA uint8, and the user-space
+    rectangle (x, y, width, height) those pixels show."""
+    from PySide6.QtGui import QImage
+
+    canvas = win.canvas
+    # inside the page's edge (its 1-px border is drawn by the window, not the export)
+    rect = canvas.mapFromScene(canvas.page.sceneBoundingRect()).boundingRect().adjusted(3, 3, -3, -3)
+    image = canvas.viewport().grab(rect).toImage().convertToFormat(QImage.Format.Format_RGBA8888)
+    h, w = image.height(), image.width()
+    buf = np.frombuffer(image.constBits(), dtype=np.uint8).reshape(h, image.bytesPerLine())
+    scene = canvas.mapToScene(rect).boundingRect()
+    scene.setWidth(scene.width() + 1 / abs(canvas.transform().m11()))   # pixel edges, not centres
+    scene.setHeight(scene.height() + 1 / abs(canvas.transform().m22()))
+    inv = affine.invert(win.doc.source.viewbox_transform)
+    (x0, y0), (x1, y1) = affine.apply(inv, [[scene.left(), scene.top()],
+                                            [scene.right(), scene.bottom()]])
+    return buf[:, : 4 * w].reshape(h, w, 4).copy(), (x0, y0, x1 - x0, y1 - y0)
+
+
+def settled(win, qtbot) -> None:
+    with qtbot.waitSignal(win.canvas.exactShown, timeout=10_000):
+        win.canvas.update_paths()
+
+
+def agreement_with_export(win) -> float:
+    got, region = page_grab(win)
+    h, w = got.shape[:2]
+    data = svgwriter.with_viewport(svgwriter.save(win.doc.source, win.doc.per_spline()),
+                                   region, w, h)
+    from splineskin.app.render import generic_families
+
+    want = render_independent(data, width=w, height=h, **generic_families())
+    return pixel_agreement(got, want, tolerance=40)
+
+
+@pytest.mark.parametrize("path", PAINT, ids=lambda p: p.stem)
+def test_window_matches_the_export_at_rest_and_posed(make_window, qtbot, path):
+    win = make_window(path)
+    settled(win, qtbot)
+    rest = agreement_with_export(win)
+    assert rest >= 0.98, f"{path.name} at rest: {rest:.4f}"
+    box = win.doc.source.bbox()
+    lo, hi = box[:2], box[2:]
+    H = lo + (hi - lo) * np.array([[0.2, 0.3], [0.8, 0.35], [0.5, 0.8]])
+    win.doc.add_handles(H)
+    qtbot.waitUntil(lambda: win.doc.operator_ready, timeout=60_000)
+    T = np.repeat(np.eye(2, 3)[None], 3, axis=0)
+    T[0] = affine.translate(8, -6)
+    T[1] = affine.rotate(12, *H[1])
+    win.doc.set_transforms(T)
+    settled(win, qtbot)
+    posed = agreement_with_export(win)
+    assert posed >= 0.98, f"{path.name} posed: {posed:.4f}"
