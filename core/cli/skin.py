@@ -36,6 +36,14 @@ def register(sub) -> None:
                    help="adaptive: split curves until each is within TOL of its LBS target")
     p.add_argument("--max-curves", type=int, metavar="N", help="adaptive: curve budget")
     p.add_argument("--force", action="store_true", help="allow OUT to be the input file")
+    p.add_argument("--fit-page", action="store_true",
+                   help="grow the page (viewBox, width, height) to hold the deformed art")
+    p.add_argument("--no-scale-strokes", dest="scale_strokes", action="store_false",
+                   help="keep stroke widths and dashes as they are (default: they scale with "
+                   "each element's local map, as Illustrator's 'Scale Strokes')")
+    p.add_argument("--keep-clones", action="store_true",
+                   help="keep <use> clones as <use>, placed by their local map (default: each "
+                   "becomes its own deformed copy)")
     p.set_defaults(func=cmd_deform)
 
     b = sub.add_parser("bench", help="time precompute and drag updates on a drawing",
@@ -73,8 +81,10 @@ def cmd_deform(args) -> int:
         refuse_overwrite(out, args.input, error=SvgError,
                          hint="pass --force or choose another -o")
     doc, rig = load_drawing(args.input, args.rig)
+    options = {"fit_page": args.fit_page, "scale_strokes": args.scale_strokes,
+               "expand_clones": not args.keep_clones}
     if rig is None:
-        svgwriter.export(doc, doc.rest_points(), out, allow_overwrite_input=args.force)
+        svgwriter.export(doc, doc.rest_points(), out, allow_overwrite_input=args.force, **options)
         print(f"wrote {args.output} (identity round trip, {len(doc.rest_points())} curves)")
         return 0
     max_error, max_curves = _check_args(args, doc.curve_count(), rig)
@@ -96,7 +106,7 @@ def cmd_deform(args) -> int:
     else:
         splines = pipeline.deform(doc, rig, deformer=d)
         note = ""
-    svgwriter.export(doc, splines, out, allow_overwrite_input=args.force)
+    svgwriter.export(doc, splines, out, allow_overwrite_input=args.force, **options)
     dt = time.perf_counter() - t0
     print(f"wrote {args.output} ({d.n_curves} curves, {len(rig.handles)} handles, "
           f"{rig.weight_kind}, {rig.solve}, {dt:.2f} s{note})")

@@ -148,3 +148,36 @@ def test_adaptive_deform_within_budget(shell_rig, tmp_path, capsys):
                          "--max-error", "0.05", "--max-curves", str(n + 5)], capsys)
     assert rc == 0, err
     assert "adaptive:" in text and n <= svgdoc.load(out).curve_count() <= n + 5
+
+
+def test_deform_turns_the_shells_gradient_with_the_art(tmp_path, sample_dir, capsys):
+    """One handle rotated 90°: the art, its gradient, strokes and caption turn as one."""
+    import re
+
+    from tests.conftest import pixel_agreement, render_independent
+
+    src = sample_dir / "shell.svg"
+    T = affine.rotate(90, 200, 190)
+    rig = write_rig(tmp_path / "turn.skin.json",
+                    [{"position": [200, 190], "transform": affine.to_abcdef(T)}],
+                    weights={"kind": "shepard"})
+    out = tmp_path / "turned.svg"
+    rc, text, err = run(["deform", str(src), "--rig", str(rig), "-o", str(out), "--fit-page"],
+                        capsys)
+    assert rc == 0, err
+    data = out.read_bytes()
+    assert re.search(rb'<linearGradient[^>]*href="#shellFill"[^>]*gradientTransform=', data)
+    # the reference: the input's content wrapped in the same map, on the same grown page
+    source = src.read_text()
+    m = re.search(r"<svg\b[^>]*>", source)
+    grown = re.search(r"<svg\b[^>]*>", data.decode()).group()
+    a, b, c, d, e, f = affine.to_abcdef(T)
+    want = (grown + f'<g transform="matrix({a} {b} {c} {d} {e} {f})">'
+            + source[m.end():source.rindex("</svg>")] + "</g></svg>").encode()
+    agree = pixel_agreement(render_independent(data, 300), render_independent(want, 300))
+    assert agree >= 0.995
+    plain = tmp_path / "plain.svg"
+    rc, _, err = run(["deform", str(src), "--rig", str(rig), "-o", str(plain),
+                      "--no-scale-strokes", "--keep-clones"], capsys)
+    assert rc == 0, err
+    assert b'viewBox="0 0 400 380"' in plain.read_bytes()     # the page stays without --fit-page
