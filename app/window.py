@@ -99,7 +99,8 @@ class MainWindow(QMainWindow):
         if tip:
             act.setStatusTip(tip)
             act.setToolTip(tip)
-        act.triggered.connect(slot)
+        if slot is not None:
+            act.triggered.connect(slot)
         self.addAction(act)
         return act
 
@@ -114,6 +115,10 @@ class MainWindow(QMainWindow):
         self.act_save_as = self._action("Save Rig &As…", self.save_rig_as, K.SaveAs)
         self.act_export = self._action("&Export Deformed SVG…", self.export_dialog, "Ctrl+E",
                                        "export", tip="Write the deformed drawing as SVG")
+        self.act_fit_page = self._action("&Grow Page to Fit Art on Export", None,
+                                         checkable=True,
+                                         tip="Export grows the page (viewBox, size) so art "
+                                         "dragged beyond it is not cut off")
         self.act_quit = self._action("&Quit", self.close, K.Quit)
         self.act_undo = self.undo.createUndoAction(self, "&Undo")
         self.act_undo.setShortcut(K.Undo)
@@ -164,7 +169,7 @@ class MainWindow(QMainWindow):
         self.recent_menu = m.addMenu("Open &Recent")
         self.recent_menu.aboutToShow.connect(self._fill_recent)
         self._add_actions(m, [self.act_import, None, self.act_save, self.act_save_as,
-                              self.act_export, None, self.act_quit])
+                              self.act_export, self.act_fit_page, None, self.act_quit])
         self._add_actions(mb.addMenu("&Edit"), [self.act_undo, self.act_redo, None,
                                                 self.act_delete, self.act_reset,
                                                 self.act_recompute])
@@ -439,7 +444,8 @@ class MainWindow(QMainWindow):
             if answer != QMessageBox.Yes:
                 return False
         try:
-            files.export_svg(self.doc, p, allow_overwrite_input=allow)
+            files.export_svg(self.doc, p, allow_overwrite_input=allow,
+                             fit_page=self.act_fit_page.isChecked())
         except (SplineSkinError, OSError) as err:
             self.report("error", str(err))
             return False

@@ -73,3 +73,18 @@ def test_window_matches_the_export_at_rest_and_posed(make_window, qtbot, path):
     settled(win, qtbot)
     posed = agreement_with_export(win)
     assert posed >= 0.98, f"{path.name} posed: {posed:.4f}"
+
+
+def test_export_can_grow_the_page_to_hold_the_art(make_window, qtbot, tmp_path):
+    win = make_window(SAMPLE_DIR / "paint" / "linear-user.svg")
+    box = win.doc.source.bbox()
+    win.doc.add_handles([[box[0], box[1]]])
+    qtbot.waitUntil(lambda: win.doc.operator_ready, timeout=60_000)
+    win.doc.set_transforms(affine.translate(150, 0)[None])
+    out = tmp_path / "cut.svg"
+    assert win.export_svg(out), win.messages
+    assert b'viewBox="0 0 200 200"' in out.read_bytes()        # off by default: cut at the page
+    win.act_fit_page.setChecked(True)
+    grown = tmp_path / "grown.svg"
+    assert win.export_svg(grown), win.messages
+    assert b'viewBox="0 0 ' in grown.read_bytes() and b'viewBox="0 0 200 200"' not in grown.read_bytes()
