@@ -4,7 +4,8 @@ resvg is a standards renderer (it draws gradient ``href`` chains, clip paths, ma
 and filters as browsers do, where QtSvg drops some); the canvas shows the settled drawing with
 it, so the window matches the export. The generic font families (``sans-serif`` …) resolve to
 the fonts Qt (fontconfig) picks on this system: resvg's own defaults (Arial, Times New Roman)
-are often absent on Linux, and text would then vanish.
+are often absent on Linux, and text would then vanish. ``dpi=96`` is CSS's: resvg-py's default
+of 0 would turn every length in pt, mm, cm or in into 0.
 """
 from __future__ import annotations
 
@@ -35,7 +36,7 @@ def render_pixmap(data: bytes, width: int, height: int) -> QPixmap | None:
     """SVG bytes drawn at ``width`` × ``height`` device pixels; None when resvg refuses them."""
     try:
         png = bytes(resvg_py.svg_to_bytes(svg_string=data.decode("utf-8"), width=width,
-                                          height=height, **generic_families()))
+                                          height=height, dpi=96, **generic_families()))
     except (ValueError, UnicodeDecodeError):
         return None
     pixmap = QPixmap()

@@ -30,28 +30,13 @@ ROOT = Path(__file__).resolve().parents[1]
 ICONS = Path("/usr/share/icons/gartoon/scalable")
 
 
-_UNIT_PX = {"pt": 96 / 72, "pc": 16.0, "mm": 96 / 25.4, "cm": 96 / 2.54, "in": 96.0, "px": 1.0}
-
-
-def px_root_size(text: str) -> str:
-    """The root's width/height written in px: resvg-py 0.5 refuses "72pt" ("SVG has an invalid
-    size"). Applied to both sides of every comparison alike."""
-    m = re.search(r"<(?:\w+:)?svg\b[^>]*>", text)
-    if not m:
-        return text
-    def px(a):
-        v, u = float(a.group(2)), a.group(3)
-        return f'{a.group(1)}="{v * _UNIT_PX[u]:g}"'
-    tag = re.sub(r'\b(width|height)\s*=\s*"\s*([\d.]+)\s*(pt|pc|mm|cm|in|px)\s*"', px, m.group())
-    return text[:m.start()] + tag + text[m.end():]
-
-
 def render(data: bytes, size: int) -> np.ndarray:
     import resvg_py
     from PIL import Image
 
-    png = resvg_py.svg_to_bytes(svg_string=px_root_size(data.decode("utf-8")), width=size,
-                                background="#ffffff")
+    # dpi=96: resvg-py's default 0 makes every pt/mm/cm/in length 0
+    png = resvg_py.svg_to_bytes(svg_string=data.decode("utf-8"), width=size,
+                                background="#ffffff", dpi=96)
     return np.asarray(Image.open(io.BytesIO(bytes(png))).convert("RGB")).astype(np.int16)
 
 

@@ -62,14 +62,15 @@ def render_independent(data: bytes, width: int = 200, height: int | None = None,
                        **options) -> np.ndarray:
     """Rasterise SVG bytes with resvg (an independent renderer: never the code under test) on
     white → (h,w,4) uint8 RGBA; ``width`` (and ``height``) in pixels; ``options`` go to
-    ``resvg_py.svg_to_bytes`` (font families)."""
+    ``resvg_py.svg_to_bytes`` (font families). ``dpi=96``: resvg-py's default of 0 turns every
+    length in pt, mm, cm or in into 0 (a stroke of "2pt" vanishes, a root size "72pt" fails)."""
     import io
 
     import resvg_py
     from PIL import Image
 
     png = resvg_py.svg_to_bytes(svg_string=data.decode("utf-8"), width=width, height=height,
-                                background="#ffffff", **options)
+                                background="#ffffff", dpi=96, **options)
     return np.asarray(Image.open(io.BytesIO(bytes(png))).convert("RGBA"))
 
 
