@@ -94,6 +94,7 @@ class Canvas(GestureMixin, QGraphicsView):
         # element); SETTLE_MS after the last change the exact export, rendered by QtSvg,
         # replaces it (clips, masks, patterns, filters, opacity, paint order, text as exported).
         self._exact, self._exact_data = None, None
+        self.export_options = {"scale_strokes": True, "expand_clones": True}
         self._settle = QTimer(self)
         self._settle.setSingleShot(True)
         self._settle.setInterval(SETTLE_MS)
@@ -252,7 +253,8 @@ class Canvas(GestureMixin, QGraphicsView):
             return False
         try:
             if self._exact_data is None:
-                self._exact_data = svgwriter.save(src, self.doc.per_spline())
+                self._exact_data = svgwriter.save(src, self.doc.per_spline(),
+                                                  **self.export_options)
             inv = affine.invert(src.viewbox_transform)
             (ux0, uy0), (ux1, uy1) = affine.apply(inv, [[vis.left(), vis.top()],
                                                         [vis.right(), vis.bottom()]])
@@ -280,6 +282,13 @@ class Canvas(GestureMixin, QGraphicsView):
             self._backdrop.setVisible(False)
         self.exactShown.emit()
         return True
+
+    def set_export_options(self, **options) -> None:
+        """Paint options of the export (``scale_strokes``, ``expand_clones``): the exact view
+        is redrawn with them."""
+        self.export_options.update(options)
+        self._exact_data = None
+        self._settle.start()
 
     def _view_changed(self) -> None:
         """Zoom, pan or resize: the exact render is redone for the new view once it settles."""

@@ -148,8 +148,10 @@ def write_rig(doc, path: Path) -> None:
     crig.save_rig(doc.to_rig(src), path)
 
 
-def export_svg(doc, path, *, allow_overwrite_input: bool = False, fit_page: bool = False) -> None:
+def export_svg(doc, path, *, allow_overwrite_input: bool = False, fit_page: bool = False,
+               **paint) -> None:
     """Write the deformed drawing to ``path`` (never over the input unless allowed; with
-    ``fit_page`` the page grows to hold the art)."""
+    ``fit_page`` the page grows to hold the art; ``paint``: ``scale_strokes``,
+    ``expand_clones`` as :func:`splineskin.core.svg.writer.save`)."""
     svgwriter.export(doc.source, doc.per_spline(), str(path),
-                     allow_overwrite_input=allow_overwrite_input, fit_page=fit_page)
+                     allow_overwrite_input=allow_overwrite_input, fit_page=fit_page, **paint)

@@ -119,6 +119,16 @@ class MainWindow(QMainWindow):
                                          checkable=True,
                                          tip="Export grows the page (viewBox, size) so art "
                                          "dragged beyond it is not cut off")
+        self.act_scale_strokes = self._action("&Scale Strokes with the Art", self._export_options,
+                                              checkable=True,
+                                              tip="Stroke widths and dashes follow each "
+                                              "element's local scale (as Illustrator's Scale "
+                                              "Strokes & Effects)")
+        self.act_scale_strokes.setChecked(True)
+        self.act_keep_clones = self._action("Keep &Clones as <use>", self._export_options,
+                                            checkable=True,
+                                            tip="A <use> stays a <use>, placed by its local map, "
+                                            "instead of becoming its own deformed copy")
         self.act_quit = self._action("&Quit", self.close, K.Quit)
         self.act_undo = self.undo.createUndoAction(self, "&Undo")
         self.act_undo.setShortcut(K.Undo)
@@ -169,7 +179,8 @@ class MainWindow(QMainWindow):
         self.recent_menu = m.addMenu("Open &Recent")
         self.recent_menu.aboutToShow.connect(self._fill_recent)
         self._add_actions(m, [self.act_import, None, self.act_save, self.act_save_as,
-                              self.act_export, self.act_fit_page, None, self.act_quit])
+                              self.act_export, self.act_fit_page, self.act_scale_strokes,
+                              self.act_keep_clones, None, self.act_quit])
         self._add_actions(mb.addMenu("&Edit"), [self.act_undo, self.act_redo, None,
                                                 self.act_delete, self.act_reset,
                                                 self.act_recompute])
@@ -425,6 +436,11 @@ class MainWindow(QMainWindow):
         add_recent_file(path)
         return True
 
+    def _export_options(self) -> None:
+        """The paint options shape the window's exact view as they shape the export."""
+        self.canvas.set_export_options(scale_strokes=self.act_scale_strokes.isChecked(),
+                                       expand_clones=not self.act_keep_clones.isChecked())
+
     def export_dialog(self) -> bool:
         if self.doc.source is None:
             return False
@@ -445,7 +461,7 @@ class MainWindow(QMainWindow):
                 return False
         try:
             files.export_svg(self.doc, p, allow_overwrite_input=allow,
-                             fit_page=self.act_fit_page.isChecked())
+                             fit_page=self.act_fit_page.isChecked(), **self.canvas.export_options)
         except (SplineSkinError, OSError) as err:
             self.report("error", str(err))
             return False
