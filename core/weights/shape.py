@@ -1,0 +1,420 @@
+"""The shape region: what the drawing paints, as polygons, grown by a gap-aware margin.
+
+The region of the weights is the union of everything the drawing paints — each visible element's
+filled area under its fill rule (``nonzero`` / ``evenodd``; open sub-paths are closed by a
+straight line, as SVG fills them) and its stroke outline (half the stroke width each side, in
+user units after the element's CTM, with its caps and joins) — grown by a margin ("expand").
+Polygon work is shapely 2.x (GEOS). Steps, each a function here:
+
+1. :func:`painted_area` — per element fill ∪ stroke, then the union of all elements;
+2. :func:`grow` — the margin. It is **gap-aware**: at every boundary sample the margin is
+   ``min(expand, 0.3 t)`` where ``t`` is the distance to the nearest boundary sample *facing* it
+   across empty space (both outward normals within 60° of the line joining them). A slit, a
+   narrow mouth, a small hole or the gap between two separate parts of width ``t`` therefore
+   keeps at least ``0.4 t`` open: the margin never closes a gap of the art;
+3. the connected parts of the grown union are the **components**; every spline is assigned to
+   the component holding most of its samples (:attr:`ShapeRegion.spline_part`).
+
+Example
+-------
+>>> import numpy as np
+>>> square = np.array([[[0, 0], [0, 0], [10, 0], [10, 0]], [[10, 0], [10, 0], [10, 10], [10, 10]],
+...                    [[10, 10], [10, 10], [0, 10], [0, 10]], [[0, 10], [0, 10], [0, 0], [0, 0]]], float)
+>>> r = from_curves(square, np.array([0, 4]), np.array([True]), expand=1.0)
+>>> len(r.parts), round(r.parts[0].area)
+(1, 143)
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import shapely
+from scipy.spatial import cKDTree
+
+from splineskin.core.errors import WeightsError
+from splineskin.core.geometry import bezier
+
+#: Default margin around the painted area, user units (Illustrator's "Expand").
+DEFAULT_EXPAND = 2.0
+#: The margin at a boundary point is at most this fraction of the gap it faces.
+GAP_FRACTION = 0.3
+#: Two boundary samples face each other when both outward normals are within 60° of the line
+#: joining them (cos 60° = 0.5).
+FACING_COS = 0.5
+#: Polylines approximate the curves with pieces at most this fraction of the drawing's diagonal.
+SAMPLE_FRACTION = 1.0 / 600.0
+#: Holes thinner than this (user units: a quarter pixel at 100% zoom) are slivers, not gaps.
+MIN_VISIBLE = 0.25
+_CAPS = {"butt": "flat", "round": "round", "square": "square"}
+_JOINS = {"miter": "mitre", "miter-clip": "mitre", "arcs": "round", "round": "round", "bevel": "bevel"}
+
+
+@dataclass(frozen=True, eq=False)
+class ShapeRegion:
+    """The grown painted region of a drawing, split in components.
+
+    Attributes
+    ----------
+    parts : list of shapely.Polygon
+        The components, pairwise disjoint, with holes where the art has holes.
+    spline_part : (nsplines,) int64 array
+        Component of each spline (its own element's component).
+    curve_samples : (c,2) float64 array
+        Points along every rest curve; ``curve_sample_part`` (c,) is their spline's component.
+    expand : float
+        The margin asked for (user units); the margin is smaller next to gaps.
+    spacing : float
+        Distance between consecutive curve samples (at most).
+    """
+
+    parts: list
+    spline_part: np.ndarray
+    curve_samples: np.ndarray
+    curve_sample_part: np.ndarray
+    expand: float
+    spacing: float
+    messages: list = field(default_factory=list)
+
+    @property
+    def area(self) -> float:
+        return float(sum(p.area for p in self.parts))
+
+
+# --- sampling --------------------------------------------------------------------------------
+
+def _polylines(splines: list[np.ndarray], step: float) -> list[np.ndarray]:
+    """Points along each chain of cubics (s_i,4,2), pieces ≈ ≤ ``step`` → [(n_i,2)], ends included.
+
+    One vectorised evaluation for all curves; the piece count of a curve comes from its control
+    polygon's length (an upper bound of its arc length).
+    """
+    if not splines:
+        return []
+    P = np.concatenate(splines)
+    L = np.hypot(*np.diff(P, axis=1).transpose(2, 0, 1)).sum(axis=1)
+    n = np.minimum(64, np.maximum(1, np.ceil(L / step))).astype(np.int64)
+    curve = np.repeat(np.arange(len(P)), n)
+    first = np.cumsum(n) - n
+    t = (np.arange(len(curve)) - first[curve] + 1) / n[curve]
+    B = np.column_stack([(1 - t) ** 3, 3 * t * (1 - t) ** 2, 3 * t * t * (1 - t), t ** 3])
+    pts = np.einsum("qi,qid->qd", B, P[curve])
+    curve_end = np.cumsum([len(sp) for sp in splines])
+    per_curve_end = np.cumsum(n)
+    bounds = np.concatenate([[0], per_curve_end[curve_end - 1]])
+    return [np.vstack([sp[0, 0][None], pts[bounds[i]:bounds[i + 1]]]) for i, sp in enumerate(splines)]
+
+
+def _clean(pts: np.ndarray) -> np.ndarray:
+    keep = np.ones(len(pts), bool)
+    keep[1:] = np.any(np.abs(np.diff(pts, axis=0)) > 0, axis=1)
+    return pts[keep]
+
+
+# --- painting --------------------------------------------------------------------------------
+
+def _winding(points: np.ndarray, ring: np.ndarray) -> np.ndarray:
+    """Winding number (q,) of ``points`` (q,2) around the closed polygon ``ring`` (r,2)."""
+    a, b = ring, np.roll(ring, -1, axis=0)
+    x, y = points[:, 0:1], points[:, 1:2]
+    cross = (b[:, 0] - a[:, 0]) * (y - a[:, 1]) - (b[:, 1] - a[:, 1]) * (x - a[:, 0])
+    up = (a[:, 1] <= y) & (b[:, 1] > y) & (cross > 0)
+    down = (a[:, 1] > y) & (b[:, 1] <= y) & (cross < 0)
+    return up.sum(axis=1) - down.sum(axis=1)
+
+
+def _nested_fill(rings, polys, rule):
+    """Fill of rings that do not cross (nested, like glyph outlines with counters), or None."""
+    if len(rings) > 16 or not all(p.is_valid for p in polys):
+        return None
+    lines = [p.exterior for p in polys]
+    for i in range(len(lines)):
+        for j in range(i + 1, len(lines)):
+            if lines[i].intersects(lines[j]):
+                return None
+    orient = np.array([1 if shapely.is_ccw(p.exterior) else -1 for p in polys])
+    probe = np.array([r[0] for r in rings])
+    inside = np.array([[j != i and _winding(probe[i:i + 1], rings[j])[0] != 0
+                        for j in range(len(rings))] for i in range(len(rings))])  # i inside j
+    depth_wind = orient + (inside * orient[None, :]).sum(axis=1)       # winding just inside i
+    parity = 1 + inside.sum(axis=1)
+    filled = (parity % 2 == 1) if rule == "evenodd" else (depth_wind != 0)
+    pieces = []
+    for i in range(len(rings)):
+        if not filled[i]:
+            continue
+        # direct children: rings inside i and inside nothing else that is inside i
+        kids = [j for j in range(len(rings)) if inside[j, i]
+                and not any(inside[j, m] and inside[m, i] for m in range(len(rings)))]
+        pieces.append(polys[i].difference(shapely.union_all([polys[j] for j in kids]))
+                      if kids else polys[i])
+    return shapely.union_all(pieces) if pieces else shapely.Polygon()
+
+
+def fill_area(rings: list[np.ndarray], rule: str):
+    """Area filled by closed polygons ``rings`` [(r,2)] under SVG ``rule`` → shapely geometry."""
+    rings = [r for r in rings if len(r) >= 3]
+    if not rings:
+        return shapely.Polygon()
+    polys = [shapely.Polygon(r) for r in rings]
+    if len(rings) == 1 and polys[0].is_valid:
+        return polys[0]
+    nested = _nested_fill(rings, polys, rule)
+    if nested is not None:
+        return nested
+    # General case: faces of the noded rings, kept by their winding number.
+    lines = shapely.union_all([shapely.LineString(np.vstack([r, r[:1]])) for r in rings])
+    faces = list(shapely.get_parts(shapely.polygonize(shapely.get_parts(lines))))
+    if not faces:
+        return shapely.Polygon()
+    reps = shapely.get_coordinates(shapely.point_on_surface(faces))
+    wind = sum(_winding(reps, r) for r in rings)
+    keep = (wind % 2 == 1) if rule == "evenodd" else (wind != 0)
+    return shapely.union_all([f for f, k in zip(faces, keep) if k])
+
+
+def _number(text, default: float) -> float:
+    try:
+        v = float(str(text).strip().rstrip("px"))
+    except (TypeError, ValueError):
+        return default
+    return v if math.isfinite(v) else default
+
+
+def _paints(style: dict, prop: str) -> bool:
+    value = str(style.get(prop, "none")).strip()
+    return value not in ("none", "transparent", "") and _number(style.get(prop + "-opacity", "1"), 1.0) > 0
+
+
+def element_area(chains: list[tuple[np.ndarray, bool]], style: dict, ctm_scale: float, step: float,
+                 min_width: float):
+    """Painted area of one element: ``chains`` [(polyline (n,2), closed)] in user units."""
+    pieces = []
+    if _paints(style, "fill"):
+        rule = "evenodd" if str(style.get("fill-rule", "nonzero")).strip() == "evenodd" else "nonzero"
+        pieces.append(fill_area([c for c, _closed in chains], rule))
+    width = _number(style.get("stroke-width", "1"), 1.0) * ctm_scale
+    if _paints(style, "stroke") and width >= min_width:
+        cap = _CAPS.get(str(style.get("stroke-linecap", "butt")).strip(), "flat")
+        join = _JOINS.get(str(style.get("stroke-linejoin", "miter")).strip(), "mitre")
+        limit = max(1.0, _number(style.get("stroke-miterlimit", "4"), 4.0))
+        lines = []
+        for c, closed in chains:
+            if len(c) >= 2:
+                lines.append(shapely.LinearRing(c) if closed and len(c) >= 3 else shapely.LineString(c))
+        if lines:
+            pieces.append(shapely.union_all(shapely.buffer(
+                np.array(lines, dtype=object), width / 2.0, quad_segs=4, cap_style=cap,
+                join_style=join, mitre_limit=limit)))
+    if not pieces:
+        return shapely.Polygon()
+    return shapely.union_all(pieces)
+
+
+def painted_area(doc, step: float, min_width: float):
+    """Union of what the document's visible elements paint → shapely (Multi)Polygon."""
+    areas = []
+    for ref in doc.elements:
+        if ref.hidden:
+            continue
+        splines = doc.splines[ref.first_spline:ref.first_spline + len(ref.subpaths)]
+        chains = [(_clean(c), bool(s.closed)) for c, s in zip(_polylines([s.points for s in splines], step), splines)]
+        chains = [(c[:-1] if closed and len(c) > 1 and np.allclose(c[0], c[-1]) else c, closed)
+                  for c, closed in chains]
+        det = abs(float(ref.ctm[0, 0] * ref.ctm[1, 1] - ref.ctm[0, 1] * ref.ctm[1, 0]))
+        areas.append(element_area(chains, ref.style, math.sqrt(det), step, min_width))
+    return shapely.make_valid(shapely.union_all(areas)) if areas else shapely.Polygon()
+
+
+# --- the gap-aware margin ----------------------------------------------------------------------
+
+def _rings(geom) -> list[tuple[np.ndarray, bool]]:
+    """Rings of polygonal ``geom`` as (vertices (r,2) without repeat, is_exterior), exterior
+    rings counter-clockwise and holes clockwise (the material is on the left)."""
+    out = []
+    geom = shapely.orient_polygons(geom, exterior_cw=False)
+    for poly in shapely.get_parts(geom):
+        if not isinstance(poly, shapely.Polygon) or poly.is_empty:
+            continue
+        for i, ring in enumerate([poly.exterior, *poly.interiors]):
+            c = np.asarray(ring.coords)[:-1]
+            if len(c) >= 3:
+                out.append((c, i == 0))
+    return out
+
+
+def _resample(c: np.ndarray, spacing: float) -> np.ndarray:
+    """Closed ring ``c`` (r,2) with its edges split into pieces ≤ ``spacing``."""
+    seg = np.roll(c, -1, axis=0) - c
+    n = np.maximum(1, np.ceil(np.hypot(*seg.T) / spacing).astype(np.int64))
+    t = np.concatenate([np.arange(m) / m for m in n])
+    idx = np.repeat(np.arange(len(c)), n)
+    return c[idx] + t[:, None] * seg[idx]
+
+
+def vertex_normals(c: np.ndarray) -> np.ndarray:
+    """Outward unit normals (r,2) at the vertices of a ring with the material on its left."""
+    seg = np.roll(c, -1, axis=0) - c
+    e = seg / np.maximum(np.hypot(*seg.T), 1e-300)[:, None]
+    n_edge = np.column_stack([e[:, 1], -e[:, 0]])            # right side = outside
+    n = n_edge + np.roll(n_edge, 1, axis=0)
+    return n / np.maximum(np.hypot(*n.T), 1e-300)[:, None]
+
+
+def facing_distance(points: np.ndarray, normals: np.ndarray, radius: float, outward: bool = True
+                    ) -> np.ndarray:
+    """Distance (b,) from each boundary sample to the nearest sample facing it within ``radius``.
+
+    ``outward``: across empty space (a gap); otherwise across the material (a thickness).
+    ``inf`` where nothing faces a sample.
+    """
+    out = np.full(len(points), np.inf)
+    if len(points) < 2:
+        return out
+    pairs = cKDTree(points).query_pairs(radius, output_type="ndarray")
+    if len(pairs) == 0:
+        return out
+    i, j = pairs[:, 0], pairs[:, 1]
+    u = points[j] - points[i]
+    d = np.hypot(*u.T)
+    ok = d > 0
+    u = u[ok] / d[ok, None]
+    i, j, d = i[ok], j[ok], d[ok]
+    s = 1.0 if outward else -1.0
+    facing = (s * np.einsum("ij,ij->i", normals[i], u) > FACING_COS) & \
+             (s * np.einsum("ij,ij->i", normals[j], -u) > FACING_COS)
+    np.minimum.at(out, i[facing], d[facing])
+    np.minimum.at(out, j[facing], d[facing])
+    return out
+
+
+def grow(painted, expand: float):
+    """``painted`` grown by a margin ≤ ``expand`` that keeps every gap open (module docstring).
+
+    Every ring vertex moves along its outward normal by its own margin (exterior rings grow,
+    holes shrink); the moved rings are made valid and united with ``painted``.
+    """
+    if expand <= 0 or painted.is_empty:
+        return painted
+    rings = [(_resample(c, expand / 2.0), ext) for c, ext in _rings(painted)]
+    if not rings:
+        return painted
+    pts = np.vstack([c for c, _ in rings])
+    nrm = np.vstack([vertex_normals(c) for c, _ in rings])
+    gap = facing_distance(pts, nrm, expand / GAP_FRACTION * 1.01)
+    margin = np.minimum(expand, GAP_FRACTION * gap)
+    moved = pts + margin[:, None] * nrm
+    shells, holes = [], []
+    start = 0
+    for c, ext in rings:
+        ring = moved[start:start + len(c)]
+        start += len(c)
+        (shells if ext else holes).append(shapely.make_valid(shapely.Polygon(ring)))
+    grown = shapely.union_all(shells)
+    if holes:
+        # A hole shrinks: what is left of it is the moved ring's inside, minus the loops that
+        # the move turned inside out (make_valid returns those as extra polygons).
+        grown = grown.difference(shapely.union_all(holes))
+    return shapely.make_valid(shapely.union_all([grown, painted]))
+
+
+# --- components --------------------------------------------------------------------------------
+
+def part_of_points(parts: list, points: np.ndarray) -> np.ndarray:
+    """Index of the part containing each point (q,2) → (q,) int64, -1 outside all."""
+    out = np.full(len(points), -1, np.int64)
+    bounds = shapely.bounds(np.array(parts, dtype=object))
+    for j, (part, b) in enumerate(zip(parts, bounds)):
+        cand = np.flatnonzero((points[:, 0] >= b[0]) & (points[:, 0] <= b[2])
+                              & (points[:, 1] >= b[1]) & (points[:, 1] <= b[3]))
+        if len(cand):
+            shapely.prepare(part)
+            inside = shapely.contains_xy(part, points[cand, 0], points[cand, 1])
+            out[cand[inside]] = j
+    return out
+
+
+def _assign(parts: list, samples: np.ndarray, owner: np.ndarray, n_owners: int) -> np.ndarray:
+    """Component (n_owners,) holding most samples of each owner; nearest component otherwise."""
+    tree = shapely.STRtree(parts)
+    pts = shapely.points(samples)
+    where = part_of_points(parts, samples)
+    inside = where >= 0
+    votes = np.zeros((n_owners, len(parts)))
+    np.add.at(votes, (owner[inside], where[inside]), 1.0)
+    result = np.argmax(votes, axis=1).astype(np.int64)
+    lost = votes.max(axis=1) == 0
+    if lost.any():
+        first = np.array([np.flatnonzero(owner == o)[0] for o in np.flatnonzero(lost)])
+        near = tree.query_nearest(pts[first], all_matches=False)
+        result[np.flatnonzero(lost)[near[0]]] = near[1]
+    return result
+
+
+def _drop_specks(geom, min_area: float):
+    """``geom`` without parts and holes thinner than :data:`MIN_VISIBLE` or smaller than
+    ``min_area``: slivers left between abutting fills are not gaps of the art."""
+    polys = []
+    for p in shapely.get_parts(shapely.make_valid(geom)):
+        if not isinstance(p, shapely.Polygon) or p.area <= min_area:
+            continue
+        keep = [h for h in p.interiors
+                if (a := shapely.Polygon(h).area) > min_area and 2 * a / h.length > MIN_VISIBLE]
+        polys.append(shapely.Polygon(p.exterior, keep))
+    return shapely.union_all(polys) if polys else shapely.Polygon()
+
+
+def build(painted, splines_points: list[np.ndarray], diag: float, expand: float, step: float,
+          messages: list | None = None) -> ShapeRegion:
+    """The :class:`ShapeRegion` of a painted area and the rest splines [(s_i,4,2)] it came from."""
+    messages = [] if messages is None else messages
+    min_area = (1e-3 * diag) ** 2
+    painted = _drop_specks(shapely.simplify(painted, step / 4.0), min_area)
+    grown = _drop_specks(grow(painted, expand), min_area)
+    parts = [p for p in shapely.get_parts(shapely.make_valid(grown))
+             if isinstance(p, shapely.Polygon) and p.area > min_area]
+    if not parts:
+        raise WeightsError("the drawing paints no area to mesh (only hairlines or nothing visible)")
+    samples, owner = [], []
+    for i, s in enumerate(_polylines(splines_points, step)):
+        samples.append(s)
+        owner.append(np.full(len(s), i))
+    samples = np.vstack(samples)
+    owner = np.concatenate(owner)
+    spline_part = _assign(parts, samples, owner, len(splines_points))
+    return ShapeRegion(parts=parts, spline_part=spline_part, curve_samples=samples,
+                       curve_sample_part=spline_part[owner], expand=float(expand),
+                       spacing=float(step), messages=messages)
+
+
+def _step(rest: np.ndarray) -> tuple[float, float]:
+    pts = rest.reshape(-1, 2)
+    diag = float(np.hypot(*np.ptp(pts, axis=0))) if len(pts) else 0.0
+    if diag <= 0:
+        raise WeightsError("the drawing has no extent to build a shape region on")
+    return diag, diag * SAMPLE_FRACTION
+
+
+def from_document(doc, *, expand: float = DEFAULT_EXPAND) -> ShapeRegion:
+    """The shape region of a :class:`core.svg.document.Document`. Raises WeightsError when empty."""
+    diag, step = _step(doc.rest_points())
+    painted = painted_area(doc, step, min_width=1e-3 * diag)
+    return build(painted, [s.points for s in doc.splines], diag, expand, step)
+
+
+def from_curves(rest: np.ndarray, offsets: np.ndarray, closed: np.ndarray, *,
+                expand: float = DEFAULT_EXPAND) -> ShapeRegion:
+    """Shape region of bare splines: closed ones filled (nonzero), open ones as 1-unit strokes."""
+    diag, step = _step(rest)
+    areas = []
+    for i in range(len(offsets) - 1):
+        P = rest[offsets[i]:offsets[i + 1]]
+        c = _clean(_polylines([P], step)[0])
+        if closed[i] and len(c) > 1 and np.allclose(c[0], c[-1]):
+            c = c[:-1]
+        style = {"fill": "black" if closed[i] else "none", "stroke": "black", "stroke-width": "1"}
+        areas.append(element_area([(c, bool(closed[i]))], style, 1.0, step, 1e-3 * diag))
+    painted = shapely.make_valid(shapely.union_all(areas))
+    return build(painted, [rest[offsets[i]:offsets[i + 1]] for i in range(len(offsets) - 1)],
+                 diag, expand, step)
