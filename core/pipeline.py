@@ -86,6 +86,7 @@ def default_joints(rest, offsets, closed, *, flexible: bool = False) -> list[lis
 
 
 def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 3000,
+          region: str = "shape", expand: float | None = None, mesh_density: float = 1.0,
           joint_overrides=(), measure: str = "length", flexible: bool = False,
           progress: Callable[[float, str], None] | None = None,
           cancelled: Callable[[], bool] | None = None) -> Deformer:
@@ -97,6 +98,10 @@ def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 30
     handles : (k,2) array-like
         Rest positions of the handles.
     weights : "bbw" | "shepard" | "harmonic"
+    region : "shape" | "rectangle"
+        BBW's domain: the drawing's painted shape (default) or a padded rectangle
+        (:mod:`core.weights.fields`); ``expand`` (user units, None: the default margin) and
+        ``mesh_density`` tune the shape region.
     joint_overrides : iterable of core.rig.JointOverride
     flexible : bool
         Smooth joints default to G1 instead of C1 (the flexible solve keeps their angle).
@@ -116,6 +121,8 @@ def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 30
         return lambda f, label: progress(lo + (hi - lo) * f, label)
 
     field = compute_weights(weights, handles, rest.reshape(-1, 2), vertex_budget=vertex_budget,
+                            region=region, shape_source=doc_or_rest, density=mesh_density,
+                            **({} if expand is None else {"expand": float(expand)}),
                             progress=sub(0.0, 0.5), cancelled=cancelled)
     t_weights = time.perf_counter() - t0
     joints = apply_joint_overrides(default_joints(rest, offsets, closed, flexible=flexible),
@@ -167,6 +174,7 @@ def build_from_rig(doc, rig: Rig, *, progress=None, cancelled=None) -> Deformer:
         raise RigError("the rig has no handles")
     return build(doc, rig.rest_handles(), weights=rig.weight_kind,
                  vertex_budget=int(rig.weights.get("vertex_budget", 3000)),
+                 region=rig.weights.get("region", "shape"), expand=rig.weights.get("expand"),
                  joint_overrides=rig.joints, measure=rig.measure,
                  flexible=rig.solve == "flexible", progress=progress, cancelled=cancelled)
 

@@ -5,13 +5,17 @@ Our format (``*.skin.json``)::
     {"format": "splineskin-rig", "version": 1,
      "source": {"name": "art.svg", "sha256": "..."},            # optional; mismatch = warning
      "handles": [{"position": [x, y], "transform": [a, b, c, d, e, f]}],
-     "weights": {"kind": "bbw" | "shepard" | "harmonic", "vertex_budget": 3000},
+     "weights": {"kind": "bbw" | "shepard" | "harmonic", "vertex_budget": 3000,
+                 "region": "shape" | "rectangle", "expand": 2.0},
      "solve": "regular" | "flexible",
      "joints": [{"spline": i, "joint": j, "kind": "C1", "pinned": false}],
      "measure": "length" | "arclength",
      "adaptive": {"max_error": 0.5, "max_curves": null}}       # optional
 
-Only ``format``, ``version`` and ``handles`` are required. Transforms are in SVG matrix order
+Only ``format``, ``version`` and ``handles`` are required. ``weights.region`` is BBW's domain
+(the drawing's painted shape or a padded rectangle, :mod:`core.weights.fields`); a rig saved
+before regions existed has no ``region`` and loads as ``"rectangle"``, so it deforms as it did.
+Reference rigs (``*-deformation.json``) get ``"shape"``, as the reference meshed the drawing. Transforms are in SVG matrix order
 (x' = a x + c y + e, y' = b x + d y + f) and apply to rest positions. Joint indices follow
 :mod:`core.joints` (a spline whose two ends coincide counts as closed).
 
@@ -37,6 +41,9 @@ VERSION = 1
 SOLVE_MODES = ("regular", "flexible")
 MEASURES = ("length", "arclength")
 WEIGHT_KINDS = ("bbw", "shepard", "harmonic")
+REGIONS = ("shape", "rectangle")
+#: The region of rigs saved before ``weights.region`` existed (they keep deforming as they did).
+LEGACY_REGION = "rectangle"
 #: The reference's baselines (``engineType``) besides its method ``ours``.
 ENGINES = ("ours", "fourcontrols", "twoendpoints", "jacobian")
 MAX_RIG_BYTES = 20 * 2**20
@@ -213,6 +220,7 @@ def load_rig(path_or_text) -> Rig:
         weights.setdefault("kind", "bbw")
         if weights["kind"] not in WEIGHT_KINDS:
             raise RigError(f"weights.kind must be one of {', '.join(WEIGHT_KINDS)}, got {weights['kind']!r}")
+        _check_region(weights)
         if "vertex_budget" in weights:
             vb = weights["vertex_budget"]
             if isinstance(vb, bool) or not isinstance(vb, int) or vb < 50:
@@ -240,6 +248,15 @@ def load_rig(path_or_text) -> Rig:
         raise RigError(f"{where}: {err}") from None
     return Rig(handles=handles, weights=weights, solve=solve, joints=joints, measure=measure,
                source=source, adaptive=adaptive)
+
+
+def _check_region(weights: dict) -> None:
+    """Validate ``region`` / ``expand`` of a loaded rig's weights (missing region: legacy)."""
+    weights.setdefault("region", LEGACY_REGION)
+    if weights["region"] not in REGIONS:
+        raise RigError(f"weights.region must be one of {', '.join(REGIONS)}, got {weights['region']!r}")
+    if "expand" in weights and _number(weights["expand"], "weights.expand") < 0:
+        raise RigError(f"weights.expand must be ≥ 0 (user units), got {weights['expand']!r}")
 
 
 def rig_to_dict(rig: Rig) -> dict:
@@ -341,7 +358,8 @@ def reference_rig_from_dict(data: dict, where: str = "reference rig") -> tuple[R
     except RigError as err:
         raise RigError(f"{where}: {err}") from None
     measure = "arclength" if data.get("usingArcLengthParameterization") else "length"
-    rig = Rig(handles=handles, weights={"kind": kind}, solve="flexible" if flexible else "regular",
+    rig = Rig(handles=handles, weights={"kind": kind, "region": "shape"},
+              solve="flexible" if flexible else "regular",
               joints=joints, measure=measure, reference_paths=True, engine=engine)
     return rig, svg
 

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 import time
 import warnings
 from pathlib import Path
@@ -23,6 +24,7 @@ def register(sub) -> None:
     p.add_argument("--weights", choices=("bbw", "shepard", "harmonic"), help="override the rig's weight kind")
     p.add_argument("--solve", choices=("regular", "flexible"), help="override the rig's solve mode")
     p.add_argument("--measure", choices=("length", "arclength"), help="override the rig's measure")
+    _region_flags(p)
     p.add_argument("--max-error", type=float, metavar="TOL",
                    help="adaptive: split curves until each is within TOL of its LBS target")
     p.add_argument("--max-curves", type=int, metavar="N", help="adaptive: curve budget")
@@ -37,11 +39,37 @@ def register(sub) -> None:
     b.add_argument("--handles", type=int, default=4, help="number of handles (default 4)")
     b.add_argument("--weights", choices=("bbw", "shepard", "harmonic"), default="bbw")
     b.add_argument("--vertex-budget", type=int, default=3000)
+    _region_flags(b)
     b.add_argument("--steps", type=int, default=20, help="drag steps per phase (default 20)")
     b.add_argument("--no-flexible", action="store_true", help="skip the flexible updates")
     b.add_argument("--gui", action="store_true", help="benchmark the real editor offscreen")
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.set_defaults(func=cmd_bench)
+
+
+def _region_flags(p) -> None:
+    p.add_argument("--region", choices=("shape", "rectangle"),
+                   help="BBW's domain: the drawing's painted shape (default for new rigs and "
+                   "bench) or a padded rectangle (rigs saved before regions existed)")
+    p.add_argument("--expand", type=float, metavar="UNITS",
+                   help="shape region margin in user units (default 2; never closes a gap)")
+
+
+def _region_settings(args) -> dict:
+    """The ``weights`` settings that ``--region`` / ``--expand`` ask for."""
+    out = {}
+    if args.region:
+        out["region"] = args.region
+    if args.expand is not None:
+        if args.expand < 0:
+            raise RigError("--expand must be ≥ 0 (user units)")
+        out["expand"] = args.expand
+    return out
+
+
+def _print_messages(field) -> None:
+    for m in getattr(field, "messages", []) or []:
+        print(f"note: {m}", file=sys.stderr)
 
 
 # -- loading ---------------------------------------------------------------------------------
@@ -97,6 +125,7 @@ def cmd_deform(args) -> int:
     check_source(doc, rig)
     if args.weights:
         rig.weights = {**rig.weights, "kind": args.weights}
+    rig.weights = {**rig.weights, **_region_settings(args)}
     if args.solve:
         rig.solve = args.solve
     if args.measure:
@@ -108,6 +137,7 @@ def cmd_deform(args) -> int:
         max_curves = max_curves or rig.adaptive.get("max_curves")
     t0 = time.perf_counter()
     d = pipeline.build_from_rig(doc, rig)
+    _print_messages(d.field)
     T = rig.transforms()
     if max_curves is not None and max_error is None:
         raise RigError("--max-curves needs --max-error (the tolerance adaptive refinement aims at)")
@@ -125,8 +155,9 @@ def cmd_deform(args) -> int:
         note = ""
     svgdoc.export(doc, per_spline, out, allow_overwrite_input=args.force)
     dt = time.perf_counter() - t0
+    region = f" on the {d.field.region} region" if getattr(d.field, "region", None) else ""
     print(f"wrote {args.output} ({d.n_curves} curves, {len(rig.handles)} handles, "
-          f"{rig.weight_kind}, {rig.solve}, {dt:.2f} s{note})")
+          f"{rig.weight_kind}{region}, {rig.solve}, {dt:.2f} s{note})")
     return 0
 
 
@@ -188,14 +219,15 @@ def _median_ms(fn, items, repeat: int) -> float:
 
 
 def run_bench(doc, k: int, kind: str, *, vertex_budget: int = 3000, steps: int = 20,
-              flexible: bool = True) -> dict:
+              flexible: bool = True, region: str = "shape", expand: float | None = None) -> dict:
     """Benchmark record for ``doc`` with ``k`` spread handles (see ``splineskin bench``)."""
     from splineskin.core import pipeline
 
     rest = doc.rest_points()
     handles = spread_handles(rest, k, kind)
     t0 = time.perf_counter()
-    d = pipeline.build(doc, handles, weights=kind, vertex_budget=vertex_budget, flexible=True)
+    d = pipeline.build(doc, handles, weights=kind, vertex_budget=vertex_budget, flexible=True,
+                       region=region, expand=expand)
     precompute_s = time.perf_counter() - t0
     diag = float(np.hypot(*(doc.bbox()[2:] - doc.bbox()[:2])))
     drag = drag_transforms(handles, diag, steps)
@@ -208,6 +240,8 @@ def run_bench(doc, k: int, kind: str, *, vertex_budget: int = 3000, steps: int =
         "splines": int(len(d.offsets) - 1),
         "handles": int(k),
         "weights": kind,
+        "region": getattr(d.field, "region", None),
+        "messages": list(getattr(d.field, "messages", [])),
         "precompute_s": precompute_s,
         "regular_update_ms": reg,
         "flexible_update_ms": None,
@@ -253,12 +287,18 @@ def cmd_bench(args) -> int:
         # `bench --gui` itself, so only `python -m splineskin.core bench --gui` arrives here.
         raise RigError("bench --gui needs the editor: run it as `splineskin bench FILE --gui`")
     doc, _ = load_drawing(args.file)
+    reg = _region_settings(args)
     rec = run_bench(doc, args.handles, args.weights, vertex_budget=args.vertex_budget,
-                    steps=args.steps, flexible=not args.no_flexible)
+                    steps=args.steps, flexible=not args.no_flexible,
+                    region=reg.get("region", "shape"), expand=reg.get("expand"))
     if args.json:
         print(json.dumps(rec))
         return 0
     print(format_table([rec]))
+    if rec["region"]:
+        print(f"\nregion: {rec['region']}")
+    for m in rec["messages"]:
+        print(f"note: {m}")
     print("\nprecompute parts (s):")
     for key, v in rec["parts_s"].items():
         print(f"  {key:28s} {v:8.4f}")

@@ -4,10 +4,19 @@ A :class:`WeightField` maps any points (q,2) to weights (q,k) that are non-negat
 1 per row; the solver (:mod:`core.skinning`) evaluates it at the Gauss–Legendre points of every
 curve, so :meth:`WeightField.evaluate` is fully vectorised (~50 ms for 200k points).
 
-* ``bbw`` (default) — bounded biharmonic weights (Jacobson, Baran, Popović, Sorkine 2011) on a
-  padded rectangle around the art and the handles (:func:`core.region.rectangle_mesh`), solved
-  by ``igl.bbw``, clipped to [0,1] and normalised; interpolated barycentrically; points outside
-  the rectangle take the value at the nearest rectangle point.
+* ``bbw`` (default) — bounded biharmonic weights (Jacobson, Baran, Popović, Sorkine 2011),
+  solved by ``igl.bbw``, clipped to [0,1] and normalised (:mod:`core.weights.rules`),
+  interpolated barycentrically, on one of two regions (:data:`REGIONS`):
+
+  - ``shape`` (the default when the drawing is given): the painted area of the art grown by a
+    gap-aware margin (:mod:`core.weights.shape`), meshed per component
+    (:mod:`core.weights.shapemesh`), solved per component with the lookup rules of
+    :mod:`core.weights.shapefield` (weights never cross a gap of the art). When the art paints
+    no usable area (only hairlines, degenerate input) the rectangle is used instead and
+    :attr:`WeightField.messages` says so;
+  - ``rectangle``: a padded rectangle around the art and the handles
+    (:func:`core.weights.mesh.rectangle_mesh`); points outside it take the value at the
+    nearest rectangle point.
 * ``shepard`` — inverse-distance weights of power 2, as in the paper's reference implementation:
   ``w_j(x) = ‖x−h_j‖⁻² / Σ_i ‖x−h_i‖⁻²``, exactly 1/0 at a handle. No mesh.
 * ``harmonic`` — harmonic coordinates (Joshi, Meyer, DeRose, Green, Sanocki 2007): the handles
@@ -25,7 +34,6 @@ Example
 from __future__ import annotations
 
 import time
-import warnings
 from typing import Callable
 
 import numpy as np
@@ -33,18 +41,20 @@ from scipy.spatial import cKDTree
 
 from splineskin.core.weights import iglwrap
 from splineskin.core.weights import mesh as region
-from splineskin.core.errors import Cancelled, SplineSkinWarning, WeightsError
+from splineskin.core.weights import shape as shapemod
+from splineskin.core.weights import shapefield
+from splineskin.core.weights.cage import cage_mesh, nearest_on_polygon
+from splineskin.core.weights.rules import normalise_weights, shepard_weights
+from splineskin.core.errors import Cancelled, WeightsError
 
 WEIGHT_KINDS = ("bbw", "shepard", "harmonic")
+#: Domains of the BBW weights: the drawing's own painted shape, or a padded rectangle.
+REGIONS = ("shape", "rectangle")
 #: Handles closer than this fraction of the drawing's diagonal are rejected (a double click,
 #: not a rig: two point constraints that close make the weights meaningless).
 HANDLE_SEPARATION = 1e-3
 #: Shepard has no mesh; the solver's quadrature density uses this fraction of the diagonal.
 SHEPARD_EDGE_FRACTION = 1.0 / 64.0
-#: Raw solver weights outside [0,1] by more than this are reported with a warning; by more
-#: than :data:`_FAIL_BOUND` the solve is treated as failed.
-BOUND_TOLERANCE = 1e-6
-_FAIL_BOUND = 1e-2
 
 
 class WeightField:
@@ -67,13 +77,19 @@ class WeightField:
         Seconds spent in ``"mesh"`` and ``"weights"``.
     bound_violation : float
         How far the raw solver output left [0,1] before clipping (0 for Shepard).
+    region : str or None
+        ``"shape"`` or ``"rectangle"`` for BBW (the region actually used), None otherwise.
+    messages : list of str
+        What the user should know (a handle that joined the nearest part, a fallback to the
+        rectangle); the editor shows them in its status bar, the CLI prints them.
 
     Thread: ``evaluate`` is a pure function of its input; call it from any thread.
     """
 
     def __init__(self, kind: str, handles: np.ndarray, *, mesh=None, vertex_weights=None,
                  mesh_edge_length: float, timings: dict[str, float], bound_violation: float = 0.0,
-                 cage: np.ndarray | None = None):
+                 cage: np.ndarray | None = None, region: str | None = None,
+                 shape: shapefield.ShapeWeights | None = None, messages=()):
         self.kind = kind
         self.handles = np.array(handles, dtype=np.float64)
         self.handles.flags.writeable = False
@@ -85,6 +101,9 @@ class WeightField:
         self.timings = dict(timings)
         self.bound_violation = float(bound_violation)
         self._cage = cage
+        self.region = region
+        self.shape = shape
+        self.messages = list(messages)
 
     def __repr__(self) -> str:
         n = None if self.mesh is None else len(self.mesh.V)
@@ -110,7 +129,9 @@ class WeightField:
         if not np.isfinite(P).all():
             raise ValueError("points must be finite (got NaN or inf)")
         if self.kind == "shepard":
-            return _shepard(P, self.handles)
+            return shepard_weights(P, self.handles)
+        if self.shape is not None:
+            return self.shape.evaluate(P)
         if self.kind == "bbw":
             # The nearest point of a rectangle is the coordinate-wise clamp.
             lo, hi = self.mesh.bounds[:2], self.mesh.bounds[2:]
@@ -149,25 +170,13 @@ class WeightField:
         outside = ~inside
         if outside.any():
             # Outside the cage: the piecewise-linear cage value at the nearest cage point.
-            edge, t, _ = region.nearest_on_polygon(P[outside], self._cage)
+            edge, t, _ = nearest_on_polygon(P[outside], self._cage)
             vals = np.zeros((len(edge), k))
             rows = np.arange(len(edge))
             vals[rows, edge] = 1.0 - t
             vals[rows, (edge + 1) % k] += t
             out[outside] = vals
         return out
-
-
-def _shepard(P: np.ndarray, H: np.ndarray) -> np.ndarray:
-    """Shepard weights of power 2 at P (q,2) for handles H (k,2) → (q,k)."""
-    d2 = ((P[:, None, :] - H[None, :, :]) ** 2).sum(axis=2)          # (q,k)
-    dmin = d2.min(axis=1, keepdims=True)
-    at_handle = dmin[:, 0] == 0.0
-    # Scale by the nearest squared distance: ratios in (0,1], no overflow near a handle.
-    with np.errstate(divide="ignore", invalid="ignore"):
-        r = np.where(at_handle[:, None], 0.0, dmin / d2)
-    r[at_handle] = (d2[at_handle] == 0.0)
-    return r / r.sum(axis=1, keepdims=True)
 
 
 def _check_inputs(kind, handles, art_points, vertex_budget) -> tuple[np.ndarray, np.ndarray]:
@@ -209,23 +218,20 @@ def _extent(H: np.ndarray, A: np.ndarray) -> float:
     return extent
 
 
-def _normalise(W: np.ndarray, what: str) -> tuple[np.ndarray, float]:
-    """Clip raw weights (n,k) to [0,1] and make rows sum to 1; returns (W, violation)."""
-    violation = float(max(0.0, -W.min(), W.max() - 1.0))
-    if violation > _FAIL_BOUND:
-        raise WeightsError(f"{what} did not converge: weights leave [0,1] by {violation:.3g}")
-    if violation > BOUND_TOLERANCE:
-        warnings.warn(f"{what}: weights left [0,1] by {violation:.3g} before clipping",
-                      SplineSkinWarning, stacklevel=3)
-    W = np.clip(W, 0.0, 1.0) + 0.0          # + 0.0 turns clipped -0.0 into 0.0
-    sums = W.sum(axis=1, keepdims=True)
-    if (sums <= 1e-12).any():
-        raise WeightsError(f"{what} failed: some mesh vertices have all weights zero")
-    return np.ascontiguousarray(W / sums), violation
+def shape_region(source, *, expand: float = shapemod.DEFAULT_EXPAND) -> shapemod.ShapeRegion:
+    """The shape region of a Document, or of bare splines ``(rest, offsets, closed)``."""
+    if isinstance(source, shapemod.ShapeRegion):
+        return source
+    if isinstance(source, tuple):
+        rest, offsets, closed = source
+        return shapemod.from_curves(np.asarray(rest, dtype=np.float64), np.asarray(offsets),
+                                    np.asarray(closed, dtype=bool), expand=expand)
+    return shapemod.from_document(source, expand=expand)
 
 
 def compute_weights(kind: str, handles: np.ndarray, art_points: np.ndarray, *,
-                    vertex_budget: int = 3000,
+                    vertex_budget: int = 3000, region: str | None = None, shape_source=None,
+                    expand: float = shapemod.DEFAULT_EXPAND, density: float = 1.0,
                     progress: Callable[[float, str], None] | None = None,
                     cancelled: Callable[[], bool] | None = None) -> WeightField:
     """Compute the weight field of ``handles`` for the drawing whose control points are ``art_points``.
@@ -237,9 +243,18 @@ def compute_weights(kind: str, handles: np.ndarray, art_points: np.ndarray, *,
     handles : (k,2) float64 array
         Handle rest positions; for ``harmonic``, the cage polygon in order.
     art_points : (p,2) float64 array
-        Every control point of the drawing (the region must contain them).
+        Every control point of the drawing (the rectangle must contain them).
     vertex_budget : int
         Maximum mesh vertices (bbw, harmonic), independent of the number of curves.
+    region : "shape" | "rectangle" | None
+        BBW's domain (:data:`REGIONS`); None: ``shape`` when ``shape_source`` is given, else
+        ``rectangle``. Harmonic coordinates always use their cage, Shepard no domain.
+    shape_source : core.svg.document.Document, (rest, offsets, closed) or ShapeRegion, optional
+        The drawing whose painted shape is the region (needed for ``region="shape"``).
+    expand : float
+        The shape region's margin, user units (never closes a gap of the art).
+    density : float
+        Multiplies the shape mesh's vertex count (the editor's mesh density), ≤ the budget.
     progress : callable(fraction, label), optional
     cancelled : callable() -> bool, optional
         Checked between stages; when it returns True, :class:`core.errors.Cancelled` is raised.
@@ -247,20 +262,26 @@ def compute_weights(kind: str, handles: np.ndarray, art_points: np.ndarray, *,
     Returns
     -------
     WeightField
+        For ``region="shape"`` on art that paints no usable area, the rectangle's field with a
+        message in :attr:`WeightField.messages` (a fallback, never an error).
 
     Raises
     ------
     WeightsError
-        Unknown kind, no handles, handles closer than 0.1% of the drawing's size, NaN/inf,
-        an invalid harmonic cage, or a solver failure.
+        Unknown kind or region, no handles, handles closer than 0.1% of the drawing's size,
+        NaN/inf, an invalid harmonic cage, or a solver failure.
     ValueError
         ``handles`` or ``art_points`` not (·,2), a bad ``vertex_budget``.
 
-    Cost: bbw ≈ 0.1 s mesh + 0.3 s solve at 3000 vertices and 4 handles; harmonic ≈ 0.1 s;
+    Cost: bbw ≈ 0.1–0.5 s mesh + 0.3 s solve at 3000 vertices and 4 handles; harmonic ≈ 0.1 s;
     shepard ≈ 0. Slow kinds belong in a worker thread.
     """
     H, A = _check_inputs(kind, handles, art_points, vertex_budget)
-    k = len(H)
+    region = region or ("shape" if shape_source is not None else "rectangle")
+    if region not in REGIONS:
+        raise WeightsError(f"unknown region {region!r}; expected one of {', '.join(REGIONS)}")
+    if region == "shape" and shape_source is None and kind == "bbw":
+        raise WeightsError("the shape region needs the drawing (shape_source)")
 
     def stage(fraction: float, label: str) -> None:
         if cancelled is not None and cancelled():
@@ -268,35 +289,61 @@ def compute_weights(kind: str, handles: np.ndarray, art_points: np.ndarray, *,
         if progress is not None:
             progress(fraction, label)
 
-    timings: dict[str, float] = {}
     stage(0.0, "weights: start")
     if kind == "shepard":
         diag = _extent(H, A)
-        timings["mesh"] = timings["weights"] = 0.0
         stage(1.0, "weights: done")
-        return WeightField(kind, H, mesh_edge_length=diag * SHEPARD_EDGE_FRACTION, timings=timings)
+        return WeightField(kind, H, mesh_edge_length=diag * SHEPARD_EDGE_FRACTION,
+                           timings={"mesh": 0.0, "weights": 0.0})
+    if kind == "bbw" and region == "shape":
+        try:
+            return _shape_bbw(H, shape_source, vertex_budget, expand, density, stage)
+        except WeightsError as err:
+            message = f"shape region unavailable ({err}); using the rectangle instead"
+            field = _mesh_weights(kind, H, A, vertex_budget, stage)
+            field.messages.append(message)
+            return field
+    return _mesh_weights(kind, H, A, vertex_budget, stage)
 
+
+def _shape_bbw(H, source, vertex_budget, expand, density, stage) -> WeightField:
+    t0 = time.perf_counter()
+    reg = shape_region(source, expand=expand)
+    t_region = time.perf_counter() - t0
+    sw = shapefield.solve(reg, H, vertex_budget=int(vertex_budget), density=density, stage=stage)
+    timings = {"region": t_region, "mesh": sw.timings["mesh"], "weights": sw.timings["weights"]}
+    stage(1.0, "weights: done")
+    return WeightField("bbw", H, mesh=sw.mesh, vertex_weights=sw.vertex_weights,
+                       mesh_edge_length=sw.mesh.edge_length, timings=timings,
+                       bound_violation=sw.violation, region="shape", shape=sw,
+                       messages=reg.messages + sw.messages)
+
+
+def _mesh_weights(kind, H, A, vertex_budget, stage) -> WeightField:
+    """BBW on the rectangle, or harmonic coordinates on the handles' cage."""
+    k = len(H)
+    timings: dict[str, float] = {}
     t0 = time.perf_counter()
     cage = None
     if kind == "bbw":
         mesh = region.rectangle_mesh(H, A, vertex_budget=int(vertex_budget))
     else:
         cage = H
-        mesh, boundary_values = region.cage_mesh(H, vertex_budget=int(vertex_budget))
+        mesh, boundary_values = cage_mesh(H, vertex_budget=int(vertex_budget))
     timings["mesh"] = time.perf_counter() - t0
     stage(0.3, f"weights: mesh of {len(mesh.V)} vertices")
-
     t0 = time.perf_counter()
     if kind == "bbw":
         if k == 1:
             W, violation = np.ones((len(mesh.V), 1)), 0.0    # one handle moves everything
         else:
             raw = iglwrap.bbw(mesh.V, mesh.F, mesh.handle_vertices, np.eye(k))
-            W, violation = _normalise(raw, "BBW solver")
+            W, violation = normalise_weights(raw, "BBW solver")
     else:
         raw = iglwrap.harmonic(mesh.V, mesh.F, mesh.boundary, boundary_values, power=1)
-        W, violation = _normalise(raw, "harmonic solver")
+        W, violation = normalise_weights(raw, "harmonic solver")
     timings["weights"] = time.perf_counter() - t0
     stage(1.0, "weights: done")
     return WeightField(kind, H, mesh=mesh, vertex_weights=W, mesh_edge_length=mesh.edge_length,
-                       timings=timings, bound_violation=violation, cage=cage)
+                       timings=timings, bound_violation=violation, cage=cage,
+                       region="rectangle" if kind == "bbw" else None)

@@ -4,6 +4,8 @@ The region of the weights is the union of everything the drawing paints — each
 filled area under its fill rule (``nonzero`` / ``evenodd``; open sub-paths are closed by a
 straight line, as SVG fills them) and its stroke outline (half the stroke width each side, in
 user units after the element's CTM, with its caps and joins) — grown by a margin ("expand").
+One addition: a *closed* outline that is stroked but not filled also claims the area it
+encloses (under its fill rule), as an artist reads an outline drawing of a box as the box.
 Polygon work is shapely 2.x (GEOS). Steps, each a function here:
 
 1. :func:`painted_area` — per element fill ∪ stroke, then the union of all elements;
@@ -191,11 +193,16 @@ def element_area(chains: list[tuple[np.ndarray, bool]], style: dict, ctm_scale: 
                  min_width: float):
     """Painted area of one element: ``chains`` [(polyline (n,2), closed)] in user units."""
     pieces = []
-    if _paints(style, "fill"):
-        rule = "evenodd" if str(style.get("fill-rule", "nonzero")).strip() == "evenodd" else "nonzero"
-        pieces.append(fill_area([c for c, _closed in chains], rule))
+    rule = "evenodd" if str(style.get("fill-rule", "nonzero")).strip() == "evenodd" else "nonzero"
     width = _number(style.get("stroke-width", "1"), 1.0) * ctm_scale
-    if _paints(style, "stroke") and width >= min_width:
+    stroked = _paints(style, "stroke") and width >= min_width
+    if _paints(style, "fill"):
+        pieces.append(fill_area([c for c, _closed in chains], rule))
+    elif stroked and any(closed for _c, closed in chains):
+        # A closed outline drawn without fill still reads as the shape it encloses (a box
+        # drawn as its outline moves as a box; the paper's reference meshes it so too).
+        pieces.append(fill_area([c for c, closed in chains if closed], rule))
+    if stroked:
         cap = _CAPS.get(str(style.get("stroke-linecap", "butt")).strip(), "flat")
         join = _JOINS.get(str(style.get("stroke-linejoin", "miter")).strip(), "mitre")
         limit = max(1.0, _number(style.get("stroke-miterlimit", "4"), 4.0))
