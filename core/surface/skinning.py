@@ -42,6 +42,7 @@ from scipy.spatial import cKDTree
 
 from splineskin.core.errors import Cancelled, ObjError, SolverError, WeightsError
 from splineskin.core.surface.subdiv import LimitSurface, PolyMesh, limit_surface, triangulate_quads, vertex_areas
+from splineskin.core.weights import rules
 
 WEIGHT_KINDS_3D = ("bbw", "shepard")
 #: Tikhonov weight relative to mean(diag K); see :func:`precompute`.
@@ -54,34 +55,14 @@ Progress = Callable[[float, str], None]
 
 
 def shepard_weights(points: np.ndarray, handles: np.ndarray, power: float = 2.0) -> np.ndarray:
-    """Shepard (inverse distance) weights ``‖x−h_j‖⁻ᵖ / Σ_i ‖x−h_i‖⁻ᵖ``.
-
-    Parameters
-    ----------
-    points : (q,3) float64 array
-    handles : (k,3) float64 array
-    power : float, 2 as the reference
-
-    Returns
-    -------
-    W : (q,k) float64, rows sum to 1; exactly one-hot at a point that coincides with a handle.
-    """
+    """Shepard weights at points (q,3) for handles (k,3): :func:`core.weights.rules.shepard_weights`."""
     X = np.asarray(points, dtype=np.float64)
     H = np.asarray(handles, dtype=np.float64)
     if X.ndim != 2 or X.shape[1] != 3:
         raise ValueError(f"points must be (q,3), got {X.shape}")
     if H.ndim != 2 or H.shape[1] != 3 or H.shape[0] == 0:
         raise ValueError(f"handles must be (k,3) with k >= 1, got {H.shape}")
-    d2 = ((X[:, None, :] - H[None, :, :]) ** 2).sum(axis=2)
-    at_handle = d2 == 0.0
-    with np.errstate(divide="ignore"):
-        inv = np.where(at_handle, 0.0, d2 ** (-0.5 * power))
-    W = inv / inv.sum(axis=1, keepdims=True).clip(min=np.finfo(float).tiny)
-    hit = at_handle.any(axis=1)
-    if hit.any():                    # exactly 1/0 at a handle (first handle if two coincide)
-        W[hit] = 0.0
-        W[hit, np.argmax(at_handle[hit], axis=1)] = 1.0
-    return W
+    return rules.shepard_weights(X, H, power)
 
 
 def _fan_triangles(mesh: PolyMesh) -> np.ndarray:
@@ -177,12 +158,8 @@ def compute_weights3d(kind: str, handles: np.ndarray, cage: PolyMesh, surface: L
         W_dom = np.ones((V_dom.shape[0], 1))
     else:
         W_dom = iglwrap.bbw(V_dom, F_dom, snapped, np.eye(k))
-    W_dom = np.clip(W_dom, 0.0, 1.0)
-    sums = W_dom.sum(axis=1, keepdims=True)
-    if np.any(sums <= 0):
-        raise WeightsError("bounded biharmonic weights vanish at some vertices (a part of the "
-                           "surface not connected to any handle?)")
-    W_dom /= sums
+    W_dom, _ = rules.normalise_weights(W_dom, "BBW solver", hint=" (a part of the surface "
+                                       "not connected to any handle?)")
     W = W_dom if carry is None else np.asarray(carry @ W_dom)
     return WeightField3D(kind, H, np.ascontiguousarray(W), snapped, int(bbw_level),
                          {"weights": time.perf_counter() - t0})

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from splineskin.core.weights import mesh as region
+from splineskin.core.weights import cage as cagemod
 from splineskin.core.errors import WeightsError
 
 
@@ -140,13 +141,13 @@ L_SHAPE = np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 1.0], [1.0, 1.0], [1.0, 3.0], 
     np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 0.05]]),               # thin triangle
 ])
 def test_cage_mesh_conforms(cage):
-    mesh, values = region.cage_mesh(cage, vertex_budget=600)
+    mesh, values = cagemod.cage_mesh(cage, vertex_budget=600)
     k = len(cage)
     np.testing.assert_array_equal(mesh.V[:k], cage)
     assert (signed_areas(mesh.V, mesh.F) > 0).all()
     assert len(np.unique(mesh.F)) == len(mesh.V)
     # The triangles tile the polygon exactly.
-    assert signed_areas(mesh.V, mesh.F).sum() == pytest.approx(abs(region.polygon_area(cage)), rel=1e-9)
+    assert signed_areas(mesh.V, mesh.F).sum() == pytest.approx(abs(cagemod.polygon_area(cage)), rel=1e-9)
     # Every boundary piece is a mesh edge.
     E = {tuple(sorted(e)) for e in np.vstack([mesh.F[:, [0, 1]], mesh.F[:, [1, 2]], mesh.F[:, [2, 0]]])}
     bnd = mesh.boundary
@@ -166,15 +167,15 @@ def test_cage_mesh_conforms(cage):
 ])
 def test_invalid_cages(cage, message):
     with pytest.raises(WeightsError, match=message):
-        region.cage_mesh(cage)
+        cagemod.cage_mesh(cage)
 
 
 def test_polygon_helpers():
     sq = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]])
-    assert region.polygon_area(sq) == 4.0 and region.polygon_area(sq[::-1]) == -4.0
-    inside = region.inside_polygon(np.array([[1.0, 1.0], [3.0, 1.0], [1.0, -0.5]]), sq)
+    assert cagemod.polygon_area(sq) == 4.0 and cagemod.polygon_area(sq[::-1]) == -4.0
+    inside = cagemod.inside_polygon(np.array([[1.0, 1.0], [3.0, 1.0], [1.0, -0.5]]), sq)
     assert inside.tolist() == [True, False, False]
-    edge, t, dist = region.nearest_on_polygon(np.array([[3.0, 1.0], [1.0, -0.5], [-1.0, -1.0]]), sq)
+    edge, t, dist = cagemod.nearest_on_polygon(np.array([[3.0, 1.0], [1.0, -0.5], [-1.0, -1.0]]), sq)
     assert edge.tolist() == [1, 0, 0]
     np.testing.assert_allclose(t, [0.5, 0.5, 0.0])
     np.testing.assert_allclose(dist, [1.0, 0.5, np.sqrt(2)])

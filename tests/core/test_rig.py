@@ -34,7 +34,8 @@ def test_round_trip_through_a_file(tmp_path):
     path = tmp_path / "a.skin.json"
     rigmod.save_rig(r, path)
     back = rigmod.load_rig(path)
-    assert back.joints == r.joints and back.weights == r.weights and back.solve == "flexible"
+    assert back.joints == r.joints and back.solve == "flexible"
+    assert back.weights == {**r.weights, "region": "shape"}   # saved rigs state their region
     assert back.measure == "arclength" and back.source == r.source and back.adaptive == r.adaptive
     np.testing.assert_array_equal(back.transforms(), r.transforms())
     assert [p.name for p in tmp_path.iterdir()] == ["a.skin.json"]   # no temp files left

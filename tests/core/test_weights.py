@@ -8,6 +8,7 @@ import pytest
 
 from splineskin.core.weights import iglwrap
 from splineskin.core.weights import mesh as region
+from splineskin.core.weights import cage as cagemod
 from splineskin.core.weights import fields as weights
 from splineskin.core.errors import Cancelled, WeightsError
 
@@ -113,7 +114,7 @@ def test_harmonic_linear_precision():
     f = weights.compute_weights("harmonic", cage, np.zeros((0, 2)), vertex_budget=BUDGET)
     rng = np.random.default_rng(4)
     x = rng.random((3000, 2)) * [4, 3]
-    inside = region.inside_polygon(x, cage)
+    inside = cagemod.inside_polygon(x, cage)
     np.testing.assert_allclose(f.evaluate(x[inside]) @ cage, x[inside], atol=1e-9)
     out = np.array([[1.5, 2.5], [5.0, 0.5], [-1.0, -1.0]])
     np.testing.assert_allclose(f.evaluate(out) @ cage, [[1.0, 2.5], [4.0, 0.5], [0.0, 0.0]], atol=1e-12)
