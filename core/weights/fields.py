@@ -313,8 +313,13 @@ def _shape_bbw(H, source, vertex_budget, expand, density, stage) -> WeightField:
     sw = shapefield.solve(reg, H, vertex_budget=int(vertex_budget), density=density, stage=stage)
     timings = {"region": t_region, "mesh": sw.timings["mesh"], "weights": sw.timings["weights"]}
     stage(1.0, "weights: done")
+    # The solver sizes its quadrature with this: never finer than a rectangle mesh of the same
+    # budget would be (a few small parts holding the handles must not multiply the quadrature
+    # of thousands of curves that take constant weights).
+    span = np.ptp(reg.curve_samples, axis=0)
+    rect_spacing = float(np.sqrt(2.0 * max(span[0] * span[1], 1e-12) / (np.sqrt(3.0) * vertex_budget)))
     return WeightField("bbw", H, mesh=sw.mesh, vertex_weights=sw.vertex_weights,
-                       mesh_edge_length=sw.mesh.edge_length, timings=timings,
+                       mesh_edge_length=max(sw.mesh.edge_length, rect_spacing), timings=timings,
                        bound_violation=sw.violation, region="shape", shape=sw,
                        messages=reg.messages + sw.messages)
 

@@ -44,6 +44,10 @@ MAX_ROUNDS = 150
 LEVELS = 3
 #: Nothing is split below this fraction of the lattice spacing (sharp input corners).
 MIN_EDGE = 0.02
+#: Along narrow parts the target edge is the local thickness divided by this.
+NARROW = 3.0
+#: The vertex budget is met within this factor (a rebuild costs more than a few vertices).
+BUDGET_SLACK = 1.1
 
 __all__ = ["shape_mesh", "size_field", "triangle_min_angles"]
 
@@ -74,17 +78,23 @@ class SizeField:
         return h
 
 
-def size_field(parts: list, handles: np.ndarray, h0: float) -> SizeField:
-    """The target edge length of :func:`shape_mesh` (module docstring, step 1)."""
+def thickness(parts: list, spacing: float, reach: float) -> tuple[np.ndarray, np.ndarray]:
+    """Boundary samples (b,2) ``spacing`` apart and the local thickness (b,) of the material
+    there (distance to the sample facing it across the parts; inf beyond ``reach``)."""
     pts, nrm = [], []
     for c in _rings_of(parts):
-        # (the thickness is measured on samples a quarter of h0 apart)
-        s = _split(c, h0 / 4.0)
+        s = _split(c, spacing)
         pts.append(s)
         nrm.append(vertex_normals(s))
     pts, nrm = np.vstack(pts), np.vstack(nrm)
-    thick = facing_distance(pts, nrm, 3.0 * h0, outward=False)
-    return SizeField(h0, handles, pts, np.maximum(np.minimum(h0, thick / 3.0), 1e-6 * h0))
+    return pts, facing_distance(pts, nrm, reach, outward=False)
+
+
+def size_field(parts: list, handles: np.ndarray, h0: float, thick=None) -> SizeField:
+    """The target edge length of :func:`shape_mesh` (module docstring, step 1); ``thick`` is
+    :func:`thickness`'s result when already known."""
+    pts, t = thick if thick is not None else thickness(parts, h0 / 4.0, 3.0 * h0)
+    return SizeField(h0, handles, pts, np.maximum(np.minimum(h0, t / NARROW), 1e-6 * h0))
 
 
 def _rings_of(parts: list) -> list[np.ndarray]:
@@ -145,17 +155,18 @@ def _hex(bounds, h) -> np.ndarray:
 def _lattice(parts: list, h0: float, avoid: np.ndarray, size: SizeField) -> np.ndarray:
     """Graded interior points: hexagonal lattices of spacing h0·2^-j, each where the target size
     is in its octave, clear of the boundary samples and handles ``avoid``."""
-    b = np.array(shapely.total_bounds(np.array(parts, dtype=object)))
     out = []
-    for j in range(LEVELS):
-        h = h0 / 2 ** j
-        L = _hex(b, h)
-        L = L[part_of_points(parts, L) >= 0]
-        if len(L) == 0:
-            continue
-        sz = size(L)
-        L = L[(sz >= h * 0.75) & (sz < 1.5 * h)] if j else L[sz >= 0.75 * h]
-        out.append(L)
+    for part in parts:
+        b = np.array(part.bounds)
+        for j in range(LEVELS):
+            h = h0 / 2 ** j
+            L = _hex(b, h)
+            L = L[part_of_points([part], L) >= 0]
+            if len(L) == 0:
+                continue
+            sz = size(L)
+            L = L[(sz >= h * 0.75) & (sz < 1.5 * h)] if j else L[sz >= 0.75 * h]
+            out.append(L)
     L = np.vstack(out) if out else np.zeros((0, 2))
     if len(L) and len(avoid):
         d, _ = cKDTree(avoid).query(L)
@@ -163,13 +174,12 @@ def _lattice(parts: list, h0: float, avoid: np.ndarray, size: SizeField) -> np.n
     return L
 
 
-def estimate_vertices(parts: list, handles: np.ndarray, h0: float) -> float:
+def estimate_vertices(parts: list, handles: np.ndarray, h0: float, thick=None) -> float:
     """Vertices a mesh of target size h0 will have: ∫ 2/(√3 h²) dA + ∮ 1/h ds, sampled."""
-    size = size_field(parts, handles, h0)
-    b = np.array(shapely.total_bounds(np.array(parts, dtype=object)))
+    size = size_field(parts, handles, h0, thick)
     area = float(sum(p.area for p in parts))
     h = h0 / 2.0
-    L = _hex(b, h)
+    L = np.vstack([_hex(np.array(p.bounds), h) for p in parts])
     L = L[part_of_points(parts, L) >= 0]
     inner = 0.0 if len(L) == 0 else float(np.mean(2.0 / (_SQRT3 * size(L) ** 2))) * area
     rim = float(np.sum(np.hypot(*np.diff(size.samples, axis=0).T).clip(max=h0) / size.sample_h[1:]))
@@ -186,7 +196,7 @@ def shape_mesh(parts: list, handles: np.ndarray, *, vertex_budget: int = 3000,
     handles : (k,2) float64 array
         Inside the parts, clear of their boundary (the caller snaps them).
     vertex_budget : int
-        Upper bound on the vertex count (approximately: the refinement may add a few percent).
+        Bound on the vertex count, met within :data:`BUDGET_SLACK` (10%).
     density : float
         Multiplies the vertex budget's lattice share (the editor's "mesh density").
 
@@ -205,19 +215,20 @@ def shape_mesh(parts: list, handles: np.ndarray, *, vertex_budget: int = 3000,
     perim = float(sum(p.length for p in parts))
     if area <= 0:
         raise WeightsError("the shape region has no area to mesh")
-    target = max(float(vertex_budget) * 0.85 * density, 16.0)
+    target = max(float(vertex_budget) * 0.7 * density, 16.0)
     qa, qb = 2.0 * area / _SQRT3, perim
     h0 = 1.0 / ((-qb + np.sqrt(qb * qb + 4 * qa * target)) / (2 * qa))
-    for _step in range(12):     # grading and narrow parts cost vertices: grow h0 until it fits
-        if estimate_vertices(parts, handles, h0) <= target:
+    thick = thickness(parts, h0 / 4.0, 3.0 * h0 * 1.15 ** 8)
+    for _step in range(8):     # grading and narrow parts cost vertices: grow h0 until it fits
+        if estimate_vertices(parts, handles, h0, thick) <= target:
             break
         h0 *= 1.15
     mesh = face_part = None
-    for _attempt in range(4):
+    for _attempt in range(3):
         mesh, face_part = _build(parts, handles, h0)
-        if len(mesh.V) <= vertex_budget:
+        if len(mesh.V) <= BUDGET_SLACK * vertex_budget:
             break
-        h0 *= np.sqrt(len(mesh.V) / vertex_budget) * 1.05
+        h0 *= np.sqrt(len(mesh.V) / (0.9 * vertex_budget))
     return mesh, face_part
 
 
