@@ -12,6 +12,9 @@ corners.svg        sharp 90° corners: a cross (absolute L), a staircase (relati
 groups.svg         nested groups with translate/rotate/scale/matrix/skewX and a non-zero viewBox
 shapes.svg         arcs (all flag combinations, rotated ellipse), rect with rx/ry, circle, ellipse,
                    polygon, polyline, line, a <style> sheet, a gradient, text and metadata
+legs.svg           two legs joined at the hips and separated by a thin slit (6 units, 4 visible
+                   inside the strokes): the shape region must keep the slit open, so moving one
+                   foot leaves the other leg alone; knee creases as open strokes
 =================  ===========================================================================
 """
 from __future__ import annotations
@@ -207,12 +210,28 @@ def shapes() -> str:
 """
 
 
+def legs() -> str:
+    # Outline clockwise on screen: hips, right leg, up the slit, round the crotch, left leg.
+    outline = ("M100,100 C140,92 244,92 284,100 L290,490 C290,500 284,506 274,506 L205,506 "
+               "C198,506 195,500 195,490 L195,215 C195,205 189,205 189,215 L189,490 "
+               "C189,500 186,506 179,506 L110,506 C100,506 94,500 94,490 Z")
+    return f"""<?xml version="1.0" encoding="UTF-8"?>
+<svg xmlns="http://www.w3.org/2000/svg" width="384" height="600" viewBox="0 0 384 600">
+  <title>Two legs with a slit between them</title>
+  <path id="legs" d="{outline}" fill="#8fb8de" stroke="#1d3557" stroke-width="2"/>
+  <path id="knee-left" d="M118,330 C135,338 155,338 170,330" fill="none" stroke="#1d3557" stroke-width="2"/>
+  <path id="knee-right" d="M214,330 C229,338 249,338 266,330" fill="none" stroke="#1d3557" stroke-width="2"/>
+</svg>
+"""
+
+
 SAMPLES = {
     "shell.svg": shell,
     "calligraphy.svg": calligraphy,
     "corners.svg": corners,
     "groups.svg": groups,
     "shapes.svg": shapes,
+    "legs.svg": legs,
 }
 
 
