@@ -225,6 +225,8 @@ class EditorDocument(QObject):
         kind = w.get("kind", "bbw")
         budget = int(w.get("vertex_budget", self.settings.vertex_budget))
         self.settings = replace(self.settings, weights=kind, vertex_budget=budget,
+                                region=w.get("region", "shape"),
+                                expand=float(w.get("expand", self.settings.expand)),
                                 flexible=(rig.solve == "flexible"), measure=rig.measure)
         if adaptive.get("max_error") is not None:
             self.settings = replace(self.settings, adaptive=True,
@@ -257,7 +259,8 @@ class EditorDocument(QObject):
                                  transform=self.transforms[j].copy())
                      for j in range(self.handle_count)],
             weights={"kind": self.settings.weights,
-                     "vertex_budget": int(self.settings.vertex_budget)},
+                     "vertex_budget": int(self.settings.vertex_budget),
+                     "region": self.settings.region, "expand": float(self.settings.expand)},
             solve="flexible" if self.settings.flexible else "regular",
             joints=self.override_list(),
             measure=self.settings.measure,
@@ -528,6 +531,10 @@ class EditorDocument(QObject):
             while len(self._cache) > self.CACHE_SIZE:
                 self._cache.popitem(last=False)
             self._adopt(result, req.context)
+            # what the weights want the user to know: a fallback to the rectangle, a handle
+            # that joined the nearest part of the drawing
+            for text in getattr(result.field, "messages", ()) or ():
+                self.message.emit("warning" if "rectangle" in text else "info", text)
         elif req.kind == "flexible":
             key, T = req.context
             if key == self.deformer_key and np.array_equal(T, self.transforms):

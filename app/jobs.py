@@ -34,7 +34,8 @@ def precompute_request(source, handles: np.ndarray, settings: EditorSettings, ov
 
     def job(progress, cancelled):
         return pipeline.build(source, handles, weights=s.weights,
-                              vertex_budget=int(s.vertex_budget),
+                              vertex_budget=int(s.vertex_budget), region=s.region,
+                              expand=float(s.expand),
                               joint_overrides=overrides, measure=s.measure,
                               flexible=s.flexible, progress=progress, cancelled=cancelled)
 

@@ -71,7 +71,18 @@ class SettingsPanel(QDockWidget):
         self.budget = QSpinBox()
         self.budget.setRange(200, 50000)
         self.budget.setSingleStep(500)
-        self.budget.setToolTip("Vertex budget of the weight mesh (BBW / harmonic)")
+        self.budget.setToolTip("Mesh density: vertex budget of the weight mesh (BBW / harmonic)")
+        self.region = QComboBox()
+        self.region.addItem("Shape (the drawing itself)", "shape")
+        self.region.addItem("Rectangle (around the drawing)", "rectangle")
+        self.region.setToolTip("Where BBW weights live: on the art's own painted shape, so they "
+                               "never cross its gaps, or on a padded rectangle")
+        self.expand = QDoubleSpinBox()
+        self.expand.setRange(0.0, 1000.0)
+        self.expand.setDecimals(2)
+        self.expand.setSuffix(" units")
+        self.expand.setToolTip("Margin around the painted shape (smaller next to gaps, which "
+                               "it never closes)")
         self.solve = QComboBox()
         self.solve.addItem("Regular (C1 at smooth joints)", False)
         self.solve.addItem("Flexible (exact G1, refines on release)", True)
@@ -88,7 +99,9 @@ class SettingsPanel(QDockWidget):
         self.max_curves.setRange(1, 10_000_000)
         self.max_curves.setSingleStep(1000)
         form.addRow("Weights", self.weights)
-        form.addRow("Mesh vertices", self.budget)
+        form.addRow("Region", self.region)
+        form.addRow("Expand", self.expand)
+        form.addRow("Mesh density", self.budget)
         form.addRow("Refinement", self.solve)
         form.addRow("Measure", self.measure)
         form.addRow(QLabel("<b>Adaptive</b>"))
@@ -100,6 +113,8 @@ class SettingsPanel(QDockWidget):
         self.show_settings(EditorSettings())
         self.weights.currentIndexChanged.connect(self._edited)
         self.budget.editingFinished.connect(self._edited)
+        self.region.currentIndexChanged.connect(self._edited)
+        self.expand.editingFinished.connect(self._edited)
         self.solve.currentIndexChanged.connect(self._edited)
         self.measure.currentIndexChanged.connect(self._edited)
         self.adaptive.toggled.connect(self._edited)
@@ -111,6 +126,10 @@ class SettingsPanel(QDockWidget):
         try:
             self.weights.setCurrentIndex(self.weights.findData(s.weights))
             self.budget.setValue(int(s.vertex_budget))
+            self.region.setCurrentIndex(self.region.findData(s.region))
+            self.expand.setValue(float(s.expand))
+            self.region.setEnabled(s.weights == "bbw")
+            self.expand.setEnabled(s.weights == "bbw" and s.region == "shape")
             self.solve.setCurrentIndex(1 if s.flexible else 0)
             self.measure.setCurrentIndex(self.measure.findData(s.measure))
             self.adaptive.setChecked(bool(s.adaptive))
@@ -126,6 +145,7 @@ class SettingsPanel(QDockWidget):
     def current(self) -> EditorSettings:
         return replace(self._shown, weights=self.weights.currentData(),
                        vertex_budget=int(self.budget.value()),
+                       region=self.region.currentData(), expand=float(self.expand.value()),
                        flexible=bool(self.solve.currentData()),
                        measure=self.measure.currentData(),
                        adaptive=self.adaptive.isChecked(),

@@ -17,6 +17,8 @@ import numpy as np
 IDENTITY = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 WEIGHT_KINDS = ("bbw", "shepard", "harmonic")
 MEASURES = ("length", "arclength")
+#: BBW's domain: the drawing's painted shape, or a padded rectangle (core.weights.fields).
+REGIONS = ("shape", "rectangle")
 
 
 @dataclass(frozen=True)
@@ -25,6 +27,8 @@ class EditorSettings:
 
     weights: str = "bbw"
     vertex_budget: int = 3000
+    region: str = "shape"
+    expand: float = 2.0
     flexible: bool = False
     measure: str = "length"
     adaptive: bool = False
@@ -36,6 +40,10 @@ class EditorSettings:
             raise ValueError(f"weights must be one of {WEIGHT_KINDS}, got {self.weights!r}")
         if self.measure not in MEASURES:
             raise ValueError(f"measure must be one of {MEASURES}, got {self.measure!r}")
+        if self.region not in REGIONS:
+            raise ValueError(f"region must be one of {REGIONS}, got {self.region!r}")
+        if not float(self.expand) >= 0:
+            raise ValueError(f"expand must be >= 0, got {self.expand}")
         if int(self.vertex_budget) < 50:
             raise ValueError(f"vertex_budget must be >= 50, got {self.vertex_budget}")
         if not float(self.max_error) > 0:
@@ -43,7 +51,8 @@ class EditorSettings:
 
     def build_key(self) -> tuple:
         """The settings that change the precompute (adaptive ones do not)."""
-        return (self.weights, int(self.vertex_budget), bool(self.flexible), self.measure)
+        return (self.weights, int(self.vertex_budget), bool(self.flexible), self.measure,
+                self.region, float(self.expand))
 
 
 @dataclass(frozen=True)
