@@ -55,7 +55,7 @@ def cases(kind: str):
         yield name, rig_path, out
 
 
-def measure(rig_path: Path, out_path: Path, region: str | None
+def measure(rig_path: Path, out_path: Path, region: str | None, expand: float | None = None
             ) -> tuple[str, float, float, float, int]:
     """(weight kind, max distance, % of diagonal, seconds, paths left out) of one case."""
     doc, rig = load_drawing(None, str(rig_path))
@@ -63,6 +63,8 @@ def measure(rig_path: Path, out_path: Path, region: str | None
         raise SplineSkinError("the rig has no handles")
     if region is not None:
         rig.weights = {**rig.weights, "region": region}
+    if expand is not None:
+        rig.weights = {**rig.weights, "expand": expand}
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", SplineSkinWarning)
@@ -84,6 +86,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--region", choices=("shape", "rectangle"), help="override the BBW region")
     ap.add_argument("--kind", choices=("bbw", "shepard", "all"), default="all")
+    ap.add_argument("--expand", type=float, help="override the shape region's margin")
+    ap.add_argument("--only", help="cases whose name contains this text")
     ap.add_argument("--separation", action="store_true", help="the lip and leg weight figures")
     args = ap.parse_args(argv)
     if args.separation:
@@ -95,8 +99,10 @@ def main(argv=None) -> int:
     print("| case | weights | distance | % of diagonal | s | paths left out |")
     print("|---|---|---|---|---|---|")
     for name, rig_path, out in cases(args.kind):
+        if args.only and args.only not in name:
+            continue
         try:
-            kind, dist, pct, dt, left = measure(rig_path, out, args.region)
+            kind, dist, pct, dt, left = measure(rig_path, out, args.region, args.expand)
         except SplineSkinError as err:
             print(f"| {name} | — | failed: {err} | | | |")
             continue

@@ -250,7 +250,8 @@ def _build(parts: list, handles: np.ndarray, h0: float) -> tuple[RegionMesh, np.
         points = np.vstack([handles, B, interior])
         d = Delaunay(points)
         if len(d.coplanar):
-            raise WeightsError(f"shape mesh: {len(d.coplanar)} duplicate points")
+            interior, B = _separate_duplicates(d.coplanar[:, 0], k, B, interior, h_min)
+            continue
         S = d.simplices
         face_part = part_of_points(parts, points[S].mean(axis=1))
         split = _missing_pieces(d, pieces + k, len(points)) & splittable
@@ -280,6 +281,24 @@ def _build(parts: list, handles: np.ndarray, h0: float) -> tuple[RegionMesh, np.
     bounds = np.array(shapely.total_bounds(np.array(parts, dtype=object)), dtype=np.float64)
     mesh = _make_mesh(points, d, kept, k, bounds, h0)
     return mesh, face_part[kept].astype(np.int64)
+
+
+def _separate_duplicates(dup: np.ndarray, k: int, B: np.ndarray, interior: np.ndarray,
+                         h_min: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points qhull found on top of others: interior ones are dropped; boundary samples (two
+    rings touching at a point) move a little along their ring, towards the next sample."""
+    nb = len(B)
+    if (dup < k).any():
+        raise WeightsError("shape mesh: a handle coincides with another mesh vertex")
+    inner = dup[dup >= k + nb] - k - nb
+    interior = np.delete(interior, inner, axis=0)
+    ring = dup[(dup >= k) & (dup < k + nb)] - k
+    if len(ring):
+        B = B.copy()
+        nxt = np.minimum(ring + 1, nb - 1)
+        step = B[nxt] - B[ring]
+        B[ring] += 0.05 * step + (np.hypot(*step.T) == 0)[:, None] * h_min * 0.05
+    return interior, B
 
 
 def _poor_triangles(points, S, face_part, size, h_min) -> tuple[np.ndarray, np.ndarray]:
