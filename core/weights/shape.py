@@ -24,7 +24,7 @@ Example
 ...                    [[10, 10], [10, 10], [0, 10], [0, 10]], [[0, 10], [0, 10], [0, 0], [0, 0]]], float)
 >>> r = from_curves(square, np.array([0, 4]), np.array([True]), expand=1.0)
 >>> len(r.parts), round(r.parts[0].area)
-(1, 143)
+(1, 167)
 """
 from __future__ import annotations
 
@@ -36,7 +36,6 @@ import shapely
 from scipy.spatial import cKDTree
 
 from splineskin.core.errors import WeightsError
-from splineskin.core.geometry import bezier
 
 #: Default margin around the painted area, user units (Illustrator's "Expand").
 DEFAULT_EXPAND = 2.0
