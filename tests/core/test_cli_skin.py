@@ -102,3 +102,28 @@ def test_bench_json(sample_dir, capsys):
         assert key in rec
     assert rec["handles"] == 3 and rec["weights"] == "shepard" and rec["curves"] > 40
     assert rec["regular_update_ms"] > 0 and rec["precompute_s"] > 0
+
+
+def test_region_flag_chooses_bbw_domain_and_old_rigs_keep_the_rectangle(tmp_path, sample_dir, capsys):
+    src = sample_dir / "legs.svg"
+    handles = [{"position": [192, 130]}, {"position": [142, 480], "transform": [1, 0, 0, 1, -30, 0]},
+               {"position": [242, 480]}]
+    old = write_rig(tmp_path / "old.skin.json", handles, weights={"kind": "bbw"})
+    out = tmp_path / "out.svg"
+    rc, text, err = run(["deform", str(src), "--rig", str(old), "-o", str(out)], capsys)
+    assert rc == 0, err
+    assert "on the rectangle region" in text            # saved before regions: as it was
+    rc, text, err = run(["deform", str(src), "--rig", str(old), "--region", "shape",
+                         "--expand", "1.5", "-o", str(out)], capsys)
+    assert rc == 0, err
+    assert "on the shape region" in text
+    rc, text, err = run(["deform", str(src), "--rig", str(old), "--expand", "-1", "-o", str(out)],
+                        capsys)
+    assert rc == 2 and "--expand" in err
+
+
+def test_bench_region_flag(sample_dir, capsys):
+    rc, text, err = run(["bench", str(sample_dir / "legs.svg"), "--handles", "3", "--steps", "2",
+                         "--no-flexible", "--region", "rectangle", "--json"], capsys)
+    assert rc == 0, err
+    assert json.loads(text)["region"] == "rectangle"
