@@ -3,7 +3,9 @@
 Prints a table (medians of several repeats: the CPU is shared). Run:
     .venv/bin/python bench/bench_weights.py [--repeats N] [--budget 3000]
 Inputs: (a) the clam's control points from ../shared/paper (skipped when absent) and (b) a
-synthetic cloud of 10k curves' worth of control points (40k points, seeded).
+synthetic cloud of 10k curves' worth of control points (40k points, seeded). For the clam, the
+``bbw-shape`` row is BBW on the drawing's own shape region (core.weights.shape), the other bbw
+row the padded rectangle.
 """
 from __future__ import annotations
 
@@ -19,12 +21,17 @@ from splineskin.core.weights import fields as weights
 PAPER = Path(__file__).resolve().parents[2] / "shared" / "paper"
 
 
-def clam_points() -> np.ndarray | None:
+def clam_doc():
     svg = PAPER / "clam-songrun" / "clam-songrun.svg"
     if not svg.exists():
         return None
     from splineskin.core.svg import document as svgdoc
-    return svgdoc.load(svg).rest_points().reshape(-1, 2)
+    return svgdoc.load(svg)
+
+
+def clam_points() -> np.ndarray | None:
+    doc = clam_doc()
+    return None if doc is None else doc.rest_points().reshape(-1, 2)
 
 
 def cloud_points(curves: int = 10_000, seed: int = 0) -> np.ndarray:
@@ -75,10 +82,13 @@ def main() -> None:
         t = np.linspace(0, 1, 200_000)
         along = lo + (hi - lo) * np.column_stack([0.5 + 0.45 * t * np.cos(60 * t),
                                                   0.5 + 0.45 * t * np.sin(60 * t)])
-        for kind in weights.WEIGHT_KINDS:
-            hs = handles_for(art, kind)
+        kinds = list(weights.WEIGHT_KINDS) + (["bbw-shape"] if name.startswith("clam") else [])
+        for kind in kinds:
+            hs = handles_for(art, kind.split("-")[0])
+            extra = {"region": "shape", "shape_source": clam_doc()} if kind == "bbw-shape" else {}
             total, field = median_time(
-                lambda: weights.compute_weights(kind, hs, art, vertex_budget=args.budget), args.repeats)
+                lambda: weights.compute_weights(kind.split("-")[0], hs, art, vertex_budget=args.budget,
+                                                **extra), args.repeats)
             ev_rand, _ = median_time(lambda: field.evaluate(rand), args.repeats)
             ev_along, _ = median_time(lambda: field.evaluate(along), args.repeats)
             verts = "-" if field.mesh is None else str(len(field.mesh.V))

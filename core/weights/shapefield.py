@@ -58,6 +58,9 @@ class ShapeWeights:
         self._boundary = _boundary_edges(mesh.F, face_part)
         self._edge_trees: dict[int, tuple] = {}
         self._curve_tree = cKDTree(region.curve_samples) if len(region.curve_samples) else None
+        rims = [shapely.get_coordinates(shapely.boundary(p)) for p in region.parts]
+        self._rim_tree = cKDTree(np.vstack(rims))
+        self._rim_part = np.repeat(np.arange(P), [len(r) for r in rims])
         self.constant = np.zeros((P, vertex_weights.shape[1]))
         self._loose_constants()
 
@@ -77,10 +80,9 @@ class ShapeWeights:
         if free.any():
             target[free] = part_of_points(self.region.parts, P[free])
             free = target < 0
-            if free.any():
-                tree = shapely.STRtree(self.region.parts)
-                nearest = tree.query_nearest(shapely.points(P[free]), all_matches=False)
-                target[np.flatnonzero(free)[nearest[0]]] = nearest[1]
+            if free.any():       # outside every part: the part of the nearest rim vertex
+                _, j = self._rim_tree.query(P[free])
+                target[free] = self._rim_part[j]
         out = np.empty((len(P), self.vertex_weights.shape[1]))
         inside = (fpart == target) & (faces >= 0)
         out[inside] = _interpolate(self.mesh.F, self.vertex_weights, faces[inside], bary[inside])
