@@ -42,8 +42,10 @@ _SQRT3 = np.sqrt(3.0)
 GRADING = 0.5
 MAX_ROUNDS = 150
 LEVELS = 3
-#: Nothing is split below this fraction of the lattice spacing (sharp input corners).
+#: Nothing is refined below this fraction of the local target size (sharp input corners).
 MIN_EDGE = 0.02
+#: Missing boundary pieces are split down to this fraction of the lattice spacing.
+CONFORM_EDGE = 1e-4
 #: Along narrow parts the target edge is the local thickness divided by this.
 NARROW = 3.0
 #: The vertex budget is met within this factor (a rebuild costs more than a few vertices).
@@ -80,14 +82,18 @@ class SizeField:
 
 def thickness(parts: list, spacing: float, reach: float) -> tuple[np.ndarray, np.ndarray]:
     """Boundary samples (b,2) ``spacing`` apart and the local thickness (b,) of the material
-    there (distance to the sample facing it across the parts; inf beyond ``reach``)."""
+    there (distance to the sample facing it across the parts, or 1.5 × the gap it faces across
+    empty space when that is less; inf beyond ``reach``)."""
     pts, nrm = [], []
     for c in _rings_of(parts):
         s = _split(c, spacing)
         pts.append(s)
         nrm.append(vertex_normals(s))
     pts, nrm = np.vstack(pts), np.vstack(nrm)
-    return pts, facing_distance(pts, nrm, reach, outward=False)
+    # Across a narrow gap the boundary pieces must be short too, or the two sides' Delaunay
+    # edges would bridge the gap: count a gap like material of twice its width.
+    gap = facing_distance(pts, nrm, reach, outward=True)
+    return pts, np.minimum(facing_distance(pts, nrm, reach, outward=False), NARROW * 0.5 * gap)
 
 
 def size_field(parts: list, handles: np.ndarray, h0: float, thick=None) -> SizeField:
@@ -196,7 +202,8 @@ def shape_mesh(parts: list, handles: np.ndarray, *, vertex_budget: int = 3000,
     handles : (k,2) float64 array
         Inside the parts, clear of their boundary (the caller snaps them).
     vertex_budget : int
-        Bound on the vertex count, met within :data:`BUDGET_SLACK` (10%).
+        Bound on the vertex count, met within :data:`BUDGET_SLACK` (10%) unless narrow parts
+        need more (they keep at least three triangles across whatever the budget).
     density : float
         Multiplies the vertex budget's lattice share (the editor's "mesh density").
 
@@ -224,11 +231,14 @@ def shape_mesh(parts: list, handles: np.ndarray, *, vertex_budget: int = 3000,
             break
         h0 *= 1.15
     mesh = face_part = None
+    h_first = h0
     for _attempt in range(3):
         mesh, face_part = _build(parts, handles, h0)
-        if len(mesh.V) <= BUDGET_SLACK * vertex_budget:
+        if len(mesh.V) <= BUDGET_SLACK * vertex_budget or h0 >= 2.0 * h_first:
             break
-        h0 *= np.sqrt(len(mesh.V) / (0.9 * vertex_budget))
+        # (narrow parts keep their small triangles whatever h0 is: the budget gives way to
+        # them rather than coarsen the rest beyond twice the first guess)
+        h0 = min(h0 * np.sqrt(len(mesh.V) / (0.9 * vertex_budget)), 2.0 * h_first)
     return mesh, face_part
 
 
@@ -246,7 +256,8 @@ def _build(parts: list, handles: np.ndarray, h0: float) -> tuple[RegionMesh, np.
     for _round in range(MAX_ROUNDS):
         pieces = _pieces(ring_id)
         a, b = B[pieces[:, 0]], B[pieces[:, 1]]
-        splittable = np.hypot(*(b - a).T) > 2 * h_min
+        length = np.hypot(*(b - a).T)
+        splittable = length > 2 * MIN_EDGE * size((a + b) / 2.0)
         points = np.vstack([handles, B, interior])
         d = Delaunay(points)
         if len(d.coplanar):
@@ -254,7 +265,8 @@ def _build(parts: list, handles: np.ndarray, h0: float) -> tuple[RegionMesh, np.
             continue
         S = d.simplices
         face_part = part_of_points(parts, points[S].mean(axis=1))
-        split = _missing_pieces(d, pieces + k, len(points)) & splittable
+        # a missing piece is split far below h_min: a piece left out lets triangles bridge a gap
+        split = _missing_pieces(d, pieces + k, len(points)) & (length > CONFORM_EDGE * h0)
         if not split.any():
             cand, radius = _poor_triangles(points, S, face_part, size, h_min)
             enc = _encroached(cand, B, pieces)
@@ -308,9 +320,9 @@ def _poor_triangles(points, S, face_part, size, h_min) -> tuple[np.ndarray, np.n
     E = np.stack([np.hypot(*(A - B).T), np.hypot(*(B - C).T), np.hypot(*(C - A).T)], axis=1)
     angles = triangle_min_angles(points, S)
     cent = (A + B + C) / 3.0
-    # Triangles already at the smallest scale sit in a sharp corner of the input: no
-    # refinement fixes those, so leave them.
-    bad = (face_part >= 0) & (E.min(axis=1) > h_min) & (
+    # Triangles already far below the local target size sit in a sharp corner of the input:
+    # no refinement fixes those, so leave them.
+    bad = (face_part >= 0) & (E.min(axis=1) > MIN_EDGE * size(cent)) & (
         (angles < TARGET_MIN_ANGLE) | (E.max(axis=1) > 1.5 * size(cent)))
     idx = np.flatnonzero(bad)
     idx = idx[np.lexsort((idx, angles[idx]))]
