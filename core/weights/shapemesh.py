@@ -82,7 +82,7 @@ class SizeField:
 
 def thickness(parts: list, spacing: float, reach: float) -> tuple[np.ndarray, np.ndarray]:
     """Boundary samples (b,2) ``spacing`` apart and the local thickness (b,) of the material
-    there (distance to the sample facing it across the parts, or 1.5 × the gap it faces across
+    there (distance to the sample facing it across the parts, or 3 × the gap it faces across
     empty space when that is less; inf beyond ``reach``)."""
     pts, nrm = [], []
     for c in _rings_of(parts):
@@ -91,9 +91,9 @@ def thickness(parts: list, spacing: float, reach: float) -> tuple[np.ndarray, np
         nrm.append(vertex_normals(s))
     pts, nrm = np.vstack(pts), np.vstack(nrm)
     # Across a narrow gap the boundary pieces must be short too, or the two sides' Delaunay
-    # edges would bridge the gap: count a gap like material of twice its width.
+    # edges would bridge the gap: pieces there are no longer than the gap is wide.
     gap = facing_distance(pts, nrm, reach, outward=True)
-    return pts, np.minimum(facing_distance(pts, nrm, reach, outward=False), NARROW * 0.5 * gap)
+    return pts, np.minimum(facing_distance(pts, nrm, reach, outward=False), NARROW * gap)
 
 
 def size_field(parts: list, handles: np.ndarray, h0: float, thick=None) -> SizeField:
@@ -267,23 +267,23 @@ def _build(parts: list, handles: np.ndarray, h0: float) -> tuple[RegionMesh, np.
         face_part = part_of_points(parts, points[S].mean(axis=1))
         # a missing piece is split far below h_min: a piece left out lets triangles bridge a gap
         split = _missing_pieces(d, pieces + k, len(points)) & (length > CONFORM_EDGE * h0)
-        if not split.any():
-            cand, radius = _poor_triangles(points, S, face_part, size, h_min)
-            enc = _encroached(cand, B, pieces)
-            split = np.zeros(len(pieces), bool)
-            split[enc[enc >= 0]] = True
-            split &= splittable
-            if not split.any():
-                free = (enc < 0) & (part_of_points(parts, cand) >= 0)
-                cand, radius = cand[free], radius[free]
-                if len(cand) == 0:
-                    break
-                interior = np.vstack([interior, cand[_greedy_separated(cand, radius)]])
-                continue
-        if len(interior):
+        # poor triangles in the same round: circumcentres that encroach a piece split it
+        # (Ruppert), the others are inserted
+        cand, radius = _poor_triangles(points, S, face_part, size, h_min)
+        enc = _encroached(cand, B, pieces)
+        split[enc[(enc >= 0)][splittable[enc[enc >= 0]]]] = True
+        free = (enc < 0) & (part_of_points(parts, cand) >= 0)
+        cand, radius = cand[free], radius[free]
+        if not split.any() and len(cand) == 0:
+            break
+        if len(cand):
+            cand = cand[_greedy_separated(cand, radius)]
+        if split.any():
             # Ruppert: free vertices inside the diametral circle of a split piece go
-            interior = interior[_encroached(interior, B, pieces[split]) < 0]
-        B, ring_id, pos = _split_pieces(B, ring_id, pos, pieces, split)
+            inside = _encroached(np.vstack([interior, cand]), B, pieces[split]) >= 0
+            interior, cand = interior[~inside[:len(interior)]], cand[~inside[len(interior):]]
+            B, ring_id, pos = _split_pieces(B, ring_id, pos, pieces, split)
+        interior = np.vstack([interior, cand])
     # (after MAX_ROUNDS the mesh is used as it is: a few triangles may stay below 25°)
     T = points[d.simplices]
     area2 = np.abs((T[:, 1, 0] - T[:, 0, 0]) * (T[:, 2, 1] - T[:, 0, 1])
