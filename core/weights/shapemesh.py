@@ -48,6 +48,9 @@ MIN_EDGE = 0.02
 CONFORM_EDGE = 1e-4
 #: Along narrow parts the target edge is the local thickness divided by this.
 NARROW = 3.0
+#: Share of the vertex budget the first size estimate aims at (grading, narrow parts and the
+#: refinement add the rest; BBW's cost grows faster than the vertex count).
+TARGET_SHARE = 0.55
 #: The vertex budget is met within this factor (a rebuild costs more than a few vertices).
 BUDGET_SLACK = 1.1
 
@@ -222,7 +225,7 @@ def shape_mesh(parts: list, handles: np.ndarray, *, vertex_budget: int = 3000,
     perim = float(sum(p.length for p in parts))
     if area <= 0:
         raise WeightsError("the shape region has no area to mesh")
-    target = max(float(vertex_budget) * 0.7 * density, 16.0)
+    target = max(float(vertex_budget) * TARGET_SHARE * density, 16.0)
     qa, qb = 2.0 * area / _SQRT3, perim
     h0 = 1.0 / ((-qb + np.sqrt(qb * qb + 4 * qa * target)) / (2 * qa))
     thick = thickness(parts, h0 / 4.0, 3.0 * h0 * 1.15 ** 8)
@@ -345,7 +348,7 @@ def _encroached(C: np.ndarray, B: np.ndarray, pieces: np.ndarray) -> np.ndarray:
         return out
     a, b = B[pieces[:, 0]], B[pieces[:, 1]]
     mid, half = (a + b) / 2.0, np.hypot(*(b - a).T) / 2.0
-    kk = min(6, len(mid))
+    kk = min(16, len(mid))
     dist, j = cKDTree(mid).query(np.nan_to_num(C, nan=1e300, posinf=1e300, neginf=-1e300), k=kk)
     dist, j = dist.reshape(len(C), kk), j.reshape(len(C), kk)
     j = np.minimum(j, len(mid) - 1)                # "no neighbour" (inf distance) comes as len(mid)
