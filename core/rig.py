@@ -266,7 +266,9 @@ def rig_to_dict(rig: Rig) -> dict:
         "version": VERSION,
         "handles": [{"position": [float(h.position[0]), float(h.position[1])],
                      "transform": affine.to_abcdef(h.transform)} for h in rig.handles],
-        "weights": dict(rig.weights),
+        # A rig always states its region: in memory a missing one means the new default,
+        # while a file without one is a legacy rig (rectangle).
+        "weights": {"region": "shape", **rig.weights},
         "solve": rig.solve,
         "joints": [{"spline": j.spline, "joint": j.joint, "kind": j.kind, "pinned": j.pinned}
                    for j in rig.joints],
