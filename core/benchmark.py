@@ -78,12 +78,13 @@ def _median_ms(fn, items, repeat: int) -> float:
 
 
 def run_bench(doc, k: int, kind: str, *, vertex_budget: int = 3000, steps: int = 20,
-              flexible: bool = True) -> dict:
+              flexible: bool = True, region: str = "shape", expand: float | None = None) -> dict:
     """Benchmark record for ``doc`` with ``k`` spread handles (see ``splineskin bench``)."""
     rest = doc.rest_points()
     handles = spread_handles(rest, k, kind)
     t0 = time.perf_counter()
-    d = pipeline.build(doc, handles, weights=kind, vertex_budget=vertex_budget, flexible=True)
+    d = pipeline.build(doc, handles, weights=kind, vertex_budget=vertex_budget, flexible=True,
+                       region=region, expand=expand)
     precompute_s = time.perf_counter() - t0
     diag = float(np.hypot(*(doc.bbox()[2:] - doc.bbox()[:2])))
     drag = drag_transforms(handles, diag, steps)
@@ -96,6 +97,8 @@ def run_bench(doc, k: int, kind: str, *, vertex_budget: int = 3000, steps: int =
         "splines": int(len(d.offsets) - 1),
         "handles": int(k),
         "weights": kind,
+        "region": getattr(d.field, "region", None),
+        "messages": list(getattr(d.field, "messages", [])),
         "precompute_s": precompute_s,
         "regular_update_ms": reg,
         "flexible_update_ms": None,

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 import time
 
 from splineskin.core import pipeline
@@ -18,7 +19,7 @@ from splineskin.core.rig import MEASURES, SOLVE_MODES, check_source, load_drawin
 from splineskin.core.skin2d import adaptive
 from splineskin.core.svg import document as svgdoc
 from splineskin.core.svg import writer as svgwriter
-from splineskin.core.weights.fields import WEIGHT_KINDS
+from splineskin.core.weights.fields import REGIONS, WEIGHT_KINDS
 
 
 def register(sub) -> None:
@@ -32,6 +33,7 @@ def register(sub) -> None:
     p.add_argument("--weights", choices=WEIGHT_KINDS, help="override the rig's weight kind")
     p.add_argument("--solve", choices=SOLVE_MODES, help="override the rig's solve mode")
     p.add_argument("--measure", choices=MEASURES, help="override the rig's measure")
+    _region_flags(p)
     p.add_argument("--max-error", type=float, metavar="TOL",
                    help="adaptive: split curves until each is within TOL of its LBS target")
     p.add_argument("--max-curves", type=int, metavar="N", help="adaptive: curve budget")
@@ -54,11 +56,37 @@ def register(sub) -> None:
     b.add_argument("--handles", type=int, default=4, help="number of handles (default 4)")
     b.add_argument("--weights", choices=WEIGHT_KINDS, default="bbw")
     b.add_argument("--vertex-budget", type=int, default=3000)
+    _region_flags(b)
     b.add_argument("--steps", type=int, default=20, help="drag steps per phase (default 20)")
     b.add_argument("--no-flexible", action="store_true", help="skip the flexible updates")
     b.add_argument("--gui", action="store_true", help="benchmark the real editor offscreen")
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.set_defaults(func=cmd_bench)
+
+
+def _region_flags(p) -> None:
+    p.add_argument("--region", choices=REGIONS,
+                   help="BBW's domain: the drawing's painted shape (default for new rigs and "
+                   "bench) or a padded rectangle (rigs saved before regions existed)")
+    p.add_argument("--expand", type=float, metavar="UNITS",
+                   help="shape region margin in user units (default 2; never closes a gap)")
+
+
+def _region_settings(args) -> dict:
+    """The ``weights`` settings that ``--region`` / ``--expand`` ask for (checked)."""
+    out = {}
+    if args.region:
+        out["region"] = args.region
+    if args.expand is not None:
+        if not args.expand >= 0:
+            raise RigError(f"--expand must be a number ≥ 0 (user units), got {args.expand}")
+        out["expand"] = args.expand
+    return out
+
+
+def _print_messages(field) -> None:
+    for m in getattr(field, "messages", []) or []:
+        print(f"note: {m}", file=sys.stderr)
 
 
 def _check_args(args, n_curves: int, rig) -> tuple[float | None, int | None]:
@@ -91,12 +119,14 @@ def cmd_deform(args) -> int:
     check_source(doc, rig)
     if args.weights:
         rig.weights = {**rig.weights, "kind": args.weights}
+    rig.weights = {**rig.weights, **_region_settings(args)}
     if args.solve:
         rig.solve = args.solve
     if args.measure:
         rig.measure = args.measure
     t0 = time.perf_counter()
     d = pipeline.build_from_rig(doc, rig)
+    _print_messages(d.field)
     T = rig.transforms()
     if max_error is not None:
         res = adaptive.refine(d, T, max_error=max_error, max_curves=max_curves, mode=rig.solve)
@@ -108,8 +138,9 @@ def cmd_deform(args) -> int:
         note = ""
     svgwriter.export(doc, splines, out, allow_overwrite_input=args.force, **options)
     dt = time.perf_counter() - t0
+    region = f" on the {d.field.region} region" if getattr(d.field, "region", None) else ""
     print(f"wrote {args.output} ({d.n_curves} curves, {len(rig.handles)} handles, "
-          f"{rig.weight_kind}, {rig.solve}, {dt:.2f} s{note})")
+          f"{rig.weight_kind}{region}, {rig.solve}, {dt:.2f} s{note})")
     return 0
 
 
@@ -125,12 +156,18 @@ def cmd_bench(args) -> int:
         # `bench --gui` itself, so only `python -m splineskin.core bench --gui` arrives here.
         raise RigError("bench --gui needs the editor: run it as `splineskin bench FILE --gui`")
     doc, _ = load_drawing(args.file)
+    reg = _region_settings(args)
     rec = run_bench(doc, args.handles, args.weights, vertex_budget=args.vertex_budget,
-                    steps=args.steps, flexible=not args.no_flexible)
+                    steps=args.steps, flexible=not args.no_flexible,
+                    region=reg.get("region", "shape"), expand=reg.get("expand"))
     if args.json:
         print(json.dumps(rec))
         return 0
     print(format_table([rec]))
+    if rec["region"]:
+        print(f"\nregion: {rec['region']}")
+    for m in rec["messages"]:
+        print(f"note: {m}")
     print("\nprecompute parts (s):")
     for key, v in rec["parts_s"].items():
         print(f"  {key:28s} {v:8.4f}")
