@@ -4,7 +4,7 @@
 
 For every ``*-deformation.json`` under ``../shared/paper`` that has a saved output beside it
 (``<name>.svg``), run the rig as ``splineskin deform --rig …`` does (core.cli.skin.load_drawing →
-core.pipeline.deform) and print a Markdown table: case, weights, the largest per-path symmetric
+splineskin.core.pipeline.deform) and print a Markdown table: case, weights, the largest per-path symmetric
 Hausdorff distance to the reference's output (core.geometry.compare.hausdorff, the reference's
 "paths" paired in order) and that distance as a percentage of the input drawing's diagonal.
 ``--region`` overrides the region of BBW rigs (default: what the rig says, i.e. the shape region).
@@ -29,7 +29,7 @@ import numpy as np
 
 import splineskin.core  # noqa: F401  (single-threaded BLAS before numpy loads)
 from splineskin.core import pipeline
-from splineskin.core.cli.skin import load_drawing
+from splineskin.core.rig import load_drawing, reference_path_splines
 from splineskin.core.errors import SplineSkinError, SplineSkinWarning
 from splineskin.core.geometry import compare
 from splineskin.core.svg import document as svgdoc
@@ -71,7 +71,7 @@ def measure(rig_path: Path, out_path: Path, region: str | None, expand: float | 
         per_spline = pipeline.deform(doc, rig)
     dt = time.perf_counter() - t0
     ref = svgdoc.load(out_path)
-    ours, theirs = pipeline.reference_path_splines(doc), pipeline.reference_path_splines(ref)
+    ours, theirs = reference_path_splines(doc), reference_path_splines(ref)
     if len(ours) != len(theirs):
         raise SplineSkinError(f"{len(ours)} paths here, {len(theirs)} in the reference output")
     faulty = [a for a in ours if doc.splines[a].closed and len(doc.splines[a].points) == 1]
