@@ -328,7 +328,8 @@ def reference_rig_from_dict(data: dict, where: str = "reference rig") -> Rig:
         raise RigError(f"{where}: {err}") from None
     measure = "arclength" if data.get("usingArcLengthParameterization") else "length"
     flexible = any(jt.kind in ("G1", "A") for jt in joints.values())
-    return Rig(handles=handles, weights={"kind": kind, "region": "shape"},
+    # the reference meshes the art's own outline (no margin): reference rigs do the same
+    return Rig(handles=handles, weights={"kind": kind, "region": "shape", "expand": 0.0},
                solve="flexible" if flexible else "regular",
                joints=joints, measure=measure, reference_paths=True, engine=engine, svg_text=svg)
 
