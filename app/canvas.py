@@ -7,15 +7,10 @@ commands (a whole drag is one command, pushed on release). This module holds the
 mirroring, the overlays, hit testing and zoom / fit; the input handling (drag state machine,
 press / move / release and key handlers, the joint menu) is :class:`app.gestures.GestureMixin`.
 
-Gestures (handle tool, the default):
-  click on empty canvas   add a handle (and keep dragging it)
-  drag a handle           translate;  Alt-drag rotates, Shift-drag scales about the handle,
-                          Ctrl-drag moves its rest position (re-rigs, the art stays)
-  ring knobs              round knob rotates, square knob scales the selected handle
-  Delete / Backspace      remove the selected handle
-  Esc or right-click      during a drag: cancel it (back to where it started)
-Joint tool: click a badge for a menu of joint kinds and "Pinned".
-View: wheel zooms about the cursor, middle-drag or Space+drag pans, F / Ctrl+0 fit.
+The gestures (handle, select and joint tools, selection, Inkscape's zoom keys) are listed in
+``app/help.py``, which Help ▸ Gestures shows. Selection: ``selection`` is the ordered list of
+selected handles, ``selected`` the primary one (the last clicked: the inspector's, the ring's
+when one is selected); a drag moves, rotates or scales the whole selection about its centre.
 """
 from __future__ import annotations
 
@@ -29,16 +24,19 @@ from PySide6.QtSvg import QSvgRenderer
 from PySide6.QtSvgWidgets import QGraphicsSvgItem
 
 from splineskin.app.document import EditorDocument
+from splineskin.app.help import RING_TOOLTIP
 from splineskin.app.values import decompose
 from splineskin.app.gestures import NEAR_PX, ROTATE_RAD_PER_PX, SCALE_LOG_PER_PX, GestureMixin
 from splineskin.app.items import (HANDLE_RADIUS, KNOB_RADIUS, ControlPolygonItem, CurveErrorItem,
                        HandleItem, JointBadgesItem, MeshFieldItem, PathBuilder, RingItem,
                        cosmetic_pen, make_art_item, polyline_path, static_backdrop_svg)
 from splineskin.app.paint import make_paint, qtransform
-from splineskin.core.svg.paint import GradientResolver
+from splineskin.core.svg.paint import GradientResolver, resolve_paint
 from splineskin.core.errors import SplineSkinError
 
 OVERLAYS = ("control", "lbs", "weights", "mesh", "errors")
+TOOLS = ("handle", "select", "joint")
+ZOOM_STEP = 1.25
 # NEAR_PX, ROTATE_RAD_PER_PX, SCALE_LOG_PER_PX now live in app/gestures.py; re-exported here.
 __all__ = ["OVERLAYS", "NEAR_PX", "ROTATE_RAD_PER_PX", "SCALE_LOG_PER_PX", "Canvas"]
 
@@ -73,6 +71,7 @@ class Canvas(GestureMixin, QGraphicsView):
         self.undo = undo_stack
         self.tool = "handle"
         self.selected = -1
+        self.selection: list[int] = []
         self.overlays = {name: False for name in OVERLAYS}
         self._init_gestures()  # _drag, _pan_last, _space, joint_menu
         self._builder: PathBuilder | None = None
@@ -94,6 +93,13 @@ class Canvas(GestureMixin, QGraphicsView):
         scene.addItem(self.root)
         self.ring = RingItem(self.root)
         self.ring.setVisible(False)
+        self.ring.setToolTip(RING_TOOLTIP)
+        self.band = QGraphicsRectItem()
+        self.band.setPen(cosmetic_pen(QColor(30, 90, 200), 1.0, Qt.DashLine))
+        self.band.setBrush(QBrush(QColor(30, 90, 200, 40)))
+        self.band.setZValue(200)
+        self.band.setVisible(False)
+        scene.addItem(self.band)
         self.badges = JointBadgesItem(self.root)
         self.badges.setVisible(False)
         self.control = ControlPolygonItem(self.root)
@@ -125,6 +131,7 @@ class Canvas(GestureMixin, QGraphicsView):
         doc.transformsChanged.connect(self.update_handles)
         doc.deformerChanged.connect(self.refresh_overlays)
         doc.jointsChanged.connect(self.update_badges)
+        doc.handlesPermuted.connect(self._on_handles_permuted)
 
     def _make_line_item(self, pen, z):
         from PySide6.QtWidgets import QGraphicsPathItem
@@ -231,47 +238,94 @@ class Canvas(GestureMixin, QGraphicsView):
         for h in self._handles:
             self.scene().removeItem(h)
         self._handles = [HandleItem(i, self.root) for i in range(self.doc.handle_count)]
-        if self.selected >= self.doc.handle_count:
-            self.select(-1)
+        kept = [i for i in self.selection if i < self.doc.handle_count]
+        if kept != self.selection:
+            self.set_selection(kept)
         self.update_handles()
         self.refresh_overlays()
 
     def update_handles(self) -> None:
         pos = self.doc.handle_positions()
+        chosen = set(self.selection)
         for h, (x, y) in zip(self._handles, pos.tolist()):
             h.setPos(x, y)
-            h.selected = h.index == self.selected
+            h.selected = h.index in chosen
             h.update()
         self._update_ring()
 
+    def ring_center(self) -> np.ndarray:
+        """Where the ring sits: the selected handle, or the selection's centre (2,)."""
+        P = self.doc.handle_positions()[self.selection]
+        return P[0] if len(P) == 1 else P.mean(axis=0)
+
     def _update_ring(self) -> None:
         i = self.selected
-        if i < 0 or i >= self.doc.handle_count or self.tool != "handle":
+        if i < 0 or i >= self.doc.handle_count or self.tool == "joint":
             self.ring.setVisible(False)
             return
-        pos, angle, scale = decompose(self.doc.transforms[i], self.doc.handles[i])
+        _, angle, scale = decompose(self.doc.transforms[i], self.doc.handles[i])
+        pos = self.ring_center()
         self.ring.setPos(pos[0], pos[1])
         self.ring.angle, self.ring.scale_value = angle, scale
         self.ring.setVisible(True)
         self.ring.update()
 
     def select(self, index: int) -> None:
-        if index != self.selected:
-            self.selected = index
-            self.update_handles()
-            if self.overlays["weights"]:
-                self.refresh_overlays()
-            self.selectionChanged.emit(index)
+        """Select handle ``index`` alone (-1: nothing)."""
+        self.set_selection([index] if index >= 0 else [])
+
+    def set_selection(self, indices, primary: int | None = None) -> None:
+        """Select the handles ``indices`` (in order); ``primary`` (default: the last) is the
+        one the inspector shows. Emits ``selectionChanged(primary or -1)`` on a change."""
+        chosen = list(dict.fromkeys(int(i) for i in indices
+                                    if 0 <= int(i) < self.doc.handle_count))
+        first = primary if primary in chosen else (chosen[-1] if chosen else -1)
+        if chosen == self.selection and first == self.selected:
+            return
+        self.selection, self.selected = chosen, first
+        self.update_handles()
+        if self.overlays["weights"]:
+            self.refresh_overlays()
+        self.selectionChanged.emit(first)
+
+    def select_all(self) -> None:
+        self.set_selection(range(self.doc.handle_count))
+
+    def _on_handles_permuted(self, perm) -> None:
+        """The document reordered its handles (harmonic cage): follow them."""
+        where = np.argsort(np.asarray(perm))
+        self.selection = [int(where[i]) for i in self.selection if i < len(where)]
+        self.selected = int(where[self.selected]) if 0 <= self.selected < len(where) else -1
 
     def set_tool(self, tool: str) -> None:
-        if tool not in ("handle", "joint"):
-            raise ValueError(f"tool must be 'handle' or 'joint', got {tool!r}")
+        if tool not in TOOLS:
+            raise ValueError(f"tool must be one of {TOOLS}, got {tool!r}")
         self.tool = tool
         self.badges.setVisible(tool == "joint")
         self.update_badges()
         self._update_ring()
-        self.viewport().setCursor(Qt.CrossCursor if tool == "handle" else Qt.PointingHandCursor)
+        cursor = {"handle": Qt.CrossCursor, "select": Qt.ArrowCursor}
+        self.viewport().setCursor(cursor.get(tool, Qt.PointingHandCursor))
         self.toolChanged.emit(tool)
+
+    # ------------------------------------------------------------------ rubber band
+    def show_band(self, a, b) -> None:
+        """Show the rubber band between viewport points ``a`` and ``b`` (2,)."""
+        pa, pb = self.mapToScene(int(a[0]), int(a[1])), self.mapToScene(int(b[0]), int(b[1]))
+        self.band.setRect(QRectF(pa, pb).normalized())
+        self.band.setVisible(True)
+
+    def hide_band(self) -> None:
+        self.band.setVisible(False)
+
+    def handles_in_view_rect(self, a, b) -> list[int]:
+        """Handles whose centre lies in the viewport rectangle with corners ``a``, ``b``."""
+        if self.doc.handle_count == 0:
+            return []
+        P = self.map_to_view(self.doc.handle_positions())
+        lo, hi = np.minimum(a, b), np.maximum(a, b)
+        inside = np.all((P >= lo) & (P <= hi), axis=1)
+        return [int(i) for i in np.flatnonzero(inside)]
 
     def set_overlay(self, name: str, on: bool) -> None:
         if name not in self.overlays:
@@ -389,22 +443,94 @@ class Canvas(GestureMixin, QGraphicsView):
         m = max(box.width(), box.height(), 1.0) * 4
         self.setSceneRect(box.adjusted(-m, -m, m, m))
 
-    def _art_rect(self) -> QRectF:
-        pts = self.doc.points.reshape(-1, 2)
+    def drawn_splines(self) -> np.ndarray:
+        """(S,) bool: splines whose element paints something (a fill or a stroke, not hidden,
+        not a clip/mask/proxy companion) — what the initial fit frames."""
+        src = self.doc.source
+        drawn = []
+        for i, ref in enumerate(src.elements):
+            try:
+                p = resolve_paint(src.element_style(i))
+                visible = (p.fill is not None or p.stroke is not None) and p.opacity > 0
+            except (ValueError, TypeError):
+                visible = True
+            drawn.append(visible and not getattr(ref, "hidden", False)
+                         and ref.role not in ("clip", "mask", "proxy"))
+        drawn = np.asarray(drawn, dtype=bool)
+        e = self.doc.element_of_spline
+        return drawn[e] if len(e) and len(drawn) else np.zeros(len(e), dtype=bool)
+
+    def _art_rect(self, drawn_only: bool = False) -> QRectF:
+        pts = self.doc.points
+        if drawn_only and len(pts):
+            per_curve = np.repeat(self.drawn_splines(), np.diff(self.doc.offsets))
+            if per_curve.shape[0] == len(pts) and per_curve.any():
+                pts = pts[per_curve]
+        pts = pts.reshape(-1, 2)
         if len(pts) == 0:
             return QRectF()
         pts = np.vstack([pts, self.doc.handle_positions()])
+        return self._rect_of(pts)
+
+    @staticmethod
+    def _rect_of(pts: np.ndarray) -> QRectF:
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         return QRectF(lo[0], lo[1], max(hi[0] - lo[0], 1e-9), max(hi[1] - lo[1], 1e-9))
 
     def fit(self) -> None:
-        """Fit the drawing (art and handles) in the window with a small margin."""
+        """Fit what is drawn (painted art and handles) in the window with a small margin
+        (Inkscape's 4)."""
         if self.doc.source is None:
             return
         self._update_scene_rect()
-        rect = self.root.mapRectToScene(self._art_rect())
-        m = 0.06 * max(rect.width(), rect.height())
+        self._fit_user_rect(self._art_rect(drawn_only=True))
+
+    def _fit_user_rect(self, rect: QRectF, margin: float = 0.06) -> None:
+        rect = self.root.mapRectToScene(rect)
+        m = margin * max(rect.width(), rect.height())
         self.fitInView(rect.adjusted(-m, -m, m, m), Qt.KeepAspectRatio)
+
+    def zoom_page(self) -> None:
+        """Inkscape's 5: the page (width × height) in the window."""
+        src = self.doc.source
+        if src is not None:
+            self._update_scene_rect()
+            self.fitInView(QRectF(0, 0, src.width, src.height).adjusted(-4, -4, 4, 4),
+                           Qt.KeepAspectRatio)
+
+    def zoom_selection(self) -> None:
+        """Inkscape's 3: the selected handles (all handles when none is selected)."""
+        P = self.doc.handle_positions()
+        if len(self.selection):
+            P = P[self.selection]
+        if len(P) == 0:
+            return
+        rect = self._rect_of(P)
+        d = max(rect.width(), rect.height())
+        if d < 1e-6:   # one handle: a neighbourhood a tenth of the drawing wide
+            box = self.doc.source.bbox()
+            d = 0.1 * max(box[2] - box[0], box[3] - box[1], 1e-9)
+            rect = rect.adjusted(-d, -d, d, d)
+        self._update_scene_rect()
+        self._fit_user_rect(rect, margin=0.15)
+
+    def zoom_1to1(self) -> None:
+        """Inkscape's 1: one CSS pixel of the page on one screen pixel, about the centre."""
+        centre = self.mapToScene(self.viewport().rect().center())
+        self.setTransform(QTransform())
+        self.centerOn(centre)
+        self.viewport().update()
+
+    def zoom_in(self) -> None:
+        self.zoom(ZOOM_STEP)
+
+    def zoom_out(self) -> None:
+        self.zoom(1 / ZOOM_STEP)
+
+    @property
+    def zoom_factor(self) -> float:
+        """Screen pixels per page pixel (1.0 at 1:1)."""
+        return float(self.transform().m11())
 
     def zoom(self, factor: float) -> None:
         s = self.transform().m11()
@@ -439,7 +565,7 @@ class Canvas(GestureMixin, QGraphicsView):
         """'rotate' / 'scale' when ``view_pos`` is on a knob of the selected handle's ring."""
         if not self.ring.isVisible():
             return None
-        c = self.map_to_view(self.doc.handle_positions()[self.selected])[0]
+        c = self.map_to_view(self.ring_center())[0]
         rot, sca = RingItem.knob_offsets(self.ring.angle)
         p = np.array([view_pos.x(), view_pos.y()])
         if np.hypot(*(p - (c + rot))) <= KNOB_RADIUS + 3:

@@ -124,3 +124,47 @@ class SetAllTransformsCommand(QUndoCommand):
 
     def undo(self) -> None:
         self._doc.set_transforms(self._old)
+
+
+class RemoveHandlesCommand(_SnapshotCommand):
+    """Delete several handles at once (Delete with a multi-selection)."""
+
+    def __init__(self, doc: EditorDocument, indices):
+        idx = sorted({int(i) for i in indices})
+        super().__init__(doc, "Remove Handle" if len(idx) == 1 else f"Remove {len(idx)} Handles")
+        self._indices = idx
+
+    def apply(self) -> None:
+        self._doc.remove_handles(self._indices)
+
+
+class RevertToOriginalCommand(_SnapshotCommand):
+    """File ▸ Revert to Original: the drawing as in its file, handles kept at their places."""
+
+    def __init__(self, doc: EditorDocument):
+        super().__init__(doc, "Revert to Original")
+
+    def apply(self) -> None:
+        self._doc.revert_to_original()
+
+
+class TransformHandlesCommand(QUndoCommand):
+    """Handles ``indices`` (n,) go from transforms ``old`` to ``new`` (both (n,2,3)): a drag of
+    a selection, one undo step."""
+
+    def __init__(self, doc: EditorDocument, indices, old, new, text: str = "Move Handles"):
+        super().__init__(text)
+        self._doc = doc
+        self._indices = [int(i) for i in indices]
+        self._old = np.array(old, dtype=np.float64)
+        self._new = np.array(new, dtype=np.float64)
+        for name, T in (("old", self._old), ("new", self._new)):
+            if T.shape != (len(self._indices), 2, 3):
+                raise ValueError(f"{name} transforms must be ({len(self._indices)},2,3), "
+                                 f"got {T.shape}")
+
+    def redo(self) -> None:
+        self._doc.set_transforms_of(self._indices, self._new)
+
+    def undo(self) -> None:
+        self._doc.set_transforms_of(self._indices, self._old)

@@ -17,6 +17,21 @@ position becomes its current position, transforms reset to identity) and then th
 added. After a bake the rest drawing differs from the file on disk (``baked`` is true); saving a
 rig then also writes that rest drawing beside it (see ``app/files.py``).
 
+Rest and pose: **Reset Pose** sets every transform to the identity, which shows the *rest*
+drawing (the file's, or the one the last bake adopted). **Revert to Original**
+(:meth:`EditorDocument.revert_to_original`) goes back to the drawing *as in its file*: the
+document keeps that drawing (``original``), each handle's position on it (``origins`` (k,2)) and
+the bakes since (each bake's operator and transforms), so a handle added on a bent drawing is
+pulled back through the bakes (:func:`pull_back`) to where it sits on the original.
+
+Harmonic weights need the handles to form a simple cage: below 3 handles nothing is computed and
+``note`` says what is missing (no error); a click order whose cage crosses itself is replaced by
+the handles' angular order around their centroid (``handlesPermuted`` tells the canvas).
+
+The flexible solve runs live during a drag when ``settings.flexible_live`` says so ("live"), or
+in "auto" while recent flexible solves took at most :data:`~splineskin.app.values.FRAME_MS`;
+otherwise the drag shows the regular solve and the flexible one refines after release.
+
 Threading: every method runs on the UI thread. The precompute, flexible solve and adaptive
 refinement run on :class:`splineskin.app.workers.Worker` from requests that capture copies; results are
 applied only when they still match the current state ("latest request wins").
@@ -28,7 +43,8 @@ requests are built in ``app/jobs.py``.
 from __future__ import annotations
 
 import time
-from collections import OrderedDict
+import warnings
+from collections import OrderedDict, deque
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -37,7 +53,8 @@ import numpy as np
 from PySide6.QtCore import QObject, Signal
 
 from splineskin.app import jobs
-from splineskin.app.values import IDENTITY, EditorSettings, Snapshot
+from splineskin.app.rest import cage_order, pull_back
+from splineskin.app.values import FRAME_MS, IDENTITY, EditorSettings, Snapshot
 from splineskin.app.workers import Request, Worker
 from splineskin.core import pipeline
 from splineskin.core import rig as crig
@@ -69,6 +86,8 @@ class EditorDocument(QObject):
     busyChanged(bool, str) : background work started/stopped, with its label
     progress(float, str) : background progress
     message(str level, str text) : "info" | "warning" | "error" for the window to show
+    noteChanged(str) : what keeps the weights from being computed ("" when nothing)
+    handlesPermuted(object) : handles were reordered; new index i was old index perm[i]
     """
 
     sourceChanged = Signal()
@@ -82,6 +101,8 @@ class EditorDocument(QObject):
     progress = Signal(float, str)
     message = Signal(str, str)
     operatorReady = Signal()
+    noteChanged = Signal(str)
+    handlesPermuted = Signal(object)
 
     CACHE_SIZE = 6
 
@@ -111,6 +132,12 @@ class EditorDocument(QObject):
         self._cache: OrderedDict[tuple, Any] = OrderedDict()
         self._default_joints: list | None = None
         self._job: Request | None = None
+        self.original = None                   # the drawing as in its file
+        self.origins = np.zeros((0, 2))        # (k,2) handle positions on ``original``
+        self._bakes: tuple = ()                # ((deformer, T (k,2,3)), ...) since ``original``
+        self.note = ""
+        self._flexible_ms: deque[float] = deque(maxlen=3)
+        self._flexible_T: np.ndarray | None = None  # transforms the points are flexible for
 
     # ------------------------------------------------------------------ queries
     @property
@@ -178,9 +205,11 @@ class EditorDocument(QObject):
         self.handles = np.zeros((0, 2))
         self.transforms = np.zeros((0, 2, 3))
         self.overrides = {}
+        self.original, self.origins, self._bakes = source, np.zeros((0, 2)), ()
         self.deformer, self.deformer_key = None, None
         self._cache.clear()
         self._reset_points()
+        self._set_note("")
         self.sourceChanged.emit()
         self.handlesChanged.emit()
         self.transformsChanged.emit()
@@ -188,10 +217,13 @@ class EditorDocument(QObject):
         self.pointsChanged.emit()
 
     def load_svg(self, path: str | Path):
-        """Load an SVG file (raises SvgError) and start a session on it."""
-        doc = svgdoc.load(str(path))
+        """Load an SVG file (raises SvgError) and start a session on it; the loader's notes and
+        Python warnings become ``message("warning", ...)`` (never the terminal)."""
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            doc = svgdoc.load(str(path))
         self.set_source(doc, path)
-        for w in getattr(doc, "warnings", []) or []:
+        for w in list(getattr(doc, "warnings", []) or []) + [c.message for c in caught]:
             self.message.emit("warning", str(w))
         return doc
 
@@ -225,6 +257,7 @@ class EditorDocument(QObject):
         self.handles = rig.rest_handles()
         self.transforms = rig.transforms()
         self.overrides = dict(rig.joints)
+        self.origins, self._bakes = self.handles.copy(), ()
         self.deformer, self.deformer_key = None, None
         self._reset_points()
         self.settingsChanged.emit()
@@ -260,7 +293,8 @@ class EditorDocument(QObject):
         return Snapshot(self.source, self._serial, self.baked, _frozen(self.handles),
                         _frozen(self.transforms), tuple(sorted(self.overrides.items())),
                         self.settings, self.deformer, self.deformer_key,
-                        _frozen(self.points), self.offsets.copy())
+                        _frozen(self.points), self.offsets.copy(),
+                        self.original, _frozen(self.origins), self._bakes)
 
     def restore(self, snap: Snapshot) -> None:
         """Put the document back exactly as in ``snap`` (control points included)."""
@@ -283,6 +317,9 @@ class EditorDocument(QObject):
         self.settings = snap.settings
         self.points = np.array(snap.points)
         self.offsets = snap.offsets.copy()
+        self.original, self._bakes = snap.original, snap.bakes
+        self.origins = np.array(snap.origins) if snap.origins is not None else self.handles.copy()
+        self._flexible_T = None
         key = self.rest_key()
         if snap.deformer is not None and snap.deformer_key == key:
             self.deformer, self.deformer_key = snap.deformer, snap.deformer_key
@@ -304,6 +341,8 @@ class EditorDocument(QObject):
         self.pointsChanged.emit()
         if not self.operator_ready and self.handle_count > 0:
             self.request_precompute()
+        elif self.handle_count == 0:
+            self._set_note("")
 
     # ------------------------------------------------------------------ edits
     def bake(self) -> bool:
@@ -322,6 +361,8 @@ class EditorDocument(QObject):
                                   "reset the handles' transforms before adding or removing one")
         positions = self.handle_positions()
         overrides = crig.joint_map(joints)
+        self._bakes = self._bakes + ((self._usable_deformer(), self.transforms.copy(),
+                                      dict(self.overrides)),)
         self._new_source(new, baked=True)
         self.handles = positions
         self.transforms = np.repeat(IDENTITY[None], self.handle_count, axis=0)
@@ -331,6 +372,29 @@ class EditorDocument(QObject):
         self.sourceChanged.emit()
         self.jointsChanged.emit()
         return True
+
+    def adopt_file(self, path: str | Path) -> None:
+        """The deformed drawing was written to ``path``: that file becomes the document (rest
+        drawing and original), the handles stay where they are with identity transforms."""
+        new = svgdoc.load(str(path))
+        new_o = np.asarray(new.spline_offsets())
+        if len(new_o) != len(self.offsets) or not np.array_equal(new_o, self.offsets):
+            raise SplineSkinError(f"{Path(path).name} was written but reads back with another "
+                                  "structure; it was not made the document")
+        joints = self.current_joints()
+        positions = self.handle_positions()
+        self._new_source(new, baked=False)
+        self.path = Path(path)
+        self.original, self._bakes = new, ()
+        self.handles, self.origins = positions, positions.copy()
+        self.transforms = np.repeat(IDENTITY[None], self.handle_count, axis=0)
+        self.overrides = crig.joint_map(joints)
+        self.deformer, self.deformer_key = None, None
+        self._reset_points()
+        self.sourceChanged.emit()
+        self.jointsChanged.emit()
+        self.pointsChanged.emit()
+        self._structure_changed()
 
     def add_handle(self, position) -> int:
         """Add a handle at ``position`` (2,) user coordinates; returns its index."""
@@ -345,18 +409,54 @@ class EditorDocument(QObject):
         self.bake()
         first = self.handle_count
         self.handles = np.vstack([self.handles, P])
+        self.origins = np.vstack([self.origins, self._pull_back(P)])
         self.transforms = np.concatenate([self.transforms, np.repeat(IDENTITY[None], len(P), 0)])
-        self._structure_changed()
-        return list(range(first, self.handle_count))
+        perm = self._structure_changed()
+        new = list(range(first, self.handle_count))
+        if perm is not None:   # the cage was reordered: where did the new handles go?
+            where = np.argsort(perm)
+            new = [int(where[i]) for i in new]
+        return new
 
     def remove_handle(self, index: int) -> None:
         """Remove handle ``index`` (bakes first so the art stays where it is)."""
-        if not 0 <= index < self.handle_count:
-            raise IndexError(f"handle index must be in [0, {self.handle_count}), got {index}")
+        self.remove_handles([index])
+
+    def remove_handles(self, indices) -> None:
+        """Remove the handles ``indices`` as one edit (one bake, one precompute)."""
+        idx = sorted({int(i) for i in indices})
+        for i in idx:
+            if not 0 <= i < self.handle_count:
+                raise IndexError(f"handle index must be in [0, {self.handle_count}), got {i}")
+        if not idx:
+            return
         self.bake()
-        self.handles = np.delete(self.handles, index, axis=0)
-        self.transforms = np.delete(self.transforms, index, axis=0)
+        self.handles = np.delete(self.handles, idx, axis=0)
+        self.origins = np.delete(self.origins, idx, axis=0)
+        self.transforms = np.delete(self.transforms, idx, axis=0)
         self._structure_changed()
+
+    def _pull_back(self, P: np.ndarray) -> np.ndarray:
+        return pull_back([(d, T) for d, T, _ in self._bakes], P)
+
+    def revert_to_original(self) -> bool:
+        """The drawing as in its file, every handle at its place on it with the identity (one
+        edit; handles added since stay). False when there is nothing to revert."""
+        if self.original is None or (self.source is self.original and self.is_identity()):
+            return False
+        overrides = self._bakes[0][2] if self._bakes else dict(self.overrides)
+        self._new_source(self.original, baked=False)
+        self._bakes = ()
+        self.handles = self.origins.copy()
+        self.transforms = np.repeat(IDENTITY[None], self.handle_count, axis=0)
+        self.overrides = dict(overrides)
+        self.deformer, self.deformer_key = None, None
+        self._reset_points()
+        self.sourceChanged.emit()
+        self.jointsChanged.emit()
+        self.pointsChanged.emit()
+        self._structure_changed()
+        return True
 
     def move_handle_rest(self, index: int, position) -> None:
         """Move handle ``index``'s rest position (the art does not move; weights change)."""
@@ -365,9 +465,14 @@ class EditorDocument(QObject):
         self.bake()
         self.handles = self.handles.copy()
         self.handles[index] = np.asarray(position, dtype=np.float64).reshape(2)
+        self.origins = self.origins.copy()
+        self.origins[index] = self._pull_back(self.handles[index:index + 1])[0]
         self._structure_changed()
 
-    def _structure_changed(self) -> None:
+    def _structure_changed(self) -> np.ndarray | None:
+        """After handles were added/removed/moved: reorder a harmonic cage if needed, tell the
+        views, rebuild. Returns the cage permutation applied (or None)."""
+        perm = self._order_cage()
         if self.deformer is not None and (
                 self.deformer.handles.shape[0] != self.handle_count):
             self.deformer, self.deformer_key = None, None
@@ -376,9 +481,30 @@ class EditorDocument(QObject):
         if self.handle_count == 0:
             self.deformer, self.deformer_key = None, None
             self.worker.cancel()
+            self._set_note("")
             self.deformerChanged.emit()
-            return
+            return perm
         self.request_precompute()
+        return perm
+
+    def _order_cage(self) -> np.ndarray | None:
+        """Harmonic weights with a self-crossing click order: handles into angular order."""
+        if self.settings.weights != "harmonic" or self.handle_count < 3:
+            return None
+        perm, _ = cage_order(self.handles)
+        if perm is None:
+            return None
+        self.handles, self.origins = self.handles[perm], self.origins[perm]
+        self.transforms = self.transforms[perm]
+        self.handlesPermuted.emit(perm)
+        self.message.emit("info", "harmonic cage: the handles were reordered to follow their "
+                                  "angular order (the click order crossed itself)")
+        return perm
+
+    def _set_note(self, text: str) -> None:
+        if text != self.note:
+            self.note = text
+            self.noteChanged.emit(text)
 
     def set_joint(self, spline: int, joint: int, kind: str, pinned: bool) -> None:
         """Override the kind / pin of one joint (removes the override when it is the default)."""
@@ -399,20 +525,61 @@ class EditorDocument(QObject):
         self.settings = settings
         self.settingsChanged.emit()
         if rebuild:
+            if self._order_cage() is not None:
+                self.handlesChanged.emit()
+                self.transformsChanged.emit()
             self.request_precompute()
         else:
             self.drag_finished()
 
     def preview_transform(self, index: int, T) -> None:
         """Set handle ``index``'s transform during a drag: regular solve on this thread."""
+        self.preview_transforms([index], np.asarray(T, dtype=np.float64)[None])
+
+    def preview_transforms(self, indices, T) -> None:
+        """Set the transforms ``T`` (n,2,3) of handles ``indices`` (n,) during a drag: the
+        regular solve on this thread, or the flexible one when it runs live (module docstring)."""
         T = np.asarray(T, dtype=np.float64)
-        if T.shape != (2, 3) or not np.all(np.isfinite(T)):
-            raise SolverError(f"transform must be a finite (2,3) array, got shape {T.shape}")
+        idx = np.asarray(indices, dtype=np.int64).reshape(-1)
+        if T.shape != (len(idx), 2, 3) or not np.all(np.isfinite(T)):
+            raise SolverError(f"transforms must be finite ({len(idx)},2,3), got shape {T.shape}")
         self.transforms = self.transforms.copy()
-        self.transforms[index] = T
+        self.transforms[idx] = T
         self._cancel_refinements()
         self.transformsChanged.emit()
-        self.solve_regular()
+        if not (self.live_flexible() and self.solve_flexible_now()):
+            self.solve_regular()
+
+    def live_flexible(self) -> bool:
+        """True when a drag step should run the flexible solve itself (module docstring)."""
+        s = self.settings
+        if not s.flexible or s.adaptive or s.flexible_live == "release" or not self.operator_ready:
+            return False
+        if s.flexible_live == "live" or not self._flexible_ms:
+            return True
+        return min(self._flexible_ms) <= FRAME_MS
+
+    def solve_flexible_now(self) -> bool:
+        """Flexible solve for the current transforms on this thread (timed); False on failure."""
+        d = self.deformer
+        t0 = time.perf_counter()
+        try:
+            X = d.solve(self.transforms, mode="flexible")
+        except SolverError:
+            return False
+        ms = (time.perf_counter() - t0) * 1e3
+        self._flexible_ms.append(ms)
+        self.last_solve_ms = ms
+        self.points = np.asarray(X, dtype=np.float64)
+        self.offsets = np.asarray(d.offsets, dtype=np.int64)
+        self._flexible_T = self.transforms.copy()
+        self.pointsChanged.emit()
+        return True
+
+    @property
+    def flexible_ms(self) -> float:
+        """The fastest of the last few flexible solves (ms; NaN before the first)."""
+        return min(self._flexible_ms) if self._flexible_ms else float("nan")
 
     def set_transform(self, index: int, T) -> None:
         """Set a transform as a finished edit (undo/redo, typed values): solve and refine."""
@@ -427,6 +594,11 @@ class EditorDocument(QObject):
         self._cancel_refinements()
         self.transformsChanged.emit()
         self.solve_regular()
+        self.drag_finished()
+
+    def set_transforms_of(self, indices, T) -> None:
+        """A finished edit of the transforms ``T`` (n,2,3) of handles ``indices``."""
+        self.preview_transforms(indices, T)
         self.drag_finished()
 
     # ------------------------------------------------------------------ solving
@@ -448,6 +620,7 @@ class EditorDocument(QObject):
         t0 = time.perf_counter()
         X = d.solve(self.transforms)
         self.last_solve_ms = (time.perf_counter() - t0) * 1e3
+        self._flexible_T = None
         self.points = np.asarray(X, dtype=np.float64)
         self.offsets = np.asarray(d.offsets, dtype=np.int64)
         self.pointsChanged.emit()
@@ -461,6 +634,8 @@ class EditorDocument(QObject):
         if s.adaptive and not self.is_identity():
             self._submit_refine()
         elif s.flexible and not self.is_identity():
+            if self._flexible_T is not None and np.array_equal(self._flexible_T, self.transforms):
+                return   # the live flexible solve already shows these transforms
             self._submit_flexible()
 
     def _cancel_refinements(self) -> None:
@@ -474,6 +649,14 @@ class EditorDocument(QObject):
         """Build the operator for the current rest state in the worker (latest wins)."""
         if self.source is None or self.handle_count == 0:
             return
+        if self.settings.weights == "harmonic":
+            perm, problem = cage_order(self.handles)
+            if problem or perm is not None:   # (a permutation here: restored out of order)
+                self._set_note(problem or "harmonic weights: the cage crosses itself")
+                self.deformer, self.deformer_key = None, None
+                self.deformerChanged.emit()
+                return
+        self._set_note("")
         key = self.rest_key()
         if key in self._cache:
             self._cache.move_to_end(key)
@@ -495,6 +678,8 @@ class EditorDocument(QObject):
         self.worker.submit(req)
 
     def _adopt(self, deformer, key) -> None:
+        if deformer is not self.deformer:
+            self._flexible_ms.clear()
         self.deformer, self.deformer_key = deformer, key
         self.deformerChanged.emit()
         if not self.solve_regular():
@@ -518,8 +703,10 @@ class EditorDocument(QObject):
             self._adopt(result, req.context)
         elif req.kind == "flexible":
             key, T = req.context
+            self._flexible_ms.append(req.seconds * 1e3)
             if key == self.deformer_key and np.array_equal(T, self.transforms):
                 self.points = result
+                self._flexible_T = T
                 self.pointsChanged.emit()
         elif req.kind == "refine":
             key, T = req.context
@@ -538,6 +725,8 @@ class EditorDocument(QObject):
             return
         self._job = None
         self.busyChanged.emit(False, "")
+        if req.kind == "precompute":
+            self._set_note(f"weights not computed: {text.splitlines()[0] if text else ''}")
         self.message.emit("error", f"{req.label} failed: {text}")
 
     def _on_job_cancelled(self, req: Request) -> None:

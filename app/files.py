@@ -10,6 +10,10 @@ Rules that live here and nowhere else in the editor:
 
 * ``drawing.svg`` saves its rig as ``drawing.skin.json`` beside it (:func:`rig_path_for`);
 * a rig names its drawing by file name beside it (or by absolute path when saved elsewhere);
+  reopening it finds the drawing beside the rig or at that path, the one whose SHA-256 matches
+  first (:func:`find_drawing`), and asks only when neither exists;
+* "Save Drawing As" writes the deformed drawing and makes it the document's file
+  (:func:`save_drawing_as`); ``.svgz`` names are written gzip-compressed;
 * after a bake the rest drawing is not a file on disk, so saving the rig writes it beside the
   rig as ``NAME-rest.svg``;
 * the input drawing is overwritten only when the user agreed (:func:`is_input`, then
@@ -87,22 +91,53 @@ def open_path(doc, path, ask_svg: AskSvg) -> Opened | None:
     return Opened(svg_path=p, recent=[p])
 
 
-def drawing_of(rig, rig_file: Path) -> Path | None:
-    """The drawing file ``rig`` (read from ``rig_file``) names, if any: beside the rig, or the
-    absolute path it was saved with."""
+def drawing_candidates(rig, rig_file: Path) -> list[Path]:
+    """The files that may be ``rig``'s drawing (read from ``rig_file``), in order: its name
+    beside the rig, then the path it records (relative paths are taken from the rig's
+    folder). Only those that exist."""
     name = (rig.source or {}).get("name")
-    return rig_file.with_name(Path(name).name) if name else None
+    if not name:
+        return []
+    recorded = Path(name) if Path(name).is_absolute() else rig_file.parent / name
+    out = []
+    for p in (rig_file.with_name(Path(name).name), recorded):
+        if p.is_file() and not any(fileio.same_file(p, q) for q in out):
+            out.append(p)
+    return out
+
+
+def drawing_of(rig, rig_file: Path) -> Path | None:
+    """The drawing file ``rig`` names, if one exists (:func:`find_drawing` without loading)."""
+    found = drawing_candidates(rig, rig_file)
+    return found[0] if found else None
+
+
+def find_drawing(rig, rig_file: Path):
+    """(path, loaded drawing) of ``rig``'s drawing: the first candidate whose SHA-256 is the
+    recorded one, else the first that loads; (None, None) when there is none."""
+    want = (rig.source or {}).get("sha256")
+    first = None
+    for p in drawing_candidates(rig, rig_file):
+        try:
+            drawing = svgdoc.load(str(p))
+        except SplineSkinError:
+            continue
+        if not want or drawing.sha256 == want:
+            return p, drawing
+        first = first or (p, drawing)
+    return first or (None, None)
 
 
 def open_rig(doc, rig_file: Path, rig, ask_svg: AskSvg) -> Opened | None:
-    """Our ``*.skin.json``: its drawing (the one it names, or the one the user picks) + the rig."""
-    svg = drawing_of(rig, rig_file)
-    if svg is None or not svg.exists():
+    """Our ``*.skin.json``: its drawing (found by :func:`find_drawing`, else the one the user
+    picks) + the rig."""
+    svg, drawing = find_drawing(rig, rig_file)
+    if svg is None:
         picked = ask_svg(f"Where is the drawing of {rig_file.name}?", rig_file.parent)
         if not picked:
             return None
         svg = Path(picked)
-    drawing = svgdoc.load(str(svg))
+        drawing = svgdoc.load(str(svg))
     doc.set_source(drawing, svg)
     warning = crig.source_mismatch(drawing, rig)
     doc.apply_rig(rig)
@@ -149,6 +184,17 @@ def write_rig(doc, path: Path) -> None:
 
 
 def export_svg(doc, path, *, allow_overwrite_input: bool = False) -> None:
-    """Write the deformed drawing to ``path`` (never over the input unless allowed)."""
+    """Write the deformed drawing to ``path`` (never over the input unless allowed; ``.svgz``
+    is gzip-compressed)."""
     svgwriter.export(doc.source, doc.per_spline(), str(path),
-                  allow_overwrite_input=allow_overwrite_input)
+                     allow_overwrite_input=allow_overwrite_input)
+
+
+def save_drawing_as(doc, path, *, allow_overwrite_input: bool = False) -> Path:
+    """File ▸ Save Drawing As: write the deformed drawing to ``path`` and make that file the
+    document (its rest drawing and original; handles stay where they are, transforms become the
+    identity). Returns the path."""
+    p = Path(path)
+    export_svg(doc, p, allow_overwrite_input=allow_overwrite_input)
+    doc.adopt_file(p)
+    return p

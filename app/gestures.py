@@ -2,14 +2,17 @@
 
 :class:`GestureMixin` is the input half of :class:`app.canvas.Canvas` (which lists the gestures
 in its docstring, shown as the editor's help): press / move / release and key handlers, the drag
-state (:class:`Drag`), cancelling a drag, deleting a handle and the joint tool's menu. It turns
+state (:class:`Drag`), selection clicks and the rubber band, cancelling a drag, deleting the
+selected handles, Inkscape's zoom keys and the joint tool's menu. The gestures themselves are
+listed in ``app/help.py``. It turns
 input into document previews while a drag runs and into undo commands (``app/commands.py``) when
 it ends; a whole drag is one command, pushed on release. :func:`drag_transform` is the pure numpy
 gesture math (translate / rotate / scale about the handle), testable without a view.
 
 The mixin has no state of its own until :meth:`GestureMixin._init_gestures` runs, and it relies
-on the canvas for everything else: ``doc``, ``undo``, ``tool``, ``selected``, ``ring``,
-``_handles``, ``select``, ``set_tool``, ``to_user``, ``map_to_view``, ``handle_at``, ``knob_at``,
+on the canvas for everything else: ``doc``, ``undo``, ``tool``, ``selected``, ``selection``,
+``ring``, ``_handles``, ``select``, ``set_selection``, ``show_band``, ``hide_band``,
+``handles_in_view_rect``, the zoom methods of :data:`ZOOM_KEYS`, ``set_tool``, ``to_user``, ``map_to_view``, ``handle_at``, ``knob_at``,
 ``joint_at``, ``update_handles``, ``refresh_overlays``, ``fit`` and the ``errorRaised`` /
 ``jointMenuShown`` signals. Kept a mixin (not a helper object) so the drag hot path, one
 :meth:`~GestureMixin.mouseMoveEvent` per mouse move, costs exactly what it did inside the canvas.
@@ -28,6 +31,10 @@ from PySide6.QtWidgets import QMenu
 from splineskin.app import commands
 from splineskin.core.errors import SplineSkinError
 
+#: Inkscape's zoom keys → the canvas method each runs.
+ZOOM_KEYS = {Qt.Key_1: "zoom_1to1", Qt.Key_3: "zoom_selection", Qt.Key_4: "fit",
+             Qt.Key_5: "zoom_page", Qt.Key_Plus: "zoom_in", Qt.Key_Equal: "zoom_in",
+             Qt.Key_Minus: "zoom_out", Qt.Key_Underscore: "zoom_out"}
 #: A modifier-drag that starts this close to the handle (px) maps horizontal motion to
 #: rotation / scale (the pointer's angle about the handle is meaningless there).
 NEAR_PX = 15.0
@@ -36,39 +43,44 @@ SCALE_LOG_PER_PX = 0.005
 
 
 class Drag:
-    """State of one gesture in progress."""
+    """State of one gesture in progress on the handles ``indices`` (the selection); ``index``
+    is the handle pressed (the only one a rest move changes)."""
 
     def __init__(self, mode: str, index: int, T0: np.ndarray, center: np.ndarray,
-                 start: np.ndarray):
-        self.mode = mode          # translate | rotate | scale | rest | pan
+                 start: np.ndarray, indices=None):
+        self.mode = mode          # translate | rotate | scale | rest | band
         self.index = index
-        self.T0 = T0.copy()
+        self.indices = [index] if indices is None else [int(i) for i in indices]
+        self.T0 = np.array(T0, dtype=np.float64)  # (2,3) one handle, or (n,2,3) the selection
         self.center = center.copy()
         self.start = start.copy()
-        self.T = T0.copy()
+        self.T = self.T0.copy()
         self.moved = False
         self.rest_pos = None
         self.start_view = np.zeros(2)   # press position in viewport pixels
         self.view = np.zeros(2)         # current position in viewport pixels
-        self.center_view = np.zeros(2)  # the handle in viewport pixels at the press
+        self.center_view = np.zeros(2)  # the centre in viewport pixels at the press
+        self.click = None               # on release without motion: ("toggle", i) | ("clear",)
+        self.add = False                # rubber band adds to the selection
 
 
 def drag_transform(drag: Drag, user: np.ndarray) -> np.ndarray:
-    """The handle's new (2,3) transform for the mouse at ``user`` (user coordinates)."""
+    """The new transforms for the mouse at ``user`` (user coordinates): (2,3) when ``drag.T0``
+    is one transform, (n,2,3) for a selection; all about ``drag.center``."""
     T0, c = drag.T0, drag.center
     if drag.mode == "translate":
         T = T0.copy()
-        T[:, 2] += user - drag.start
+        T[..., 2] += user - drag.start
         return T
     a, b = drag.start - c, user - c
     near = np.hypot(*(drag.start_view - drag.center_view)) < NEAR_PX
     dx_px = float(drag.view[0] - drag.start_view[0])
     if drag.mode == "rotate":
-        if near:  # Alt-drag from the handle itself: horizontal motion turns it
+        if near:  # rotate-drag from the handle itself: horizontal motion turns it
             ang = dx_px * ROTATE_RAD_PER_PX
         elif np.hypot(*a) < 1e-12 or np.hypot(*b) < 1e-12:
             return T0.copy()
-        else:    # from the ring's knob: follow the pointer's angle about the handle
+        else:    # from the ring's knob or another handle: follow the pointer's angle
             ang = math.atan2(b[1], b[0]) - math.atan2(a[1], a[0])
         M = np.array([[math.cos(ang), -math.sin(ang)], [math.sin(ang), math.cos(ang)]])
     elif drag.mode == "scale":
@@ -82,10 +94,23 @@ def drag_transform(drag: Drag, user: np.ndarray) -> np.ndarray:
         M = np.eye(2) * f
     else:
         raise ValueError(f"unknown drag mode {drag.mode!r}")
-    # about the handle's current position c: x ↦ M (T0 x − c) + c
-    A = M @ T0[:, :2]
-    t = M @ (T0[:, 2] - c) + c
-    return np.column_stack([A, t])
+    # about the centre c: x ↦ M (T0 x − c) + c
+    A = np.einsum("ij,...jk->...ik", M, T0[..., :2])
+    t = np.einsum("ij,...j->...i", M, T0[..., 2] - c) + c
+    return np.concatenate([A, t[..., None]], axis=-1)
+
+
+def press_mode(mods) -> str:
+    """The gesture a press on a handle starts, from the keyboard modifiers (help.py says why
+    Ctrl+Shift rotates)."""
+    ctrl, shift = bool(mods & Qt.ControlModifier), bool(mods & Qt.ShiftModifier)
+    if ctrl and shift or mods & Qt.AltModifier:
+        return "rotate"
+    if shift:
+        return "scale"
+    if ctrl:
+        return "rest"
+    return "translate"
 
 
 class GestureMixin:
@@ -132,14 +157,17 @@ class GestureMixin:
     def _handle_press(self, pos: QPointF, mods) -> None:
         doc = self.doc
         user = self.to_user(pos)
+        click = None
         knob = self.knob_at(pos)
         if knob is not None:
-            i = self.selected
-            mode = knob
+            i, mode = self.selected, knob
         else:
             i = self.handle_at(pos)
             if i < 0:
                 if doc.source is None:
+                    return
+                if self.tool == "select" or mods & Qt.ShiftModifier:
+                    self._start_band(pos, user, add=bool(mods & Qt.ShiftModifier))
                     return
                 cmd = commands.AddHandleCommand(doc, user)
                 self.undo.push(cmd)
@@ -147,21 +175,34 @@ class GestureMixin:
                 self.select(i)
                 mode = "translate"
             else:
-                self.select(i)
-                if mods & Qt.AltModifier:
-                    mode = "rotate"
-                elif mods & Qt.ShiftModifier:
-                    mode = "scale"
-                elif mods & Qt.ControlModifier:
-                    mode = "rest"
+                mode = press_mode(mods)
+                if mods & Qt.ShiftModifier and not mods & Qt.ControlModifier:
+                    # Shift-click toggles; Shift-drag scales the selection with it in
+                    click = ("toggle", i) if i in self.selection else None
+                    if i not in self.selection:
+                        self.set_selection(self.selection + [i], primary=i)
+                elif i not in self.selection:
+                    self.select(i)
                 else:
-                    mode = "translate"
-        T0 = doc.transforms[i]
-        center = doc.handle_positions()[i]
-        self._drag = Drag(mode, i, T0, center, user)
+                    self.set_selection(self.selection, primary=i)
+        indices = [i] if mode == "rest" else list(self.selection or [i])
+        P = doc.handle_positions()
+        center = P[i] if len(indices) == 1 else P[indices].mean(axis=0)
+        self._drag = Drag(mode, i, doc.transforms[indices], center, user, indices)
+        self._drag.click = click
         self._drag.start_view = np.array([pos.x(), pos.y()])
         self._drag.view = self._drag.start_view.copy()
         self._drag.center_view = self.map_to_view(center)[0]
+
+    def _start_band(self, pos: QPointF, user: np.ndarray, add: bool) -> None:
+        """Rubber band from ``pos``: select the handles inside on release."""
+        drag = Drag("band", -1, np.zeros((0, 2, 3)), user, user, [])
+        drag.start_view = np.array([pos.x(), pos.y()])
+        drag.view = drag.start_view.copy()
+        drag.add = add
+        drag.click = None if add else ("clear",)
+        self._drag = drag
+        self.show_band(drag.start_view, drag.view)
 
     def mouseMoveEvent(self, event) -> None:
         pos = event.position()
@@ -180,13 +221,15 @@ class GestureMixin:
         drag.view = np.array([pos.x(), pos.y()])
         drag.moved = drag.moved or bool(np.hypot(*(user - drag.start)) > 0)
         try:
-            if drag.mode == "rest":
+            if drag.mode == "band":
+                self.show_band(drag.start_view, drag.view)
+            elif drag.mode == "rest":
                 drag.rest_pos = drag.center + (user - drag.start)
                 self._handles[drag.index].setPos(*drag.rest_pos)
                 self._update_ring_at(drag.rest_pos)
             else:
                 drag.T = drag_transform(drag, user)
-                self.doc.preview_transform(drag.index, drag.T)
+                self.doc.preview_transforms(drag.indices, drag.T)
         except SplineSkinError as err:
             self.errorRaised.emit(str(err))
         event.accept()
@@ -209,6 +252,11 @@ class GestureMixin:
         if drag is None:
             return
         try:
+            if drag.mode == "band":
+                self._finish_band(drag)
+                return
+            if not drag.moved and drag.click is not None:
+                self._click_without_motion(drag)
             if drag.mode == "rest":
                 if drag.moved and drag.rest_pos is not None:
                     self.undo.push(commands.MoveHandleRestCommand(self.doc, drag.index,
@@ -217,23 +265,41 @@ class GestureMixin:
                     self.update_handles()
                 return
             if drag.moved and not np.array_equal(drag.T, drag.T0):
-                text = {"translate": "Move Handle", "rotate": "Rotate Handle",
-                        "scale": "Scale Handle"}[drag.mode]
-                self.undo.push(commands.TransformHandleCommand(self.doc, drag.index, drag.T0,
-                                                               drag.T, text))
+                n = len(drag.indices)
+                what = {"translate": "Move", "rotate": "Rotate", "scale": "Scale"}[drag.mode]
+                text = f"{what} Handle" if n == 1 else f"{what} {n} Handles"
+                self.undo.push(commands.TransformHandlesCommand(self.doc, drag.indices,
+                                                                drag.T0, drag.T, text))
         except SplineSkinError as err:
             self.errorRaised.emit(str(err))
         self.refresh_overlays()
 
+    def _finish_band(self, drag: Drag) -> None:
+        self.hide_band()
+        if not drag.moved and drag.click is not None:
+            self._click_without_motion(drag)
+            return
+        inside = self.handles_in_view_rect(drag.start_view, drag.view)
+        chosen = list(dict.fromkeys((self.selection if drag.add else []) + inside))
+        self.set_selection(chosen)
+
+    def _click_without_motion(self, drag: Drag) -> None:
+        if drag.click[0] == "clear":
+            self.set_selection([])
+        elif drag.click[0] == "toggle":
+            self.set_selection([j for j in self.selection if j != drag.click[1]])
+
     def cancel_drag(self) -> None:
-        """Esc / right-click during a drag: put the handle back where the drag started."""
+        """Esc / right-click during a drag: put the handles back where the drag started."""
         drag, self._drag = self._drag, None
         if drag is None:
             return
-        if drag.mode == "rest":
+        if drag.mode == "band":
+            self.hide_band()
+        elif drag.mode == "rest":
             self.update_handles()
         else:
-            self.doc.preview_transform(drag.index, drag.T0)
+            self.doc.preview_transforms(drag.indices, drag.T0)
             self.doc.drag_finished()
         self.refresh_overlays()
 
@@ -242,16 +308,22 @@ class GestureMixin:
         return self._drag is not None
 
     def keyPressEvent(self, event) -> None:
-        key = event.key()
-        if key == Qt.Key_Escape and self._drag is not None:
-            self.cancel_drag()
+        key, mods = event.key(), event.modifiers()
+        plain = not mods & (Qt.ControlModifier | Qt.AltModifier | Qt.MetaModifier)
+        if key == Qt.Key_Escape:
+            if self._drag is not None:
+                self.cancel_drag()
+            else:
+                self.set_selection([])
         elif key == Qt.Key_Space and not event.isAutoRepeat():
             self._space = True
             self.viewport().setCursor(Qt.OpenHandCursor)
-        elif key in (Qt.Key_Delete, Qt.Key_Backspace) and self._drag is None:
+        elif key in (Qt.Key_Delete, Qt.Key_Backspace):
             self.delete_selected()
-        elif key == Qt.Key_F and not event.modifiers():
+        elif key == Qt.Key_F and not mods:
             self.fit()
+        elif plain and key in ZOOM_KEYS:
+            getattr(self, ZOOM_KEYS[key])()
         else:
             super().keyPressEvent(event)
             return
@@ -266,13 +338,18 @@ class GestureMixin:
         super().keyReleaseEvent(event)
 
     def delete_selected(self) -> None:
-        i = self.selected
-        if 0 <= i < self.doc.handle_count:
-            self.select(-1)
-            try:
-                self.undo.push(commands.RemoveHandleCommand(self.doc, i))
-            except SplineSkinError as err:
-                self.errorRaised.emit(str(err))
+        """Remove every selected handle (one undo step). During a drag the drag ends first:
+        its motion is dropped and the handles it moved are removed."""
+        if self._drag is not None:
+            self.cancel_drag()
+        chosen = [i for i in self.selection if 0 <= i < self.doc.handle_count]
+        if not chosen:
+            return
+        self.set_selection([])
+        try:
+            self.undo.push(commands.RemoveHandlesCommand(self.doc, chosen))
+        except SplineSkinError as err:
+            self.errorRaised.emit(str(err))
 
     # ------------------------------------------------------------------ joints
     def _joint_click(self, pos: QPointF, global_pos) -> None:

@@ -56,8 +56,9 @@ def run_editor(file=None, rig=None, screenshot=None, size="1280x800") -> int:
     if screenshot and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
         os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
     app = application()
-    from splineskin.app.window import SAMPLE, MainWindow
+    from splineskin.app.window import SAMPLE, MainWindow, route_python_warnings
     win = MainWindow(quiet=bool(screenshot))
+    route_python_warnings(win)  # to the status bar and the Problems dock, not the terminal
 
     def hook(exc_type, exc, tb):
         sys.__excepthook__(exc_type, exc, tb)

@@ -14,7 +14,7 @@ from PySide6.QtCore import QSettings, Signal
 from PySide6.QtWidgets import (QCheckBox, QComboBox, QDockWidget, QDoubleSpinBox, QFormLayout,
                                QLabel, QSpinBox, QWidget)
 
-from splineskin.app.values import EditorSettings
+from splineskin.app.values import FLEXIBLE_LIVE, FRAME_MS, EditorSettings
 from splineskin.core.skin2d.operator import MEASURES
 from splineskin.core.weights.fields import WEIGHT_KINDS
 
@@ -70,7 +70,14 @@ class SettingsPanel(QDockWidget):
         self.budget.setToolTip("Vertex budget of the weight mesh (BBW / harmonic)")
         self.solve = QComboBox()
         self.solve.addItem("Regular (C1 at smooth joints)", False)
-        self.solve.addItem("Flexible (exact G1, refines on release)", True)
+        self.solve.addItem("Flexible (exact G1)", True)
+        self.live = QComboBox()
+        for mode, label in zip(FLEXIBLE_LIVE, ("Live when it fits a frame", "Always live",
+                                               "After release")):
+            self.live.addItem(label, mode)
+        self.live.setToolTip("When the flexible solve runs during a drag: live on every mouse "
+                             f"move (auto: while one solve takes ≤ {FRAME_MS:.0f} ms), or once "
+                             "the drag is released")
         self.measure = QComboBox()
         for m, label in zip(MEASURES, ("Curve length (reference)", "Arc length")):
             self.measure.addItem(label, m)
@@ -86,6 +93,7 @@ class SettingsPanel(QDockWidget):
         form.addRow("Weights", self.weights)
         form.addRow("Mesh vertices", self.budget)
         form.addRow("Refinement", self.solve)
+        form.addRow("Flexible drag", self.live)
         form.addRow("Measure", self.measure)
         form.addRow(QLabel("<b>Adaptive</b>"))
         form.addRow(self.adaptive)
@@ -97,6 +105,7 @@ class SettingsPanel(QDockWidget):
         self.weights.currentIndexChanged.connect(self._edited)
         self.budget.editingFinished.connect(self._edited)
         self.solve.currentIndexChanged.connect(self._edited)
+        self.live.currentIndexChanged.connect(self._edited)
         self.measure.currentIndexChanged.connect(self._edited)
         self.adaptive.toggled.connect(self._edited)
         self.max_error.editingFinished.connect(self._edited)
@@ -108,6 +117,8 @@ class SettingsPanel(QDockWidget):
             self.weights.setCurrentIndex(self.weights.findData(s.weights))
             self.budget.setValue(int(s.vertex_budget))
             self.solve.setCurrentIndex(1 if s.flexible else 0)
+            self.live.setCurrentIndex(self.live.findData(s.flexible_live))
+            self.live.setEnabled(s.flexible)
             self.measure.setCurrentIndex(self.measure.findData(s.measure))
             self.adaptive.setChecked(bool(s.adaptive))
             self.max_error.setValue(float(s.max_error))
@@ -123,6 +134,7 @@ class SettingsPanel(QDockWidget):
         return replace(self._shown, weights=self.weights.currentData(),
                        vertex_budget=int(self.budget.value()),
                        flexible=bool(self.solve.currentData()),
+                       flexible_live=self.live.currentData(),
                        measure=self.measure.currentData(),
                        adaptive=self.adaptive.isChecked(),
                        max_error=float(self.max_error.value()),

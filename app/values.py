@@ -19,6 +19,10 @@ from splineskin.core.skin2d.operator import MEASURES
 from splineskin.core.weights.fields import WEIGHT_KINDS
 
 IDENTITY = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+#: When the flexible solve runs during a drag (see ``EditorDocument.preview_transforms``).
+FLEXIBLE_LIVE = ("auto", "live", "release")
+#: "auto" runs the flexible solve live while one solve takes at most this long (one 60 Hz frame).
+FRAME_MS = 16.0
 
 
 @dataclass(frozen=True)
@@ -32,6 +36,8 @@ class EditorSettings:
     adaptive: bool = False
     max_error: float = 0.5
     max_curves: int = 20000
+    #: the flexible solve during a drag: "auto" (live when it fits a frame), "live", "release"
+    flexible_live: str = "auto"
 
     def __post_init__(self) -> None:
         if self.weights not in WEIGHT_KINDS:
@@ -42,6 +48,9 @@ class EditorSettings:
             raise ValueError(f"vertex_budget must be >= 50, got {self.vertex_budget}")
         if not float(self.max_error) > 0:
             raise ValueError(f"max_error must be > 0, got {self.max_error}")
+        if self.flexible_live not in FLEXIBLE_LIVE:
+            raise ValueError(f"flexible_live must be one of {FLEXIBLE_LIVE}, "
+                             f"got {self.flexible_live!r}")
 
     def build_key(self) -> tuple:
         """The settings that change the precompute (adaptive ones do not)."""
@@ -63,6 +72,10 @@ class Snapshot:
     deformer_key: tuple | None
     points: np.ndarray
     offsets: np.ndarray
+    #: the drawing as in its file, the handles' positions on it (k,2), the bakes since
+    original: Any = None
+    origins: np.ndarray | None = None
+    bakes: tuple = ()
 
 
 

@@ -4,24 +4,30 @@ The file flows behind the File menu (open, import, save, export, which drawing a
 to) are :mod:`splineskin.app.files`; the window asks the questions and shows the results.
 
 Every action that can fail because of the user's input catches
-:class:`splineskin.core.errors.SplineSkinError` and shows it (status bar + a non-modal message box); the
-current work is never lost. Dialogs go through :meth:`MainWindow.ask` / :meth:`MainWindow.ask_path`
+:class:`splineskin.core.errors.SplineSkinError` and shows it; the current work is never lost.
+Messages go to the status bar and the Problems dock (a log); only errors also open a non-modal
+box. Python warnings (from the loader, the solver, the worker thread) are routed there too
+(:func:`route_python_warnings`), never to the terminal. Dialogs go through :meth:`MainWindow.ask` / :meth:`MainWindow.ask_path`
 so that tests can answer them without blocking.
 """
 from __future__ import annotations
 
 import statistics
+import time
 import traceback
+import warnings
 from collections import deque
 from pathlib import Path
 
 import numpy as np
-from PySide6.QtCore import QSize, Qt, QTimer, Signal
+from PySide6.QtCore import QObject, QSize, Qt, QTimer, Signal
 from PySide6.QtGui import QAction, QIcon, QKeySequence, QUndoStack
-from PySide6.QtWidgets import (QFileDialog, QLabel, QMainWindow, QMessageBox, QProgressBar,
-                               QPushButton, QToolBar)
+from PySide6.QtWidgets import (QDialog, QDialogButtonBox, QDockWidget, QFileDialog, QLabel,
+                               QMainWindow, QMessageBox, QPlainTextEdit, QProgressBar,
+                               QPushButton, QTextBrowser, QToolBar, QVBoxLayout)
 
-from splineskin.app import canvas, commands, files
+from splineskin.app import commands, files
+from splineskin.app.help import gestures_html
 from splineskin.app.canvas import Canvas
 from splineskin.app.document import EditorDocument
 from splineskin.app.values import decompose, similarity_transform
@@ -30,9 +36,31 @@ from splineskin.core.errors import SplineSkinError
 
 RESOURCES = Path(__file__).resolve().parent.parent / "resources"
 SAMPLE = Path(__file__).resolve().parent.parent / "sample_svgs" / "shell.svg"
-SVG_FILTER = "SVG drawings (*.svg)"
-OPEN_FILTER = "SVG drawings and rigs (*.svg *.json);;SVG drawings (*.svg);;Rigs (*.skin.json);;" \
-              "Reference rigs (*-deformation.json);;All files (*)"
+SVG_FILTER = "SVG drawings (*.svg *.svgz)"
+OPEN_FILTER = "SVG drawings and rigs (*.svg *.svgz *.json);;SVG drawings (*.svg *.svgz);;" \
+              "Rigs (*.skin.json);;Reference rigs (*-deformation.json);;All files (*)"
+#: The progress label's width (px): long job names are elided, never wrapped.
+PROGRESS_LABEL_PX = 260
+
+
+class _WarningRelay(QObject):
+    """Carries Python warnings from any thread to the window (a queued signal)."""
+
+    warned = Signal(str)
+
+
+def route_python_warnings(win: "MainWindow") -> None:
+    """Send every Python warning to ``win``'s messages (status bar + Problems dock) instead of
+    the terminal; safe from worker threads. Installed by ``run_editor`` (tests keep warnings
+    as errors)."""
+    relay = _WarningRelay(win)
+    relay.warned.connect(lambda text: win.report("warning", text))
+    win._warning_relay = relay
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        relay.warned.emit(str(message))
+
+    warnings.showwarning = show
 
 
 def icon(name: str) -> QIcon:
@@ -59,6 +87,16 @@ class MainWindow(QMainWindow):
         self.inspector = InspectorPanel(self)
         self.addDockWidget(Qt.RightDockWidgetArea, self.inspector)
         self.addDockWidget(Qt.RightDockWidgetArea, self.settings_panel)
+        self.problems = QDockWidget("Problems", self)
+        self.problems.setObjectName("ProblemsDock")
+        self.log = QPlainTextEdit(self.problems)
+        self.log.setReadOnly(True)
+        self.log.setMaximumBlockCount(2000)
+        self.problems.setWidget(self.log)
+        self.addDockWidget(Qt.BottomDockWidgetArea, self.problems)
+        self.problems.setVisible(False)
+        self.help_dialog: QDialog | None = None
+        self._fit_on_ready = False
         self._frames: deque[float] = deque(maxlen=30)
         self._build_actions()
         self._build_menus()
@@ -72,8 +110,9 @@ class MainWindow(QMainWindow):
         d.busyChanged.connect(self._on_busy)
         d.progress.connect(self._on_progress)
         d.settingsChanged.connect(lambda: self.settings_panel.show_settings(d.settings))
-        for sig in (d.pointsChanged, d.handlesChanged, d.deformerChanged):
+        for sig in (d.pointsChanged, d.handlesChanged, d.deformerChanged, d.noteChanged):
             sig.connect(self._update_status)
+        d.operatorReady.connect(self._on_operator_ready)
         d.transformsChanged.connect(self._update_inspector)
         d.handlesChanged.connect(self._update_inspector)
         self.canvas.selectionChanged.connect(lambda i: self._update_inspector())
@@ -111,9 +150,15 @@ class MainWindow(QMainWindow):
                                        tip="Import the paper's *-deformation.json")
         self.act_save = self._action("&Save Rig", self.save_rig, K.Save, "save",
                                      tip="Save handles, transforms, joints and settings")
-        self.act_save_as = self._action("Save Rig &As…", self.save_rig_as, K.SaveAs)
+        self.act_save_as = self._action("Save Rig &As…", self.save_rig_as, "Ctrl+Alt+S")
+        self.act_save_drawing_as = self._action(
+            "Save Drawing A&s…", self.save_drawing_as_dialog, K.SaveAs,
+            tip="Write the deformed drawing (SVG or SVGZ) and continue on that file")
         self.act_export = self._action("&Export Deformed SVG…", self.export_dialog, "Ctrl+E",
                                        "export", tip="Write the deformed drawing as SVG")
+        self.act_revert = self._action(
+            "Re&vert to Original", self.revert_to_original,
+            tip="The drawing as in its file, handles kept at their places (undoable)")
         self.act_quit = self._action("&Quit", self.close, K.Quit)
         self.act_undo = self.undo.createUndoAction(self, "&Undo")
         self.act_undo.setShortcut(K.Undo)
@@ -121,17 +166,26 @@ class MainWindow(QMainWindow):
         self.act_redo = self.undo.createRedoAction(self, "&Redo")
         self.act_redo.setShortcuts([QKeySequence(K.Redo), QKeySequence("Ctrl+Y")])
         self.act_redo.setIcon(icon("redo"))
-        self.act_delete = self._action("&Delete Handle", self.canvas.delete_selected, K.Delete)
+        self.act_delete = self._action("&Delete Handles", self.canvas.delete_selected, K.Delete)
         self.act_delete.setShortcutContext(Qt.WidgetShortcut)  # the canvas handles Delete
+        self.act_select_all = self._action("Select &All Handles", self.canvas.select_all,
+                                           K.SelectAll)
+        self.act_deselect = self._action("Dese&lect", lambda: self.canvas.set_selection([]))
         self.act_reset = self._action("Reset &Pose", self.reset_pose, "Ctrl+R",
                                       tip="All handle transforms back to identity")
         self.act_recompute = self._action("Re&compute Weights", self.doc.request_precompute)
         self.act_fit = self._action("&Fit to Window", self.canvas.fit, ["Ctrl+0"], "fit")
-        self.act_zoom_in = self._action("Zoom &In", lambda: self.canvas.zoom(1.25), K.ZoomIn)
-        self.act_zoom_out = self._action("Zoom &Out", lambda: self.canvas.zoom(0.8), K.ZoomOut)
+        self.act_zoom_in = self._action("Zoom &In (+)", self.canvas.zoom_in, K.ZoomIn)
+        self.act_zoom_out = self._action("Zoom &Out (-)", self.canvas.zoom_out, K.ZoomOut)
+        self.act_zoom_1 = self._action("Zoom &1:1 (1)", self.canvas.zoom_1to1)
+        self.act_zoom_sel = self._action("Zoom to &Selection (3)", self.canvas.zoom_selection)
+        self.act_zoom_page = self._action("Zoom to Pa&ge (5)", self.canvas.zoom_page)
         self.act_tool_handle = self._action("&Handle Tool", lambda: self.canvas.set_tool("handle"),
                                             "H", "handle", checkable=True,
                                             tip="Click to add handles; drag to deform")
+        self.act_tool_select = self._action("&Select Tool", lambda: self.canvas.set_tool("select"),
+                                            "V", "select", checkable=True,
+                                            tip="Drag a rubber band to select handles")
         self.act_tool_joint = self._action("&Joint Tool", lambda: self.canvas.set_tool("joint"),
                                            "J", "joint", checkable=True,
                                            tip="Click a joint badge to change its kind or pin it")
@@ -164,14 +218,19 @@ class MainWindow(QMainWindow):
         self.recent_menu = m.addMenu("Open &Recent")
         self.recent_menu.aboutToShow.connect(self._fill_recent)
         self._add_actions(m, [self.act_import, None, self.act_save, self.act_save_as,
-                              self.act_export, None, self.act_quit])
+                              self.act_save_drawing_as, self.act_export, None, self.act_revert,
+                              None, self.act_quit])
         self._add_actions(mb.addMenu("&Edit"), [self.act_undo, self.act_redo, None,
-                                                self.act_delete, self.act_reset,
+                                                self.act_select_all, self.act_deselect,
+                                                self.act_delete, None, self.act_reset,
                                                 self.act_recompute])
         self._add_actions(mb.addMenu("&View"), [
-            self.act_fit, self.act_zoom_in, self.act_zoom_out, None, *overlays, None,
-            self.settings_panel.toggleViewAction(), self.inspector.toggleViewAction()])
-        self._add_actions(mb.addMenu("&Tools"), [self.act_tool_handle, self.act_tool_joint])
+            self.act_fit, self.act_zoom_1, self.act_zoom_sel, self.act_zoom_page,
+            self.act_zoom_in, self.act_zoom_out, None, *overlays, None,
+            self.settings_panel.toggleViewAction(), self.inspector.toggleViewAction(),
+            self.problems.toggleViewAction()])
+        self._add_actions(mb.addMenu("&Tools"), [self.act_tool_handle, self.act_tool_select,
+                                                 self.act_tool_joint])
         mb.addMenu("&Help").addAction(self._action("&Gestures", self._show_help))
 
     def _build_toolbar(self) -> None:
@@ -180,18 +239,24 @@ class MainWindow(QMainWindow):
         tb.setIconSize(QSize(22, 22))
         self._add_actions(tb, [self.act_open, self.act_save, self.act_export, None,
                                self.act_undo, self.act_redo, None,
-                               self.act_tool_handle, self.act_tool_joint, None,
+                               self.act_tool_handle, self.act_tool_select,
+                               self.act_tool_joint, None,
                                *self.overlay_actions.values(), None, self.act_fit])
         self.addToolBar(tb)
 
     def _build_status(self) -> None:
         sb = self.statusBar()
         self.lbl_stats = QLabel()
+        self.lbl_job = QLabel()   # the job's name, elided to one line beside the bar
+        self.lbl_job.setFixedWidth(PROGRESS_LABEL_PX)
+        self.lbl_job.setVisible(False)
         self.progress = QProgressBar()
         self.progress.setRange(0, 1000)
-        self.progress.setMaximumWidth(220)
+        self.progress.setFixedWidth(110)
         self.progress.setTextVisible(True)
+        self.progress.setFormat("%p%")
         self.progress.setVisible(False)
+        sb.addPermanentWidget(self.lbl_job)
         self.btn_cancel = QPushButton("Cancel")
         self.btn_cancel.setVisible(False)
         self.btn_cancel.clicked.connect(self.doc.cancel_work)
@@ -206,13 +271,17 @@ class MainWindow(QMainWindow):
 
     # ------------------------------------------------------------------ messages
     def report(self, level: str, text: str) -> None:
-        """Show a message: status bar always; a non-modal box for errors and warnings."""
+        """Show a message: status bar and the Problems log always (the dock opens for warnings
+        and errors); a non-modal box for errors only."""
         self.messages.append((level, text))
         first = text.splitlines()[0] if text else ""
         self.statusBar().showMessage(f"{level.capitalize()}: {first}" if level != "info" else first,
                                      10000)
+        self.log.appendPlainText(f"{time.strftime('%H:%M:%S')}  {level:<7} {text}")
+        if level in ("error", "warning"):
+            self.problems.setVisible(True)
         self.messageShown.emit(level, text)
-        if level in ("error", "warning") and not self.quiet:
+        if level == "error" and not self.quiet:
             box = QMessageBox(QMessageBox.Critical if level == "error" else QMessageBox.Warning,
                               "SplineSkin", first, QMessageBox.Ok, self)
             if "\n" in text:
@@ -242,9 +311,12 @@ class MainWindow(QMainWindow):
     def _on_busy(self, busy: bool, label: str) -> None:
         self.progress.setVisible(busy)
         self.btn_cancel.setVisible(busy)
+        self.lbl_job.setVisible(busy)
         if busy:
             self.progress.setValue(0)
-            self.progress.setFormat(f"{label} %p%")
+            metrics = self.lbl_job.fontMetrics()
+            self.lbl_job.setText(metrics.elidedText(label, Qt.ElideRight, PROGRESS_LABEL_PX - 8))
+            self.lbl_job.setToolTip(label)
         self._update_status()
 
     def _on_progress(self, fraction: float, label: str) -> None:
@@ -262,10 +334,14 @@ class MainWindow(QMainWindow):
     def _update_status(self) -> None:
         d = self.doc
         solve = f"{d.last_solve_ms:.2f} ms" if np.isfinite(d.last_solve_ms) else "—"
-        state = "" if d.operator_ready or d.handle_count == 0 else " · weights pending"
-        fps = f"{self.fps():.0f} fps" if self._frames else "— fps"
+        if d.note:
+            state = f" · {d.note}"
+        else:
+            state = "" if d.operator_ready or d.handle_count == 0 else " · weights pending"
+        # frames per second only while a drag makes frames (idle, the figure means nothing)
+        fps = f" · {self.fps():.0f} fps" if self.canvas.dragging and self._frames else ""
         self.lbl_stats.setText(f"{d.curve_count} curves · {d.handle_count} handles · "
-                               f"solve {solve} · {fps}{state}")
+                               f"solve {solve}{fps}{state}")
 
     def _update_title(self) -> None:
         name = Path(self.doc.source.name).name if self.doc.source is not None else "untitled"
@@ -276,6 +352,7 @@ class MainWindow(QMainWindow):
 
     def _on_tool(self, tool: str) -> None:
         self.act_tool_handle.setChecked(tool == "handle")
+        self.act_tool_select.setChecked(tool == "select")
         self.act_tool_joint.setChecked(tool == "joint")
 
     def _update_inspector(self) -> None:
@@ -309,8 +386,24 @@ class MainWindow(QMainWindow):
             self.report("error", str(err))
         return None
 
-    def _show_help(self) -> None:
-        QMessageBox.information(self, "SplineSkin gestures", canvas.__doc__.split("Gestures", 1)[-1])
+    def _show_help(self) -> QDialog:
+        """Help ▸ Gestures: a non-modal window with the gesture table (app/help.py)."""
+        if self.help_dialog is None:
+            dlg = QDialog(self)
+            dlg.setWindowTitle("SplineSkin gestures")
+            text = QTextBrowser(dlg)
+            text.setHtml(gestures_html())
+            text.setOpenLinks(False)
+            buttons = QDialogButtonBox(QDialogButtonBox.Close, dlg)
+            buttons.rejected.connect(dlg.close)
+            lay = QVBoxLayout(dlg)
+            lay.addWidget(text)
+            lay.addWidget(buttons)
+            dlg.resize(700, 640)
+            self.help_dialog = dlg
+        self.help_dialog.show()
+        self.help_dialog.raise_()
+        return self.help_dialog
 
     # ------------------------------------------------------------------ files
     def _fill_recent(self) -> None:
@@ -380,7 +473,14 @@ class MainWindow(QMainWindow):
         self.canvas.select(-1)
         self._update_title()
         self.canvas.fit()
+        # a rig deforms the art once its weights arrive: fit again then (once)
+        self._fit_on_ready = self.doc.handle_count > 0 and not self.doc.operator_ready
         self._update_status()
+
+    def _on_operator_ready(self) -> None:
+        if self._fit_on_ready:
+            self._fit_on_ready = False
+            self.canvas.fit()
 
     def load_rig_onto_current(self, rig_file) -> bool:
         """--rig: apply a rig (ours or a reference one) to the drawing already open."""
@@ -393,6 +493,7 @@ class MainWindow(QMainWindow):
             self.report("warning", text)
         self.undo.clear()
         self.canvas.fit()
+        self._fit_on_ready = self.doc.handle_count > 0 and not self.doc.operator_ready
         return True
 
     def save_rig(self) -> bool:
@@ -445,6 +546,43 @@ class MainWindow(QMainWindow):
             return False
         self.report("info", f"exported {p.name}")
         return True
+
+    def save_drawing_as_dialog(self) -> bool:
+        if self.doc.source is None:
+            return False
+        start = self.doc.path if self.doc.path is not None else files.default_export_path(self.doc)
+        path = self.ask_path("save", "Save drawing as", str(start), SVG_FILTER)
+        return bool(path) and self.save_drawing_as(path)
+
+    def save_drawing_as(self, path) -> bool:
+        """Write the deformed drawing to ``path`` and continue on that file (asks before
+        replacing the input)."""
+        p = Path(path)
+        allow = files.is_input(self.doc, p)
+        if allow and self.ask("Overwrite the input?",
+                              f"{p.name} is the drawing you opened. Replace it with the "
+                              "deformed drawing?", QMessageBox.Yes | QMessageBox.No,
+                              QMessageBox.No) != QMessageBox.Yes:
+            return False
+        try:
+            files.save_drawing_as(self.doc, p, allow_overwrite_input=allow)
+        except (SplineSkinError, OSError) as err:
+            self.report("error", str(err))
+            return False
+        self.undo.clear()
+        self.rig_path = None
+        self._update_title()
+        add_recent_file(p)
+        self.report("info", f"saved the drawing as {p.name}")
+        return True
+
+    def revert_to_original(self) -> None:
+        """File ▸ Revert to Original (one undo step)."""
+        d = self.doc
+        if d.original is None or (d.source is d.original and d.is_identity()):
+            self.report("info", "the drawing is already as in its file")
+            return
+        self._guard(lambda: self.undo.push(commands.RevertToOriginalCommand(d)))
 
     def reset_pose(self) -> None:
         d = self.doc

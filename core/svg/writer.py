@@ -19,6 +19,7 @@ True
 """
 from __future__ import annotations
 
+import gzip
 import re
 from pathlib import Path
 
@@ -447,6 +448,7 @@ def export(document: Document, control_points, path, *, allow_overwrite_input: b
     (:func:`splineskin.core.fileio.write_atomic`).
 
     ``options`` are those of :func:`save` (``scale_strokes``, ``expand_clones``, ``fit_page``).
+    A ``.svgz`` path is written gzip-compressed.
     The input file is never overwritten unless ``path`` is it and ``allow_overwrite_input``
     is True (otherwise ``SvgError("refusing to overwrite the input ...")``). Write failures
     become ``SvgError``.
@@ -456,6 +458,8 @@ def export(document: Document, control_points, path, *, allow_overwrite_input: b
         refuse_overwrite(path, document.path, error=SvgError, what="input",
                          hint="choose another output file, or pass allow_overwrite_input=True")
     data = save(document, control_points, **options)
+    if path.suffix.lower() == ".svgz":  # gzip, as Inkscape writes it (mtime 0: reproducible)
+        data = gzip.compress(data, mtime=0)
     try:
         write_atomic(path, data)
     except OSError as err:

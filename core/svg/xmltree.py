@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import re
+import zlib
 from pathlib import Path
 from xml.etree import ElementTree as ET
 from xml.parsers import expat
@@ -20,6 +21,8 @@ from splineskin.core.errors import SvgError
 SVG_NS = "http://www.w3.org/2000/svg"
 XLINK_NS = "http://www.w3.org/1999/xlink"
 
+#: The first bytes of a gzip stream (``.svgz``).
+GZIP_MAGIC = b"\x1f\x8b"
 _MAX_ENTITY_CHARS = 1024
 _MAX_ENTITIES = 256
 
@@ -37,13 +40,18 @@ def split_tag(tag) -> tuple[str, str]:
 
 def read_input(path_or_bytes, name: str | None, max_bytes: int) -> tuple[bytes, str, Path | None]:
     """(data, label, path) of an SVG given as a path or bytes; SvgError when unreadable or
-    larger than ``max_bytes``."""
+    larger than ``max_bytes``.
+
+    Gzip-compressed input (``.svgz``, recognised by its magic bytes whatever the name) is
+    decompressed under the same ``max_bytes`` limit on the *decompressed* size, by a bounded
+    reader that stops at ``max_bytes + 1`` bytes (a gzip bomb is refused, never inflated).
+    """
     if isinstance(path_or_bytes, (bytes, bytearray, memoryview)):
         data = bytes(path_or_bytes)
         if len(data) > max_bytes:
             raise SvgError(f"{name or 'SVG data'}: {len(data)} bytes is over the "
                            f"{max_bytes // 2**20} MiB limit")
-        return data, name or "<bytes>", None
+        return gunzip_bounded(data, name or "<bytes>", max_bytes), name or "<bytes>", None
     if not isinstance(path_or_bytes, (str, os.PathLike)):
         raise TypeError(f"load expects a path or bytes, got {type(path_or_bytes).__name__}")
     path = Path(path_or_bytes)
@@ -65,7 +73,33 @@ def read_input(path_or_bytes, name: str | None, max_bytes: int) -> tuple[bytes, 
         raise SvgError(f"cannot read {path}: {err.strerror or err}") from None
     if len(data) > max_bytes:
         raise SvgError(f"cannot read {path}: over the {max_bytes // 2**20} MiB limit")
-    return data, label, path
+    return gunzip_bounded(data, label, max_bytes), label, path
+
+
+def gunzip_bounded(data: bytes, label: str, max_bytes: int) -> bytes:
+    """``data`` itself, or its gzip-decompressed content when it starts with
+    :data:`GZIP_MAGIC`; SvgError when the stream is broken or inflates past ``max_bytes``.
+
+    Never allocates more than ``max_bytes + 1`` bytes of output (``zlib`` ``max_length``).
+
+    >>> import gzip
+    >>> gunzip_bounded(gzip.compress(b"<svg/>"), "x.svgz", 100)
+    b'<svg/>'
+    >>> gunzip_bounded(b"<svg/>", "x.svg", 100)
+    b'<svg/>'
+    """
+    if not data.startswith(GZIP_MAGIC):
+        return data
+    inflater = zlib.decompressobj(wbits=16 + zlib.MAX_WBITS)
+    try:
+        out = inflater.decompress(data, max_bytes + 1)
+    except zlib.error as err:
+        raise SvgError(f"{label}: not a readable gzip (.svgz) file ({err})") from None
+    if len(out) > max_bytes or inflater.unconsumed_tail:
+        raise SvgError(f"{label}: decompressed, it is over the {max_bytes // 2**20} MiB limit")
+    if not inflater.eof:
+        raise SvgError(f"{label}: the gzip (.svgz) data is cut short")
+    return out
 
 
 def to_utf8(data: bytes) -> bytes:

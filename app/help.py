@@ -1,0 +1,84 @@
+"""The editor's gestures and the rest/pose model in words: one table for Help ▸ Gestures, the
+canvas docstring and the ring's tooltip (no Qt here).
+
+Why Ctrl+Shift-drag rotates: window managers take Alt-drag (openbox's default, Xfce, many GNOME
+and KDE setups move or resize windows with Alt or Super + a mouse button), so Alt-drag may never
+reach the editor. No common window manager binds Ctrl+Shift + a mouse button (openbox, Mutter,
+KWin, xfwm4, i3, Windows and macOS leave it to the application), and it needs only the left
+button, so it works on touchpads and tablets too. Alt-drag is kept for those whose desktop lets
+it through. Scale (Shift-drag) never clashed.
+"""
+from __future__ import annotations
+
+ROTATE = "Ctrl+Shift-drag (or Alt-drag)"
+SCALE = "Shift-drag"
+
+#: (section, [(gesture, what it does), ...]) in the order Help shows them.
+GESTURES: list[tuple[str, list[tuple[str, str]]]] = [
+    ("Handle tool (H)", [
+        ("Click on empty canvas", "add a handle (and keep dragging it)"),
+        ("Click a handle", "select it"),
+        ("Shift-click a handle", "add it to / remove it from the selection"),
+        ("Shift-drag on empty canvas", "rubber band: add the handles inside to the selection"),
+        ("Drag a handle", "move the selection"),
+        (ROTATE + " a handle", "rotate the selection about its centre"),
+        (SCALE + " a handle", "scale the selection about its centre"),
+        ("Ctrl-drag a handle", "move its rest position (re-rigs; the art stays)"),
+        ("Ring knobs", "round knob rotates, square knob scales the selection"),
+    ]),
+    ("Select tool (V)", [
+        ("Drag on empty canvas", "rubber band: select the handles inside (Shift adds)"),
+        ("Click on empty canvas", "deselect"),
+        ("Handles", "as with the handle tool; never adds a handle"),
+    ]),
+    ("Selection", [
+        ("Ctrl+A", "select every handle"),
+        ("Esc", "deselect (during a drag: cancel it)"),
+        ("Delete / Backspace", "remove the selected handles (also during a drag)"),
+        ("Right-click during a drag", "cancel it"),
+    ]),
+    ("View (as in Inkscape)", [
+        ("1", "zoom 1:1"),
+        ("3", "zoom to the selection (or all handles)"),
+        ("4", "zoom to the drawing"),
+        ("5", "zoom to the page"),
+        ("+ / -", "zoom in / out"),
+        ("F or Ctrl+0", "fit the drawing"),
+        ("Wheel", "zoom about the cursor"),
+        ("Middle-drag or Space+drag", "pan"),
+    ]),
+    ("Joint tool (J)", [
+        ("Click a badge", "menu of joint kinds and Pinned"),
+    ]),
+]
+
+REST_AND_POSE = (
+    "A handle's transform bends the rest drawing. Reset Pose (Ctrl+R) sets every transform back "
+    "to the identity: the rest drawing again. Adding, removing or re-placing a handle on a bent "
+    "drawing keeps the art where it is: the bent drawing becomes the new rest drawing and every "
+    "handle starts again from the identity there, so Reset Pose then returns to that bent "
+    "shape. File ▸ Revert to Original goes back to the drawing as in its file, in one undoable "
+    "step, with every handle (those added since too) at its place on the original art.")
+
+RING_TOOLTIP = (f"Round knob: rotate · square knob: scale\n"
+                f"On a handle: {ROTATE} rotates, {SCALE} scales")
+
+
+def gestures_html() -> str:
+    """Help ▸ Gestures as an HTML table (no wrapping inside the gesture column)."""
+    rows = []
+    for section, items in GESTURES:
+        rows.append(f"<tr><td colspan='2'><h3>{section}</h3></td></tr>")
+        rows += [f"<tr><td style='white-space:nowrap; padding-right:16px'><b>{g}</b></td>"
+                 f"<td>{w}</td></tr>" for g, w in items]
+    return ("<table cellspacing='2'>" + "".join(rows) + "</table>"
+            f"<h3>Rest and pose</h3><p>{REST_AND_POSE}</p>")
+
+
+def gestures_text() -> str:
+    """The same table as plain text (the canvas docstring, terminals)."""
+    out = []
+    for section, items in GESTURES:
+        out.append(section + ":")
+        out += [f"  {g:<32} {w}" for g, w in items]
+    return "\n".join(out)
