@@ -621,8 +621,12 @@ class EditorDocument(QObject):
         X = d.solve(self.transforms)
         self.last_solve_ms = (time.perf_counter() - t0) * 1e3
         self._flexible_T = None
-        self.points = np.asarray(X, dtype=np.float64)
-        self.offsets = np.asarray(d.offsets, dtype=np.int64)
+        if self.is_identity() and d.n_curves == len(self.source.rest_points()):
+            X, o = self.source.rest_points(), self.source.spline_offsets()   # the rest, exactly
+        else:
+            o = d.offsets
+        self.points = np.array(X, dtype=np.float64)
+        self.offsets = np.asarray(o, dtype=np.int64)
         self.pointsChanged.emit()
         return True
 
