@@ -1,0 +1,208 @@
+"""Solving and background work of :class:`splineskin.app.document.EditorDocument`.
+
+:class:`SolveMixin` holds the document's solves (regular on the UI thread on every drag step; the
+flexible one live during a drag when ``settings.flexible_live`` allows, else in the worker after
+release) and its background jobs (precompute, flexible, adaptive refinement: requests built in
+``app/jobs.py``, results applied here only when they still match the current state, "latest
+request wins"). A mixin, not a helper object, because it reads and writes the document's state
+directly, exactly as it did inside the document (split out to keep the document under ~600
+lines); it has no state of its own and relies on the document's attributes (``deformer``,
+``deformer_key``, ``transforms``, ``points``, ``settings``, ``worker``, ``_job``, ``_cache``,
+``_flexible_ms``, ``_flexible_T``) and signals.
+
+Thread: UI thread only (the jobs' functions run on the worker).
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from splineskin.app import jobs
+from splineskin.app.rest import cage_order
+from splineskin.app.values import FRAME_MS
+from splineskin.app.workers import Request
+from splineskin.core.errors import SolverError
+
+
+class SolveMixin:
+    """Solves and background jobs of the editor's document (module docstring)."""
+
+    # ------------------------------------------------------------------ solving
+    def live_flexible(self) -> bool:
+        """True when a drag step should run the flexible solve itself (module docstring)."""
+        s = self.settings
+        if not s.flexible or s.adaptive or s.flexible_live == "release" or not self.operator_ready:
+            return False
+        if s.flexible_live == "live" or not self._flexible_ms:
+            return True
+        return min(self._flexible_ms) <= FRAME_MS
+
+    def solve_flexible_now(self) -> bool:
+        """Flexible solve for the current transforms on this thread (timed); False on failure."""
+        d = self.deformer
+        t0 = time.perf_counter()
+        try:
+            X = d.solve(self.transforms, mode="flexible")
+        except SolverError:
+            return False
+        ms = (time.perf_counter() - t0) * 1e3
+        self._flexible_ms.append(ms)
+        self.last_solve_ms = ms
+        self.points = np.asarray(X, dtype=np.float64)
+        self.offsets = np.asarray(d.offsets, dtype=np.int64)
+        self._flexible_T = self.transforms.copy()
+        self.pointsChanged.emit()
+        return True
+
+    @property
+    def flexible_ms(self) -> float:
+        """The fastest of the last few flexible solves (ms; NaN before the first)."""
+        return min(self._flexible_ms) if self._flexible_ms else float("nan")
+
+    def _usable_deformer(self):
+        """The operator to solve with now: the current one, or a stale one for the same drawing
+        and handle count (keeps the art following the drag while a new one is built)."""
+        d = self.deformer
+        if d is None or self.deformer_key is None or self.deformer_key[0] != self._serial:
+            return None
+        if d.handles.shape[0] != self.handle_count:
+            return None
+        return d
+
+    def solve_regular(self) -> bool:
+        """Regular solve for the current transforms; updates points. False if no operator."""
+        d = self._usable_deformer()
+        if d is None:
+            return False
+        t0 = time.perf_counter()
+        X = d.solve(self.transforms)
+        self.last_solve_ms = (time.perf_counter() - t0) * 1e3
+        self._flexible_T = None
+        if self.is_identity() and d.n_curves == len(self.source.rest_points()):
+            X, o = self.source.rest_points(), self.source.spline_offsets()   # the rest, exactly
+        else:
+            o = d.offsets
+        self.points = np.array(X, dtype=np.float64)
+        self.offsets = np.asarray(o, dtype=np.int64)
+        self.pointsChanged.emit()
+        return True
+
+    def drag_finished(self) -> None:
+        """After a drag (or a finished edit): flexible solve and/or adaptive refinement."""
+        if not self.operator_ready:
+            return
+        s = self.settings
+        if s.adaptive and not self.is_identity():
+            self._submit_refine()
+        elif s.flexible and not self.is_identity():
+            if self._flexible_T is not None and np.array_equal(self._flexible_T, self.transforms):
+                return   # the live flexible solve already shows these transforms
+            self._submit_flexible()
+
+    def _cancel_refinements(self) -> None:
+        if self._job is not None and self._job.kind in ("flexible", "refine"):
+            self.worker.cancel()
+            self._job = None
+            self.busyChanged.emit(False, "")
+
+    # ------------------------------------------------------------------ background jobs
+    def request_precompute(self) -> None:
+        """Build the operator for the current rest state in the worker (latest wins)."""
+        if self.source is None or self.handle_count == 0:
+            return
+        if self.settings.weights == "harmonic":
+            perm, problem = cage_order(self.handles)
+            if problem or perm is not None:   # (a permutation here: restored out of order)
+                self._set_note(problem or "harmonic weights: the cage crosses itself")
+                self.deformer, self.deformer_key = None, None
+                self.deformerChanged.emit()
+                return
+        self._set_note("")
+        key = self.rest_key()
+        if key in self._cache:
+            self._cache.move_to_end(key)
+            self._adopt(self._cache[key], key)
+            return
+        self._submit(jobs.precompute_request(self.source, self.handles, self.settings,
+                                             dict(self.overrides), key))
+
+    def _submit_flexible(self) -> None:
+        self._submit(jobs.flexible_request(self.deformer, self.transforms, self.deformer_key))
+
+    def _submit_refine(self) -> None:
+        self._submit(jobs.refine_request(self.deformer, self.transforms, self.deformer_key,
+                                         self.settings))
+
+    def _submit(self, req: Request) -> None:
+        self._job = req
+        self.busyChanged.emit(True, req.label)
+        self.worker.submit(req)
+
+    def _adopt(self, deformer, key) -> None:
+        if deformer is not self.deformer:
+            self._flexible_ms.clear()
+        self.deformer, self.deformer_key = deformer, key
+        self.deformerChanged.emit()
+        if not self.solve_regular():
+            self._reset_points()
+            self.pointsChanged.emit()
+        self.operatorReady.emit()
+        self.drag_finished()
+
+    def _on_job_finished(self, req: Request, result) -> None:
+        if req.id != self.worker.latest_id:
+            return  # stale
+        self._job = None
+        self.busyChanged.emit(False, "")
+        if req.kind == "precompute":
+            if req.context != self.rest_key():
+                return
+            self.last_precompute_s = req.seconds
+            self._cache[req.context] = result
+            while len(self._cache) > self.CACHE_SIZE:
+                self._cache.popitem(last=False)
+            self._adopt(result, req.context)
+        elif req.kind == "flexible":
+            key, T = req.context
+            self._flexible_ms.append(req.seconds * 1e3)
+            if key == self.deformer_key and np.array_equal(T, self.transforms):
+                self.points = result
+                self._flexible_T = T
+                self.pointsChanged.emit()
+        elif req.kind == "refine":
+            key, T = req.context
+            if key == self.deformer_key and np.array_equal(T, self.transforms):
+                self.deformer = result.deformer
+                self.points = np.asarray(result.points, dtype=np.float64)
+                self.offsets = np.asarray(result.deformer.offsets, dtype=np.int64)
+                self.deformerChanged.emit()
+                self.pointsChanged.emit()
+                if result.curves_after != result.curves_before:
+                    self.message.emit("info", f"adaptive refinement: {result.curves_before} → "
+                                              f"{result.curves_after} curves")
+
+    def _on_job_failed(self, req: Request, text: str) -> None:
+        if req.id != self.worker.latest_id:
+            return
+        self._job = None
+        self.busyChanged.emit(False, "")
+        if req.kind == "precompute":
+            self._set_note(f"weights not computed: {text.splitlines()[0] if text else ''}")
+        self.message.emit("error", f"{req.label} failed: {text}")
+
+    def _on_job_cancelled(self, req: Request) -> None:
+        # A superseded job says nothing: its successor owns the progress bar.
+        if req is self._job:
+            self._job = None
+            self.busyChanged.emit(False, "")
+
+    def cancel_work(self) -> None:
+        """User pressed Cancel: stop the running job (the operator stays as it was)."""
+        self.worker.cancel()
+        self._job = None
+        self.busyChanged.emit(False, "")
+        self.message.emit("info", "background computation cancelled")
+
+    def shutdown(self) -> None:
+        self.worker.shutdown()
