@@ -399,7 +399,7 @@ class MainWindow(QMainWindow):
             lay = QVBoxLayout(dlg)
             lay.addWidget(text)
             lay.addWidget(buttons)
-            dlg.resize(700, 640)
+            dlg.resize(720, 780)
             self.help_dialog = dlg
         self.help_dialog.show()
         self.help_dialog.raise_()

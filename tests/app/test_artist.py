@@ -409,3 +409,34 @@ def test_auto_runs_live_only_while_it_fits_a_frame(make_window, mouse_for):
     assert not doc.live_flexible()
     doc._flexible_ms.append(3.0)
     assert doc.live_flexible()
+
+
+def test_octopus_rig_opens_fitted_and_its_saved_rig_reopens_without_asking(make_window,
+                                                                           paper_dir, tmp_path):
+    win = make_window(paper_dir / "octopus" / "bbw" / "alec-octopus-deformation.json")
+    cv = win.canvas
+    V = cv.map_to_view(win.doc.points.reshape(-1, 2))
+    assert V.min() >= 0 and V[:, 0].max() <= cv.viewport().width() \
+        and V[:, 1].max() <= cv.viewport().height(), "the deformed art is not cut off"
+    rig = tmp_path / "octopus.skin.json"
+    assert win._write_rig(rig)
+    pose = win.doc.points.copy()
+
+    def never(*args):
+        raise AssertionError(f"asked for a file: {args}")
+
+    win.ask_path = never
+    assert win.open_path(rig, confirm=False), win.messages
+    np.testing.assert_allclose(win.doc.points, pose, atol=1e-9)
+
+
+def test_a_rig_is_fitted_again_once_its_weights_arrive(make_window, paper_dir, qtbot):
+    win = make_window(None, synchronous=False)
+    with qtbot.waitSignal(win.doc.operatorReady, timeout=120_000):
+        assert win.open_path(paper_dir / "octopus" / "bbw" / "alec-octopus-deformation.json",
+                             confirm=False), win.messages
+    qtbot.waitUntil(lambda: not win._fit_on_ready, timeout=5000)
+    cv = win.canvas
+    shown = cv.map_to_view(win.doc.points.reshape(-1, 2))
+    cv.fit()                                    # what F would show: the same view
+    np.testing.assert_allclose(cv.map_to_view(win.doc.points.reshape(-1, 2)), shown, atol=0.5)
