@@ -14,7 +14,7 @@ from PySide6.QtCore import QSettings, Signal
 from PySide6.QtWidgets import (QCheckBox, QComboBox, QDockWidget, QDoubleSpinBox, QFormLayout,
                                QLabel, QSpinBox, QWidget)
 
-from splineskin.app.values import EditorSettings
+from splineskin.app.values import FLEXIBLE_LIVE, FRAME_MS, EditorSettings
 from splineskin.core.skin2d.operator import MEASURES
 from splineskin.core.weights.fields import WEIGHT_KINDS
 
@@ -81,7 +81,14 @@ class SettingsPanel(QDockWidget):
                                "it never closes)")
         self.solve = QComboBox()
         self.solve.addItem("Regular (C1 at smooth joints)", False)
-        self.solve.addItem("Flexible (exact G1, refines on release)", True)
+        self.solve.addItem("Flexible (exact G1)", True)
+        self.live = QComboBox()
+        for mode, label in zip(FLEXIBLE_LIVE, ("Live when it fits a frame", "Always live",
+                                               "After release")):
+            self.live.addItem(label, mode)
+        self.live.setToolTip("When the flexible solve runs during a drag: live on every mouse "
+                             f"move (auto: while one solve takes ≤ {FRAME_MS:.0f} ms), or once "
+                             "the drag is released")
         self.measure = QComboBox()
         for m, label in zip(MEASURES, ("Curve length (reference)", "Arc length")):
             self.measure.addItem(label, m)
@@ -99,6 +106,7 @@ class SettingsPanel(QDockWidget):
         form.addRow("Expand", self.expand)
         form.addRow("Mesh density", self.budget)
         form.addRow("Refinement", self.solve)
+        form.addRow("Flexible drag", self.live)
         form.addRow("Measure", self.measure)
         form.addRow(QLabel("<b>Adaptive</b>"))
         form.addRow(self.adaptive)
@@ -112,6 +120,7 @@ class SettingsPanel(QDockWidget):
         self.region.currentIndexChanged.connect(self._edited)
         self.expand.editingFinished.connect(self._edited)
         self.solve.currentIndexChanged.connect(self._edited)
+        self.live.currentIndexChanged.connect(self._edited)
         self.measure.currentIndexChanged.connect(self._edited)
         self.adaptive.toggled.connect(self._edited)
         self.max_error.editingFinished.connect(self._edited)
@@ -127,6 +136,8 @@ class SettingsPanel(QDockWidget):
             self.region.setEnabled(s.weights == "bbw")
             self.expand.setEnabled(s.weights == "bbw" and s.region == "shape")
             self.solve.setCurrentIndex(1 if s.flexible else 0)
+            self.live.setCurrentIndex(self.live.findData(s.flexible_live))
+            self.live.setEnabled(s.flexible)
             self.measure.setCurrentIndex(self.measure.findData(s.measure))
             self.adaptive.setChecked(bool(s.adaptive))
             self.max_error.setValue(float(s.max_error))
@@ -143,6 +154,7 @@ class SettingsPanel(QDockWidget):
                        vertex_budget=int(self.budget.value()),
                        region=self.region.currentData(), expand=float(self.expand.value()),
                        flexible=bool(self.solve.currentData()),
+                       flexible_live=self.live.currentData(),
                        measure=self.measure.currentData(),
                        adaptive=self.adaptive.isChecked(),
                        max_error=float(self.max_error.value()),
