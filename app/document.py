@@ -145,7 +145,19 @@ class EditorDocument(SolveMixin, QObject):
 
     @property
     def curve_count(self) -> int:
+        """Curves the solver fits: the art and its companions (clip, mask, clone, text boxes)."""
         return int(self.points.shape[0])
+
+    @property
+    def art_curve_count(self) -> int:
+        """Curves of the art itself (what the status bar reports)."""
+        if self.source is None:
+            return 0
+        roles = self.source.spline_roles()
+        counts = np.diff(self.offsets) if len(self.offsets) == len(roles) + 1 else None
+        if counts is None:
+            return self.curve_count
+        return int(sum(int(c) for c, r in zip(counts, roles) if r == "art"))
 
     def rest_key(self) -> tuple:
         """Identifies what the precompute depends on (drawing, handles, joints, settings)."""

@@ -356,7 +356,7 @@ class MainWindow(QMainWindow):
             state = "" if d.operator_ready or d.handle_count == 0 else " · weights pending"
         # frames per second only while a drag makes frames (idle, the figure means nothing)
         fps = f" · {self.fps():.0f} fps" if self.canvas.dragging and self._frames else ""
-        self.lbl_stats.setText(f"{d.curve_count} curves · {d.handle_count} handles · "
+        self.lbl_stats.setText(f"{d.art_curve_count} curves · {d.handle_count} handles · "
                                f"solve {solve}{fps}{state}")
 
     def _update_title(self) -> None:
