@@ -14,7 +14,7 @@ from splineskin.core.geometry import affine
 from splineskin.core.svg import document as svgdoc
 from splineskin.core.svg import writer as svgwriter
 from tests.conftest import pixel_agreement, render_independent
-from tests.core.test_follow import wrapped
+from tests.core.svg.test_follow import wrapped
 
 ICONS = Path("/usr/share/icons/gartoon/scalable")
 #: every 8th icon with a gradient, in name order: a fixed, varied sample of the theme

@@ -9,10 +9,11 @@ from pathlib import Path
 import pytest
 
 from splineskin.core.cli import info as cli_svg
+from tests.conftest import PAPER_DIR, SAMPLE_DIR
 
 HERE = Path(__file__).resolve().parent
-SHELL = HERE.parents[1] / "sample_svgs" / "shell.svg"
-CLAM = HERE.parents[2] / "shared" / "paper" / "clam-songrun" / "clam-songrun.svg"
+SHELL = SAMPLE_DIR / "shell.svg"
+CLAM = PAPER_DIR / "clam-songrun" / "clam-songrun.svg"
 
 
 def run_direct(argv: list[str]) -> int:

@@ -6,13 +6,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.conftest import PAPER_DIR
+
 from splineskin.core.weights import iglwrap
 from splineskin.core.weights import mesh as region
 from splineskin.core.weights import cage as cagemod
 from splineskin.core.weights import fields as weights
 from splineskin.core.errors import Cancelled, WeightsError
 
-PAPER = Path(__file__).resolve().parents[3] / "shared" / "paper"
+PAPER = PAPER_DIR
 BUDGET = 600          # small meshes keep the file fast; the default budget is benchmarked
 
 # A sample-like layout: an elongated S-ish art outline with handles along it; for harmonic the
