@@ -83,10 +83,12 @@ def _inline_tag_rules(doc: Document, ref: ElementRef, old_style: bytes | None) -
 
 
 def _rewrite_element(doc: Document, ref: ElementRef, d: str,
-                     style: dict[str, str] | None = None, *, drop_id: bool = False
+                     style: dict[str, str] | None = None, *, drop_id: bool = False,
+                     set_attrs: dict[str, str] | None = None
                      ) -> list[tuple[int, int, bytes]]:
     """Edits that rewrite ``ref``'s tags with path data ``d`` and the ``style`` properties set
-    (``drop_id``: for a copy of the element, which must not repeat its id)."""
+    (``drop_id``: for a copy of the element, which must not repeat its id; ``set_attrs``:
+    attributes to set, replacing the element's own)."""
     src = doc.source
     start = ref._start
     if start < 0 or src[start:start + 1] != b"<":
@@ -122,6 +124,8 @@ def _rewrite_element(doc: Document, ref: ElementRef, d: str,
             continue
         if drop_id and attr == b"id":
             continue
+        if set_attrs and attr.decode("utf-8", "replace") in set_attrs:
+            continue
         if attr == b"d":
             pieces.append(m.group(1) + b"d" + m.group(3) + b'"' + d.encode("ascii") + b'"')
             wrote_d = True
@@ -140,6 +144,8 @@ def _rewrite_element(doc: Document, ref: ElementRef, d: str,
         pieces.append(b' style="' + new_style.encode("utf-8").replace(b'"', b"&quot;") + b'"')
     if not wrote_d:
         pieces.append(b' d="' + d.encode("ascii") + b'"')
+    for name, value in (set_attrs or {}).items():
+        pieces.append(f' {name}="{value}"'.encode("utf-8"))
     pieces.append(tag_text[tail_start:])
     edits = [(start, end, b"".join(pieces))]
     self_closing = tag_text.rstrip(b">").rstrip().endswith(b"/")
@@ -239,11 +245,23 @@ class _Writer:
                            f"singular (det={affine.determinant(ref.ctm):g}), so deformed "
                            "points have no local coordinates")
         idx = range(ref.first_spline, ref.first_spline + len(ref.subpaths))
+        rest = [doc.splines[i].points for i in idx]
+        L = follow.local_map(rest, [self.per[i] for i in idx], ref.ctm)
+        if self._frame_follows(ref):
+            # A stroke in a non-uniformly scaled frame: one width cannot follow the map, so the
+            # element's own transform takes L (stroke, paint and filters follow it exactly, as
+            # for an affine map) and the path keeps only the rest of the deformation.
+            own = transform.parse_transform(ref.node.get("transform"))
+            inv = affine.invert(affine.compose(ref.ctm, L))
+            d = pathdata.format_path([(affine.apply(inv, self.per[i]), doc.splines[i].closepath)
+                                     for i in idx])
+            return _rewrite_element(doc, ref, d, self.tag_style.pop(ref._start, {}),
+                                    drop_id=drop_id,
+                                    set_attrs={"transform":
+                                               follow.matrix_text(affine.compose(own, L))})
         inv = affine.invert(ref.ctm)
         d = pathdata.format_path([(affine.apply(inv, self.per[i]), doc.splines[i].closepath)
                                  for i in idx])
-        rest = [doc.splines[i].points for i in idx]
-        L = follow.local_map(rest, [self.per[i] for i in idx], ref.ctm)
         box = bezier.tight_bbox(affine.apply(inv, np.concatenate(rest)))
         paint = self.follower.edit(ref.style, L, box)
         style = {**paint.style, **self.tag_style.pop(ref._start, {})}
@@ -251,6 +269,19 @@ class _Writer:
         if paint.inserts:
             edits.append((ref._start, ref._start, b"".join(paint.inserts)))
         return edits
+
+    def _frame_follows(self, ref: ElementRef) -> bool:
+        """Whether ``ref`` takes its local map in its transform rather than in its paint: a
+        stroked art element in a frame scaled differently along its axes (σ₂ < 0.98 σ₁), with
+        strokes scaling, and no clip path or mask of its own (their copies are written in the
+        element's user space)."""
+        if ref.role != "art" or not self.follower.scale_strokes:
+            return False
+        if ref.style.get("stroke", "none") in ("none", "") or ref.style.get("clip-path") \
+                or ref.style.get("mask"):
+            return False
+        s = np.linalg.svd(np.asarray(ref.ctm)[:, :2], compute_uv=False)
+        return bool(s[1] < 0.98 * s[0])
 
     def art(self, ref: ElementRef) -> None:
         self.rewritten.add(ref._start)

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from splineskin.core.errors import SplineSkinError
@@ -20,17 +19,6 @@ ICONS = Path("/usr/share/icons/gartoon/scalable")
 #: every 8th icon with a gradient, in name order: a fixed, varied sample of the theme
 SAMPLE = sorted(p for p in ICONS.rglob("*.svg") if b"Gradient" in p.read_bytes())[::8] \
     if ICONS.is_dir() else []
-
-
-def _anisotropic_strokes(doc) -> bool:
-    """Whether a stroked element sits in a non-uniformly scaled frame: one stroke width then
-    cannot follow a map exactly (the wrapped reference stretches the stroke itself)."""
-    for ref in doc.elements:
-        if ref.style.get("stroke", "none") not in ("none", ""):
-            s = np.linalg.svd(ref.ctm[:, :2], compute_uv=False)
-            if s[1] < 0.98 * s[0]:
-                return True
-    return False
 
 
 @pytest.mark.skipif(not SAMPLE, reason=f"the gartoon icon theme is not installed ({ICONS})")
@@ -48,7 +36,6 @@ def test_real_icon_follows_a_similarity(path):
                         affine.compose(T, doc.viewbox_transform))
     got = render_independent(svgwriter.save(doc, affine.apply(Td, doc.rest_points())), 128)
     want = render_independent(wrapped(doc.source, Td), 128)
-    goal = 0.975 if _anisotropic_strokes(doc) else 0.995
     agree = pixel_agreement(got, want)
-    assert agree >= goal, (f"{path.name}: {agree:.4f} (untouched: "
+    assert agree >= 0.995, (f"{path.name}: {agree:.4f} (untouched: "
                            f"{pixel_agreement(before, want):.4f})")
