@@ -17,9 +17,9 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from PySide6.QtCore import QByteArray, QPointF, QRectF, Qt, QTimer, Signal
-from PySide6.QtGui import QBrush, QColor, QPainter, QPen, QTransform
-from PySide6.QtWidgets import (QGraphicsItem, QGraphicsPixmapItem, QGraphicsRectItem,
+from PySide6.QtCore import QByteArray, QPointF, QRectF, Qt, Signal
+from PySide6.QtGui import QBrush, QColor, QPainter, QTransform
+from PySide6.QtWidgets import (QGraphicsItem, QGraphicsRectItem,
                                QGraphicsScene, QGraphicsView)
 from PySide6.QtSvg import QSvgRenderer
 from PySide6.QtSvgWidgets import QGraphicsSvgItem
@@ -27,27 +27,20 @@ from PySide6.QtSvgWidgets import QGraphicsSvgItem
 from splineskin.app.document import EditorDocument
 from splineskin.app.help import RING_TOOLTIP
 from splineskin.app.values import decompose
+from splineskin.app.exact import ExactViewMixin
 from splineskin.app.gestures import NEAR_PX, ROTATE_RAD_PER_PX, SCALE_LOG_PER_PX, GestureMixin
 from splineskin.app.items import (HANDLE_RADIUS, KNOB_RADIUS, ControlPolygonItem, CurveErrorItem,
                        HandleItem, JointBadgesItem, MeshFieldItem, PathBuilder, RingItem,
                        cosmetic_pen, make_art_item, polyline_path, static_backdrop_svg)
 from splineskin.app.paint import make_paint, qtransform
-from splineskin.app.render import render_pixmap
 from splineskin.core.svg.paint import GradientResolver, resolve_paint
 from splineskin.core.errors import SplineSkinError
-from splineskin.core.geometry import affine
-from splineskin.core.svg import writer as svgwriter
 
 OVERLAYS = ("control", "lbs", "weights", "mesh", "errors")
 TOOLS = ("handle", "select", "joint")
 ZOOM_STEP = 1.25
 # NEAR_PX, ROTATE_RAD_PER_PX, SCALE_LOG_PER_PX now live in app/gestures.py; re-exported here.
 __all__ = ["OVERLAYS", "NEAR_PX", "ROTATE_RAD_PER_PX", "SCALE_LOG_PER_PX", "Canvas"]
-
-
-#: Milliseconds without a change of the deformed points after which the window shows the
-#: exact export (DESIGN.md: "within 100 ms of the last move").
-SETTLE_MS = 80
 
 
 class _Root(QGraphicsItem):
@@ -64,7 +57,7 @@ class _Root(QGraphicsItem):
         pass
 
 
-class Canvas(GestureMixin, QGraphicsView):
+class Canvas(GestureMixin, ExactViewMixin, QGraphicsView):
     """The drawing view. Signals: selectionChanged(int or -1), toolChanged(str),
     framePainted(float seconds since the previous frame), jointMenuShown(QMenu)."""
 
@@ -89,15 +82,7 @@ class Canvas(GestureMixin, QGraphicsView):
         self._backdrop, self._backdrop_renderer = None, None
         self._handles: list[HandleItem] = []
         self._last_frame = None
-        # Window = export: while points change the art is drawn fast (one path item per
-        # element); SETTLE_MS after the last change the exact export, rendered by QtSvg,
-        # replaces it (clips, masks, patterns, filters, opacity, paint order, text as exported).
-        self._exact, self._exact_data = None, None
-        self.export_options = {"scale_strokes": True, "expand_clones": True}
-        self._settle = QTimer(self)
-        self._settle.setSingleShot(True)
-        self._settle.setInterval(SETTLE_MS)
-        self._settle.timeout.connect(self.show_exact)
+        self._init_exact_view()
 
         scene = QGraphicsScene(self)
         scene.setItemIndexMethod(QGraphicsScene.NoIndex)  # items move on every drag step
@@ -233,83 +218,6 @@ class Canvas(GestureMixin, QGraphicsView):
         self.scene().addItem(item)
         self._backdrop, self._backdrop_renderer = item, renderer
 
-    def _show_fast(self) -> None:
-        """Points are changing: the fast path items replace the exact render."""
-        if self._exact is not None and self._exact.isVisible():
-            self._exact.setVisible(False)
-            for item in self._art:
-                item.setVisible(True)
-            if self._backdrop is not None:
-                self._backdrop.setVisible(True)
-
-    def show_exact(self) -> bool:
-        """Draw the visible page exactly as the export renders: ``writer.save``'s bytes drawn
-        by resvg (a standards renderer; QtSvg drops attributes inherited through gradient
-        ``href`` chains, which Inkscape writes for every gradient) for the part of the page in
-        view, at screen resolution. False (the fast view stays) when the export cannot be
-        written or rendered. UI thread, once per settle or view change: tens of ms."""
-        src = self.doc.source
-        if src is None or not self._art:
-            return False
-        page = self.page.sceneBoundingRect()
-        vis = self.mapToScene(self.viewport().rect()).boundingRect().intersected(page)
-        zoom = abs(self.transform().m11())
-        dpr = max(1.0, self.devicePixelRatioF())
-        w, h = int(round(vis.width() * zoom * dpr)), int(round(vis.height() * zoom * dpr))
-        if vis.isEmpty() or w < 1 or h < 1:
-            return False
-        try:
-            if self._exact_data is None:
-                self._exact_data = svgwriter.save(src, self.doc.per_spline(),
-                                                  **self.export_options)
-            inv = affine.invert(src.viewbox_transform)
-            (ux0, uy0), (ux1, uy1) = affine.apply(inv, [[vis.left(), vis.top()],
-                                                        [vis.right(), vis.bottom()]])
-            data = svgwriter.with_viewport(self._exact_data, (ux0, uy0, ux1 - ux0, uy1 - uy0),
-                                           w, h)
-        except SplineSkinError:
-            return False
-        pixmap = render_pixmap(data, w, h)
-        if pixmap is None:
-            return False
-        pixmap.setDevicePixelRatio(dpr)
-        if self._exact is None:
-            self._exact = QGraphicsPixmapItem()
-            self._exact.setTransformationMode(Qt.SmoothTransformation)
-            self._exact.setZValue(-4)  # above the page and backdrop, below handles/overlays
-            self.scene().addItem(self._exact)
-        self._exact.setPixmap(pixmap)
-        self._exact.setPos(vis.topLeft())
-        self._exact.setTransform(QTransform.fromScale(vis.width() * dpr / w,
-                                                      vis.height() * dpr / h))
-        self._exact.setVisible(True)
-        for item in self._art:
-            item.setVisible(False)
-        if self._backdrop is not None:
-            self._backdrop.setVisible(False)
-        self.exactShown.emit()
-        return True
-
-    def set_export_options(self, **options) -> None:
-        """Paint options of the export (``scale_strokes``, ``expand_clones``): the exact view
-        is redrawn with them."""
-        self.export_options.update(options)
-        self._exact_data = None
-        self._settle.start()
-
-    def _view_changed(self) -> None:
-        """Zoom, pan or resize: the exact render is redone for the new view once it settles."""
-        if self._exact is not None and self._exact.isVisible():
-            self._settle.start()
-
-    def scrollContentsBy(self, dx: int, dy: int) -> None:
-        super().scrollContentsBy(dx, dy)
-        self._view_changed()
-
-    def resizeEvent(self, event) -> None:
-        super().resizeEvent(event)
-        self._view_changed()
-
     def _ensure_builder(self) -> PathBuilder:
         doc = self.doc
         b = self._builder
@@ -328,9 +236,7 @@ class Canvas(GestureMixin, QGraphicsView):
         paths = self._ensure_builder().build(self.doc.points)
         for item, path in zip(self._art, paths):
             item.setPath(path)
-        self._exact_data = None
-        self._show_fast()
-        self._settle.start()
+        self._points_changed_exact()
         if self._drag is None:
             self.refresh_overlays()
         else:

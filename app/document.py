@@ -401,14 +401,7 @@ class EditorDocument(SolveMixin, QObject):
         self.path = Path(path)
         self.original, self._bakes = new, ()
         self.handles, self.origins = positions, positions.copy()
-        self.transforms = np.repeat(IDENTITY[None], self.handle_count, axis=0)
-        self.overrides = crig.joint_map(joints)
-        self.deformer, self.deformer_key = None, None
-        self._reset_points()
-        self.sourceChanged.emit()
-        self.jointsChanged.emit()
-        self.pointsChanged.emit()
-        self._structure_changed()
+        self._rest_pose(crig.joint_map(joints))
 
     def add_handle(self, position) -> int:
         """Add a handle at ``position`` (2,) user coordinates; returns its index."""
@@ -462,15 +455,19 @@ class EditorDocument(SolveMixin, QObject):
         self._new_source(self.original, baked=False)
         self._bakes = ()
         self.handles = self.origins.copy()
+        self._rest_pose(dict(overrides))
+        return True
+
+    def _rest_pose(self, overrides: dict) -> None:
+        """Handles at identity on a new rest drawing with joint ``overrides``; tell everyone."""
         self.transforms = np.repeat(IDENTITY[None], self.handle_count, axis=0)
-        self.overrides = dict(overrides)
+        self.overrides = overrides
         self.deformer, self.deformer_key = None, None
         self._reset_points()
         self.sourceChanged.emit()
         self.jointsChanged.emit()
         self.pointsChanged.emit()
         self._structure_changed()
-        return True
 
     def move_handle_rest(self, index: int, position) -> None:
         """Move handle ``index``'s rest position (the art does not move; weights change)."""

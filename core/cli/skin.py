@@ -17,7 +17,6 @@ from splineskin.core.errors import RigError, SvgError
 from splineskin.core.fileio import refuse_overwrite
 from splineskin.core.rig import MEASURES, SOLVE_MODES, check_source, load_drawing
 from splineskin.core.skin2d import adaptive
-from splineskin.core.svg import document as svgdoc
 from splineskin.core.svg import writer as svgwriter
 from splineskin.core.weights.fields import REGIONS, WEIGHT_KINDS
 
