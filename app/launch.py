@@ -13,7 +13,8 @@ import argparse
 import sys
 
 from splineskin.app.main import parse_size, run_editor  # no Qt at import: Qt loads in run_editor
-from splineskin.core.cli.main import SUBCOMMANDS, build_parser, main as headless_main, run_reporting
+from splineskin.core.cli.main import (SUBCOMMANDS, Parser, build_parser, main as headless_main,
+                                      run_reporting)
 
 
 def _size(text: str) -> str:
@@ -26,7 +27,7 @@ def _size(text: str) -> str:
 
 
 def _editor_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="splineskin",
         description="Open the SplineSkin editor. Headless subcommands: " + ", ".join(SUBCOMMANDS)
         + " (see `splineskin COMMAND --help`).",

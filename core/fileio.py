@@ -7,7 +7,9 @@
 from __future__ import annotations
 
 import os
+import re
 import tempfile
+import time
 from pathlib import Path
 
 from splineskin.core.errors import SplineSkinError
@@ -41,6 +43,59 @@ def refuse_overwrite(output, source, *, error: type[SplineSkinError] = SplineSki
         raise error(f"refusing to overwrite the {what} {str(source)!r}; {hint}")
 
 
+#: A temporary file of :func:`write_atomic`'s naming older than this (seconds) was left by a
+#: killed write; the next write to the same target removes it.
+STALE_TEMP_SECONDS = 600
+
+
+def _temp_pattern(name: str) -> "re.Pattern":
+    return re.compile(r"\." + re.escape(name) + r"\.[A-Za-z0-9_]{8}\.tmp\Z")
+
+
+def remove_stale_temps(path) -> list[Path]:
+    """Remove the temporary files a killed :func:`write_atomic` of ``path`` left behind
+    (our naming ``.NAME.XXXXXXXX.tmp``, older than :data:`STALE_TEMP_SECONDS`); the removed
+    paths."""
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    pattern, now, gone = _temp_pattern(path.name), time.time(), []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return gone
+    for entry in entries:
+        if not pattern.match(entry.name):
+            continue
+        try:
+            if entry.is_file(follow_symlinks=False) and \
+                    now - entry.stat(follow_symlinks=False).st_mtime > STALE_TEMP_SECONDS:
+                os.unlink(entry.path)
+                gone.append(Path(entry.path))
+        except OSError:
+            pass  # another process removed or replaced it: not ours to worry about
+    return gone
+
+
+def check_writable(path, error: type[Exception] = SplineSkinError) -> None:
+    """Raise ``error`` when ``path`` is a folder or an existing file without write permission
+    (checked on the mode bits, so that root does not replace a read-only file silently)."""
+    p = Path(path)
+    if p.is_dir():
+        raise error(f"{str(p)!r} is a folder; give a file name to write")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise error(f"cannot write {str(p)!r}: the folder {str(parent)!r} does not exist")
+    try:
+        mode = p.stat().st_mode
+    except FileNotFoundError:
+        return
+    except OSError as err:
+        raise error(f"cannot write {str(p)!r}: {err.strerror or err}") from None
+    if not mode & 0o222:
+        raise error(f"refusing to replace the read-only file {str(p)!r}; make it writable "
+                    "or choose another output path")
+
+
 def write_atomic(path, data: bytes) -> None:
     """Write ``data`` to ``path`` atomically.
 
@@ -61,6 +116,8 @@ def write_atomic(path, data: bytes) -> None:
         raise TypeError(f"data must be bytes, got {type(data).__name__}")
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
+    check_writable(path, PermissionError)
+    remove_stale_temps(path)
     try:
         mode = os.stat(path).st_mode & 0o7777
     except FileNotFoundError:

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field as dc_field
 
 import numpy as np
 
+from splineskin.core import limits
 from splineskin.core.errors import RigError, SolverError
 from splineskin.core.progress import IsCancelled, Progress, subrange
 from splineskin.core.rig import Rig, apply_joint_overrides, native_rig
@@ -109,6 +110,8 @@ def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 30
     t0 = time.perf_counter()
     rest, offsets, closed = _rest_of(doc_or_rest)
     handles = np.asarray(handles, dtype=np.float64).reshape(-1, 2)
+    limits.check_drawing(rest, len(handles))         # before any heavy work
+    limits.check_vertex_budget(vertex_budget, "vertex budget")
     field = compute_weights(weights, handles, rest.reshape(-1, 2), vertex_budget=vertex_budget,
                             progress=subrange(progress, 0.0, 0.5), cancelled=cancelled)
     t_weights = time.perf_counter() - t0

@@ -37,7 +37,7 @@ from typing import Dict, Tuple
 
 import numpy as np
 
-from splineskin.core import fileio
+from splineskin.core import fileio, jsonio, limits
 from splineskin.core.errors import RigError, SplineSkinWarning, SvgError
 from splineskin.core.geometry import affine
 from splineskin.core.skin2d import baselines
@@ -101,10 +101,12 @@ class Rig:
 def _number(v, what: str) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise RigError(f"{what} must be a number, got {v!r}")
+    if isinstance(v, int) and abs(v) > limits.MAX_RIG_NUMBER:
+        raise RigError(f"{what} is beyond ±{limits.MAX_RIG_NUMBER:g}")
     x = float(v)
     if not math.isfinite(x):
         raise RigError(f"{what} must be finite, got {v!r}")
-    return x
+    return limits.rig_number(x, what)
 
 
 def _vector(v, n: int, what: str) -> np.ndarray:
@@ -138,6 +140,8 @@ def _items(raw, where: str, kind: type = dict, noun: str = "an object"):
 
 
 def _parse_handles(raw, where="handles") -> list[Handle]:
+    if isinstance(raw, list) and len(raw) > limits.MAX_HANDLES:
+        raise RigError(f"'{where}' has {len(raw)} handles; the limit is {limits.MAX_HANDLES}")
     out = []
     for i, h in _items(raw, where, noun="an object with 'position' and 'transform'"):
         if "position" not in h:
@@ -167,27 +171,16 @@ def _parse_joints(raw) -> JointMap:
 
 
 def _read_text(path_or_text) -> tuple[str, str | None]:
-    """(text, path-or-None); accepts a path, a JSON string or bytes."""
+    """(text, path-or-None); accepts a path, a JSON string or bytes (:mod:`.jsonio` decodes)."""
     if isinstance(path_or_text, bytes):
-        return path_or_text.decode("utf-8", errors="replace"), None
+        return jsonio.decode(path_or_text, "rig", RigError), None
     if isinstance(path_or_text, str) and path_or_text.lstrip().startswith("{"):
         return path_or_text, None
-    p = Path(path_or_text)
-    try:
-        if p.stat().st_size > MAX_RIG_BYTES:
-            raise RigError(f"{p}: rig files are limited to {MAX_RIG_BYTES // 2**20} MB")
-        return p.read_text(encoding="utf-8"), str(p)
-    except FileNotFoundError:
-        raise RigError(f"{p}: no such rig file") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise RigError(f"{p}: cannot read the rig ({err})") from None
+    return jsonio.read_text(path_or_text, MAX_RIG_BYTES, RigError), str(path_or_text)
 
 
 def _parse_json(text: str, where: str):
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise RigError(f"{where}: not JSON ({err.msg} at line {err.lineno} column {err.colno})") from None
+    data = jsonio.loads(text, where, RigError)
     if not isinstance(data, dict):
         raise RigError(f"{where}: a rig must be a JSON object")
     return data
@@ -217,7 +210,7 @@ def _rig_from_dict(data: dict, where: str) -> Rig:
     """Validate our format's parsed JSON ``data``."""
     if data.get("format") != FORMAT:
         raise RigError(f"{where}: 'format' must be {FORMAT!r}, got {data.get('format')!r}")
-    if data.get("version") != VERSION:
+    if data.get("version") != VERSION or isinstance(data.get("version"), bool):
         raise RigError(f"{where}: unsupported rig version {data.get('version')!r} (this build reads {VERSION})")
     if "handles" not in data:
         raise RigError(f"{where}: 'handles' is required")
@@ -231,9 +224,7 @@ def _rig_from_dict(data: dict, where: str) -> Rig:
         if weights["kind"] not in WEIGHT_KINDS:
             raise RigError(f"weights.kind must be one of {', '.join(WEIGHT_KINDS)}, got {weights['kind']!r}")
         if "vertex_budget" in weights:
-            vb = weights["vertex_budget"]
-            if isinstance(vb, bool) or not isinstance(vb, int) or vb < 50:
-                raise RigError(f"weights.vertex_budget must be an integer ≥ 50, got {vb!r}")
+            limits.check_vertex_budget(weights["vertex_budget"], "weights.vertex_budget")
         solve = _choice(data.get("solve", "regular"), SOLVE_MODES, "'solve'")
         measure = _choice(data.get("measure", "length"), MEASURES, "'measure'")
         joints = _parse_joints(data.get("joints", []))

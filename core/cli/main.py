@@ -17,9 +17,19 @@ from splineskin.core.errors import SplineSkinError
 SUBCOMMANDS = ("info", "deform", "bench", "deform3d", "bench3d")
 
 
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose own errors are one line ``splineskin: error: ...`` and exit
+    code 2, like every other bad input (no usage block; ``--help`` still prints it)."""
+
+    def error(self, message: str):
+        sub = self.prog.split(" ", 1)[1] + ": " if " " in self.prog else ""
+        print(f"splineskin: error: {sub}{message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every headless subcommand (each concept registers its own)."""
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="splineskin",
         description="Deform SVG art by skinning cubic Bezier splines (Liu, Jacobson, Gingold "
         "2014). Without a subcommand, `splineskin [FILE]` opens the editor.",
@@ -57,6 +67,10 @@ def run_reporting(fn, *args, capture_warnings: bool = True) -> int:
         return int(rc or 0)
     except SplineSkinError as err:
         print(f"splineskin: error: {err}", file=sys.stderr)
+        return 2
+    except OSError as err:   # a file the command was told to read or write
+        name = f"{err.filename}: " if err.filename else ""
+        print(f"splineskin: error: {name}{err.strerror or err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("splineskin: interrupted", file=sys.stderr)

@@ -10,12 +10,13 @@ import json
 import os
 import time
 
-from splineskin.core import pipeline
+from splineskin.core import limits, pipeline
 from splineskin.core.benchmark import format_table, run_bench
 from splineskin.core.errors import RigError, SvgError
-from splineskin.core.fileio import refuse_overwrite
+from splineskin.core.fileio import check_writable, refuse_overwrite
 from splineskin.core.rig import MEASURES, SOLVE_MODES, check_source, load_drawing
 from splineskin.core.skin2d import adaptive
+from splineskin.core.skin2d.integrals import drawing_scale
 from splineskin.core.svg import document as svgdoc
 from splineskin.core.svg import writer as svgwriter
 from splineskin.core.weights.fields import WEIGHT_KINDS
@@ -53,7 +54,7 @@ def register(sub) -> None:
     b.set_defaults(func=cmd_bench)
 
 
-def _check_args(args, n_curves: int, rig) -> tuple[float | None, int | None]:
+def _check_args(args, doc, rig) -> tuple[float | None, int | None]:
     """The adaptive tolerance and curve budget of ``deform`` (flags, else the rig's), checked
     before any precompute: SolverError / RigError name the flag."""
     max_error, max_curves = args.max_error, args.max_curves
@@ -63,21 +64,27 @@ def _check_args(args, n_curves: int, rig) -> tuple[float | None, int | None]:
     if max_curves is not None and max_error is None:
         raise RigError("--max-curves needs --max-error (the tolerance adaptive refinement aims at)")
     if max_error is not None:
-        adaptive.check_budget(max_error, max_curves, n_curves, names=("--max-error", "--max-curves"))
+        names = ("--max-error", "--max-curves") if args.max_error is not None else \
+            ("adaptive.max_error", "adaptive.max_curves")
+        adaptive.check_budget(max_error, max_curves, doc.curve_count(), names=names)
+        limits.check_tolerance(max_error, drawing_scale(doc.rest_points()), names[0])
     return max_error, max_curves
 
 
 def cmd_deform(args) -> int:
     out = os.path.abspath(args.output)
-    if args.input and not args.force:
-        refuse_overwrite(out, args.input, error=SvgError,
-                         hint="pass --force or choose another -o")
+    check_writable(out, SvgError)
+    if not args.force:
+        for source, what in ((args.input, "input file"), (args.rig, "rig")):
+            if source:
+                refuse_overwrite(out, source, error=SvgError, what=what,
+                                 hint="pass --force or choose another -o")
     doc, rig = load_drawing(args.input, args.rig)
     if rig is None:
         svgwriter.export(doc, doc.rest_points(), out, allow_overwrite_input=args.force)
         print(f"wrote {args.output} (identity round trip, {len(doc.rest_points())} curves)")
         return 0
-    max_error, max_curves = _check_args(args, doc.curve_count(), rig)
+    max_error, max_curves = _check_args(args, doc, rig)
     check_source(doc, rig)
     if args.weights:
         rig.weights = {**rig.weights, "kind": args.weights}
@@ -104,12 +111,9 @@ def cmd_deform(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    if args.handles < 1:
-        raise RigError(f"--handles must be at least 1, got {args.handles}")
-    if args.vertex_budget < 50:
-        raise RigError(f"--vertex-budget must be at least 50, got {args.vertex_budget}")
-    if args.steps < 1:
-        raise RigError(f"--steps must be at least 1, got {args.steps}")
+    limits.check_count(args.handles, "--handles", 1, limits.MAX_HANDLES)
+    limits.check_vertex_budget(args.vertex_budget, "--vertex-budget")
+    limits.check_count(args.steps, "--steps", 1, limits.MAX_STEPS)
     if args.gui:
         # The library never imports the editor; the console entry (app/launch.py) runs
         # `bench --gui` itself, so only `python -m splineskin.core bench --gui` arrives here.

@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from splineskin.core import benchmark
+from splineskin.core import benchmark, limits
 from splineskin.core.errors import ObjError
-from splineskin.core.fileio import refuse_overwrite
+from splineskin.core.fileio import check_writable, refuse_overwrite, same_file
 from splineskin.core.surface.obj import load_obj, save_obj
 from splineskin.core.surface.rig import load_rig3d
 from splineskin.core.surface.skinning import WEIGHT_KINDS_3D, precompute
@@ -62,7 +62,11 @@ def run_deform3d(args: argparse.Namespace) -> int:
     levels = _check_levels(args.levels)
     cage_path = Path(args.cage)
     for out in filter(None, (args.output, args.limit_mesh)):
+        check_writable(out, ObjError)
         refuse_overwrite(out, cage_path, error=ObjError, what="input cage")
+        refuse_overwrite(out, args.rig, error=ObjError, what="rig")
+    if args.limit_mesh and same_file(args.limit_mesh, args.output):
+        raise ObjError(f"--limit-mesh and -o name the same file {args.output!r}")
     cage = load_obj(cage_path)
     rig = load_rig3d(args.rig)
     kind = args.weights or rig.weights
@@ -85,6 +89,9 @@ def run_deform3d(args: argparse.Namespace) -> int:
 def run_bench3d(args: argparse.Namespace) -> int:
     """``bench3d``: print the timing table (or one JSON object with ``--json``). Returns 0."""
     levels = _check_levels(args.levels)
+    limits.check_count(args.handles, "--handles", 1, limits.MAX_HANDLES, ObjError)
+    limits.check_count(args.updates, "--updates", 1, limits.MAX_STEPS, ObjError)
+    limits.check_count(args.seed, "--seed", 0, 2**63 - 1, ObjError)
     cage = load_obj(args.cage)
     res = benchmark.bench3d(cage, args.handles, levels=levels, weights=args.weights,
                             updates=args.updates, seed=args.seed)

@@ -16,11 +16,13 @@ target by more than a tolerance:
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field as dc_field, replace
 
 import numpy as np
 
+from splineskin.core import limits
 from splineskin.core.errors import SolverError
 from splineskin.core.geometry import bezier
 from splineskin.core.progress import checkpoint
@@ -141,12 +143,15 @@ def check_budget(max_error, max_curves, n_curves: int, *,
     flags, and calls this before any precompute)."""
     err_name, curves_name = names
     if isinstance(max_error, bool) or not isinstance(max_error, (int, float, np.floating)) \
-            or not max_error > 0:
-        raise SolverError(f"{err_name} must be a positive number, got {max_error!r}")
+            or not 0 < max_error < math.inf:
+        raise SolverError(f"{err_name} must be a positive number (finite), got {max_error!r}")
     if max_curves is None:
-        return 4 * int(n_curves)
+        return max(int(n_curves), min(4 * int(n_curves), limits.MAX_ADAPTIVE_CURVES))
     if isinstance(max_curves, bool) or not isinstance(max_curves, (int, np.integer)):
         raise SolverError(f"{curves_name} must be an integer, got {max_curves!r}")
+    if max_curves > limits.MAX_ADAPTIVE_CURVES:
+        raise SolverError(f"{curves_name} ({max_curves}) is over the limit of "
+                          f"{limits.MAX_ADAPTIVE_CURVES} curves")
     if max_curves < n_curves:
         raise SolverError(f"{curves_name} ({max_curves}) is below the drawing's {n_curves} "
                           "curves (the budget counts all curves after refinement)")

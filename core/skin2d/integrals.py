@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from splineskin.core import limits
 from splineskin.core.geometry import bezier
 from splineskin.core.skin2d import quadrature
 from splineskin.core.errors import SolverError
@@ -58,8 +59,9 @@ def curve_integrals(rest: np.ndarray, field, *, measure: str = "length", diag: f
     diag = drawing_scale(rest) if diag is None else diag
     lengths = np.maximum(bezier.arc_lengths(rest), 1e-6 * diag)
     edge = getattr(field, "mesh_edge_length", None) or diag / 64.0
-    quad = quadrature.build(rest, quadrature.panel_counts(lengths, edge, density=quad_density),
-                            order=quad_order)
+    panels = limits.cap_panels(quadrature.panel_counts(lengths, edge, density=quad_density),
+                               quad_order)
+    quad = quadrature.build(rest, panels, order=quad_order)
     timings["quadrature"] = time.perf_counter() - t0
     t1 = time.perf_counter()
     W = np.ascontiguousarray(field.evaluate(quad.points), dtype=np.float64)

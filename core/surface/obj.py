@@ -10,7 +10,8 @@ Rejected with an ``ObjError`` naming the line (and where useful, the vertex or f
 that do not parse, NaN or infinite coordinates, indices that are 0 or out of range, faces with
 fewer than 3 or repeated vertices, vertices no face uses, non-manifold edges or vertices,
 inconsistent orientation, an empty file. Size limit: :data:`MAX_BYTES` (256 MiB) of text and
-:data:`MAX_VERTICES` (2,000,000) vertices; larger cages are refused before any work.
+:data:`MAX_VERTICES` (2,000,000) vertices and :data:`MAX_FACE_VERTICES` (64) per face; larger
+cages are refused before any work. A file ending in a continuation line is refused.
 
 Write: :func:`save_obj` writes ``v``/``f`` lines with the shortest digits that round-trip
 float64 exactly, atomically (:func:`splineskin.core.fileio.write_atomic`: temporary file in the same folder +
@@ -38,6 +39,9 @@ from splineskin.core.surface.subdiv import PolyMesh, Topology
 MAX_BYTES = 256 * 2 ** 20
 #: Largest number of vertices accepted.
 MAX_VERTICES = 2_000_000
+#: Most vertices of one face: Catmull-Clark turns an n-gon into n quads around one point, and
+#: the region mesh of BBW weights degrades with it (a 2,000-gon took minutes).
+MAX_FACE_VERTICES = 64
 
 _IGNORED = {"vt", "vn", "vp", "g", "o", "s", "usemtl", "mtllib", "l", "p", "cstype", "deg",
             "curv", "curv2", "surf", "parm", "trim", "hole", "end", "bmat", "step", "mg",
@@ -52,6 +56,8 @@ def load_obj(path: str | os.PathLike) -> PolyMesh:
     docstring, including a missing or unreadable file.
     """
     path = Path(path)
+    if path.is_dir():
+        raise ObjError(f"cannot read OBJ cage {str(path)!r}: it is a folder")
     try:
         size = path.stat().st_size
         if size > MAX_BYTES:
@@ -117,12 +123,18 @@ def parse_obj(text: str) -> PolyMesh:
             if len(parts) < 4:
                 raise ObjError(f"line {lineno}: a face needs at least 3 vertices, "
                                f"got {len(parts) - 1}")
+            if len(parts) - 1 > MAX_FACE_VERTICES:
+                raise ObjError(f"line {lineno}: a face with {len(parts) - 1} vertices; faces "
+                               f"are limited to {MAX_FACE_VERTICES}")
             for token in parts[1:]:
                 corners.append(_face_index(token, n, lineno))
             sizes.append(len(parts) - 1)
             face_lines.append(lineno)
         elif tag not in _IGNORED:
             raise ObjError(f"line {lineno}: unknown OBJ statement {tag!r}")
+    if pending.strip():
+        raise ObjError("the file ends in a continuation line (a trailing backslash with no "
+                       "line after it)")
     if n == 0 and not sizes:
         raise ObjError("empty OBJ file: no vertices and no faces")
     if n == 0:

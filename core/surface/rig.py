@@ -22,18 +22,20 @@ Example
 from __future__ import annotations
 
 import json
-import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from splineskin.core import jsonio, limits
 from splineskin.core.errors import RigError
 from splineskin.core.surface.skinning import WEIGHT_KINDS_3D
 
 RIG3D_FORMAT = "splineskin-rig-3d"
 RIG3D_VERSION = 1
+#: Largest 3D rig file accepted, in bytes.
+MAX_RIG3D_BYTES = 20 * 2**20
 
 
 @dataclass(frozen=True)
@@ -53,19 +55,16 @@ def _numbers(value, count: int, what: str) -> list[float]:
     for i, x in enumerate(value):
         if isinstance(x, bool) or not isinstance(x, (int, float)):
             raise RigError(f"{what}[{i}] must be a number, got {json.dumps(x)}")
-        if not math.isfinite(x):
-            raise RigError(f"{what}[{i}] must be finite, got {x}")
+        if not abs(x) <= limits.MAX_RIG_NUMBER:   # NaN, inf and the float-overflowing ints too
+            raise RigError(f"{what}[{i}] must be a finite number within "
+                           f"±{limits.MAX_RIG_NUMBER:g}, got {float(min(abs(x), 1e308)):g}")
         out.append(float(x))
     return out
 
 
 def parse_rig3d(text: str) -> Rig3D:
     """Validate 3D rig JSON ``text`` → :class:`Rig3D`. Raises ``RigError`` naming the bad key."""
-    try:
-        data = json.loads(text, parse_constant=lambda c: float("nan"))
-    except json.JSONDecodeError as err:
-        raise RigError(f"rig is not valid JSON: {err.msg} at line {err.lineno} column "
-                       f"{err.colno}") from None
+    data = jsonio.loads(text, "rig", RigError)
     if not isinstance(data, dict):
         raise RigError(f"rig must be a JSON object, got {type(data).__name__}")
     for key in ("format", "version", "handles"):
@@ -78,6 +77,8 @@ def parse_rig3d(text: str) -> Rig3D:
     handles = data["handles"]
     if not isinstance(handles, list) or not handles:
         raise RigError("rig 'handles' must be a non-empty list")
+    if len(handles) > limits.MAX_HANDLES:
+        raise RigError(f"rig has {len(handles)} handles; the limit is {limits.MAX_HANDLES}")
     positions, transforms = [], []
     for i, h in enumerate(handles):
         if not isinstance(h, dict):
@@ -110,10 +111,7 @@ def parse_rig3d(text: str) -> Rig3D:
 
 def load_rig3d(path: str | os.PathLike) -> Rig3D:
     """Read and validate a 3D rig file. Raises ``RigError``."""
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as err:
-        raise RigError(f"cannot read rig {str(path)!r}: {err}") from err
+    text = jsonio.read_text(path, MAX_RIG3D_BYTES, RigError)
     try:
         return parse_rig3d(text)
     except RigError as err:

@@ -40,6 +40,7 @@ from xml.etree import ElementTree as ET
 
 import numpy as np
 
+from splineskin.core import limits
 from splineskin.core.geometry import affine, bezier
 from splineskin.core.svg import pathdata, shapes
 from splineskin.core.svg import companions, transform
@@ -285,6 +286,9 @@ class _Loader:
 
     def _shape(self, node, local, label, ctm, style, hidden) -> None:
         """Read one shape's sub-paths and record it as an element with its splines."""
+        if not np.isfinite(ctm).all() or np.abs(ctm).max() > limits.MAX_COORDINATE:
+            raise SvgError(f"{self.label}: {label} has non-finite coordinates or coordinates "
+                           f"beyond ±{limits.MAX_COORDINATE:g} after applying its transforms")
         scale = affine.max_scale(ctm)
         # arcs stay within pathdata.ARC_TOLERANCE of the true ellipse in *user* units
         tol = pathdata.ARC_TOLERANCE / scale if scale > 0 else pathdata.ARC_TOLERANCE
@@ -304,6 +308,7 @@ class _Loader:
                                  "nothing)")
             return
         index = len(self.elements)
+        limits.check_elements(index + 1, self.label)
         ref = ElementRef(tag=local, id=node.get("id"), ctm=ctm, node=node, hidden=hidden,
                          label=label, style=style, subpaths=subs,
                          first_spline=len(self.splines), role=self.role, owner=self.owner,
@@ -315,6 +320,7 @@ class _Loader:
             if not np.isfinite(pts).all():
                 raise SvgError(f"{self.label}: {label} has non-finite coordinates after "
                                "applying its transforms")
+            limits.check_coordinates(pts, self.label, label)
             self.splines.append(Spline(pts, sub.closed, index, j, sub.closepath))
         self.elements.append(ref)
 
@@ -421,6 +427,8 @@ def load(path_or_bytes, name: str | None = None) -> Document:
     loader = _Loader(root, label, parser)
     w, h, vb = _viewport(root, label)
     loader.percent = (vb[2], vb[3]) if vb else (w or 100.0, h or 100.0)
+    limits.check_elements(sum(1 for n in root.iter() if isinstance(n.tag, str)
+                              and n.tag.rpartition("}")[2] in SHAPES), label)
     loader.collect_styles()
     loader.walk(root, affine.IDENTITY.copy(), None, False, is_root=True)
     owners = companions.expand(loader, loader.pending)

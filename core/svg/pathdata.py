@@ -145,6 +145,36 @@ def ellipse_arc_cubics(center, rx: float, ry: float, phi: float, theta0: float, 
     return unit @ L.T + np.array([cx, cy])
 
 
+#: Arc radii more than this many times the half chord (or less than its inverse, or with an
+#: ``rx/ry`` ratio beyond it) are outside float arithmetic's reach: see :func:`_extreme_radii`.
+ARC_RATIO_LIMIT = 1e50
+#: A small arc (large-arc flag 0) whose radii exceed this many half chords is drawn as its
+#: chord: it bulges less than 5e-7 of the chord, and the centre-angle arithmetic would lose
+#: more than that to rounding.
+ARC_FLAT_RATIO = 1e6
+
+
+def _extreme_radii(rx: float, ry: float, half_chord: float,
+                   large_arc: bool) -> tuple[float, float] | None:
+    """Radii that keep :func:`arc_to_cubics`' arithmetic finite and accurate, or None to draw
+    the chord.
+
+    Radii beyond :data:`ARC_FLAT_RATIO` half chords on the small arc, or beyond
+    :data:`ARC_RATIO_LIMIT` on either (the large arc would run beyond any coordinate limit),
+    and an extreme ``rx/ry`` ratio (a flat ellipse) draw the chord. Radii far below the chord
+    are scaled up uniformly first, which F.6.6's own scaling then completes as the spec says.
+    """
+    big = ARC_RATIO_LIMIT
+    small, large = min(rx, ry), max(rx, ry)
+    if not math.isfinite(large) or large > big * small or large > big * half_chord \
+            or (not large_arc and small > ARC_FLAT_RATIO * half_chord):
+        return None
+    if small < half_chord / big:
+        scale = half_chord * 1e-10     # still far below the chord: F.6.6 scales up from there
+        rx, ry = rx / small * scale, ry / small * scale
+    return rx, ry
+
+
 def arc_to_cubics(p0, rx: float, ry: float, rotation_deg: float, large_arc: bool, sweep: bool,
                   p1, tolerance: float = ARC_TOLERANCE) -> np.ndarray:
     """SVG ``A`` from ``p0`` to ``p1`` as cubics (n,4,2), endpoints exact.
@@ -165,6 +195,10 @@ def arc_to_cubics(p0, rx: float, ry: float, rotation_deg: float, large_arc: bool
     dx2, dy2 = (p0 - p1) / 2.0
     x1p = cphi * dx2 + sphi * dy2
     y1p = -sphi * dx2 + cphi * dy2
+    radii = _extreme_radii(rx, ry, math.hypot(x1p, y1p), large_arc)
+    if radii is None:
+        return bezier.line_to_cubic(p0, p1)[None]
+    rx, ry = radii
     lam = (x1p / rx) ** 2 + (y1p / ry) ** 2
     if lam > 1.0:
         s = math.sqrt(lam)

@@ -16,6 +16,7 @@ from xml.etree import ElementTree as ET
 from xml.parsers import expat
 
 from splineskin.core.errors import SvgError
+from splineskin.core import limits
 
 SVG_NS = "http://www.w3.org/2000/svg"
 XLINK_NS = "http://www.w3.org/1999/xlink"
@@ -91,6 +92,7 @@ class TreeParser:
         self.chars = 0
         self.limit = 2 * len(data) + (1 << 20)
         self.entities = 0
+        self.depth = 0
         p = expat.ParserCreate(namespace_separator=" ")
         p.SetParamEntityParsing(expat.XML_PARAM_ENTITY_PARSING_NEVER)
         p.StartElementHandler = self._start
@@ -114,12 +116,15 @@ class TreeParser:
             raise SvgError(f"{self.label}: entity expansion makes the document too large")
 
     def _start(self, raw, attrs):
+        self.depth += 1
+        limits.check_depth(self.depth, self.label)
         attrib = {self._name(k): v for k, v in attrs.items()}
         self._grow(sum(len(v) for v in attrs.values()))
         el = self.builder.start(self._name(raw), attrib)
         self.starts[id(el)] = self.parser.CurrentByteIndex
 
     def _end(self, raw):
+        self.depth -= 1
         el = self.builder.end(self._name(raw))
         self.ends[id(el)] = self.parser.CurrentByteIndex
 

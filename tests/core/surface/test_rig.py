@@ -49,9 +49,9 @@ def test_rig_validation(mutate, message):
 
 def test_rig_nan_and_non_json():
     text = json.dumps(rig([[0, 0, 0]])).replace("0.0]", "NaN]", 1)
-    with pytest.raises(RigError, match="must be finite"):
+    with pytest.raises(RigError, match="finite"):
         parse_rig3d(text)
-    with pytest.raises(RigError, match="not valid JSON"):
+    with pytest.raises(RigError, match="not JSON"):
         parse_rig3d("{ nope")
     with pytest.raises(RigError, match="must be a JSON object"):
         parse_rig3d("[1, 2]")
