@@ -315,13 +315,34 @@ class _Builder:
     def __init__(self):
         self.segs: list[tuple[float, ...]] = []
         self.kinds: list[int] = []
+        self.blocks: list[tuple[np.ndarray, np.ndarray]] = []  # (m,8) segments, (m,) kinds
+        self.flushed = 0  # segments already moved from ``segs`` into ``blocks``
         self.begin = 0  # first segment of the open sub-path
         self.spans: list[tuple[int, int, bool, tuple[float, float] | None]] = []
         self.start = (0.0, 0.0)
 
+    def __len__(self) -> int:
+        return self.flushed + len(self.segs)
+
     def drawing(self) -> bool:
         """True when the open sub-path has segments."""
-        return len(self.segs) > self.begin
+        return len(self) > self.begin
+
+    def _flush(self) -> None:
+        if self.segs:
+            self.blocks.append((np.array(self.segs, dtype=np.float64).reshape(-1, 8),
+                                np.array(self.kinds, dtype=np.int64)))
+            self.flushed += len(self.segs)
+            self.segs, self.kinds = [], []
+
+    def lines(self, xy: np.ndarray) -> None:
+        """Lines through the points ``xy`` (m+1,2) in order (a long ``L`` run in one step)."""
+        self._flush()
+        seg = np.empty((len(xy) - 1, 8))
+        seg[:, 0:2] = seg[:, 2:4] = xy[:-1]
+        seg[:, 4:6] = seg[:, 6:8] = xy[1:]
+        self.blocks.append((seg, np.full(len(seg), _LINE, dtype=np.int64)))
+        self.flushed += len(seg)
 
     def line(self, x0: float, y0: float, x1: float, y1: float) -> None:
         self.segs.append((x0, y0, x0, y0, x1, y1, x1, y1))
@@ -342,14 +363,20 @@ class _Builder:
     def finish(self, closepath: bool, snap: bool = False) -> None:
         """End the open sub-path; ``snap`` moves its last point exactly onto its start."""
         if self.drawing():
-            self.spans.append((self.begin, len(self.segs), closepath,
+            self.spans.append((self.begin, len(self), closepath,
                                self.start if snap else None))
-        self.begin = len(self.segs)
+        self.begin = len(self)
 
     def _points(self) -> np.ndarray:
         """All segments as cubics (S,4,2), sub-path ends snapped."""
-        pts = np.array(self.segs, dtype=np.float64).reshape(-1, 4, 2)
-        kinds = np.array(self.kinds)
+        self._flush()
+        if len(self.blocks) == 1:
+            pts, kinds = self.blocks[0]
+        else:
+            pts = np.concatenate([b[0] for b in self.blocks])
+            kinds = np.concatenate([b[1] for b in self.blocks])
+        self.blocks = [(pts, kinds)]
+        pts = pts.reshape(-1, 4, 2)
         lines, quads = kinds == _LINE, kinds == _QUAD
         if lines.any():
             pts[lines] = bezier.line_to_cubic(pts[lines, 0], pts[lines, 3])
@@ -366,18 +393,23 @@ class _Builder:
         if not self.spans:
             return
         pts = self._points()
-        degenerate = np.all(pts == pts[:, :1], axis=(1, 2)).tolist()
-        firsts, lasts = pts[:, 0].tolist(), pts[:, 3].tolist()
+        degenerate = np.all(pts == pts[:, :1], axis=(1, 2))
         for begin, end, closepath, _ in self.spans:
-            keep = [i for i in range(begin, end) if not degenerate[i]]
-            if not keep:
+            keep = np.flatnonzero(~degenerate[begin:end]) + begin
+            if not len(keep):
                 result.zero_length += end - begin - 1
                 result.subpaths.append(SubPath(pts[begin:begin + 1].copy(), closepath, closepath))
                 continue
             result.zero_length += end - begin - len(keep)
             sub = pts[begin:end].copy() if len(keep) == end - begin else pts[keep]
-            closed = closepath or firsts[keep[0]] == lasts[keep[-1]]
+            closed = closepath or bool((pts[keep[0], 0] == pts[keep[-1], 3]).all())
             result.subpaths.append(SubPath(sub, closed, closepath))
+
+
+#: Argument texts longer than this are checked by :meth:`_PathParser._long_run`.
+_LONG_ARGS = 4096
+#: ``L`` runs of at least this many numbers are converted in one numpy step.
+_VECTOR_RUN = 64
 
 
 class _PathParser:
@@ -431,12 +463,28 @@ class _PathParser:
     def _numbers(self, cmd: str, args: str, pos: int) -> list[float]:
         """The numbers of command ``cmd`` from its argument text at ``pos`` (fast path)."""
         arity = _ARGS[cmd.upper()]
+        if len(args) > _LONG_ARGS:
+            values = self._long_run(args)
+            if values is not None and values and len(values) % arity == 0 \
+                    and all(map(math.isfinite, values)):
+                return values
+            raise self._bad_arguments(cmd, pos)
         run = _RUN_RE.match(args)  # greedy and never backtracks: linear on any input
         if run is not None and _SEPARATORS_RE.fullmatch(args, run.end()) is not None:
             values = [float(t) for t in NUMBER_RE.findall(args, 0, run.end())]
             if values and len(values) % arity == 0 and all(map(math.isfinite, values)):
                 return values
         raise self._bad_arguments(cmd, pos)
+
+    @staticmethod
+    def _long_run(args: str) -> list[float] | None:
+        """The numbers of a long argument text, or None when it is not numbers and
+        separators only: the same language as ``_RUN_RE`` (a separator cannot start a
+        number, so both read the same tokens), checked on the distinct separators only."""
+        seps = set(NUMBER_RE.split(args))
+        if not all(_SEPARATORS_RE.fullmatch(sep) for sep in seps):
+            return None
+        return [float(t) for t in NUMBER_RE.findall(args)]
 
     def _bad_arguments(self, cmd: str, pos: int, reread: bool = True) -> SvgError:
         """The error for bad text at ``pos`` after ``cmd``; ``reread`` reads the numbers from
@@ -459,6 +507,9 @@ class _PathParser:
         """``L x y``, ``H x``, ``V y`` (and their repeats) as lines."""
         x, y = self.cur
         step = 2 if upper == "L" else 1
+        if upper == "L" and len(v) >= _VECTOR_RUN:
+            self._line_run(rel, v)
+            return
         for i in range(0, len(v), step):
             if upper == "L":
                 nx, ny = (v[i] + x, v[i + 1] + y) if rel else (v[i], v[i + 1])
@@ -470,6 +521,19 @@ class _PathParser:
             x, y = nx, ny
         self.result.segments["line"] += len(v) // step
         self.cur = (x, y)
+        self.last_kind = ""
+
+    def _line_run(self, rel: bool, v: list[float]) -> None:
+        """A long ``L``/``l`` run in numpy: the same points as the loop of :meth:`lineto`
+        (``np.add.accumulate`` adds in order, like the loop)."""
+        xy = np.empty((len(v) // 2 + 1, 2))
+        xy[0] = self.cur
+        xy[1:] = np.asarray(v, dtype=np.float64).reshape(-1, 2)
+        if rel:
+            np.add.accumulate(xy, axis=0, out=xy)
+        self.b.lines(xy)
+        self.result.segments["line"] += len(v) // 2
+        self.cur = (float(xy[-1, 0]), float(xy[-1, 1]))
         self.last_kind = ""
 
     def _reflected(self, kind: str) -> tuple[float, float]:

@@ -152,6 +152,8 @@ class TreeParser:
             raise SvgError(f"{self.label}: not a well-formed XML file "
                            f"({expat.ErrorString(err.code)} at line {err.lineno}, "
                            f"column {err.offset + 1})") from None
+        except LookupError as err:   # an encoding declaration naming no known encoding
+            raise SvgError(f"{self.label}: not a readable XML file ({err})") from None
         except RecursionError:
             raise SvgError(f"{self.label}: elements nested too deeply") from None
         return self.builder.close()
