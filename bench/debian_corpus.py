@@ -17,8 +17,10 @@ import io
 import json
 import multiprocessing
 import os
+import signal
 import sys
 import tempfile
+import time
 import traceback
 from collections import Counter
 from pathlib import Path
@@ -41,8 +43,33 @@ def rig_for(doc) -> dict:
             "weights": {"kind": "bbw"}}
 
 
+class _Timeout(Exception):
+    pass
+
+
+def _alarm(signum, frame):
+    raise _Timeout()
+
+
 def run_one(path: str) -> tuple[str, str, str]:
-    """(path, outcome, detail) of one drawing."""
+    """(path, outcome, detail) of one drawing (a failure past ``TIMEOUT`` seconds)."""
+    signal.signal(signal.SIGALRM, _alarm)
+    signal.setitimer(signal.ITIMER_REAL, TIMEOUT)
+    t0 = time.perf_counter()
+    try:
+        out = _run_one(path)
+    except _Timeout:
+        out = path, "failure", f"no result within {TIMEOUT:g} s"
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+    print(f"{time.perf_counter() - t0:7.2f}s {out[1]:14s} {path}", file=sys.__stderr__, flush=True)
+    return out
+
+
+TIMEOUT = 120.0
+
+
+def _run_one(path: str) -> tuple[str, str, str]:
     from splineskin.app.launch import main
     from splineskin.core.errors import SplineSkinError
     from splineskin.core.svg import document as svgdoc
@@ -60,6 +87,8 @@ def run_one(path: str) -> tuple[str, str, str]:
                 except SplineSkinError:
                     argv = ["deform", path, "-o", f"{tmp}/out.svg"]   # deform refuses it too
                 rc = main(argv)
+        except _Timeout:
+            raise
         except BaseException:  # noqa: BLE001 - a failure is what this counts
             return path, "failure", traceback.format_exc(limit=-4)
     lines = [ln for ln in err.getvalue().splitlines() if ln.startswith("splineskin: error:")]

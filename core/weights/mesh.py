@@ -213,6 +213,10 @@ def _build_rectangle(handles: np.ndarray, bounds: np.ndarray, h: float, graded: 
         y = y0 + j * dy
         if j % 2 == 0:
             xs = x0 + dx * np.arange(nx + 1)
+            # exactly x1, like the offset rows' last point: x0 + nx·dx can miss it by an ulp,
+            # and a right edge that zig-zags by an ulp triangulates into zero-area slivers
+            # whose cotangent weights turn every BBW weight into NaN (issue 13)
+            xs[-1] = x1
         else:   # offset row, closed by the two boundary points
             xs = np.concatenate([[x0], x0 + dx * (np.arange(nx) + 0.5), [x1]])
         rows.append(np.column_stack([xs, np.full(len(xs), y)]))
