@@ -145,6 +145,36 @@ def ellipse_arc_cubics(center, rx: float, ry: float, phi: float, theta0: float, 
     return unit @ L.T + np.array([cx, cy])
 
 
+#: Arc radii more than this many times the half chord (or less than its inverse, or with an
+#: ``rx/ry`` ratio beyond it) are outside float arithmetic's reach: see :func:`_extreme_radii`.
+ARC_RATIO_LIMIT = 1e50
+#: A small arc (large-arc flag 0) whose radii exceed this many half chords is drawn as its
+#: chord: it bulges less than 5e-7 of the chord, and the centre-angle arithmetic would lose
+#: more than that to rounding.
+ARC_FLAT_RATIO = 1e6
+
+
+def _extreme_radii(rx: float, ry: float, half_chord: float,
+                   large_arc: bool) -> tuple[float, float] | None:
+    """Radii that keep :func:`arc_to_cubics`' arithmetic finite and accurate, or None to draw
+    the chord.
+
+    Radii beyond :data:`ARC_FLAT_RATIO` half chords on the small arc, or beyond
+    :data:`ARC_RATIO_LIMIT` on either (the large arc would run beyond any coordinate limit),
+    and an extreme ``rx/ry`` ratio (a flat ellipse) draw the chord. Radii far below the chord
+    are scaled up uniformly first, which F.6.6's own scaling then completes as the spec says.
+    """
+    big = ARC_RATIO_LIMIT
+    small, large = min(rx, ry), max(rx, ry)
+    if not math.isfinite(large) or large > big * small or large > big * half_chord \
+            or (not large_arc and small > ARC_FLAT_RATIO * half_chord):
+        return None
+    if small < half_chord / big:
+        scale = half_chord * 1e-10     # still far below the chord: F.6.6 scales up from there
+        rx, ry = rx / small * scale, ry / small * scale
+    return rx, ry
+
+
 def arc_to_cubics(p0, rx: float, ry: float, rotation_deg: float, large_arc: bool, sweep: bool,
                   p1, tolerance: float = ARC_TOLERANCE) -> np.ndarray:
     """SVG ``A`` from ``p0`` to ``p1`` as cubics (n,4,2), endpoints exact.
@@ -165,6 +195,10 @@ def arc_to_cubics(p0, rx: float, ry: float, rotation_deg: float, large_arc: bool
     dx2, dy2 = (p0 - p1) / 2.0
     x1p = cphi * dx2 + sphi * dy2
     y1p = -sphi * dx2 + cphi * dy2
+    radii = _extreme_radii(rx, ry, math.hypot(x1p, y1p), large_arc)
+    if radii is None:
+        return bezier.line_to_cubic(p0, p1)[None]
+    rx, ry = radii
     lam = (x1p / rx) ** 2 + (y1p / ry) ** 2
     if lam > 1.0:
         s = math.sqrt(lam)
@@ -281,13 +315,34 @@ class _Builder:
     def __init__(self):
         self.segs: list[tuple[float, ...]] = []
         self.kinds: list[int] = []
+        self.blocks: list[tuple[np.ndarray, np.ndarray]] = []  # (m,8) segments, (m,) kinds
+        self.flushed = 0  # segments already moved from ``segs`` into ``blocks``
         self.begin = 0  # first segment of the open sub-path
         self.spans: list[tuple[int, int, bool, tuple[float, float] | None]] = []
         self.start = (0.0, 0.0)
 
+    def __len__(self) -> int:
+        return self.flushed + len(self.segs)
+
     def drawing(self) -> bool:
         """True when the open sub-path has segments."""
-        return len(self.segs) > self.begin
+        return len(self) > self.begin
+
+    def _flush(self) -> None:
+        if self.segs:
+            self.blocks.append((np.array(self.segs, dtype=np.float64).reshape(-1, 8),
+                                np.array(self.kinds, dtype=np.int64)))
+            self.flushed += len(self.segs)
+            self.segs, self.kinds = [], []
+
+    def lines(self, xy: np.ndarray) -> None:
+        """Lines through the points ``xy`` (m+1,2) in order (a long ``L`` run in one step)."""
+        self._flush()
+        seg = np.empty((len(xy) - 1, 8))
+        seg[:, 0:2] = seg[:, 2:4] = xy[:-1]
+        seg[:, 4:6] = seg[:, 6:8] = xy[1:]
+        self.blocks.append((seg, np.full(len(seg), _LINE, dtype=np.int64)))
+        self.flushed += len(seg)
 
     def line(self, x0: float, y0: float, x1: float, y1: float) -> None:
         self.segs.append((x0, y0, x0, y0, x1, y1, x1, y1))
@@ -308,14 +363,20 @@ class _Builder:
     def finish(self, closepath: bool, snap: bool = False) -> None:
         """End the open sub-path; ``snap`` moves its last point exactly onto its start."""
         if self.drawing():
-            self.spans.append((self.begin, len(self.segs), closepath,
+            self.spans.append((self.begin, len(self), closepath,
                                self.start if snap else None))
-        self.begin = len(self.segs)
+        self.begin = len(self)
 
     def _points(self) -> np.ndarray:
         """All segments as cubics (S,4,2), sub-path ends snapped."""
-        pts = np.array(self.segs, dtype=np.float64).reshape(-1, 4, 2)
-        kinds = np.array(self.kinds)
+        self._flush()
+        if len(self.blocks) == 1:
+            pts, kinds = self.blocks[0]
+        else:
+            pts = np.concatenate([b[0] for b in self.blocks])
+            kinds = np.concatenate([b[1] for b in self.blocks])
+        self.blocks = [(pts, kinds)]
+        pts = pts.reshape(-1, 4, 2)
         lines, quads = kinds == _LINE, kinds == _QUAD
         if lines.any():
             pts[lines] = bezier.line_to_cubic(pts[lines, 0], pts[lines, 3])
@@ -332,18 +393,23 @@ class _Builder:
         if not self.spans:
             return
         pts = self._points()
-        degenerate = np.all(pts == pts[:, :1], axis=(1, 2)).tolist()
-        firsts, lasts = pts[:, 0].tolist(), pts[:, 3].tolist()
+        degenerate = np.all(pts == pts[:, :1], axis=(1, 2))
         for begin, end, closepath, _ in self.spans:
-            keep = [i for i in range(begin, end) if not degenerate[i]]
-            if not keep:
+            keep = np.flatnonzero(~degenerate[begin:end]) + begin
+            if not len(keep):
                 result.zero_length += end - begin - 1
                 result.subpaths.append(SubPath(pts[begin:begin + 1].copy(), closepath, closepath))
                 continue
             result.zero_length += end - begin - len(keep)
             sub = pts[begin:end].copy() if len(keep) == end - begin else pts[keep]
-            closed = closepath or firsts[keep[0]] == lasts[keep[-1]]
+            closed = closepath or bool((pts[keep[0], 0] == pts[keep[-1], 3]).all())
             result.subpaths.append(SubPath(sub, closed, closepath))
+
+
+#: Argument texts longer than this are checked by :meth:`_PathParser._long_run`.
+_LONG_ARGS = 4096
+#: ``L`` runs of at least this many numbers are converted in one numpy step.
+_VECTOR_RUN = 64
 
 
 class _PathParser:
@@ -397,12 +463,28 @@ class _PathParser:
     def _numbers(self, cmd: str, args: str, pos: int) -> list[float]:
         """The numbers of command ``cmd`` from its argument text at ``pos`` (fast path)."""
         arity = _ARGS[cmd.upper()]
+        if len(args) > _LONG_ARGS:
+            values = self._long_run(args)
+            if values is not None and values and len(values) % arity == 0 \
+                    and all(map(math.isfinite, values)):
+                return values
+            raise self._bad_arguments(cmd, pos)
         run = _RUN_RE.match(args)  # greedy and never backtracks: linear on any input
         if run is not None and _SEPARATORS_RE.fullmatch(args, run.end()) is not None:
             values = [float(t) for t in NUMBER_RE.findall(args, 0, run.end())]
             if values and len(values) % arity == 0 and all(map(math.isfinite, values)):
                 return values
         raise self._bad_arguments(cmd, pos)
+
+    @staticmethod
+    def _long_run(args: str) -> list[float] | None:
+        """The numbers of a long argument text, or None when it is not numbers and
+        separators only: the same language as ``_RUN_RE`` (a separator cannot start a
+        number, so both read the same tokens), checked on the distinct separators only."""
+        seps = set(NUMBER_RE.split(args))
+        if not all(_SEPARATORS_RE.fullmatch(sep) for sep in seps):
+            return None
+        return [float(t) for t in NUMBER_RE.findall(args)]
 
     def _bad_arguments(self, cmd: str, pos: int, reread: bool = True) -> SvgError:
         """The error for bad text at ``pos`` after ``cmd``; ``reread`` reads the numbers from
@@ -425,6 +507,9 @@ class _PathParser:
         """``L x y``, ``H x``, ``V y`` (and their repeats) as lines."""
         x, y = self.cur
         step = 2 if upper == "L" else 1
+        if upper == "L" and len(v) >= _VECTOR_RUN:
+            self._line_run(rel, v)
+            return
         for i in range(0, len(v), step):
             if upper == "L":
                 nx, ny = (v[i] + x, v[i + 1] + y) if rel else (v[i], v[i + 1])
@@ -436,6 +521,19 @@ class _PathParser:
             x, y = nx, ny
         self.result.segments["line"] += len(v) // step
         self.cur = (x, y)
+        self.last_kind = ""
+
+    def _line_run(self, rel: bool, v: list[float]) -> None:
+        """A long ``L``/``l`` run in numpy: the same points as the loop of :meth:`lineto`
+        (``np.add.accumulate`` adds in order, like the loop)."""
+        xy = np.empty((len(v) // 2 + 1, 2))
+        xy[0] = self.cur
+        xy[1:] = np.asarray(v, dtype=np.float64).reshape(-1, 2)
+        if rel:
+            np.add.accumulate(xy, axis=0, out=xy)
+        self.b.lines(xy)
+        self.result.segments["line"] += len(v) // 2
+        self.cur = (float(xy[-1, 0]), float(xy[-1, 1]))
         self.last_kind = ""
 
     def _reflected(self, kind: str) -> tuple[float, float]:
