@@ -137,6 +137,10 @@ class EditorDocument(SolveMixin, QObject):
         self.note = ""
         self._flexible_ms: deque[float] = deque(maxlen=3)
         self._flexible_T: np.ndarray | None = None  # transforms the points are flexible for
+        self.preview = None                    # PreviewDeformer while the final weights compute
+        self._preview_key: tuple | None = None
+        self.last_preview_ms = float("nan")
+        self._regions: dict = {}               # {(serial, expand): ShapeRegion}
 
     # ------------------------------------------------------------------ queries
     @property

@@ -188,6 +188,7 @@ def export_svg(doc, path, *, allow_overwrite_input: bool = False, fit_page: bool
     """Write the deformed drawing to ``path`` (never over the input unless allowed; ``.svgz``
     is gzip-compressed; with ``fit_page`` the page grows to hold the art; ``paint``:
     ``scale_strokes``, ``expand_clones`` as :func:`splineskin.core.svg.writer.save`)."""
+    doc.require_final()     # never export a preview's points
     svgwriter.export(doc.source, doc.per_spline(), str(path),
                      allow_overwrite_input=allow_overwrite_input, fit_page=fit_page, **paint)
 

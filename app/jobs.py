@@ -22,12 +22,14 @@ from splineskin.core.skin2d import adaptive
 
 
 def precompute_request(source, handles: np.ndarray, settings: EditorSettings, overrides: dict,
-                       key: tuple) -> Request:
+                       key: tuple, shape=None) -> Request:
     """Build the skinning operator (:func:`splineskin.core.pipeline.build`) for one rest state.
 
     ``handles`` (k,2) rest positions (copied here), ``overrides`` the document's
     :data:`splineskin.core.rig.JointMap` (copied here), ``key`` the document's ``rest_key()`` for this state (the
-    request's context). Cost of the job: the meshing, weights and precompute, seconds.
+    request's context). ``shape``: the drawing's shape region when already known (immutable; it
+    does not depend on the handles, so a new handle skips it). Cost of the job: the meshing,
+    weights and precompute, seconds.
     """
     handles, overrides = handles.copy(), dict(overrides)
     s = settings
@@ -37,7 +39,8 @@ def precompute_request(source, handles: np.ndarray, settings: EditorSettings, ov
                               vertex_budget=int(s.vertex_budget), region=s.region,
                               expand=float(s.expand),
                               joint_overrides=overrides, measure=s.measure,
-                              flexible=s.flexible, progress=progress, cancelled=cancelled)
+                              flexible=s.flexible, shape=shape if s.region == "shape" else None,
+                              progress=progress, cancelled=cancelled)
 
     label = f"Computing {s.weights} weights for {len(handles)} handles"
     return Request("precompute", job, label, context=key)

@@ -8,7 +8,15 @@ request wins"). A mixin, not a helper object, because it reads and writes the do
 directly, exactly as it did inside the document (split out to keep the document under ~600
 lines); it has no state of its own and relies on the document's attributes (``deformer``,
 ``deformer_key``, ``transforms``, ``points``, ``settings``, ``worker``, ``_job``, ``_cache``,
-``_flexible_ms``, ``_flexible_T``) and signals.
+``_flexible_ms``, ``_flexible_T``, ``preview``, ``_preview_key``, ``_regions``) and signals.
+
+A click that adds a handle makes it draggable at once: while the worker computes the final
+weights, drags solve with a *preview* operator built on the UI thread in milliseconds from the
+largest cached operator whose handles are a prefix of the current ones
+(:mod:`splineskin.core.skin2d.preview`; its weights reproduce the rest exactly, so the swap to the
+final operator at rest shows no jump). A preview is never final: ``operator_ready`` stays False
+(no flexible solve, no overlays from it) and :meth:`SolveMixin.require_final` makes export wait.
+The drawing's shape region does not depend on the handles and is reused by later precomputes.
 
 Thread: UI thread only (the jobs' functions run on the worker).
 """
@@ -18,11 +26,14 @@ import time
 
 import numpy as np
 
+from PySide6.QtCore import QCoreApplication, QEventLoop
+
 from splineskin.app import jobs
 from splineskin.app.rest import cage_order
 from splineskin.app.values import FRAME_MS
 from splineskin.app.workers import Request
 from splineskin.core.errors import SolverError
+from splineskin.core.skin2d import preview
 
 
 class SolveMixin:
@@ -70,9 +81,55 @@ class SolveMixin:
             return None
         return d
 
+    def _usable(self):
+        """What a drag solves with: the operator in use, else the preview of a new handle."""
+        d = self._usable_deformer()
+        if d is not None and (self.operator_ready or self.preview is None):
+            return d
+        return self.preview if self.preview_active else d
+
+    @property
+    def preview_active(self) -> bool:
+        """True while drags use a preview operator (the final weights are being computed)."""
+        p = self.preview
+        return (p is not None and not self.operator_ready and self._preview_key == self._key_of_preview())
+
+    def _key_of_preview(self) -> tuple:
+        return (self._serial, self.handles.tobytes())
+
+    def _make_preview(self) -> None:
+        """Build the preview for the current handles (UI thread: milliseconds) from the
+        largest cached operator of this drawing and settings whose handles are a prefix of the
+        current ones (:mod:`splineskin.core.skin2d.preview`); none for harmonic weights."""
+        self.preview, self._preview_key = None, None
+        if self.settings.weights == "harmonic" or self.source is None:
+            return
+        key, base = self.rest_key(), None
+        for k2, d in self._cache.items():
+            if k2[0] == key[0] and k2[2:] == key[2:] and len(d.handles) < self.handle_count and \
+                    np.array_equal(d.handles, self.handles[:len(d.handles)]) and \
+                    (base is None or len(d.handles) > len(base.handles)):
+                base = d
+        rest, offsets = self.source.rest_points(), self.source.spline_offsets()
+        t0 = time.perf_counter()
+        self.preview = preview.preview(base, self.handles, rest, offsets)
+        self.last_preview_ms = (time.perf_counter() - t0) * 1e3
+        if self.preview is not None:
+            self._preview_key = self._key_of_preview()
+
+    def require_final(self, timeout_s: float = 30.0) -> None:
+        """Before an export: wait (processing events) for the final weights when a preview is in
+        use; raise SolverError if they do not come in ``timeout_s``. A preview is never exported."""
+        deadline = time.monotonic() + timeout_s
+        while self.preview_active and self.busy and time.monotonic() < deadline:
+            QCoreApplication.processEvents(QEventLoop.AllEvents, 50)
+        if self.preview_active:
+            raise SolverError("the final weights are still being computed; export again when "
+                              "the status bar no longer says 'weights pending'")
+
     def solve_regular(self) -> bool:
         """Regular solve for the current transforms; updates points. False if no operator."""
-        d = self._usable_deformer()
+        d = self._usable()
         if d is None:
             return False
         t0 = time.perf_counter()
@@ -124,8 +181,10 @@ class SolveMixin:
             self._cache.move_to_end(key)
             self._adopt(self._cache[key], key)
             return
+        self._make_preview()
+        shape = self._regions.get((self._serial, float(key[3][-1])))
         self._submit(jobs.precompute_request(self.source, self.handles, self.settings,
-                                             dict(self.overrides), key))
+                                             dict(self.overrides), key, shape=shape))
 
     def _submit_flexible(self) -> None:
         self._submit(jobs.flexible_request(self.deformer, self.transforms, self.deformer_key))
@@ -142,6 +201,7 @@ class SolveMixin:
     def _adopt(self, deformer, key) -> None:
         if deformer is not self.deformer:
             self._flexible_ms.clear()
+        self.preview, self._preview_key = None, None
         self.deformer, self.deformer_key = deformer, key
         self.deformerChanged.emit()
         if not self.solve_regular():
@@ -150,8 +210,19 @@ class SolveMixin:
         self.operatorReady.emit()
         self.drag_finished()
 
+    def _keep(self, key, deformer) -> None:
+        """Cache an operator (and its drawing's shape region) for ``key``, a rest key."""
+        self._cache[key] = deformer
+        while len(self._cache) > self.CACHE_SIZE:
+            self._cache.popitem(last=False)
+        shape = getattr(deformer.field, "shape", None)
+        if shape is not None:
+            self._regions = {(key[0], float(key[3][-1])): shape.region}   # build_key ends in expand
+
     def _on_job_finished(self, req: Request, result) -> None:
         if req.id != self.worker.latest_id:
+            if req.kind == "precompute" and req.context[0] == self._serial:
+                self._keep(req.context, result)   # stale but exact: a later preview's base
             return  # stale
         self._job = None
         self.busyChanged.emit(False, "")
@@ -159,9 +230,7 @@ class SolveMixin:
             if req.context != self.rest_key():
                 return
             self.last_precompute_s = req.seconds
-            self._cache[req.context] = result
-            while len(self._cache) > self.CACHE_SIZE:
-                self._cache.popitem(last=False)
+            self._keep(req.context, result)
             self._adopt(result, req.context)
             # what the weights want the user to know: a fallback to the rectangle, a handle
             # that joined the nearest part of the drawing

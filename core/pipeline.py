@@ -89,7 +89,7 @@ def default_joints(rest, offsets, closed, *, flexible: bool = False) -> list[lis
 
 def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 3000,
           region: str = "shape", expand: float | None = None, mesh_density: float = 1.0,
-          joint_overrides=(), measure: str = "length", flexible: bool = False,
+          joint_overrides=(), measure: str = "length", flexible: bool = False, shape=None,
           progress: Progress | None = None, cancelled: IsCancelled | None = None) -> Deformer:
     """Compute weights and the skinning operator for a drawing and rest handles.
 
@@ -107,6 +107,9 @@ def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 30
         ``{(spline, joint): Joint}`` laid over the inferred joints.
     flexible : bool
         Smooth joints default to G1 instead of C1 (the flexible solve keeps their angle).
+    shape : splineskin.core.weights.shape.ShapeRegion, optional
+        The drawing's shape region, already computed for this drawing and ``expand`` (the
+        editor reuses it across handle edits: it does not depend on the handles).
 
     Raises WeightsError, SolverError, RigError (bad overrides), Cancelled.
     Thread: any; slow (run it off the UI thread).
@@ -115,7 +118,8 @@ def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 30
     rest, offsets, closed = _rest_of(doc_or_rest)
     handles = np.asarray(handles, dtype=np.float64).reshape(-1, 2)
     field = compute_weights(weights, handles, rest.reshape(-1, 2), vertex_budget=vertex_budget,
-                            region=region, shape_source=doc_or_rest, density=mesh_density,
+                            region=region, shape_source=doc_or_rest if shape is None else shape,
+                            density=mesh_density,
                             **({} if expand is None else {"expand": float(expand)}),
                             progress=subrange(progress, 0.0, 0.5), cancelled=cancelled)
     t_weights = time.perf_counter() - t0
