@@ -39,6 +39,9 @@ from splineskin.core.skin2d import preview
 class SolveMixin:
     """Solves and background jobs of the editor's document (module docstring)."""
 
+    #: Seconds an export waits for the final weights while a preview is in use.
+    FINAL_WAIT_S = 30.0
+
     # ------------------------------------------------------------------ solving
     def live_flexible(self) -> bool:
         """True when a drag step should run the flexible solve itself (module docstring)."""
@@ -117,10 +120,11 @@ class SolveMixin:
         if self.preview is not None:
             self._preview_key = self._key_of_preview()
 
-    def require_final(self, timeout_s: float = 30.0) -> None:
+    def require_final(self, timeout_s: float | None = None) -> None:
         """Before an export: wait (processing events) for the final weights when a preview is in
-        use; raise SolverError if they do not come in ``timeout_s``. A preview is never exported."""
-        deadline = time.monotonic() + timeout_s
+        use; raise SolverError if they do not come in ``timeout_s`` (default
+        :attr:`FINAL_WAIT_S`). A preview is never exported."""
+        deadline = time.monotonic() + (self.FINAL_WAIT_S if timeout_s is None else timeout_s)
         while self.preview_active and self.busy and time.monotonic() < deadline:
             QCoreApplication.processEvents(QEventLoop.AllEvents, 50)
         if self.preview_active:
