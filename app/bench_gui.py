@@ -63,23 +63,53 @@ def measure(win, moves: int = 60, radius_frac: float = 0.08) -> dict:
             "solve_ms": statistics.median(solve), "moves": moves}
 
 
+def measure_click(win, user_pos, timeout_s: float = 600.0) -> dict:
+    """Add a handle at ``user_pos`` (2,) by a press of the handle tool, drag it one step and
+    time the first repainted frame; then wait for the final weights (module docstring)."""
+    canvas, doc = win.canvas, win.doc
+    vp = canvas.viewport()
+    start = canvas.map_to_view(np.asarray(user_pos, dtype=np.float64))[0]
+    rest = doc.points.copy()
+    canvas.set_tool("handle")
+
+    def send(kind, p, button, buttons):
+        ev = QMouseEvent(kind, QPointF(*p), vp.mapToGlobal(QPointF(*p)), button, buttons,
+                         Qt.NoModifier)
+        QApplication.sendEvent(vp, ev)
+
+    t0 = time.perf_counter()
+    send(QMouseEvent.Type.MouseButtonPress, start, Qt.LeftButton, Qt.LeftButton)
+    end = start + np.array([0.04, 0.03]) * min(vp.width(), vp.height())
+    send(QMouseEvent.Type.MouseMove, end, Qt.NoButton, Qt.LeftButton)
+    vp.repaint()
+    click_ms = (time.perf_counter() - t0) * 1e3
+    moved = doc.points.shape == rest.shape and bool(np.abs(doc.points - rest).max() > 0)
+    preview = bool(doc.preview_active)
+    send(QMouseEvent.Type.MouseButtonRelease, end, Qt.LeftButton, Qt.NoButton)
+    wait_until(lambda: doc.operator_ready or not doc.busy, timeout_s)
+    final_s = time.perf_counter() - t0
+    return {"click_to_drag_ms": click_ms, "click_deformed": moved, "click_preview": preview,
+            "bbw_final_s": final_s if doc.operator_ready else float("nan")}
+
+
 def run(args) -> int:
     """Entry for ``splineskin bench FILE --handles K --gui [--json]``; returns the exit code."""
     k = int(getattr(args, "handles", 3) or 3)
     weights = getattr(args, "weights", None) or "bbw"
     win, qapp, load_s = _open_editor(str(args.file), weights)
+    spread = spread_handles(win.doc.source.rest_points(), k, weights)
     t1 = time.perf_counter()
-    win.doc.add_handles(spread_handles(win.doc.source.rest_points(), k, weights))
-    ready = wait_until(lambda: win.doc.operator_ready or not win.doc.busy, 600)
+    if k > 1:
+        win.doc.add_handles(spread[:-1])
+        _wait_ready(win)
     pre_s = time.perf_counter() - t1
-    if not win.doc.operator_ready:
-        errs = [t for lvl, t in win.messages if lvl == "error"]
-        raise SplineSkinError("the precompute did not finish"
-                              + (f": {errs[-1].splitlines()[0]}" if errs else
-                                 " (timed out)" if not ready else ""))
     win.canvas.fit()
     qapp.processEvents()
-    res = measure(win)
+    click = measure_click(win, spread[-1])
+    _wait_ready(win)
+    win.canvas.fit()
+    qapp.processEvents()
+    res = {**click, **measure(win)}
     out = {"file": os.path.basename(str(args.file)), "curves": win.doc.curve_count,
            "elements": len(win.doc.source.elements), "handles": k, "weights": weights,
            "load_s": round(load_s, 3), "precompute_s": round(pre_s, 3),
@@ -87,6 +117,16 @@ def run(args) -> int:
     win.doc.shutdown()
     _print(out, getattr(args, "json", False))
     return 0
+
+
+def _wait_ready(win) -> None:
+    """Run the event loop until the document's operator is ready; SplineSkinError if it fails."""
+    ready = wait_until(lambda: win.doc.operator_ready or not win.doc.busy, 600)
+    if not win.doc.operator_ready:
+        errs = [t for lvl, t in win.messages if lvl == "error"]
+        raise SplineSkinError("the precompute did not finish"
+                              + (f": {errs[-1].splitlines()[0]}" if errs else
+                                 " (timed out)" if not ready else ""))
 
 
 def _open_editor(path: str, weights: str):

@@ -14,6 +14,7 @@ import numpy as np
 from splineskin.core import pipeline
 from splineskin.core.errors import ObjError, RigError, SplineSkinWarning
 from splineskin.core.geometry import bezier
+from splineskin.core.skin2d import preview as previews
 from splineskin.core.surface.skinning import farthest_point_handles, precompute
 from splineskin.core.surface.subdiv import PolyMesh
 
@@ -78,8 +79,10 @@ def _median_ms(fn, items, repeat: int) -> float:
 
 
 def run_bench(doc, k: int, kind: str, *, vertex_budget: int = 3000, steps: int = 20,
-              flexible: bool = True, region: str = "shape", expand: float | None = None) -> dict:
-    """Benchmark record for ``doc`` with ``k`` spread handles (see ``splineskin bench``)."""
+              flexible: bool = True, region: str = "shape", expand: float | None = None,
+              click: bool = True) -> dict:
+    """Benchmark record for ``doc`` with ``k`` spread handles (see ``splineskin bench``);
+    ``click`` adds :func:`click_to_drag`'s figures (None when off)."""
     rest = doc.rest_points()
     handles = spread_handles(rest, k, kind)
     t0 = time.perf_counter()
@@ -122,17 +125,61 @@ def run_bench(doc, k: int, kind: str, *, vertex_budget: int = 3000, steps: int =
                 its.append(r.iterations)
         rec["flexible_update_ms"] = float(np.median(times))
         rec["flexible_iterations"] = float(np.median(its))
+    rec.update(click_to_drag(doc, k, kind, vertex_budget=vertex_budget, region=region,
+                             expand=expand, diag=diag) if click else
+               {"click_to_drag_ms": None, "bbw_final_s": None})
     return rec
 
 
+def click_to_drag(doc, k: int, kind: str, *, vertex_budget: int = 3000, region: str = "shape",
+                  expand: float | None = None, diag: float | None = None) -> dict:
+    """What a click that adds the ``k``-th handle costs, Qt-free (see ``splineskin bench``).
+
+    The first k−1 spread handles get their operator (not timed); then ``click_to_drag_ms``
+    times the preview operator of the k-th (:mod:`splineskin.core.skin2d.preview`) plus its
+    first regular solve with the new handle moved (what the editor does before the first
+    frame of the drag; painting not included, ``bench --gui`` includes it), and ``bbw_final_s``
+    the final operator of the k handles with the drawing's shape region reused, as the editor
+    does (named for BBW; it is the final weights of ``kind``). None where no preview applies
+    (harmonic weights).
+    """
+    rest = doc.rest_points()
+    handles = spread_handles(rest, k, kind)
+    out = {"click_to_drag_ms": None, "bbw_final_s": None}
+    if kind == "harmonic":
+        return out
+    base = None
+    if k > 1:
+        base = pipeline.build(doc, handles[:-1], weights=kind, vertex_budget=vertex_budget,
+                              flexible=True, region=region, expand=expand)
+    if diag is None:
+        diag = float(np.hypot(*(doc.bbox()[2:] - doc.bbox()[:2])))
+    T = drag_transforms(handles, diag, 1)[0]            # moves the last, new handle
+    t0 = time.perf_counter()
+    p = previews.preview(base, handles, rest, doc.spline_offsets())
+    X = p.solve(T)
+    out["click_to_drag_ms"] = (time.perf_counter() - t0) * 1e3
+    assert np.isfinite(X).all()
+    shape = getattr(getattr(base, "field", None), "shape", None)
+    t0 = time.perf_counter()
+    pipeline.build(doc, handles, weights=kind, vertex_budget=vertex_budget, flexible=True,
+                   region=region, expand=expand, shape=None if shape is None else shape.region)
+    out["bbw_final_s"] = time.perf_counter() - t0
+    return out
+
+
 def format_table(rows: list[dict]) -> str:
-    head = ["file", "curves", "handles", "weights", "precompute s", "regular ms", "flexible ms", "GN its"]
+    head = ["file", "curves", "handles", "weights", "precompute s", "regular ms", "flexible ms",
+            "GN its", "click-to-drag ms", "final weights s"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         fl = "—" if r["flexible_update_ms"] is None else f"{r['flexible_update_ms']:.1f}"
         it = "—" if r["flexible_iterations"] is None else f"{r['flexible_iterations']:.0f}"
+        c = r.get("click_to_drag_ms")
+        f = r.get("bbw_final_s")
         lines.append(f"| {r['file']} | {r['curves']} | {r['handles']} | {r['weights']} | "
-                     f"{r['precompute_s']:.3f} | {r['regular_update_ms']:.4f} | {fl} | {it} |")
+                     f"{r['precompute_s']:.3f} | {r['regular_update_ms']:.4f} | {fl} | {it} | "
+                     f"{'—' if c is None else f'{c:.1f}'} | {'—' if f is None else f'{f:.3f}'} |")
     return "\n".join(lines)
 
 

@@ -16,3 +16,6 @@ def test_bench_gui_json(qapp, capsys):
     out = json.loads(capsys.readouterr().out)
     assert out["handles"] == 3 and out["weights"] == "shepard" and out["curves"] == 53 + 4  # the art and the caption's box
     assert out["moves"] == 60 and out["drag_event_ms"] > 0 and out["solve_ms"] > 0
+    # the 3rd handle was added by a press of the handle tool and dragged at once (a preview)
+    assert out["click_deformed"] and out["click_preview"]
+    assert out["click_to_drag_ms"] > 0 and out["bbw_final_s"] >= 0

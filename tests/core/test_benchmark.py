@@ -56,6 +56,17 @@ def test_run_bench_record_and_table(shell):
     assert rec["flexible_update_ms"] is None and rec["regular_update_ms"] > 0
     table = benchmark.format_table([rec]).splitlines()
     assert len(table) == 3 and table[2].startswith("| shell.svg | ") and "| — |" in table[2]
+    assert rec["click_to_drag_ms"] > 0 and rec["bbw_final_s"] > 0
+    assert benchmark.run_bench(shell, 2, "shepard", steps=1, flexible=False,
+                               click=False)["click_to_drag_ms"] is None
+
+
+@pytest.mark.parametrize("k", [1, 3])
+def test_click_to_drag_figures(shell, k):
+    rec = benchmark.click_to_drag(shell, k, "bbw", vertex_budget=300)
+    assert rec["click_to_drag_ms"] > 0 and rec["bbw_final_s"] > 0
+    assert benchmark.click_to_drag(shell, 4, "harmonic") == {"click_to_drag_ms": None,
+                                                            "bbw_final_s": None}
 
 
 def test_bench3d_checks_its_arguments():
