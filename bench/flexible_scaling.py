@@ -6,10 +6,13 @@ slope. Prints a table.
 
 Shepard weights, 4 spread handles, G1 joints (flexible=True); the drag of
 :func:`splineskin.core.benchmark.drag_transforms`. Per step: one assembly (``_assemble``) and one
-factorised solve (``_step``) at the regular solution, medians of repeats.
+factorised solve (``_step``) at the regular solution. All sets are built first and then timed
+in interleaved rounds (one of each per round), medians over the rounds, so that a shared
+machine's load drifts over all sets alike.
 """
 from __future__ import annotations
 
+import os
 import sys
 import time
 import warnings
@@ -22,6 +25,9 @@ from splineskin.core.benchmark import drag_transforms, spread_handles
 from splineskin.core.errors import SplineSkinWarning
 from splineskin.core.geometry.affine import complex_coefficients
 from splineskin.core.rig import load_drawing
+
+
+ROUNDS = 9
 
 
 def subsets(rest, offsets, closed):
@@ -39,49 +45,54 @@ def subsets(rest, offsets, closed):
     return out
 
 
-def median_ms(fn, repeat=7):
-    ts = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        ts.append((time.perf_counter() - t0) * 1e3)
-    return float(np.median(ts))
-
-
-def measure(art):
+def prepare(art):
+    """(operator, T, solver, assembly arguments) for one set; builds the symbolic structure."""
     rest = art[0]
     H = spread_handles(rest, 4, "shepard")
-    d = pipeline.build(art, H, weights="shepard", flexible=True)
-    op = d.operator
+    op = pipeline.build(art, H, weights="shepard", flexible=True).operator
     diag = float(np.hypot(*np.ptp(rest.reshape(-1, 2), axis=0)))
     drag = drag_transforms(H, diag, 10)
     T = drag[len(drag) // 2]
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", SplineSkinWarning)
-        r = op.solve_flexible(T)
-        total = median_ms(lambda: op.solve_flexible(T), 5)
+    r = op.solve_flexible(T)
     fs = op._flex
     Rc = (op.R @ complex_coefficients(T)).reshape(-1, 4)
     Xs = np.matmul(fs.gram_inv, Rc[:, :, None])[:, :, 0]
     x = op.slots_complex(T)
-    y, sigma = x[fs.var_slot], fs.sigma_rest.copy()
-    asm = median_ms(lambda: fs._assemble(y, sigma, x, Xs, 1e-9))
-    A, g = fs._assemble(y, sigma, x, Xs, 1e-9)
-    step = median_ms(lambda: fs._step(A, g))
-    return {"curves": len(rest), "unknowns": fs.n_real, "band": fs.band, "its": r.iterations,
-            "total_ms": total, "per_it_ms": total / max(r.iterations, 1),
-            "assemble_ms": asm, "factor_solve_ms": step}
+    args = (x[fs.var_slot], fs.sigma_rest.copy(), x, Xs, 1e-9)
+    return {"op": op, "T": T, "fs": fs, "args": args, "its": r.iterations,
+            "A": fs._assemble(*args), "curves": len(rest)}
+
+
+def one_round(c) -> dict:
+    """One timing of the whole solve, one assembly and one factor+solve (ms)."""
+    t0 = time.perf_counter()
+    c["op"].solve_flexible(c["T"])
+    t1 = time.perf_counter()
+    c["fs"]._assemble(*c["args"])
+    t2 = time.perf_counter()
+    c["fs"]._step(*c["A"])
+    t3 = time.perf_counter()
+    return {"total_ms": (t1 - t0) * 1e3, "assemble_ms": (t2 - t1) * 1e3,
+            "factor_solve_ms": (t3 - t2) * 1e3}
 
 
 def main(path):
     doc, _ = load_drawing(path)
     art = (doc.rest_points(), doc.spline_offsets(), doc.closed_flags())
+    sets = [(label, prepare(part)) for label, part in subsets(*art)]
+    times = {label: [] for label, _ in sets}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SplineSkinWarning)
+        for _ in range(ROUNDS):
+            for label, c in sets:
+                times[label].append(one_round(c))
     rows = []
-    for label, part in subsets(*art):
-        rec = measure(part)
-        rec["label"] = label
+    for label, c in sets:
+        rec = {key: float(np.median([t[key] for t in times[label]])) for key in times[label][0]}
+        rec.update(label=label, curves=c["curves"], unknowns=c["fs"].n_real, band=c["fs"].band,
+                   its=c["its"])
+        rec["per_it_ms"] = rec["total_ms"] / max(rec["its"], 1)
         rows.append(rec)
-        print(rec, flush=True)
     print("\n| set | curves | real unknowns | band | GN its | flexible ms | ms / GN step | assembly ms | banded factor+solve ms |")
     print("|---|---|---|---|---|---|---|---|---|")
     for r in rows:
@@ -90,7 +101,9 @@ def main(path):
     c = np.log([r["curves"] for r in rows])
     for key in ("per_it_ms", "assemble_ms", "factor_solve_ms"):
         slope = np.polyfit(c, np.log([r[key] for r in rows]), 1)[0]
-        print(f"log-log slope of {key}: {slope:.3f}")
+        big = np.log(rows[-1][key] / rows[-2][key]) / np.log(rows[-1]["curves"] / rows[-2]["curves"])
+        print(f"log-log slope of {key}: {slope:.3f} (fit over all sets); page → book {big:.3f}")
+    print(f"load average: {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
 
 
 if __name__ == "__main__":
