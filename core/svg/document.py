@@ -47,7 +47,8 @@ from splineskin.core.svg import companions, transform
 from splineskin.core.errors import SvgError
 from splineskin.core.svg.numbers import parse_length, scan_numbers
 from splineskin.core.svg.style import StyleSheet, compute_style
-from splineskin.core.svg.xmltree import SVG_NS, TreeParser, read_input, split_tag, tag_end, to_utf8
+from splineskin.core.svg.xmltree import (SVG_NS, TreeParser, parse_lenient, read_input, split_tag,
+                                         tag_end, to_utf8)
 
 #: Largest input accepted, in bytes (50 MiB): bigger files are refused with an SvgError.
 MAX_BYTES = 50 * 1024 * 1024
@@ -418,13 +419,14 @@ def load(path_or_bytes, name: str | None = None) -> Document:
     data, label, path = read_input(path_or_bytes, name, MAX_BYTES)
     source = data
     data = to_utf8(data)
-    parser = TreeParser(data, label)
-    root = parser.parse()
+    parser, root, notes = parse_lenient(data, label)
+    data = parser.data
     ns, local = split_tag(root.tag)
     if local != "svg" or ns not in (SVG_NS, ""):
         raise SvgError(f"{label}: not an SVG document (the root element is <{local}>"
                        f"{' in namespace ' + ns if ns else ''})")
     loader = _Loader(root, label, parser)
+    loader.warnings.extend(notes)
     w, h, vb = _viewport(root, label)
     loader.percent = (vb[2], vb[3]) if vb else (w or 100.0, h or 100.0)
     limits.check_elements(sum(1 for n in root.iter() if isinstance(n.tag, str)

@@ -183,6 +183,8 @@ class TreeParser:
         try:
             self.parser.Parse(self.data, True)
         except expat.ExpatError as err:
+            if err.code == expat.errors.codes[expat.errors.XML_ERROR_UNBOUND_PREFIX]:
+                raise UnboundPrefix(str(err)) from None
             raise SvgError(f"{self.label}: not a well-formed XML file "
                            f"({expat.ErrorString(err.code)} at line {err.lineno}, "
                            f"column {err.offset + 1})") from None
@@ -191,6 +193,40 @@ class TreeParser:
         except RecursionError:
             raise SvgError(f"{self.label}: elements nested too deeply") from None
         return self.builder.close()
+
+
+class UnboundPrefix(SvgError):
+    """The document uses a namespace prefix it never declares (see :func:`parse_lenient`)."""
+
+
+_PREFIX_RE = re.compile(rb"[<\s/]([A-Za-z_][\w.-]*):[A-Za-z_]")
+_DECLARED_RE = re.compile(rb"xmlns:([A-Za-z_][\w.-]*)\s*=")
+_ROOT_RE = re.compile(rb"<(?![?!])[A-Za-z_][^\s/>]*")
+
+
+def parse_lenient(data: bytes, label: str) -> tuple[TreeParser, ET.Element, list[str]]:
+    """Parse ``data``; a document whose only fault is an undeclared namespace prefix (old
+    Sodipodi and Inkscape files write ``inkscape:zoom`` without declaring ``inkscape``) is read
+    with the missing prefixes declared on its root, in a namespace of their own that the reader
+    ignores. Returns the parser (its ``data`` are the bytes read, which the writer splices), the
+    root and the warnings to show."""
+    parser = TreeParser(data, label)
+    try:
+        return parser, parser.parse(), []
+    except UnboundPrefix:
+        pass
+    used = {m.group(1) for m in _PREFIX_RE.finditer(data)}
+    missing = sorted(used - {m.group(1) for m in _DECLARED_RE.finditer(data)} - {b"xml", b"xmlns"})
+    root = _ROOT_RE.search(data)
+    if not missing or root is None:
+        raise SvgError(f"{label}: not a well-formed XML file (an undeclared namespace prefix)")
+    decl = b"".join(b' xmlns:' + p + b'="urn:x-splineskin:undeclared:' + p + b'"' for p in missing)
+    fixed = data[:root.end()] + decl + data[root.end():]
+    parser = TreeParser(fixed, label)
+    names = ", ".join(p.decode("ascii", "replace") for p in missing)
+    return parser, parser.parse(), [f"declared the missing namespace prefix(es) {names} (the "
+                                    "file uses them without declaring them; the export will "
+                                    "declare them too)"]
 
 
 def tag_end(src: bytes, start: int) -> int:

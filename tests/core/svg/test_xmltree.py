@@ -32,3 +32,19 @@ def test_split_tag():
     assert split_tag(f"{{{SVG_NS}}}path") == (SVG_NS, "path")
     assert split_tag("path") == ("", "path")
     assert split_tag(None) == ("", "")   # comments and processing instructions
+
+
+def test_an_undeclared_prefix_is_declared_and_said():
+    """Old Inkscape files write inkscape:zoom without declaring the prefix: read them anyway."""
+    from splineskin.core.svg import document as svgdoc
+    from splineskin.core.svg import writer as svgwriter
+
+    data = (b'<svg xmlns="http://www.w3.org/2000/svg"><sodipodi:namedview inkscape:zoom="2"/>'
+            b'<path d="M0 0 L5 5" inkscape:label="a"/></svg>')
+    doc = svgdoc.load(data)
+    assert doc.curve_count() == 1
+    assert any("inkscape, sodipodi" in w for w in doc.warnings)
+    out = svgwriter.save(doc, doc.rest_points() + 1.0)
+    assert svgdoc.load(out).warnings == []       # the export declares them: well-formed XML
+    with pytest.raises(SvgError, match="not a well-formed XML file"):
+        svgdoc.load(b'<svg xmlns="http://www.w3.org/2000/svg"><path d="M0 0 L1 1"></svg>')
