@@ -28,6 +28,8 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 ROOTS = ("/usr/share/icons/gartoon", "/usr/share/inkscape/tutorials")
+#: BBW's domain for the rigs (``--region``): the shape region, what new rigs get
+REGION = "shape"
 
 
 def rig_for(doc) -> dict:
@@ -40,7 +42,7 @@ def rig_for(doc) -> dict:
     handles = [{"position": list(p)} for p in pts]
     handles[0]["transform"] = [1, 0, 0, 1, 0.05 * diag, 0]
     return {"format": "splineskin-rig", "version": 1, "handles": handles,
-            "weights": {"kind": "bbw"}}
+            "weights": {"kind": "bbw", "region": REGION}}
 
 
 class _Timeout(Exception):
