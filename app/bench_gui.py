@@ -85,10 +85,21 @@ def measure_click(win, user_pos, timeout_s: float = 600.0) -> dict:
     click_ms = (time.perf_counter() - t0) * 1e3
     moved = doc.points.shape == rest.shape and bool(np.abs(doc.points - rest).max() > 0)
     preview = bool(doc.preview_active)
+    during = []                       # further frames while the worker computes the weights
+    for m in range(1, 21):
+        if not doc.preview_active:
+            break
+        p = end + np.array([m, -m]) * 0.002 * min(vp.width(), vp.height())
+        t1 = time.perf_counter()
+        send(QMouseEvent.Type.MouseMove, p, Qt.NoButton, Qt.LeftButton)
+        vp.repaint()
+        during.append((time.perf_counter() - t1) * 1e3)
+        end = p
     send(QMouseEvent.Type.MouseButtonRelease, end, Qt.LeftButton, Qt.NoButton)
     wait_until(lambda: doc.operator_ready or not doc.busy, timeout_s)
     final_s = time.perf_counter() - t0
     return {"click_to_drag_ms": click_ms, "click_deformed": moved, "click_preview": preview,
+            "preview_drag_ms": statistics.median(during) if during else float("nan"),
             "bbw_final_s": final_s if doc.operator_ready else float("nan")}
 
 

@@ -41,6 +41,8 @@ class SolveMixin:
 
     #: Seconds an export waits for the final weights while a preview is in use.
     FINAL_WAIT_S = 30.0
+    #: Build previews of new handles (False: a new handle drags once its weights are final).
+    PREVIEWS = True
 
     # ------------------------------------------------------------------ solving
     def live_flexible(self) -> bool:
@@ -105,7 +107,7 @@ class SolveMixin:
         largest cached operator of this drawing and settings whose handles are a prefix of the
         current ones (:mod:`splineskin.core.skin2d.preview`); none for harmonic weights."""
         self.preview, self._preview_key = None, None
-        if self.settings.weights == "harmonic" or self.source is None:
+        if not self.PREVIEWS or self.settings.weights == "harmonic" or self.source is None:
             return
         key, base = self.rest_key(), None
         for k2, d in self._cache.items():

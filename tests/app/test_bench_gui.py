@@ -18,4 +18,4 @@ def test_bench_gui_json(qapp, capsys):
     assert out["moves"] == 60 and out["drag_event_ms"] > 0 and out["solve_ms"] > 0
     # the 3rd handle was added by a press of the handle tool and dragged at once (a preview)
     assert out["click_deformed"] and out["click_preview"]
-    assert out["click_to_drag_ms"] > 0 and out["bbw_final_s"] >= 0
+    assert out["click_to_drag_ms"] > 0 and out["bbw_final_s"] >= 0 and "preview_drag_ms" in out
