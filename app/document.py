@@ -383,12 +383,8 @@ class EditorDocument(SolveMixin, QObject):
                                       dict(self.overrides)),)
         self._new_source(new, baked=True)
         self.handles = positions
-        self.transforms = np.repeat(IDENTITY[None], self.handle_count, axis=0)
-        self.overrides = overrides
-        self.deformer, self.deformer_key = None, None
-        self._reset_points()
-        self.sourceChanged.emit()
-        self.jointsChanged.emit()
+        # the caller (add or remove a handle) announces the new structure itself
+        self._rest_pose(overrides, structure=False)
         return True
 
     def adopt_file(self, path: str | Path) -> None:
@@ -462,16 +458,18 @@ class EditorDocument(SolveMixin, QObject):
         self._rest_pose(dict(overrides))
         return True
 
-    def _rest_pose(self, overrides: dict) -> None:
-        """Handles at identity on a new rest drawing with joint ``overrides``; tell everyone."""
+    def _rest_pose(self, overrides: dict, *, structure: bool = True) -> None:
+        """Handles at identity on a new rest drawing with joint ``overrides``; tell the views
+        (and, with ``structure``, the points and the precompute too)."""
         self.transforms = np.repeat(IDENTITY[None], self.handle_count, axis=0)
         self.overrides = overrides
         self.deformer, self.deformer_key = None, None
         self._reset_points()
         self.sourceChanged.emit()
         self.jointsChanged.emit()
-        self.pointsChanged.emit()
-        self._structure_changed()
+        if structure:
+            self.pointsChanged.emit()
+            self._structure_changed()
 
     def move_handle_rest(self, index: int, position) -> None:
         """Move handle ``index``'s rest position (the art does not move; weights change)."""
