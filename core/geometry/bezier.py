@@ -88,7 +88,17 @@ def line_to_cubic(a, b) -> np.ndarray:
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
     d = b - a
-    return np.stack([a, a + d / 3.0, a + 2.0 * d / 3.0, b], axis=-2)
+    # filled in place (np.stack would build the four rows, then copy them: twice the memory
+    # traffic on a path of millions of lines); the same arithmetic as (A, A+d/3, A+2d/3, B)
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape)[:-1] + (4, 2))
+    out[..., 0, :] = a
+    np.divide(d, 3.0, out=out[..., 1, :])
+    out[..., 1, :] += a
+    np.multiply(d, 2.0, out=out[..., 2, :])
+    out[..., 2, :] /= 3.0
+    out[..., 2, :] += a
+    out[..., 3, :] = b
+    return out
 
 
 def quad_to_cubic(p0, p1, p2) -> np.ndarray:

@@ -315,9 +315,13 @@ class _Loader:
                          first_spline=len(self.splines), role=self.role, owner=self.owner,
                          _start=self.parser.starts.get(id(node), -1),
                          _end=self.parser.ends.get(id(node), -1))
+        identity = np.array_equal(ctm, affine.IDENTITY)
         for j, sub in enumerate(subs):
-            with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below
-                pts = affine.apply(ctm, sub.points)
+            if identity:   # most elements: skip a (q,2)@(2,2) pass over every point (50 MB paths)
+                pts = sub.points
+            else:
+                with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below
+                    pts = affine.apply(ctm, sub.points)
             if not np.isfinite(pts).all():
                 raise SvgError(f"{self.label}: {label} has non-finite coordinates after "
                                "applying its transforms")

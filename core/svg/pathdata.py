@@ -82,6 +82,9 @@ SEGMENT_KINDS = ("line", "quad", "cubic", "arc")
 
 _SPLIT_RE = re.compile(r"([MmZzLlHhVvCcSsQqTtAa])")
 _SEPARATORS_RE = re.compile(COMMA_WSP)
+#: str.translate table deleting the ASCII separators, and two commas within one separator
+_ASCII_SEPARATORS = str.maketrans("", "", " \t\n\r\f\v,")
+_TWO_COMMAS_RE = re.compile(r",\s*,")
 _NUMBER_AT_RE = re.compile(COMMA_WSP + "(" + NUMBER + ")")
 _RUN_RE = re.compile("(?:" + COMMA_WSP + NUMBER + ")+")
 _ARGS = {"M": 2, "L": 2, "H": 1, "V": 1, "C": 6, "S": 4, "Q": 4, "T": 2, "A": 7, "Z": 0}
@@ -481,10 +484,17 @@ class _PathParser:
         """The numbers of a long argument text, or None when it is not numbers and
         separators only: the same language as ``_RUN_RE`` (a separator cannot start a
         number, so both read the same tokens), checked on the distinct separators only."""
-        seps = set(NUMBER_RE.split(args))
-        if not all(_SEPARATORS_RE.fullmatch(sep) for sep in seps):
-            return None
-        return [float(t) for t in NUMBER_RE.findall(args)]
+        tokens = NUMBER_RE.findall(args)
+        # Fast check: every character outside the numbers is ASCII white space or a comma, and
+        # no separator holds two commas — then every separator matches COMMA_WSP. Anything else
+        # (Unicode spaces, stray text) takes the exact check on the distinct separators.
+        outside = len(args) - sum(map(len, tokens))
+        if outside != len(args) - len(args.translate(_ASCII_SEPARATORS)) \
+                or _TWO_COMMAS_RE.search(args) is not None:
+            seps = set(NUMBER_RE.split(args))
+            if not all(_SEPARATORS_RE.fullmatch(sep) for sep in seps):
+                return None
+        return [float(t) for t in tokens]
 
     def _bad_arguments(self, cmd: str, pos: int, reread: bool = True) -> SvgError:
         """The error for bad text at ``pos`` after ``cmd``; ``reread`` reads the numbers from
