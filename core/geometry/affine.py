@@ -150,10 +150,7 @@ def fit(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
     >>> bool(np.allclose(fit(P, apply(rotate(90), P)), rotate(90)))
     True
     """
-    P = np.asarray(P, dtype=np.float64).reshape(-1, 2)
-    Q = np.asarray(Q, dtype=np.float64).reshape(-1, 2)
-    if P.shape != Q.shape or len(P) == 0:
-        raise ValueError(f"fit needs two (n,2) point sets of one size, got {P.shape} and {Q.shape}")
+    P, Q = _point_pairs(P, Q)
     cp, cq = P.mean(axis=0), Q.mean(axis=0)
     X, Y = P - cp, Q - cq
     # lstsq's minimum-norm solution leaves the directions the samples do not span unchanged
@@ -171,10 +168,7 @@ def fit_similarity(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
     >>> bool(np.allclose(fit_similarity(P, 3 * P + 1), [[3, 0, 1], [0, 3, 1]]))
     True
     """
-    P = np.asarray(P, dtype=np.float64).reshape(-1, 2)
-    Q = np.asarray(Q, dtype=np.float64).reshape(-1, 2)
-    if P.shape != Q.shape or len(P) == 0:
-        raise ValueError(f"fit needs two (n,2) point sets of one size, got {P.shape} and {Q.shape}")
+    P, Q = _point_pairs(P, Q)
     p = P[:, 0] + 1j * P[:, 1]
     q = Q[:, 0] + 1j * Q[:, 1]
     cp, cq = p.mean(), q.mean()
@@ -183,3 +177,12 @@ def fit_similarity(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
     a = complex(np.vdot(x, y) / norm) if norm > 0 else 1.0   # q ≈ a p + b in complex numbers
     b = cq - a * cp
     return np.array([[a.real, -a.imag, b.real], [a.imag, a.real, b.imag]])
+
+
+def _point_pairs(P, Q) -> tuple[np.ndarray, np.ndarray]:
+    """``P``, ``Q`` as two (n,2) float64 arrays of one size, n ≥ 1 (the fits' input)."""
+    P = np.asarray(P, dtype=np.float64).reshape(-1, 2)
+    Q = np.asarray(Q, dtype=np.float64).reshape(-1, 2)
+    if P.shape != Q.shape or len(P) == 0:
+        raise ValueError(f"fit needs two (n,2) point sets of one size, got {P.shape} and {Q.shape}")
+    return P, Q

@@ -136,7 +136,7 @@ def _run(loader, owner_index: int, role: str, fn) -> list[int]:
 
 def _clone(loader, item: Pending, ids: dict, owners: list[Owner], start: int, queue) -> None:
     target = ids.get(_href(item.node) or "")
-    if target is None or item.depth > 32 or _is_ancestor(target, item.node, loader.root):
+    if target is None or item.depth > 32 or _is_ancestor(target, item.node):
         loader.uses_left += 1
         return
     label = f"<use href=#{_href(item.node)}>"
@@ -168,7 +168,7 @@ def _clone(loader, item: Pending, ids: dict, owners: list[Owner], start: int, qu
     del loader.pending[before:]
 
 
-def _is_ancestor(target: ET.Element, node: ET.Element, root: ET.Element) -> bool:
+def _is_ancestor(target: ET.Element, node: ET.Element) -> bool:
     """True when ``node`` lies inside ``target`` (a ``<use>`` that clones its own ancestor)."""
     return any(n is node for n in target.iter())
 

@@ -207,11 +207,11 @@ class PaintFollower:
             M = affine.compose(L, affine.compose(B, G))
             attrs[units_attr] = "userSpaceOnUse"
             attrs.update(_resolved_coords(chain, tag))
-        attrs[transform_attr] = _matrix(M)
+        attrs[transform_attr] = matrix_text(M)
         key = (server_id, tuple(sorted(attrs.items())))
         if key in self._copies:
             return self._copies[key], None
-        new_id = self._fresh_id(server_id)
+        new_id = self.fresh_id(server_id)
         self._copies[key] = new_id
         body = "".join(f' {k}="{v}"' for k, v in attrs.items())
         xml = (f'<{tag} xmlns="{SVG_NS}" xmlns:xlink="http://www.w3.org/1999/xlink" '
@@ -226,7 +226,7 @@ class PaintFollower:
         key = (server_id, tuple(np.round(L, 12).ravel()))
         if key in self._copies:
             return self._copies[key], None
-        new_id = self._fresh_id(server_id)
+        new_id = self.fresh_id(server_id)
         self._copies[key] = new_id
         lin = np.asarray(L, dtype=np.float64)[:, :2]
         s = stroke_scale(L)
@@ -259,9 +259,6 @@ class PaintFollower:
 
     def fresh_id(self, base: str) -> str:
         """An id that is in no element of the document and was not given out before."""
-        return self._fresh_id(base)
-
-    def _fresh_id(self, base: str) -> str:
         n = 0
         while f"{base}-ss{n}" in self._ids:
             n += 1
@@ -315,10 +312,6 @@ def _fraction(text: str) -> float:
 
 def matrix_text(M: np.ndarray) -> str:
     """``M`` (2,3) as SVG ``matrix(a b c d e f)`` (rounding noise written as 0)."""
-    return _matrix(M)
-
-
-def _matrix(M: np.ndarray) -> str:
     # entries at rounding-noise level of the largest (a 90° turn's cosine) are written as 0
     M = np.where(np.abs(M) < 1e-12 * np.abs(M).max(), 0.0, M)
     a, b, c, d, e, f = affine.to_abcdef(M)

@@ -67,7 +67,7 @@ def _per_spline(doc: Document, control_points) -> list[np.ndarray]:
     return out
 
 
-def _inline_tag_rules(doc: Document, ref: ElementRef, old_style: bytes | None) -> str | None:
+def _inline_tag_rules(doc: Document, ref: ElementRef, old_style: str | None) -> str | None:
     """When a shape becomes a path, rules selected by its old tag name would stop (and
     ``path`` rules start) applying: write the old matching rules into ``style`` instead."""
     sheet = doc.stylesheet
@@ -78,7 +78,7 @@ def _inline_tag_rules(doc: Document, ref: ElementRef, old_style: bytes | None) -
         return None
     decls = "; ".join(f"{k}: {v}" for k, v in normal.items())
     if old_style:
-        return decls + "; " + old_style.decode("utf-8")
+        return decls + "; " + old_style
     return decls
 
 
@@ -111,12 +111,11 @@ def _rewrite_element(doc: Document, ref: ElementRef, d: str,
     new_style = None
     for m in attrs:
         if m.group(2) == b"style":
-            style_value = m.group(4)[1:-1]
+            style_value = _unescape(m.group(4)[1:-1].decode("utf-8"))
     if to_path:
         new_style = _inline_tag_rules(doc, ref, style_value)
     if style:
-        base = new_style if new_style is not None else (
-            _unescape(style_value.decode("utf-8")) if style_value else None)
+        base = new_style if new_style is not None else style_value
         new_style = follow.merge_style(base, style)
     for m in attrs:
         attr = m.group(2)
@@ -131,17 +130,12 @@ def _rewrite_element(doc: Document, ref: ElementRef, d: str,
             wrote_d = True
         elif attr == b"style" and new_style is not None:
             q = m.group(4)[:1]
-            val = new_style.encode("utf-8")
-            if q == b'"':
-                val = val.replace(b'"', b"&quot;")
-            else:
-                val = val.replace(b"'", b"&apos;")
-            pieces.append(m.group(1) + b"style" + m.group(3) + q + val + q)
+            pieces.append(m.group(1) + b"style" + m.group(3) + q + _escape(new_style, q) + q)
             new_style = None
         else:
             pieces.append(m.group(0))
     if new_style is not None:
-        pieces.append(b' style="' + new_style.encode("utf-8").replace(b'"', b"&quot;") + b'"')
+        pieces.append(b' style="' + _escape(new_style) + b'"')
     if not wrote_d:
         pieces.append(b' d="' + d.encode("ascii") + b'"')
     for name, value in (set_attrs or {}).items():
@@ -156,6 +150,14 @@ def _rewrite_element(doc: Document, ref: ElementRef, d: str,
         e1 = src.index(b">", e0) + 1
         edits.append((e0, e1, b"</" + new_name + b">"))
     return edits
+
+
+def _escape(text: str, quote: bytes = b'"') -> bytes:
+    """``text`` as the UTF-8 value of an attribute quoted with ``quote`` (the inverse of
+    :func:`_unescape`)."""
+    out = text.replace("&", "&amp;").replace("<", "&lt;")
+    out = out.replace('"', "&quot;") if quote == b'"' else out.replace("'", "&apos;")
+    return out.encode("utf-8")
 
 
 def _unescape(text: str) -> str:
@@ -459,18 +461,14 @@ def _start_tag_attrs(tag: bytes, drop: set[str]) -> bytes:
 def _drop_first_id(copy: bytes) -> bytes:
     """``copy`` (an element's source) without the id of its outermost element."""
     end = tag_end(copy, 0)
-    m = _NAME_RE.match(copy)
-    tag = copy[:end]
-    kept = _start_tag_attrs(tag, {"id"})
-    tail = tag[len(b"<" + m.group(1)):]
-    last = list(_ATTR_RE.finditer(tag, 1 + len(m.group(1))))
-    rest = tag[last[-1].end():] if last else tail
-    return b"<" + m.group(1) + kept + rest + copy[end:]
+    return _retag(copy[:end], {}, {}, drop={"id"}) + copy[end:]
 
 
-def _retag(tag: bytes, style: dict[str, str], attrs: dict[str, str]) -> bytes:
-    """Start tag ``tag`` with ``style`` properties merged into its style attribute and
-    ``attrs`` set (replacing the same attributes)."""
+def _retag(tag: bytes, style: dict[str, str], attrs: dict[str, str],
+           drop: set[str] = frozenset()) -> bytes:
+    """Start tag ``tag`` with ``style`` properties merged into its style attribute, ``attrs``
+    set (replacing the same attributes) and the attributes in ``drop`` left out; every other
+    attribute is kept as written."""
     m = _NAME_RE.match(tag)
     found = list(_ATTR_RE.finditer(tag, 1 + len(m.group(1))))
     tail = tag[found[-1].end():] if found else tag[1 + len(m.group(1)):]
@@ -478,15 +476,14 @@ def _retag(tag: bytes, style: dict[str, str], attrs: dict[str, str]) -> bytes:
     old_style = None
     for a in found:
         name = a.group(2).decode("utf-8", "replace")
-        if name == "style":
+        if name == "style" and style:
             old_style = _unescape(a.group(4)[1:-1].decode("utf-8"))
-        elif name not in attrs:
+        elif name not in attrs and name not in drop:
             pieces.append(a.group(0))
     for name, value in attrs.items():
         pieces.append(f' {name}="{value}"'.encode())
-    if style or old_style is not None:
-        merged = follow.merge_style(old_style, style) if style else old_style
-        pieces.append(b' style="' + merged.replace('"', "&quot;").encode("utf-8") + b'"')
+    if style:
+        pieces.append(b' style="' + _escape(follow.merge_style(old_style, style)) + b'"')
     pieces.append(tail)
     return b"".join(pieces)
 

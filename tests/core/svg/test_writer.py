@@ -147,3 +147,17 @@ def test_utf16_input_loads_and_writes():
     again = svgdoc.load(out)
     assert again.elements[0].id == "é"
     np.testing.assert_allclose(again.rest_points(), doc.rest_points() + 1)
+
+
+def test_rewritten_style_keeps_its_entities_escaped():
+    """A moved element whose style holds escaped characters stays well-formed XML."""
+    from splineskin.core.svg import document as svgdoc
+    from splineskin.core.svg import writer as svgwriter
+
+    data = (b'<svg xmlns="http://www.w3.org/2000/svg"><rect width="4" height="2" '
+            b'style="font-family:&quot;A&amp;B&quot;;stroke:#000;stroke-width:2"/></svg>')
+    doc = svgdoc.load(data)
+    out = svgwriter.save(doc, doc.rest_points() * 2.0)      # stroke width follows: style rewritten
+    again = svgdoc.load(out)
+    assert again.elements[0].style["font-family"] == '"A&B"'
+    assert again.elements[0].style["stroke-width"] == "4"
