@@ -10,13 +10,16 @@ Our format (``*.skin.json``)::
      "solve": "regular" | "flexible",
      "joints": [{"spline": i, "joint": j, "kind": "C1", "pinned": false}],
      "measure": "length" | "arclength",
-     "adaptive": {"max_error": 0.5, "max_curves": null}}       # optional
+     "adaptive": {"max_error": 0.5, "max_curves": null},       # optional
+     "animation": {"fps": 24, "frames": 48, "keys": [...]}}    # optional, core.anim.keys
 
 Only ``format``, ``version`` and ``handles`` are required. ``weights.region`` is BBW's domain
 (the drawing's painted shape or a padded rectangle, :mod:`core.weights.fields`); a rig saved
 before regions existed has no ``region`` and loads as ``"rectangle"``, so it deforms as it did.
 Reference rigs (``*-deformation.json``) get ``"shape"``, as the reference meshed the drawing. Transforms are in SVG matrix order
-(x' = a x + c y + e, y' = b x + d y + f) and apply to rest positions. Joint indices follow
+(x' = a x + c y + e, y' = b x + d y + f) and apply to rest positions. The ``animation``
+block (keyframed poses, :mod:`splineskin.core.anim.keys`) is for ``splineskin animate`` and
+the editor's timeline; ``deform`` uses the handles' own transforms. Joint indices follow
 :mod:`splineskin.core.skin2d.joints` (a spline whose two ends coincide counts as closed).
 
 The reference implementation's ``*-deformation.json`` (``../shared/paper/README.md``) is the
@@ -42,6 +45,7 @@ from typing import Dict, Tuple
 import numpy as np
 
 from splineskin.core import fileio, jsonio, limits
+from splineskin.core.anim.keys import Animation, animation_from_dict, animation_to_dict
 from splineskin.core.errors import RigError, SplineSkinWarning, SvgError
 from splineskin.core.geometry import affine
 from splineskin.core.skin2d import baselines
@@ -89,6 +93,8 @@ class Rig:
     engine: str = "ours"
     #: reference rigs only: the input drawing the file carries (``gInputSVGText``), or None.
     svg_text: str | None = None
+    #: keyframed poses (:mod:`splineskin.core.anim.keys`), or None.
+    animation: Animation | None = None
 
     @property
     def weight_kind(self) -> str:
@@ -247,10 +253,14 @@ def _rig_from_dict(data: dict, where: str) -> Rig:
             mc = adaptive.get("max_curves")
             if mc is not None and (isinstance(mc, bool) or not isinstance(mc, int) or mc < 1):
                 raise RigError(f"adaptive.max_curves must be a positive integer, got {mc!r}")
+        animation = None
+        if data.get("animation") is not None:
+            animation = animation_from_dict(data["animation"], len(handles), _number,
+                                            _check_transform)
     except RigError as err:
         raise RigError(f"{where}: {err}") from None
     return Rig(handles=handles, weights=weights, solve=solve, joints=joints, measure=measure,
-               source=source, adaptive=adaptive)
+               source=source, adaptive=adaptive, animation=animation)
 
 
 def _check_region(weights: dict) -> None:
@@ -281,6 +291,8 @@ def rig_to_dict(rig: Rig) -> dict:
         out["source"] = dict(rig.source)
     if rig.adaptive:
         out["adaptive"] = dict(rig.adaptive)
+    if rig.animation is not None:
+        out["animation"] = animation_to_dict(rig.animation)
     return out
 
 
@@ -379,7 +391,8 @@ def native_rig(doc, rig: Rig) -> Rig:
         if j < joint_count(int(offsets[sp + 1] - offsets[sp]), bool(closed[sp])):
             joints[(sp, j)] = jt
     return Rig(handles=rig.handles, weights=dict(rig.weights), solve=rig.solve, joints=joints,
-               measure=rig.measure, source=rig.source, adaptive=rig.adaptive, engine=rig.engine)
+               measure=rig.measure, source=rig.source, adaptive=rig.adaptive, engine=rig.engine,
+               animation=rig.animation)
 
 
 def apply_joint_overrides(default_joints, overrides: JointMap) -> list[list[Joint]]:

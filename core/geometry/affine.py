@@ -103,6 +103,12 @@ def apply(T: np.ndarray, pts) -> np.ndarray:
     return pts @ T[:, :2].T + T[:, 2]
 
 
+def apply_each(T: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """(k,2): each map of ``T`` (k,2,3) applied to its own point of ``pts`` (k,2)."""
+    T = np.asarray(T, dtype=np.float64)
+    return np.einsum("kij,kj->ki", T[:, :, :2], np.asarray(pts, dtype=np.float64)) + T[:, :, 2]
+
+
 def max_scale(T: np.ndarray) -> float:
     """Largest singular value of the linear part of ``T`` (how much it can stretch a length)."""
     return float(np.linalg.norm(np.asarray(T, dtype=np.float64)[:, :2], 2))

@@ -70,6 +70,21 @@ def errors_and_peaks(op, X: np.ndarray, T: np.ndarray, samples: int = 129):
     return d[np.arange(len(d)), i], t[i]
 
 
+def _fit(op, T: np.ndarray, mode: str, samples: int):
+    """Control points of pose ``T`` (k,2,3) — or of every frame's, ``T`` (F,k,2,3) → (F,S,4,2)
+    — with each curve's (S,) worst error over the frames and the t where it peaks."""
+    if T.ndim == 3:
+        X = op.solve(T) if mode == "regular" else op.solve_flexible(T).points
+        return (X, *errors_and_peaks(op, X, T, samples))
+    X = op.solve_frames(T) if mode == "regular" else \
+        np.stack([op.solve_flexible(Tf).points for Tf in T])
+    per = [errors_and_peaks(op, Xf, Tf, samples) for Xf, Tf in zip(X, T)]
+    err = np.stack([e for e, _ in per])                  # (F,S)
+    worst = np.argmax(err, axis=0)
+    cols = np.arange(err.shape[1])
+    return X, err[worst, cols], np.stack([p for _, p in per])[worst, cols]
+
+
 def _split_parameter(t_peak: float) -> float:
     """Where to split: at the error peak when it is inside the curve; at the middle when the
     curve misses most at an end — that error sits at the joint, and a split next to the joint
@@ -88,7 +103,8 @@ def refine(deformer, T: np.ndarray, *, max_error: float, max_curves: int | None 
     deformer : splineskin.core.pipeline.Deformer
         Any dataclass with its fields (``rest``, ``offsets``, ``closed``, ``joints``, ``field``,
         ``measure``, ``operator``, ``timings``) and ``solve``; the result is a copy of it.
-    T : (k,2,3) transforms
+    T : (k,2,3) transforms, or (F,k,2,3) every frame of an animation: a curve is split where
+        any frame misses, so all frames share one topology (``points`` is then (F,S',4,2)).
     max_error : float
         Tolerance in document units (> 0).
     max_curves : int, optional
@@ -101,14 +117,14 @@ def refine(deformer, T: np.ndarray, *, max_error: float, max_curves: int | None 
     """
     t_start = time.perf_counter()
     d = deformer
+    T = np.asarray(T, dtype=np.float64)
     S0 = d.n_curves
     budget = check_budget(max_error, max_curves, S0)
     state = _State(rest=d.rest, offsets=d.offsets, joints=[list(js) for js in d.joints],
                    integrals=d.operator.integrals, origin=np.arange(S0),
                    interval=np.tile([0.0, 1.0], (S0, 1)), operator=d.operator)
     diag = drawing_scale(d.rest)
-    X = d.solve(T, mode)
-    err, peak = errors_and_peaks(state.operator, X, T, samples)
+    X, err, peak = _fit(state.operator, T, mode, samples)
     rounds = 0
     while err.max() > max_error and len(state.rest) < budget:
         checkpoint(None, cancelled, 0.0, f"round {rounds + 1}", "refinement")
@@ -119,8 +135,7 @@ def refine(deformer, T: np.ndarray, *, max_error: float, max_curves: int | None 
         split = np.zeros(len(state.rest), dtype=bool)
         split[offenders] = True
         state = _split(state, split, peak, d, diag)
-        X = state.operator.solve(T) if mode == "regular" else state.operator.solve_flexible(T).points
-        err, peak = errors_and_peaks(state.operator, X, T, samples)
+        X, err, peak = _fit(state.operator, T, mode, samples)
         rounds += 1
         if progress is not None:
             progress(min(1.0, len(state.rest) / budget), f"refined to {len(state.rest)} curves")

@@ -80,6 +80,7 @@ class SkinningOperator:
     timings: dict = dc_field(default_factory=dict)
     _flex: object = None
     _targets: dict = dc_field(default_factory=dict)
+    _real: np.ndarray | None = None   # (6k,8S) real operator of solve_frames, made on first use
 
     @property
     def n_curves(self) -> int:
@@ -100,6 +101,33 @@ class SkinningOperator:
         loop over curves); with a very large operator, one sparse back-substitution.
         """
         return self.slots_complex(T).view(np.float64).reshape(-1, 4, 2)
+
+    def solve_frames(self, Ts: np.ndarray) -> np.ndarray:
+        """Regular solve of F poses at once: control points (F,S,4,2) for ``Ts`` (F,k,2,3).
+
+        One real matrix product ``(F × 6k) · (6k × 8S)``: the transforms' entries a..f straight
+        into the control points' x, y (no complex coefficients, no copy of the result). Equals
+        :meth:`solve` per frame to rounding. With a very large operator, one sparse
+        back-substitution with F right-hand sides.
+        """
+        Ts = np.asarray(Ts, dtype=np.float64)
+        if Ts.ndim != 4 or Ts.shape[1:] != (self.k, 2, 3):
+            raise SolverError(f"frame transforms must be (F,{self.k},2,3), got {Ts.shape}")
+        if not np.isfinite(Ts).all():
+            raise SolverError("frame transforms contain NaN or infinite values")
+        F, k = len(Ts), self.k
+        if self.G is None:
+            C = np.stack([complex_coefficients(T) for T in Ts], axis=1)        # (3k,F)
+            rhs = self.B.conj().T @ (self.R @ C) - self._Bh_H_x0[:, None]
+            Y = self.B @ self.lu.solve(rhs) + self.x0[:, None]                 # (4S,F)
+            return np.ascontiguousarray(Y.T).view(np.float64).reshape(F, -1, 4, 2)
+        if self._real is None:
+            self._real = _real_operator(self.G, k)
+        # entries in the operator's row order: all a, all b, all c, all d, all e, all f
+        coeffs = Ts.transpose(0, 3, 2, 1).reshape(F, 6 * k)
+        out = coeffs @ self._real
+        out += self.z0.view(np.float64)
+        return out.reshape(F, -1, 4, 2)
 
     def solve_flexible(self, T: np.ndarray, *, tol: float = 1e-9, max_iter: int = 30) -> FlexibleResult:
         """Flexible solve: G1/A joints keep their rest angle exactly, handle lengths free.
@@ -150,6 +178,20 @@ class SkinningOperator:
         fit = bezier.evaluate(X, t)
         return np.linalg.norm(fit - self.lbs_target(T, samples), axis=-1).max(axis=1)
 
+
+
+def _real_operator(G: np.ndarray, k: int) -> np.ndarray:
+    """(6k,8S) real operator of the complex ``G`` (4S,3k): row block n holds the effect of the
+    entry ``"abcdef"[n]`` of every handle's transform on x, y of every slot (interleaved, the
+    layout of (S,4,2) control points). From ``α = ((a+d) + i(b−c))/2``, ``β = ((a−d) + i(b+c))/2``
+    and ``e + i f`` (:func:`splineskin.core.geometry.affine.complex_coefficients`)."""
+    Ga, Gb, Ge = G[:, :k], G[:, k:2 * k], G[:, 2 * k:]
+    blocks = (0.5 * (Ga + Gb), 0.5j * (Ga + Gb), 0.5j * (Gb - Ga), 0.5 * (Ga - Gb), Ge, 1j * Ge)
+    out = np.empty((6 * k, 2 * G.shape[0]))
+    for n, M in enumerate(blocks):
+        out[n * k:(n + 1) * k, 0::2] = M.T.real
+        out[n * k:(n + 1) * k, 1::2] = M.T.imag
+    return out
 
 
 def per_spline(X: np.ndarray, offsets: np.ndarray) -> list[np.ndarray]:
