@@ -170,8 +170,8 @@ class Animation:
 
 # -- decomposed interpolation -----------------------------------------------------------------
 def _angle(T: np.ndarray) -> np.ndarray:
-    """Rotation angle (k,) radians of the linear parts of ``T`` (k,2,3): its first column's."""
-    return np.arctan2(T[:, 1, 0], T[:, 0, 0])
+    """Rotation angle (k,) radians of the linear parts of ``T`` (k,2,3) (:func:`affine.decompose`)."""
+    return affine.decompose(T)[0]
 
 
 def unwrapped_angles(keys: list[Key]) -> np.ndarray:
@@ -195,27 +195,6 @@ def unwrapped_angles(keys: list[Key]) -> np.ndarray:
     return out
 
 
-def _parts(T: np.ndarray):
-    """(sx, sy, κ) (k,) each of the linear parts A = R(θ)·skewX(κ)·scale(sx, sy) of ``T``."""
-    a, b, c, d = T[:, 0, 0], T[:, 1, 0], T[:, 0, 1], T[:, 1, 1]
-    sx = np.hypot(a, b)
-    sy = (a * d - b * c) / sx
-    kappa = (a * c + b * d) / (sx * sy)
-    return sx, sy, kappa
-
-
-def _linear(theta, sx, sy, kappa) -> np.ndarray:
-    """(…,2,2) R(θ)·skewX(κ)·scale(sx, sy) for arrays of equal shape."""
-    cos, sin = np.cos(theta), np.sin(theta)
-    # R · [[sx, κ sy], [0, sy]]
-    out = np.empty(np.shape(theta) + (2, 2))
-    out[..., 0, 0] = cos * sx
-    out[..., 1, 0] = sin * sx
-    out[..., 0, 1] = cos * kappa * sy - sin * sy
-    out[..., 1, 1] = sin * kappa * sy + cos * sy
-    return out
-
-
 def _log_lerp(p: np.ndarray, q: np.ndarray, s: np.ndarray) -> np.ndarray:
     """(F,k) from ``p`` to ``q`` (k,) at ``s`` (F,1): geometric where both have one sign (a
     scale of 2 → 8 passes 4 halfway), linear through 0 where the sign flips (a mirror)."""
@@ -232,9 +211,9 @@ def interpolate(Ta: np.ndarray, Tb: np.ndarray, theta_a: np.ndarray, theta_b: np
     is at key a (the pivot's fallback where the relative map has no fixed point).
     """
     s = np.asarray(s, dtype=np.float64)[:, None]                   # (F,1)
-    sxa, sya, ka = _parts(Ta)
-    sxb, syb, kb = _parts(Tb)
-    A = _linear(theta_a + (theta_b - theta_a) * s, _log_lerp(sxa, sxb, s), _log_lerp(sya, syb, s),
+    _, sxa, sya, ka = affine.decompose(Ta)
+    _, sxb, syb, kb = affine.decompose(Tb)
+    A = affine.linear_from_parts(theta_a + (theta_b - theta_a) * s, _log_lerp(sxa, sxb, s), _log_lerp(sya, syb, s),
                 ka + (kb - ka) * s)                                 # (F,k,2,2)
     # relative map M = T_b ∘ T_a⁻¹ = (A_M, t_M) and its (regularised) fixed point q
     Aa_inv = np.linalg.inv(Ta[:, :, :2])                            # (k,2,2)

@@ -1,4 +1,4 @@
-"""The headless ``splineskin`` subcommands: info, deform, bench, deform3d, bench3d.
+"""The headless ``splineskin`` subcommands: info, deform, bench, animate, deform3d, bench3d.
 
 The console entry (``splineskin.app.launch``) hands these to :func:`main` and opens the editor
 for anything else. Domain errors (:class:`~splineskin.core.errors.SplineSkinError`) are printed
@@ -11,10 +11,10 @@ import argparse
 import sys
 import warnings
 
-from splineskin.core.cli import info, skin, surface
+from splineskin.core.cli import animate, info, skin, surface
 from splineskin.core.errors import SplineSkinError
 
-SUBCOMMANDS = ("info", "deform", "bench", "deform3d", "bench3d")
+SUBCOMMANDS = ("info", "deform", "bench", "animate", "deform3d", "bench3d")
 
 
 class Parser(argparse.ArgumentParser):
@@ -37,6 +37,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     info.register(sub)
     skin.register(sub)
+    animate.register(sub)
     surface.register(sub)
     return parser
 

@@ -109,6 +109,33 @@ def apply_each(T: np.ndarray, pts: np.ndarray) -> np.ndarray:
     return np.einsum("kij,kj->ki", T[:, :, :2], np.asarray(pts, dtype=np.float64)) + T[:, :, 2]
 
 
+def decompose(T: np.ndarray):
+    """The parts (θ radians, sx, sy, κ) — arrays of shape (…) — of maps ``T`` (…,2,3) whose
+    linear part is ``R(θ) · skewX(atan κ) · scale(sx, sy)`` (``sy < 0``: a mirror).
+
+    >>> th, sx, sy, ka = decompose(compose(rotate(30), compose(skew_x(10), scale(2, 3))))
+    >>> [round(float(v), 9) for v in (np.degrees(th), sx, sy, np.degrees(np.arctan(ka)))]
+    [30.0, 2.0, 3.0, 10.0]
+    """
+    T = np.asarray(T, dtype=np.float64)
+    a, b, c, d = T[..., 0, 0], T[..., 1, 0], T[..., 0, 1], T[..., 1, 1]
+    sx = np.hypot(a, b)
+    sy = (a * d - b * c) / sx
+    return np.arctan2(b, a), sx, sy, (a * c + b * d) / (sx * sy)
+
+
+def linear_from_parts(theta, sx, sy, kappa) -> np.ndarray:
+    """(…,2,2) ``R(θ) · skewX(atan κ) · scale(sx, sy)`` for arrays of one shape (…) (the
+    inverse of :func:`decompose`)."""
+    cos, sin = np.cos(theta), np.sin(theta)
+    out = np.empty(np.shape(theta) + (2, 2))
+    out[..., 0, 0] = cos * sx
+    out[..., 1, 0] = sin * sx
+    out[..., 0, 1] = (cos * kappa - sin) * sy
+    out[..., 1, 1] = (sin * kappa + cos) * sy
+    return out
+
+
 def max_scale(T: np.ndarray) -> float:
     """Largest singular value of the linear part of ``T`` (how much it can stretch a length)."""
     return float(np.linalg.norm(np.asarray(T, dtype=np.float64)[:, :2], 2))

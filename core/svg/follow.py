@@ -144,8 +144,12 @@ class PaintFollower:
     element whose geometry changed. Not thread-safe (one per export).
     """
 
-    def __init__(self, root: ET.Element | None, *, scale_strokes: bool = True):
+    def __init__(self, root: ET.Element | None, *, scale_strokes: bool = True,
+                 stable: bool = False):
         self.scale_strokes = scale_strokes
+        #: one copy per element and server, made even for the identity map, so every pose of an
+        #: animation gives the same elements with other attribute values (:mod:`..anim.svganim`)
+        self.stable = stable
         self._servers: dict[str, ET.Element] = {}
         self._ids: set[str] = set()
         for node in (root.iter() if root is not None else ()):
@@ -155,12 +159,16 @@ class PaintFollower:
                 if _local(node.tag) in _SERVER_TAGS:
                     self._servers.setdefault(nid, node)
         self._copies: dict[tuple, str] = {}
+        self._element = -1
 
-    def edit(self, style: dict[str, str], L: np.ndarray, rest_bbox: np.ndarray) -> FollowEdit:
+    def edit(self, style: dict[str, str], L: np.ndarray, rest_bbox: np.ndarray,
+             element: int = -1) -> FollowEdit:
         """The edit of one element with computed ``style``, local map ``L`` (2,3) and rest
-        bounding box ``rest_bbox`` (4,) in its user space."""
+        bounding box ``rest_bbox`` (4,) in its user space (``element``: its source offset, which
+        keeps the copies of a stable follower apart)."""
         out = FollowEdit()
-        if np.allclose(L, affine.IDENTITY, rtol=0, atol=1e-12):
+        self._element = element
+        if not self.stable and np.allclose(L, affine.IDENTITY, rtol=0, atol=1e-12):
             return out
         for prop in ("fill", "stroke"):
             m = _URL_RE.match(style.get(prop, "") or "")
@@ -179,7 +187,8 @@ class PaintFollower:
                 out.inserts.append(insert)
             out.style["filter"] = f"url(#{new_id})"
         s = stroke_scale(L)
-        if self.scale_strokes and style.get("stroke", "none") != "none" and abs(s - 1) > 1e-9:
+        if self.scale_strokes and style.get("stroke", "none") != "none" and \
+                (self.stable or abs(s - 1) > 1e-9):
             out.style.update(_scaled_stroke(style, s))
         return out
 
@@ -208,7 +217,7 @@ class PaintFollower:
             attrs[units_attr] = "userSpaceOnUse"
             attrs.update(_resolved_coords(chain, tag))
         attrs[transform_attr] = matrix_text(M)
-        key = (server_id, tuple(sorted(attrs.items())))
+        key = (server_id, tuple(sorted(attrs.items())), self._element if self.stable else None)
         if key in self._copies:
             return self._copies[key], None
         new_id = self.fresh_id(server_id)
@@ -223,7 +232,7 @@ class PaintFollower:
         radii and displacement scales ×√|det L|, offsets through L's linear part, a user-space
         filter region mapped by L (a bounding-box region follows the element by itself)."""
         node = self._servers[server_id]
-        key = (server_id, tuple(np.round(L, 12).ravel()))
+        key = (server_id, self._element) if self.stable else (server_id, tuple(np.round(L, 12).ravel()))
         if key in self._copies:
             return self._copies[key], None
         new_id = self.fresh_id(server_id)

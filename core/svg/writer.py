@@ -40,7 +40,7 @@ _ATTR_RE = re.compile(rb"""(\s+)([^\s=/>]+)(\s*=\s*)("[^"]*"|'[^']*')""")
 _NAME_RE = re.compile(rb"<([^\s/>]+)")
 
 
-def _per_spline(doc: Document, control_points) -> list[np.ndarray]:
+def split_points(doc: Document, control_points) -> list[np.ndarray]:
     n = len(doc.splines)
     if isinstance(control_points, np.ndarray) or not isinstance(control_points, (list, tuple)):
         X = np.asarray(control_points, dtype=np.float64)
@@ -111,7 +111,7 @@ def _rewrite_element(doc: Document, ref: ElementRef, d: str,
     new_style = None
     for m in attrs:
         if m.group(2) == b"style":
-            style_value = _unescape(m.group(4)[1:-1].decode("utf-8"))
+            style_value = unescape_attribute(m.group(4)[1:-1].decode("utf-8"))
     if to_path:
         new_style = _inline_tag_rules(doc, ref, style_value)
     if style:
@@ -130,12 +130,12 @@ def _rewrite_element(doc: Document, ref: ElementRef, d: str,
             wrote_d = True
         elif attr == b"style" and new_style is not None:
             q = m.group(4)[:1]
-            pieces.append(m.group(1) + b"style" + m.group(3) + q + _escape(new_style, q) + q)
+            pieces.append(m.group(1) + b"style" + m.group(3) + q + escape_attribute(new_style, q) + q)
             new_style = None
         else:
             pieces.append(m.group(0))
     if new_style is not None:
-        pieces.append(b' style="' + _escape(new_style) + b'"')
+        pieces.append(b' style="' + escape_attribute(new_style) + b'"')
     if not wrote_d:
         pieces.append(b' d="' + d.encode("ascii") + b'"')
     for name, value in (set_attrs or {}).items():
@@ -152,7 +152,7 @@ def _rewrite_element(doc: Document, ref: ElementRef, d: str,
     return edits
 
 
-def _escape(text: str, quote: bytes = b'"') -> bytes:
+def escape_attribute(text: str, quote: bytes = b'"') -> bytes:
     """``text`` as the UTF-8 value of an attribute quoted with ``quote`` (the inverse of
     :func:`_unescape`)."""
     out = text.replace("&", "&amp;").replace("<", "&lt;")
@@ -160,7 +160,7 @@ def _escape(text: str, quote: bytes = b'"') -> bytes:
     return out.encode("utf-8")
 
 
-def _unescape(text: str) -> str:
+def unescape_attribute(text: str) -> str:
     return text.replace("&quot;", '"').replace("&apos;", "'").replace("&lt;", "<") \
         .replace("&gt;", ">").replace("&amp;", "&")
 
@@ -197,23 +197,41 @@ def save(document: Document, control_points, *, scale_strokes: bool = True,
     SvgError
         Wrong shapes or non-finite values, or a changed element has a singular CTM.
     """
-    per = _per_spline(document, control_points)
-    writer = _Writer(document, per, follow.PaintFollower(document.root, scale_strokes=scale_strokes))
+    edits = plan_edits(document, control_points, scale_strokes=scale_strokes,
+                       expand_clones=expand_clones, fit_page=fit_page)
+    if not edits:
+        return document.source
+    return splice(document.source, edits)
+
+
+def plan_edits(document: Document, control_points, *, scale_strokes: bool = True,
+               expand_clones: bool = True, fit_page: bool = False, stable: bool = False,
+               page_box=None) -> list[tuple[int, int, bytes]]:
+    """The byte edits (start, end, text) of :func:`save`, sorted.
+
+    ``stable``: every element with geometry is written (unchanged ones too) and every paint
+    copy is its own element's, so any two poses give edits at the same places holding the same
+    elements with other attribute values — the frames of an animation
+    (:mod:`splineskin.core.anim.svganim`). ``page_box`` (x0, y0, x1, y1): with ``fit_page``,
+    the box the page must hold (an animation's, over all frames) instead of this pose's.
+    """
+    per = split_points(document, control_points)
+    writer = _Writer(document, per, follow.PaintFollower(document.root, scale_strokes=scale_strokes,
+                                                          stable=stable))
     writer.expand_clones = expand_clones
+    writer.stable = stable
     if fit_page:
-        writer.fit_page()
+        writer.fit_page(page_box)
     for owner in document.owners:
         writer.owner(owner)
     for ref in document.elements:
         if ref.role == "art" and writer.changed(ref):
             writer.art(ref)
     writer.restyle_owners()
-    if not writer.edits:
-        return document.source
-    return _splice(document.source, writer.edits)
+    return sorted(writer.edits, key=lambda e: (e[0], e[1]))
 
 
-def _splice(src: bytes, edits: list[tuple[int, int, bytes]]) -> bytes:
+def splice(src: bytes, edits: list[tuple[int, int, bytes]]) -> bytes:
     """``src`` with each (start, end, text) edit applied; edits must not overlap."""
     out, pos = [], 0
     for a, b_, text in sorted(edits, key=lambda e: (e[0], e[1])):
@@ -233,8 +251,11 @@ class _Writer:
         self.tag_style: dict[int, dict[str, str]] = {}   # owner start → style to set
         self.tag_attrs: dict[int, dict[str, str]] = {}   # owner start → attributes to set
         self.rewritten: set[int] = set()
+        self.stable = False
 
     def changed(self, ref: ElementRef) -> bool:
+        if self.stable:
+            return True
         idx = range(ref.first_spline, ref.first_spline + len(ref.subpaths))
         return not all(self.per[i].shape == self.doc.splines[i].points.shape
                        and np.array_equal(self.per[i], self.doc.splines[i].points) for i in idx)
@@ -265,7 +286,7 @@ class _Writer:
         d = pathdata.format_path([(affine.apply(inv, self.per[i]), doc.splines[i].closepath)
                                  for i in idx])
         box = bezier.tight_bbox(affine.apply(inv, np.concatenate(rest)))
-        paint = self.follower.edit(ref.style, L, box)
+        paint = self.follower.edit(ref.style, L, box, ref._start)
         style = {**paint.style, **self.tag_style.pop(ref._start, {})}
         edits = _rewrite_element(doc, ref, d, style, drop_id=drop_id)
         if paint.inserts:
@@ -333,7 +354,7 @@ class _Writer:
             if a <= r._start < b_:
                 inner.extend(self.geometry(r, drop_id=True))
         shifted = [(s - a, e - a, text) for s, e, text in inner]
-        return _splice(self.doc.source[a:b_], shifted)
+        return splice(self.doc.source[a:b_], shifted)
 
     def _server_copy(self, owner, refs: list[ElementRef]) -> None:
         s, tag_end, e0, e1 = owner.server_span
@@ -387,20 +408,23 @@ class _Writer:
         # ref.ctm = base · symbol map · own  →  symbol map = base⁻¹ · ref.ctm · own⁻¹
         return affine.compose(affine.invert(base), affine.compose(ref.ctm, affine.invert(own)))
 
-    def fit_page(self) -> None:
-        """Grow the root's viewBox (and its size, in proportion) to hold what is drawn."""
+    def fit_page(self, box=None) -> None:
+        """Grow the root's viewBox (and its size, in proportion) to hold what is drawn (or the
+        box (x0, y0, x1, y1) given)."""
         doc = self.doc
-        drawn = [self.per[i] for i, r in enumerate(doc.spline_roles())
-                 if r in ("art", "clone", "proxy")]
-        if not drawn or doc.root is None:
+        if doc.root is None:
             return
-        x0, y0, x1, y1 = bezier.tight_bbox(np.concatenate(drawn))
+        if box is None:
+            box = drawn_box(doc, self.per)
+            if box is None:
+                return
+        x0, y0, x1, y1 = box
         vb = transform.parse_viewbox(doc.root.get("viewBox"))
         # the root's user space is the document space; without a viewBox it is the page in px
         vx, vy, vw, vh = vb if vb else (0.0, 0.0, doc.width, doc.height)
         nx, ny = min(vx, x0), min(vy, y0)
         nw, nh = max(vx + vw, x1) - nx, max(vy + vh, y1) - ny
-        if (nx, ny, nw, nh) == (vx, vy, vw, vh) or vw <= 0 or vh <= 0:
+        if ((nx, ny, nw, nh) == (vx, vy, vw, vh) and not self.stable) or vw <= 0 or vh <= 0:
             return
         start = self._root_start()
         attrs = {"viewBox": " ".join(numbers.format_number(v) for v in (nx, ny, nw, nh)),
@@ -421,6 +445,15 @@ class _Writer:
                 continue
             end = tag_end(self.doc.source, start)
             self.edits.append((start, end, _retag(self.doc.source[start:end], style, attrs)))
+
+
+def drawn_box(doc: Document, per: list[np.ndarray]):
+    """(x0, y0, x1, y1) of what the splines ``per`` (list of (s_i,4,2)) draw on the page —
+    art, clones, proxies; not clip or mask shapes — or None when nothing is drawn."""
+    drawn = [per[i] for i, r in enumerate(doc.spline_roles()) if r in ("art", "clone", "proxy")]
+    if not drawn:
+        return None
+    return tuple(float(v) for v in bezier.tight_bbox(np.concatenate(drawn)))
 
 
 def with_viewport(data: bytes, viewbox: tuple[float, float, float, float], width: int,
@@ -477,13 +510,13 @@ def _retag(tag: bytes, style: dict[str, str], attrs: dict[str, str],
     for a in found:
         name = a.group(2).decode("utf-8", "replace")
         if name == "style" and style:
-            old_style = _unescape(a.group(4)[1:-1].decode("utf-8"))
+            old_style = unescape_attribute(a.group(4)[1:-1].decode("utf-8"))
         elif name not in attrs and name not in drop:
             pieces.append(a.group(0))
     for name, value in attrs.items():
         pieces.append(f' {name}="{value}"'.encode())
     if style:
-        pieces.append(b' style="' + _escape(follow.merge_style(old_style, style)) + b'"')
+        pieces.append(b' style="' + escape_attribute(follow.merge_style(old_style, style)) + b'"')
     pieces.append(tail)
     return b"".join(pieces)
 
