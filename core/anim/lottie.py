@@ -58,7 +58,16 @@ Known rlottie behaviours this module writes around (see the tests):
   transform stays exact);
 - gradient opacity stops are looked up by interpolation between opacity stops: they are
   written at the colour stops' offsets, and only when some stop is translucent;
-- a dash list is read as dash, gap, …, offset: the offset is always written last.
+- a dash list is read as dash, gap, …, offset: the offset is always written last;
+- two stroked sub-paths of one path that start at the same point (within 1/64 px: shapes.svg's
+  arc flags, two arcs from one point) can make the whole stroke vanish: such an element's
+  sub-paths are stroked each in a group of its own, its fill drawn from all of them together
+  (the same picture for opaque strokes; where a translucent stroke overlaps itself across
+  sub-paths it is painted twice there);
+- not written around: rlottie measures path lengths for dashing with an estimate (alpha max
+  plus beta min, exact along the axes, up to 7 % long in between), so its dashes drift along
+  curves and slanted lines; lottie-web measures them exactly;
+- not written around: rlottie-python returns premultiplied RGBA (the tests composite it so).
 
 Cost: O(F·S) for the paths plus one small affine fit per element and frame when strokes scale
 or gradients move; pure, thread-safe (numpy and dicts only).

@@ -19,9 +19,15 @@ from tests.conftest import SAMPLE_DIR, render_independent
 
 SAMPLES = ("shell", "shapes", "corners", "groups", "legs", "calligraphy")
 #: paint samples whose features Lottie can draw (the others exercise what is dropped)
+#: (radial-user-transform is left out: its elliptical, repeating gradient is drawn circular and
+#: padded — both documented approximations; the clip, mask, pattern, filter, text and image
+#: samples exercise what is dropped)
 PAINT_SAMPLES = ("linear-bbox", "linear-user", "radial-href", "shared-gradient",
-                 "stroke-gradient", "stroke-dash", "group-inherited", "use-clone",
-                 "symbol-clone")
+                 "stroke-gradient", "group-inherited", "use-clone", "symbol-clone",
+                 pytest.param("stroke-dash", marks=pytest.mark.xfail(strict=True, reason=(
+                     "rlottie measures dash lengths with VLine::length, an alpha-max-plus-"
+                     "beta-min estimate up to 7 % long off the axes, so dashes drift along "
+                     "curves (exact on horizontal lines: test_dash_fields)"))))
 FRAMES = 5
 #: Per-pixel tolerance (max RGB channel difference, of 255): rlottie and resvg compute edge
 #: coverage with different rasterisers (FreeType-style cells vs tiny-skia), so antialiased
@@ -219,6 +225,22 @@ def test_paint_fields():
     assert cross == ["sh", "st", "fl", "tr"]                            # stroke over fill
 
 
+def test_dash_fields():
+    """Dashes, gaps and the offset (last: rlottie reads dash, gap, …, offset) in document
+    units; a horizontal dashed line, where rlottie measures lengths exactly, renders as resvg
+    renders it."""
+    svg = (b'<svg xmlns="http://www.w3.org/2000/svg" width="300" height="100" viewBox="0 0 150 50">'
+           b'<path d="M10 25 L140 25" stroke="#000" stroke-width="3" fill="none" '
+           b'stroke-dasharray="9 4 2" stroke-dashoffset="3"/></svg>')
+    doc = load(svg)
+    anim = to_lottie(doc, doc.rest_points()[None], 24)
+    st = next(it for it in anim["layers"][0]["shapes"][0]["it"] if it["ty"] == "st")
+    assert [(d["n"], d["v"]["k"]) for d in st["d"]] == [
+        ("d", 9.0), ("g", 4.0), ("d", 2.0), ("g", 9.0), ("d", 4.0), ("g", 2.0), ("o", 3.0)]
+    assert agreement(render_lottie(anim, 0, 300, 100),
+                     render_independent(svg, 300, 100)[..., :3]) > 0.995
+
+
 # --- input errors -----------------------------------------------------------------------
 
 @pytest.mark.parametrize("frames, fps, match", [
@@ -302,10 +324,15 @@ def test_paint_samples_render_like_the_svg_export(sample):
 def test_rlottie_stroke_quirk_is_avoided():
     """Two stroked sub-paths starting at one point (shapes.svg's arc flags) vanish in rlottie
     when they share one path: the export strokes them in groups of their own."""
-    doc = load(SAMPLE_DIR / "shapes.svg")
+    svg = (b'<svg xmlns="http://www.w3.org/2000/svg" width="120" height="100">'
+           b'<path d="M20 60 A50 30 0 0 0 100 60 M20 60 A50 30 0 1 1 100 60" fill="none" '
+           b'stroke="#222" stroke-width="2"/></svg>')
+    doc = load(svg)
     anim = to_lottie(doc, doc.rest_points()[None], 24)
-    flags = groups_by_label(anim)["<path id='arc-flags'>"]
-    assert [it["ty"] for it in flags["it"]] == ["gr"] * 4 + ["tr"]
-    lone = dict(anim, layers=[dict(anim["layers"][0], shapes=[flags])])
-    img = render_lottie(lone, 0, anim["w"], anim["h"])
-    assert (img.max(axis=-1) < 128).sum() > 1000                      # the four arcs are drawn
+    arcs = anim["layers"][0]["shapes"][0]
+    assert [it["ty"] for it in arcs["it"]] == ["gr", "gr", "tr"]
+    got = render_lottie(anim, 0, 120, 100)
+    want = render_independent(svg, 120, 100)[..., :3]
+    assert (got.max(axis=-1) < 128).sum() > 300                       # both arcs are drawn
+    # the arcs cover ~5 % of this small page, a third of it antialiased edges
+    assert agreement(got, want) > 0.98
