@@ -76,7 +76,7 @@ Example
 -------
 >>> from splineskin.core.svg.document import load
 >>> doc = load(b'<svg xmlns="http://www.w3.org/2000/svg" width="4" height="2">'
-...            b'<path d="M0 0 L3 0" stroke="red"/></svg>')
+...            b'<path d="M0 0 L3 0" stroke="red" fill="none"/></svg>')
 >>> anim = to_lottie(doc, doc.rest_points()[None], fps=24)
 >>> anim["op"], anim["w"], [it["ty"] for it in anim["layers"][0]["shapes"][0]["it"]]
 (1, 4, ['sh', 'st', 'tr'])
