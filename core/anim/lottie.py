@@ -260,6 +260,8 @@ class _Context:
                 inner = self.parent.get(id(inner))
                 if inner is not None:
                     chain.append(inner)
+            if inner is None:     # the target is not above it (a nested clone): no groups
+                chain = []
             node = owner.node
         while node is not None:
             chain.append(node)
