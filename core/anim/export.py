@@ -62,6 +62,9 @@ def export_animation(doc, deformer, poses, path, *, fps: float, mode: str = "reg
         raise SvgError(f"fps must be positive, got {fps}")
     if png and kind != "frames":
         raise SvgError("--png adds PNGs to a folder of frames: end the output in '/'")
+    if kind == "lottie" and max_error is not None:
+        raise SvgError("adaptive refinement (--max-error) is not available for Lottie: its "
+                       "layers keep the drawing's own curves; export SVG, frames or a movie")
     pixels = framesmod.frame_size(doc, size) if kind in ("gif", "webp") or png else (0, 0)
     solving = subrange(progress, 0.0, 0.1)
     if max_error is not None:

@@ -154,3 +154,26 @@ def test_animate_needs_an_animation_block(sample_dir, tmp_path, capsys):
     rc, _text, err = run(["animate", str(sample_dir / "shell.svg"), "--rig", str(rig), "-o",
                           str(tmp_path / "a.svg")], capsys)
     assert rc == 2 and "no 'animation' block" in err
+
+
+def test_animate_writes_lottie_that_rlottie_plays(sample_dir, tmp_path, capsys):
+    rlottie = pytest.importorskip("rlottie_python", reason="rlottie-python judges Lottie files")
+    out = tmp_path / "shell.json"
+    rc, text, err = run(["animate", str(sample_dir / "shell.svg"), "--rig",
+                         str(sample_dir / "shell.anim.skin.json"), "--weights", "shepard",
+                         "-o", str(out)], capsys)
+    assert rc == 0, err
+    data = json.loads(out.read_text())
+    assert (data["fr"], data["op"], data["w"], data["h"]) == (24, 48, 400, 380)
+    anim = rlottie.LottieAnimation.from_data(out.read_text())
+    # rlottie counts the out point itself (totalFrame = op − ip + 1; lottie-web: op − ip)
+    assert anim.lottie_animation_get_totalframe() == 49
+    last = np.asarray(anim.render_pillow_frame(frame_num=47, width=200, height=190))
+    assert last[..., 3].max() == 255, "the last frame draws the shell"
+
+
+def test_lottie_refuses_adaptive_refinement(sample_dir, tmp_path, capsys):
+    rc, _text, err = run(["animate", str(sample_dir / "shell.svg"), "--rig",
+                          str(sample_dir / "shell.anim.skin.json"), "--weights", "shepard",
+                          "--max-error", "0.5", "-o", str(tmp_path / "a.json")], capsys)
+    assert rc == 2 and "not available for Lottie" in err
