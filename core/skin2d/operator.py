@@ -80,7 +80,7 @@ class SkinningOperator:
     timings: dict = dc_field(default_factory=dict)
     _flex: object = None
     _targets: dict = dc_field(default_factory=dict)
-    _real: np.ndarray | None = None   # (6k,8S) real operator of solve_frames, made on first use
+    _real: np.ndarray | None = None   # (6k+1,8S) real operator of solve_frames, made on first use
 
     @property
     def n_curves(self) -> int:
@@ -105,8 +105,9 @@ class SkinningOperator:
     def solve_frames(self, Ts: np.ndarray) -> np.ndarray:
         """Regular solve of F poses at once: control points (F,S,4,2) for ``Ts`` (F,k,2,3).
 
-        One real matrix product ``(F × 6k) · (6k × 8S)``: the transforms' entries a..f straight
-        into the control points' x, y (no complex coefficients, no copy of the result). Equals
+        One real matrix product ``(F × 6k+1) · (6k+1 × 8S)``: the transforms' entries a..f
+        straight into the control points' x, y, the constant part as one more row (no complex
+        coefficients, no second pass, no copy of the result). Equals
         :meth:`solve` per frame to rounding. With a very large operator, one sparse
         back-substitution with F right-hand sides.
         """
@@ -122,12 +123,13 @@ class SkinningOperator:
             Y = self.B @ self.lu.solve(rhs) + self.x0[:, None]                 # (4S,F)
             return np.ascontiguousarray(Y.T).view(np.float64).reshape(F, -1, 4, 2)
         if self._real is None:
-            self._real = _real_operator(self.G, k)
-        # entries in the operator's row order: all a, all b, all c, all d, all e, all f
-        coeffs = Ts.transpose(0, 3, 2, 1).reshape(F, 6 * k)
-        out = coeffs @ self._real
-        out += self.z0.view(np.float64)
-        return out.reshape(F, -1, 4, 2)
+            self._real = np.vstack([_real_operator(self.G, k), self.z0.view(np.float64)[None]])
+        # entries in the operator's row order — all a, all b, all c, all d, all e, all f — and
+        # a 1 for the constant part (its row in the same product: no second pass over the result)
+        coeffs = np.empty((F, 6 * k + 1))
+        coeffs[:, :-1] = Ts.transpose(0, 3, 2, 1).reshape(F, 6 * k)
+        coeffs[:, -1] = 1.0
+        return (coeffs @ self._real).reshape(F, -1, 4, 2)
 
     def solve_flexible(self, T: np.ndarray, *, tol: float = 1e-9, max_iter: int = 30) -> FlexibleResult:
         """Flexible solve: G1/A joints keep their rest angle exactly, handle lengths free.
