@@ -81,4 +81,52 @@ def cases():
         _c("bench-unknown-weights", ["bench", "{d}/art.svg", "--weights", "magic"],
            says=("--weights",)),
     ]
+    return out + animate_cases()
+
+
+#: Two keys: rest, then the first handle moved and turned.
+_ANIM = {"fps": 12, "frames": 4, "keys": [
+    {"frame": 0, "transforms": [[1, 0, 0, 1, 0, 0]] * 3},
+    {"frame": 3, "transforms": [[0, 1, -1, 0, 60, 0], [1, 0, 0, 1, 0, 0], [1, 0, 0, 1, 0, 0]]}]}
+
+
+def animate_cases():
+    files = {**_FILES, "anim.json": base.rig(animation=_ANIM)}
+    A = ["animate", "{d}/art.svg", "--rig", "{d}/anim.json"]
+    out = [_c("animate-ok-svg", A + ["-o", "{d}/out.svg"], "ok", files=files),
+           _c("animate-ok-frames", A + ["-o", "{d}/frames/", "--jobs", "1"], "ok", files=files),
+           _c("animate-no-animation", ["animate", "{d}/art.svg", "--rig", "{d}/rig.json", "-o",
+                                       "{d}/out.svg"], says=("animation",), files=files),
+           _c("animate-no-rig", ["animate", "{d}/art.svg", "-o", "{d}/out.svg"], says=("--rig",),
+              files=files),
+           _c("animate-output-is-input", A + ["-o", "{d}/art.svg"], says=("input",), files=files),
+           _c("animate-output-is-rig", A + ["-o", "{d}/anim.json"], says=("rig",), files=files),
+           _c("animate-unknown-format", A + ["-o", "{d}/out.mov"], says=("format",), files=files),
+           _c("animate-output-missing-folder", A + ["-o", "{d}/no/out.svg"], says=("no/out.svg",),
+              files=files),
+           _c("animate-frames-onto-a-file", A + ["-o", "{d}/art.svg/"], says=("art.svg",),
+              files=files),
+           _c("animate-png-not-a-folder", A + ["-o", "{d}/out.svg", "--png"], says=("--png",),
+              files=files)]
+    for opt, v in (("--fps", "0"), ("--fps", "nan"), ("--fps", "1e9"), ("--frames", "0"),
+                   ("--frames", "1e3"), ("--frames", str(10**9)), ("--jobs", "0"), ("--jobs", "-2"),
+                   ("--size", "0"), ("--size", "99999"), ("--max-error", "nan")):
+        extra = ["-o", "{d}/out.gif" if opt == "--size" else "{d}/out.svg"]
+        out.append(_c(f"animate{opt}={v}", A + extra + [opt, v], says=(opt,), files=files))
+    for name, block, says in (
+            ("fps-string", {**_ANIM, "fps": "24"}, "animation.fps"),
+            ("keys-not-list", {**_ANIM, "keys": {}}, "animation.keys"),
+            ("key-wrong-count", {**_ANIM, "keys": [{"frame": 0, "transforms": [[1, 0, 0, 1, 0, 0]]}]},
+             "per handle"),
+            ("key-nan", {**_ANIM, "keys": [{"frame": 0, "transforms": [[float("nan")] * 6] * 3}]},
+             "NaN"),
+            ("key-singular", {**_ANIM, "keys": [{"frame": 0, "transforms": [[0, 0, 0, 0, 1, 1]] * 3}]},
+             "singular"),
+            ("key-frame-outside", {**_ANIM, "keys": [{"frame": 99, "transforms": [[1, 0, 0, 1, 0, 0]] * 3}]},
+             "outside"),
+            ("ease-bad", {**_ANIM, "keys": [{"frame": 0, "transforms": [[1, 0, 0, 1, 0, 0]] * 3,
+                                             "ease": [0, 0, 5, 1]}]}, "x1 and x2"),
+            ("frames-huge", {**_ANIM, "frames": 10**9}, "animation.frames")):
+        bad = {**_FILES, "anim.json": base.rig(animation=block)}
+        out.append(_c(f"animate-rig-{name}", A + ["-o", "{d}/out.svg"], says=(says,), files=bad))
     return out
