@@ -14,11 +14,10 @@ from splineskin.core import pipeline
 from splineskin.core.anim import export as animexport
 from splineskin.core.anim.keys import MAX_FPS, MAX_FRAMES
 from splineskin.core.anim.solve import frame_poses
-from splineskin.core.cli.skin import _check_args, _print_messages, _region_flags, _region_settings
+from splineskin.core.cli.skin import apply_overrides, check_adaptive, deform_options, print_messages
 from splineskin.core.errors import RigError, SvgError
 from splineskin.core.fileio import check_writable, refuse_overwrite
-from splineskin.core.rig import SOLVE_MODES, check_source, load_drawing
-from splineskin.core.weights.fields import WEIGHT_KINDS
+from splineskin.core.rig import check_source, load_drawing
 
 
 def register(sub) -> None:
@@ -36,18 +35,9 @@ def register(sub) -> None:
     p.add_argument("--png", action="store_true", help="with DIR/: a PNG next to each frame's SVG")
     p.add_argument("--size", type=int, metavar="PX",
                    help="longer side of rendered frames in pixels (default: the page's size)")
-    p.add_argument("--weights", choices=WEIGHT_KINDS, help="override the rig's weight kind")
-    p.add_argument("--solve", choices=SOLVE_MODES, help="override the rig's solve mode")
-    _region_flags(p)
-    p.add_argument("--max-error", type=float, metavar="TOL",
-                   help="adaptive: split curves where any frame misses its LBS target by > TOL")
-    p.add_argument("--max-curves", type=int, metavar="N", help="adaptive: curve budget")
-    p.add_argument("--fit-page", action="store_true", help="animated SVG: grow the page to hold every frame")
-    p.add_argument("--no-scale-strokes", dest="scale_strokes", action="store_false",
-                   help="keep stroke widths as they are")
-    p.add_argument("--keep-clones", action="store_true", help="keep <use> clones as <use>")
+    deform_options(p, animation=True)
     p.add_argument("--force", action="store_true", help="overwrite existing frame files")
-    p.set_defaults(func=cmd_animate, measure=None)
+    p.set_defaults(func=cmd_animate)
 
 
 class TerminalBar:
@@ -103,13 +93,9 @@ def cmd_animate(args) -> int:
     if rig.animation is None:
         raise RigError(f"{args.rig} has no 'animation' block (keyframed poses): set keys in the "
                        "editor's timeline and save the rig, or add the block by hand")
-    max_error, max_curves = _check_args(args, doc, rig)
+    max_error, max_curves = check_adaptive(args, doc, rig)
     check_source(doc, rig)
-    if args.weights:
-        rig.weights = {**rig.weights, "kind": args.weights}
-    rig.weights = {**rig.weights, **_region_settings(args)}
-    if args.solve:
-        rig.solve = args.solve
+    apply_overrides(args, rig)
     anim = rig.animation.copy()
     if args.fps is not None:
         anim.fps = args.fps
@@ -120,7 +106,7 @@ def cmd_animate(args) -> int:
     try:
         bar(0.0, "precompute")
         d = pipeline.build_from_rig(doc, rig)
-        _print_messages(d.field)
+        print_messages(d.field)
         poses = frame_poses(rig, anim)
         text = animexport.export_animation(
             doc, d, poses, out, fps=anim.fps, mode=rig.solve, png=args.png, jobs=args.jobs,

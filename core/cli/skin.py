@@ -30,22 +30,8 @@ def register(sub) -> None:
     p.add_argument("input", nargs="?", help="input SVG (optional with a reference rig that embeds it)")
     p.add_argument("--rig", help="*.skin.json or the reference's *-deformation.json")
     p.add_argument("-o", "--output", required=True, help="output SVG (written atomically)")
-    p.add_argument("--weights", choices=WEIGHT_KINDS, help="override the rig's weight kind")
-    p.add_argument("--solve", choices=SOLVE_MODES, help="override the rig's solve mode")
-    p.add_argument("--measure", choices=MEASURES, help="override the rig's measure")
-    _region_flags(p)
-    p.add_argument("--max-error", type=float, metavar="TOL",
-                   help="adaptive: split curves until each is within TOL of its LBS target")
-    p.add_argument("--max-curves", type=int, metavar="N", help="adaptive: curve budget")
+    deform_options(p)
     p.add_argument("--force", action="store_true", help="allow OUT to be the input file")
-    p.add_argument("--fit-page", action="store_true",
-                   help="grow the page (viewBox, width, height) to hold the deformed art")
-    p.add_argument("--no-scale-strokes", dest="scale_strokes", action="store_false",
-                   help="keep stroke widths and dashes as they are (default: they scale with "
-                   "each element's local map, as Illustrator's 'Scale Strokes')")
-    p.add_argument("--keep-clones", action="store_true",
-                   help="keep <use> clones as <use>, placed by their local map (default: each "
-                   "becomes its own deformed copy)")
     p.set_defaults(func=cmd_deform)
 
     b = sub.add_parser("bench", help="time precompute and drag updates on a drawing",
@@ -62,6 +48,39 @@ def register(sub) -> None:
     b.add_argument("--gui", action="store_true", help="benchmark the real editor offscreen")
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.set_defaults(func=cmd_bench)
+
+
+def deform_options(p, *, animation: bool = False) -> None:
+    """The options of a deformation that ``deform`` and ``animate`` share: the rig's overrides
+    (:func:`apply_overrides`), adaptive refinement and the export's options."""
+    p.add_argument("--weights", choices=WEIGHT_KINDS, help="override the rig's weight kind")
+    p.add_argument("--solve", choices=SOLVE_MODES, help="override the rig's solve mode")
+    p.add_argument("--measure", choices=MEASURES, help="override the rig's measure")
+    _region_flags(p)
+    p.add_argument("--max-error", type=float, metavar="TOL",
+                   help="adaptive: split curves until each is within TOL of its LBS target"
+                   + (" in every frame" if animation else ""))
+    p.add_argument("--max-curves", type=int, metavar="N", help="adaptive: curve budget")
+    p.add_argument("--fit-page", action="store_true",
+                   help="grow the page (viewBox, width, height) to hold the deformed art"
+                   + (" of every frame (animated SVG)" if animation else ""))
+    p.add_argument("--no-scale-strokes", dest="scale_strokes", action="store_false",
+                   help="keep stroke widths and dashes as they are (default: they scale with "
+                   "each element's local map, as Illustrator's 'Scale Strokes')")
+    p.add_argument("--keep-clones", action="store_true",
+                   help="keep <use> clones as <use>, placed by their local map (default: each "
+                   "becomes its own deformed copy)")
+
+
+def apply_overrides(args, rig) -> None:
+    """Lay ``--weights``, ``--region``, ``--expand``, ``--solve``, ``--measure`` over ``rig``."""
+    if args.weights:
+        rig.weights = {**rig.weights, "kind": args.weights}
+    rig.weights = {**rig.weights, **_region_settings(args)}
+    if args.solve:
+        rig.solve = args.solve
+    if args.measure:
+        rig.measure = args.measure
 
 
 def _region_flags(p) -> None:
@@ -84,12 +103,12 @@ def _region_settings(args) -> dict:
     return out
 
 
-def _print_messages(field) -> None:
+def print_messages(field) -> None:
     for m in getattr(field, "messages", []) or []:
         print(f"note: {m}", file=sys.stderr)
 
 
-def _check_args(args, doc, rig) -> tuple[float | None, int | None]:
+def check_adaptive(args, doc, rig) -> tuple[float | None, int | None]:
     """The adaptive tolerance and curve budget of ``deform`` (flags, else the rig's), checked
     before any precompute: SolverError / RigError name the flag."""
     max_error, max_curves = args.max_error, args.max_curves
@@ -121,18 +140,12 @@ def cmd_deform(args) -> int:
         svgwriter.export(doc, doc.rest_points(), out, allow_overwrite_input=args.force, **options)
         print(f"wrote {args.output} (identity round trip, {len(doc.rest_points())} curves)")
         return 0
-    max_error, max_curves = _check_args(args, doc, rig)
+    max_error, max_curves = check_adaptive(args, doc, rig)
     check_source(doc, rig)
-    if args.weights:
-        rig.weights = {**rig.weights, "kind": args.weights}
-    rig.weights = {**rig.weights, **_region_settings(args)}
-    if args.solve:
-        rig.solve = args.solve
-    if args.measure:
-        rig.measure = args.measure
+    apply_overrides(args, rig)
     t0 = time.perf_counter()
     d = pipeline.build_from_rig(doc, rig)
-    _print_messages(d.field)
+    print_messages(d.field)
     T = rig.transforms()
     if max_error is not None:
         res = adaptive.refine(d, T, max_error=max_error, max_curves=max_curves, mode=rig.solve)
