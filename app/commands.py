@@ -168,3 +168,32 @@ class TransformHandlesCommand(QUndoCommand):
 
     def undo(self) -> None:
         self._doc.set_transforms_of(self._indices, self._old)
+
+
+class SetAnimationCommand(QUndoCommand):
+    """The animation goes from the document's current one to ``new`` (a key set or deleted, an
+    ease, the timing, a saved / renamed / deleted pose). Both are private copies; undo and redo
+    give the handles the pose of the current frame. Commands with the same ``merge`` id merge
+    (a spin box's steps are one undo step)."""
+
+    def __init__(self, doc: EditorDocument, new, text: str, merge: int = -1):
+        super().__init__(text)
+        self._doc = doc
+        self._old = None if doc.animation is None else doc.animation.copy()
+        self._new = None if new is None else new.copy()
+        self._merge = int(merge)
+
+    def id(self) -> int:
+        return self._merge
+
+    def mergeWith(self, other) -> bool:
+        if other.id() != self._merge or self._merge < 0:
+            return False
+        self._new = other._new
+        return True
+
+    def redo(self) -> None:
+        self._doc.set_animation(self._new)
+
+    def undo(self) -> None:
+        self._doc.set_animation(self._old)

@@ -51,6 +51,7 @@ from typing import Any
 import numpy as np
 from PySide6.QtCore import QObject, Signal
 
+from splineskin.app.animating import AnimationMixin
 from splineskin.app.rest import cage_order, pull_back
 from splineskin.app.solving import SolveMixin
 from splineskin.app.values import IDENTITY, EditorSettings, Snapshot
@@ -70,7 +71,7 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     return a
 
 
-class EditorDocument(SolveMixin, QObject):
+class EditorDocument(AnimationMixin, SolveMixin, QObject):
     """Model of one editing session (see module docstring).
 
     Signals
@@ -87,6 +88,8 @@ class EditorDocument(SolveMixin, QObject):
     message(str level, str text) : "info" | "warning" | "error" for the window to show
     noteChanged(str) : what keeps the weights from being computed ("" when nothing)
     handlesPermuted(object) : handles were reordered; new index i was old index perm[i]
+    frameChanged(int) : the current frame changed (scrub, playback, a shorter animation)
+    keysChanged : the animation changed (keys, eases, timing, poses; app/animating.py)
     """
 
     sourceChanged = Signal()
@@ -102,6 +105,8 @@ class EditorDocument(SolveMixin, QObject):
     operatorReady = Signal()
     noteChanged = Signal(str)
     handlesPermuted = Signal(object)
+    frameChanged = Signal(int)
+    keysChanged = Signal()
 
     CACHE_SIZE = 6
 
@@ -141,6 +146,7 @@ class EditorDocument(SolveMixin, QObject):
         self._preview_key: tuple | None = None
         self.last_preview_ms = float("nan")
         self._regions: dict = {}               # {(serial, expand): ShapeRegion}
+        self._init_animation()                 # animation, frame (app/animating.py)
 
     # ------------------------------------------------------------------ queries
     @property
@@ -221,6 +227,7 @@ class EditorDocument(SolveMixin, QObject):
         self.transforms = np.zeros((0, 2, 3))
         self.overrides = {}
         self.original, self.origins, self._bakes = source, np.zeros((0, 2)), ()
+        self.animation, self.frame = None, 0
         self.deformer, self.deformer_key = None, None
         self._cache.clear()
         self._reset_points()
@@ -230,6 +237,8 @@ class EditorDocument(SolveMixin, QObject):
         self.transformsChanged.emit()
         self.deformerChanged.emit()
         self.pointsChanged.emit()
+        self.keysChanged.emit()
+        self.frameChanged.emit(0)
 
     def load_svg(self, path: str | Path):
         """Load an SVG file (raises SvgError) and start a session on it; the loader's notes and
@@ -275,8 +284,12 @@ class EditorDocument(SolveMixin, QObject):
         self.transforms = rig.transforms()
         self.overrides = dict(rig.joints)
         self.origins, self._bakes = self.handles.copy(), ()
+        anim = getattr(rig, "animation", None)
+        self.animation, self.frame = (None if anim is None else anim.copy()), 0
         self.deformer, self.deformer_key = None, None
         self._reset_points()
+        self.keysChanged.emit()
+        self.frameChanged.emit(0)
         self.settingsChanged.emit()
         self.jointsChanged.emit()
         self.handlesChanged.emit()
@@ -304,7 +317,8 @@ class EditorDocument(SolveMixin, QObject):
             source=src,
             adaptive=({"max_error": float(self.settings.max_error),
                        "max_curves": int(self.settings.max_curves)}
-                      if self.settings.adaptive else None))
+                      if self.settings.adaptive else None),
+            animation=None if self.animation is None else self.animation.copy())
 
     # ------------------------------------------------------------------ undo support
     def snapshot(self) -> Snapshot:
@@ -312,7 +326,8 @@ class EditorDocument(SolveMixin, QObject):
                         _frozen(self.transforms), tuple(sorted(self.overrides.items())),
                         self.settings, self.deformer, self.deformer_key,
                         _frozen(self.points), self.offsets.copy(),
-                        self.original, _frozen(self.origins), self._bakes)
+                        self.original, _frozen(self.origins), self._bakes,
+                        None if self.animation is None else self.animation.copy(), self.frame)
 
     def restore(self, snap: Snapshot) -> None:
         """Put the document back exactly as in ``snap`` (control points included)."""
@@ -338,6 +353,8 @@ class EditorDocument(SolveMixin, QObject):
         self.original, self._bakes = snap.original, snap.bakes
         self.origins = np.array(snap.origins) if snap.origins is not None else self.handles.copy()
         self._flexible_T = None
+        self.animation = None if snap.animation is None else snap.animation.copy()
+        self.frame = snap.frame
         key = self.rest_key()
         if snap.deformer is not None and snap.deformer_key == key:
             self.deformer, self.deformer_key = snap.deformer, snap.deformer_key
@@ -357,6 +374,8 @@ class EditorDocument(SolveMixin, QObject):
         self.transformsChanged.emit()
         self.deformerChanged.emit()
         self.pointsChanged.emit()
+        self.keysChanged.emit()
+        self.frameChanged.emit(self.frame)
         if not self.operator_ready and self.handle_count > 0:
             self.request_precompute()
         elif self.handle_count == 0:
@@ -381,6 +400,7 @@ class EditorDocument(SolveMixin, QObject):
         overrides = crig.joint_map(joints)
         self._bakes = self._bakes + ((self._usable_deformer(), self.transforms.copy(),
                                       dict(self.overrides)),)
+        self._rebase_animation(self.transforms)
         self._new_source(new, baked=True)
         self.handles = positions
         # the caller (add or remove a handle) announces the new structure itself
@@ -397,6 +417,7 @@ class EditorDocument(SolveMixin, QObject):
                                   "structure; it was not made the document")
         joints = self.current_joints()
         positions = self.handle_positions()
+        self._rebase_animation(self.transforms)
         self._new_source(new, baked=False)
         self.path = Path(path)
         self.original, self._bakes = new, ()
@@ -418,6 +439,7 @@ class EditorDocument(SolveMixin, QObject):
         self.handles = np.vstack([self.handles, P])
         self.origins = np.vstack([self.origins, self._pull_back(P)])
         self.transforms = np.concatenate([self.transforms, np.repeat(IDENTITY[None], len(P), 0)])
+        self._animation_handles_added(len(P))
         perm = self._structure_changed()
         new = list(range(first, self.handle_count))
         if perm is not None:   # the cage was reordered: where did the new handles go?
@@ -441,6 +463,7 @@ class EditorDocument(SolveMixin, QObject):
         self.handles = np.delete(self.handles, idx, axis=0)
         self.origins = np.delete(self.origins, idx, axis=0)
         self.transforms = np.delete(self.transforms, idx, axis=0)
+        self._animation_handles_removed(idx)
         self._structure_changed()
 
     def _pull_back(self, P: np.ndarray) -> np.ndarray:
@@ -452,6 +475,7 @@ class EditorDocument(SolveMixin, QObject):
         if self.original is None or (self.source is self.original and self.is_identity()):
             return False
         overrides = self._bakes[0][2] if self._bakes else dict(self.overrides)
+        self._animation_reverted(self._bakes)
         self._new_source(self.original, baked=False)
         self._bakes = ()
         self.handles = self.origins.copy()
@@ -509,6 +533,7 @@ class EditorDocument(SolveMixin, QObject):
             return None
         self.handles, self.origins = self.handles[perm], self.origins[perm]
         self.transforms = self.transforms[perm]
+        self._animation_permuted(perm)
         self.handlesPermuted.emit(perm)
         self.message.emit("info", "harmonic cage: the handles were reordered to follow their "
                                   "angular order (the click order crossed itself)")

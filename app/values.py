@@ -83,7 +83,9 @@ class Snapshot:
     original: Any = None
     origins: np.ndarray | None = None
     bakes: tuple = ()
-
+    #: the animation (a private copy: core's Animation is mutable) and the current frame
+    animation: Any = None
+    frame: int = 0
 
 
 def similarity_transform(rest: np.ndarray, position: np.ndarray, angle: float,
