@@ -67,6 +67,8 @@ class Canvas(GestureMixin, ExactViewMixin, QGraphicsView):
     jointMenuShown = Signal(object)
     errorRaised = Signal(str)
     exactShown = Signal()
+    #: Space pressed and released without a pan (the timeline's play / pause)
+    spaceTapped = Signal()
 
     def __init__(self, doc: EditorDocument, undo_stack, parent=None):
         super().__init__(parent)

@@ -173,12 +173,15 @@ class TransformHandlesCommand(QUndoCommand):
 class SetAnimationCommand(QUndoCommand):
     """The animation goes from the document's current one to ``new`` (a key set or deleted, an
     ease, the timing, a saved / renamed / deleted pose). Both are private copies; undo and redo
-    give the handles the pose of the current frame. Commands with the same ``merge`` id merge
+    give the handles the pose of the current frame (unless ``repose`` is False: the saved poses
+    do not move the handles). Commands with the same ``merge`` id merge
     (a spin box's steps are one undo step)."""
 
-    def __init__(self, doc: EditorDocument, new, text: str, merge: int = -1):
+    def __init__(self, doc: EditorDocument, new, text: str, merge: int = -1, *,
+                 repose: bool = True):
         super().__init__(text)
         self._doc = doc
+        self._repose = bool(repose)
         self._old = None if doc.animation is None else doc.animation.copy()
         self._new = None if new is None else new.copy()
         self._merge = int(merge)
@@ -193,7 +196,7 @@ class SetAnimationCommand(QUndoCommand):
         return True
 
     def redo(self) -> None:
-        self._doc.set_animation(self._new)
+        self._doc.set_animation(self._new, repose=self._repose)
 
     def undo(self) -> None:
-        self._doc.set_animation(self._old)
+        self._doc.set_animation(self._old, repose=self._repose)

@@ -125,6 +125,7 @@ class GestureMixin:
         self._drag: Drag | None = None
         self._pan_last = None
         self._space = False
+        self._space_panned = True
         self.joint_menu: QMenu | None = None
 
     # ------------------------------------------------------------------ gestures
@@ -138,6 +139,7 @@ class GestureMixin:
             return
         if button == Qt.MiddleButton or (button == Qt.LeftButton and self._space):
             self._pan_last = pos
+            self._space_panned = self._space
             self.viewport().setCursor(Qt.ClosedHandCursor)
             event.accept()
             return
@@ -317,6 +319,7 @@ class GestureMixin:
                 self.set_selection([])
         elif key == Qt.Key_Space and not event.isAutoRepeat():
             self._space = True
+            self._space_panned = False
             self.viewport().setCursor(Qt.OpenHandCursor)
         elif key in (Qt.Key_Delete, Qt.Key_Backspace):
             self.delete_selected()
@@ -334,6 +337,8 @@ class GestureMixin:
             self._space = False
             self.set_tool(self.tool)
             event.accept()
+            if not getattr(self, "_space_panned", True):
+                self.spaceTapped.emit()     # Space without a pan: play / pause
             return
         super().keyReleaseEvent(event)
 

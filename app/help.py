@@ -50,6 +50,18 @@ GESTURES: list[tuple[str, list[tuple[str, str]]]] = [
     ("Joint tool (J)", [
         ("Click a badge", "menu of joint kinds and Pinned"),
     ]),
+    ("Timeline (Animation menu)", [
+        ("K", "set a key at the current frame from the handles' transforms"),
+        ("Shift+K", "delete the key at the current frame"),
+        ("Space (tap)", "play / pause (Space held with a drag still pans)"),
+        ("L", "loop playback on / off"),
+        ("Home / End", "first / last frame"),
+        ("[ / ]", "previous / next key"),
+        (", / .", "previous / next frame"),
+        ("Click or drag on the ruler", "scrub: the handles take the frame's pose"),
+        ("O", "onion skin: the frames before (red) and after (green) drawn faintly"),
+        ("Ctrl+Shift+E", "export the animation (SVG, Lottie, GIF, WebP, frames)"),
+    ]),
 ]
 
 REST_AND_POSE = (
@@ -58,7 +70,9 @@ REST_AND_POSE = (
     "drawing keeps the art where it is: the bent drawing becomes the new rest drawing and every "
     "handle starts again from the identity there, so Reset Pose then returns to that bent "
     "shape. File ▸ Revert to Original goes back to the drawing as in its file, in one undoable "
-    "step, with every handle (those added since too) at its place on the original art.")
+    "step, with every handle (those added since too) at its place on the original art. "
+    "Keys store poses about the rest drawing: when it changes that way, every key follows, so "
+    "each handle keeps its path through the keys.")
 
 RING_TOOLTIP = (f"Round knob: rotate · square knob: scale\n"
                 f"On a handle: {ROTATE} rotates, {SCALE} scales")

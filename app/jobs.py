@@ -75,3 +75,24 @@ def refine_request(deformer, transforms: np.ndarray, key: tuple | None,
                                progress=progress, cancelled=cancelled)
 
     return Request("refine", job, "Adaptive refinement", context=(key, T))
+
+
+def animation_export_request(source, deformer, poses: np.ndarray, path: str, *, fps: float,
+                             mode: str, paint: dict) -> Request:
+    """Write every frame of ``poses`` (F,k,2,3), copied here, to ``path``
+    (:func:`splineskin.core.anim.export.export_animation`; the format from the extension).
+
+    ``source`` (the rest drawing) and ``deformer`` are immutable; ``paint`` the export options
+    (``scale_strokes``, ``expand_clones``). Context: ``path``. The result is the path written.
+    Cost of the job: one solve product plus the writing or rendering of every frame, seconds.
+    """
+    from splineskin.core.anim import export as anim_export   # lands with the export module
+
+    P, paint = np.array(poses, dtype=np.float64), dict(paint)
+
+    def job(progress, cancelled):
+        return anim_export.export_animation(source, deformer, P, path, fps=float(fps),
+                                            mode=mode, progress=progress, cancelled=cancelled,
+                                            **paint)
+
+    return Request("export-animation", job, f"Exporting {len(P)} frames", context=path)

@@ -70,6 +70,13 @@ class MenusMixin:
                                             checkable=True,
                                             tip="A <use> stays a <use>, placed by its local map, "
                                             "instead of becoming its own deformed copy")
+        self.act_export_anim = self._action(
+            "Export &Animation…", self.export_animation_dialog, "Ctrl+Shift+E",
+            tip="Write the timeline's frames: animated SVG, Lottie JSON, GIF, WebP or a folder "
+            "of frames (the file name's extension picks)")
+        self.act_onion = self._action("&Onion Skin", self.set_onion, "O", checkable=True,
+                                      tip="Draw the previous and next frames faintly under the "
+                                      "art")
         self.act_revert = self._action(
             "Re&vert to Original", self.revert_to_original,
             tip="The drawing as in its file, handles kept at their places (undoable)")
@@ -132,7 +139,8 @@ class MenusMixin:
         self.recent_menu = m.addMenu("Open &Recent")
         self.recent_menu.aboutToShow.connect(self._fill_recent)
         self._add_actions(m, [self.act_import, None, self.act_save, self.act_save_as,
-                              self.act_save_drawing_as, self.act_export, self.act_fit_page,
+                              self.act_save_drawing_as, self.act_export, self.act_export_anim,
+                              self.act_fit_page,
                               self.act_scale_strokes, self.act_keep_clones, None,
                               self.act_revert, None, self.act_quit])
         self._add_actions(mb.addMenu("&Edit"), [self.act_undo, self.act_redo, None,
@@ -141,9 +149,13 @@ class MenusMixin:
                                                 self.act_recompute])
         self._add_actions(mb.addMenu("&View"), [
             self.act_fit, self.act_zoom_1, self.act_zoom_sel, self.act_zoom_page,
-            self.act_zoom_in, self.act_zoom_out, None, *overlays, None,
+            self.act_zoom_in, self.act_zoom_out, None, *overlays, self.act_onion, None,
             self.settings_panel.toggleViewAction(), self.inspector.toggleViewAction(),
-            self.problems.toggleViewAction()])
+            self.timeline.toggleViewAction(), self.problems.toggleViewAction()])
+        a = self.timeline.actions
+        self._add_actions(mb.addMenu("&Animation"), [
+            a["play"], a["loop"], None, a["first"], a["prev_key"], a["prev_frame"],
+            a["next_frame"], a["next_key"], a["last"], None, a["set_key"], a["delete_key"]])
         self._add_actions(mb.addMenu("&Tools"), [self.act_tool_handle, self.act_tool_select,
                                                  self.act_tool_joint])
         mb.addMenu("&Help").addAction(self._action("&Gestures", self._show_help))

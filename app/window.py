@@ -26,11 +26,13 @@ from PySide6.QtWidgets import (QDialog, QDialogButtonBox, QDockWidget, QFileDial
                                QMainWindow, QMessageBox, QPlainTextEdit, QProgressBar,
                                QPushButton, QTextBrowser, QVBoxLayout)
 
-from splineskin.app import commands, files
+from splineskin.app import animexport, commands, files
 from splineskin.app.help import gestures_html
 from splineskin.app.menus import MenusMixin
 from splineskin.app.canvas import Canvas
 from splineskin.app.document import EditorDocument
+from splineskin.app.onion import OnionSkin
+from splineskin.app.timeline import TimelineDock
 from splineskin.app.values import decompose, similarity_transform
 from splineskin.app.settings import InspectorPanel, SettingsPanel, add_recent_file, recent_files
 from splineskin.core.errors import SplineSkinError
@@ -90,11 +92,21 @@ class MainWindow(MenusMixin, QMainWindow):
         self.problems.setWidget(self.log)
         self.addDockWidget(Qt.BottomDockWidgetArea, self.problems)
         self.problems.setVisible(False)
+        self.onion = OnionSkin(self.canvas)
+        self.timeline = TimelineDock(self)
+        self.addDockWidget(Qt.BottomDockWidgetArea, self.timeline)
+        self.exporter = animexport.AnimationExporter(self.doc, self, synchronous=synchronous)
+        self.exporter.started.connect(lambda label: self._on_busy(True, label))
+        self.exporter.progress.connect(lambda f: self._on_progress(f, ""))
+        self.exporter.done.connect(self._on_animation_exported)
+        self.exporter.failed.connect(self._on_animation_failed)
+        self.exporter.cancelled.connect(self._on_animation_cancelled)
         self.help_dialog: QDialog | None = None
         self._fit_on_ready = False
         self._frames: deque[float] = deque(maxlen=30)
         self._build_actions()
         self._build_menus()
+        self.timeline.onionToggled.connect(self.set_onion)
         self._build_toolbar()
         self._build_status()
         self.setAcceptDrops(True)
@@ -135,7 +147,7 @@ class MainWindow(MenusMixin, QMainWindow):
         sb.addPermanentWidget(self.lbl_job)
         self.btn_cancel = QPushButton("Cancel")
         self.btn_cancel.setVisible(False)
-        self.btn_cancel.clicked.connect(self.doc.cancel_work)
+        self.btn_cancel.clicked.connect(self.cancel_work)
         sb.addPermanentWidget(self.progress)
         sb.addPermanentWidget(self.btn_cancel)
         sb.addPermanentWidget(self.lbl_stats)
@@ -144,6 +156,55 @@ class MainWindow(MenusMixin, QMainWindow):
         self._fps_timer.timeout.connect(self._update_status)
         self._fps_timer.start()
         self._update_status()
+
+    def cancel_work(self) -> None:
+        """The status bar's Cancel: the animation export when one runs, else the document's
+        background job."""
+        if self.exporter.running:
+            self.exporter.cancel()
+        else:
+            self.doc.cancel_work()
+
+    def set_onion(self, on: bool) -> None:
+        """View ▸ Onion Skin and the timeline's box (kept in step)."""
+        self.act_onion.setChecked(bool(on))
+        self.timeline.onion.setChecked(bool(on))
+        self.onion.set_enabled(bool(on))
+
+    # ------------------------------------------------------------------ animation export
+    def export_animation_dialog(self) -> bool:
+        """File ▸ Export Animation…: pick a file (the extension picks the format)."""
+        if self.doc.source is None:
+            return False
+        start = files.default_export_path(self.doc).with_suffix(".svg")
+        path = self.ask_path("save", "Export animation", str(start), animexport.file_filters())
+        return bool(path) and self.export_animation(path)
+
+    def export_animation(self, path) -> bool:
+        """Start writing the animation to ``path`` in the background (False: it could not
+        start; the reason is in the status bar)."""
+        if self.exporter.running:
+            self.report("error", "an animation export is already running")
+            return False
+        try:
+            self.exporter.start(str(path), paint=self.canvas.export_options)
+        except (SplineSkinError, OSError) as err:
+            self.report("error", str(err))
+            return False
+        return True
+
+    def _on_animation_exported(self, path: str) -> None:
+        self._on_busy(False, "")
+        frames = self.doc.frames
+        self.report("info", f"exported {frames} frames to {Path(path).name or path}")
+
+    def _on_animation_failed(self, text: str) -> None:
+        self._on_busy(False, "")
+        self.report("error", f"animation export failed: {text}")
+
+    def _on_animation_cancelled(self) -> None:
+        self._on_busy(False, "")
+        self.report("info", "animation export cancelled")
 
     # ------------------------------------------------------------------ messages
     def report(self, level: str, text: str) -> None:
@@ -488,5 +549,7 @@ class MainWindow(MenusMixin, QMainWindow):
         if not self.confirm_discard():
             event.ignore()
             return
+        self.timeline.player.timer.stop()
+        self.exporter.shutdown()
         self.doc.shutdown()
         event.accept()
