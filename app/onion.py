@@ -1,6 +1,7 @@
 """Onion skin: the previous and next frames' deformed curves, drawn faint under the art.
 
-Two path items under the canvas's root (user coordinates), below the art: the frame before
+Two path items in the canvas's scene carrying the root's viewBox transform (so their paths
+are in user coordinates), below the art and below the settled (exact) view: the frame before
 the current one in :data:`BEFORE` and the frame after in :data:`AFTER`, each a thin outline
 with a light fill at 25 % alpha. Their points are the regular solve of those frames' poses
 (``deformer.solve``, microseconds; the preview operator of a new handle works too), drawn with
@@ -21,8 +22,9 @@ from splineskin.core.errors import SplineSkinError
 #: Tints of the frame before and after the current one (alpha 25 %).
 BEFORE = QColor(220, 40, 60, 64)
 AFTER = QColor(30, 150, 70, 64)
-#: Below the art (whose items sit at z ≥ 0 under the root).
-Z = -1.0
+#: Scene stacking: above the page (-10) and the static backdrop (-5), below the exact view
+#: (-4) and the root that carries the art (0).
+Z = -4.5
 
 
 class OnionSkin:
@@ -35,7 +37,8 @@ class OnionSkin:
         self._built = (None, None, None)     # (offsets bytes, builder, curve mask)
         self.items = []
         for color in (BEFORE, AFTER):
-            item = QGraphicsPathItem(canvas.root)
+            item = QGraphicsPathItem()
+            canvas.scene().addItem(item)
             item.setPen(cosmetic_pen(QColor(color.red(), color.green(), color.blue(), 140), 1.2))
             item.setBrush(QBrush(color))
             item.setZValue(Z)
@@ -69,6 +72,7 @@ class OnionSkin:
             except SplineSkinError:
                 item.setVisible(False)
                 continue
+            item.setTransform(self.canvas.root.transform())
             item.setPath(self._path(X, np.asarray(d_solve.offsets)))
             item.setVisible(True)
 

@@ -10,7 +10,7 @@ Thread: UI thread only.
 """
 from __future__ import annotations
 
-from PySide6.QtWidgets import (QHBoxLayout, QInputDialog, QListWidget, QPushButton, QVBoxLayout,
+from PySide6.QtWidgets import (QHBoxLayout, QInputDialog, QListWidget, QToolButton, QVBoxLayout,
                                QWidget)
 
 from splineskin.app import commands
@@ -27,6 +27,7 @@ class PosesPanel(QWidget):
         self.doc = window.doc
         self.list = QListWidget(self)
         self.list.setToolTip("Saved poses (double-click applies one)")
+        self.list.setMinimumHeight(24)      # the dock must not make the window taller
         self.list.itemDoubleClicked.connect(lambda item: self.apply_pose(item.text()))
         lay = QVBoxLayout(self)
         lay.setContentsMargins(0, 0, 0, 0)
@@ -34,9 +35,14 @@ class PosesPanel(QWidget):
         lay.addWidget(self.list, 1)
         row = QHBoxLayout()
         row.setSpacing(2)
-        for text, slot in (("Save Pose", self.save_pose), ("Apply", self.apply_selected),
-                           ("Rename", self.rename_selected), ("Delete", self.delete_selected)):
-            b = QPushButton(text, self)
+        for text, slot, tip in (
+                ("Save Pose", self.save_pose, "Save the handles' transforms under a name"),
+                ("Apply", self.apply_selected, "Give the handles the selected pose (undoable)"),
+                ("Rename", self.rename_selected, "Rename the selected pose"),
+                ("Delete", self.delete_selected, "Delete the selected pose")):
+            b = QToolButton(self)
+            b.setText(text)
+            b.setToolTip(tip)
             b.clicked.connect(lambda _=False, f=slot: f())
             row.addWidget(b)
         lay.addLayout(row)

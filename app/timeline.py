@@ -88,7 +88,7 @@ class TimelineView(QWidget):
         super().__init__(parent)
         self.doc = doc
         self.selected = -1
-        self.setMinimumHeight(RULER_PX + 2 * ROW_PX)
+        self.setMinimumHeight(RULER_PX + ROW_PX)
         self.setFocusPolicy(Qt.ClickFocus)
         for sig in (doc.frameChanged, doc.keysChanged, doc.handlesChanged):
             sig.connect(self.update)
@@ -158,7 +158,7 @@ class TimelineView(QWidget):
             p.drawLine(QPointF(0, y + ROW_PX), QPointF(w, y + ROW_PX))
             p.setPen(QPen(QColor("#303236"), 1))
             p.drawText(QRectF(6, y, LABEL_PX - 8, ROW_PX), Qt.AlignVCenter | Qt.AlignLeft,
-                       f"handle {j}")
+                       f"handle {j + 1}")
             prev = None
             for key in keys:
                 T = key.transforms[j] if j < len(key.transforms) else None
@@ -194,20 +194,27 @@ class TimelineDock(QDockWidget):
         self.player = Player(doc, self)
         self.actions: dict[str, QAction] = {}
         self._syncing = False
-        body = QWidget(self)
-        lay = QVBoxLayout(body)
-        lay.setContentsMargins(4, 2, 4, 2)
+        split = QSplitter(Qt.Horizontal, self)
+        left, right = QWidget(split), QWidget(split)
+        lay = QVBoxLayout(left)
+        lay.setContentsMargins(4, 2, 2, 2)
         lay.setSpacing(2)
-        lay.addLayout(self._build_bar())
-        split = QSplitter(Qt.Horizontal, body)
-        self.view = TimelineView(doc, split)
+        timing = self._build_bar(lay)
+        self.view = TimelineView(doc, left)
         self.view.scrubbed.connect(self.scrub)
-        self.poses = PosesPanel(window, split)
-        split.addWidget(self.view)
-        split.addWidget(self.poses)
+        lay.addWidget(self.view, 1)
+        side = QVBoxLayout(right)
+        side.setContentsMargins(2, 2, 4, 2)
+        side.setSpacing(2)
+        side.addLayout(timing)
+        self.poses = PosesPanel(window, right)
+        side.addWidget(self.poses, 1)
+        split.addWidget(left)
+        split.addWidget(right)
         split.setStretchFactor(0, 4)
         split.setStretchFactor(1, 1)
-        lay.addWidget(split, 1)
+        split.setChildrenCollapsible(False)
+        body = split
         self.setWidget(body)
         doc.frameChanged.connect(self._sync)
         doc.keysChanged.connect(self._sync)
@@ -235,9 +242,12 @@ class TimelineDock(QDockWidget):
         self.actions[name or tip] = act
         return b, act
 
-    def _build_bar(self) -> QHBoxLayout:
+    def _build_bar(self, column: QVBoxLayout) -> QVBoxLayout:
+        """The transport and key row (into ``column``); returns the timing rows (fps, frames,
+        onion skin, frame number) for the side column."""
         bar = QHBoxLayout()
         bar.setSpacing(2)
+        column.addLayout(bar)
         specs = [("|◀", self.first, "First frame", "Home", "first"),
                  ("◆◀", self.prev_key, "Previous key", "[", "prev_key"),
                  ("‹", self.prev_frame, "Previous frame", ",", "prev_frame"),
@@ -263,10 +273,10 @@ class TimelineDock(QDockWidget):
         self.ease = QComboBox(self)
         self.ease.addItems(list(easing.NAMES))
         self.ease.setToolTip("Ease of the segment leaving the key at this frame")
+        self.ease.setMinimumContentsLength(8)
         self.ease.currentTextChanged.connect(self.set_ease)
-        bar.addWidget(QLabel("ease"))
         bar.addWidget(self.ease)
-        bar.addSpacing(8)
+        bar.addStretch(1)
         self.fps = QDoubleSpinBox(self)
         self.fps.setRange(1, MAX_FPS)
         self.fps.setDecimals(0)
@@ -276,15 +286,21 @@ class TimelineDock(QDockWidget):
         self.frames.setRange(1, MAX_FRAMES)
         self.frames.setSuffix(" frames")
         self.frames.valueChanged.connect(self.set_frames)
-        bar.addWidget(self.fps)
-        bar.addWidget(self.frames)
+        timing = QVBoxLayout()
+        row = QHBoxLayout()
+        row.addWidget(self.fps)
+        row.addWidget(self.frames)
+        timing.addLayout(row)
+        row = QHBoxLayout()
         self.onion = QCheckBox("Onion skin", self)
+        self.onion.setToolTip("Draw the previous and next frames faintly under the art (O)")
         self.onion.toggled.connect(self.onionToggled)
-        bar.addWidget(self.onion)
-        bar.addStretch(1)
+        row.addWidget(self.onion)
+        row.addStretch(1)
         self.lbl_frame = QLabel(self)
-        bar.addWidget(self.lbl_frame)
-        return bar
+        row.addWidget(self.lbl_frame)
+        timing.addLayout(row)
+        return timing
 
     # -- mirroring ---------------------------------------------------------------------------
     def _sync(self, *_) -> None:
