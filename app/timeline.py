@@ -166,9 +166,15 @@ class TimelineView(QWidget):
                 self._diamond(p, self.x_of(key.frame), y + ROW_PX / 2, changed)
                 prev = T
         x = self.x_of(d.frame)
-        p.fillRect(QRectF(x - step / 2, 0, max(step, 2.0), RULER_PX), QColor(31, 95, 191, 70))
         p.setPen(QPen(QColor("#1f5fbf"), 2))
-        p.drawLine(QPointF(x, 0), QPointF(x, h))
+        p.drawLine(QPointF(x, RULER_PX), QPointF(x, h))
+        label = str(d.frame)         # the cursor's flag carries the frame number
+        half = max(step / 2, 5.0 + 3.5 * len(label))
+        p.setPen(Qt.NoPen)
+        p.setBrush(QBrush(QColor("#1f5fbf")))
+        p.drawRoundedRect(QRectF(x - half, 1, 2 * half, RULER_PX - 2), 3, 3)
+        p.setPen(QPen(QColor("white"), 1))
+        p.drawText(QRectF(x - half, 1, 2 * half, RULER_PX - 2), Qt.AlignCenter, label)
         p.end()
 
     @staticmethod
