@@ -6,7 +6,10 @@ the request on the UI thread from copies (:func:`splineskin.app.jobs.animation_e
 and reports progress, completion and failure as signals the window shows in its status bar
 (one line; the Cancel button there stops the export). The formats are core's
 (``splineskin.core.anim.export.EXPORT_FORMATS``): the extension picks animated SVG, Lottie JSON,
-GIF, WebP, or a folder of frames (a path ending in ``/``).
+GIF, WebP; a name without one of those extensions (or ending in ``/``) is a folder of frames
+(SVG and PNG). The window's export options follow: the paint options, Grow Page (animated
+SVG only), and adaptive refinement when the settings ask for it (not for Lottie, whose layers
+keep the drawing's own curves).
 
 Thread: UI thread; the export itself runs on the worker.
 """
@@ -21,6 +24,17 @@ from splineskin.core.errors import SplineSkinError
 #: Offered when core's export module (and its EXPORT_FORMATS) is not there.
 FALLBACK_FORMATS = [("Animated SVG", "*.svg"), ("Lottie JSON", "*.json"), ("GIF", "*.gif"),
                     ("WebP", "*.webp")]
+#: File extensions that name one file; any other name is a folder of frames.
+FILE_SUFFIXES = (".svg", ".json", ".gif", ".webp")
+
+
+def target(path: str) -> str:
+    """``path`` as core's export reads it: a folder (``…/``) unless it ends in a file
+    extension of :data:`FILE_SUFFIXES`."""
+    p = str(path)
+    if p.endswith("/") or p.lower().endswith(FILE_SUFFIXES):
+        return p
+    return p + "/"
 
 
 def export_module():
@@ -66,7 +80,7 @@ class AnimationExporter(QObject):
     def running(self) -> bool:
         return self._job is not None
 
-    def start(self, path: str, *, paint: dict) -> None:
+    def start(self, path: str, *, paint: dict, fit_page: bool = False) -> None:
         """Export the document's animation to ``path``; SplineSkinError when it cannot start
         (no animation, no keys, no final weights, no export module)."""
         d = self.doc
@@ -79,10 +93,19 @@ class AnimationExporter(QObject):
         if not d.operator_ready:
             raise SplineSkinError("the weights are not computed yet; export when the status "
                                   "bar no longer says 'weights pending'")
+        path = target(path)
         poses = d.animation.all_poses(d.handles, d.transforms)
-        mode = "flexible" if d.settings.flexible else "regular"
-        req = jobs.animation_export_request(d.source, d.deformer, poses, str(path),
-                                            fps=d.fps, mode=mode, paint=paint)
+        s = d.settings
+        mode = "flexible" if s.flexible else "regular"
+        options = dict(paint)
+        if path.endswith("/"):
+            options["png"] = True
+        if fit_page and path.lower().endswith(".svg"):
+            options["fit_page"] = True
+        if s.adaptive and not path.lower().endswith(".json"):
+            options.update(max_error=float(s.max_error), max_curves=int(s.max_curves))
+        req = jobs.animation_export_request(d.source, d.deformer, poses, path, fps=d.fps,
+                                            mode=mode, options=options)
         self._job = req
         self.started.emit(req.label)
         self.worker.submit(req)

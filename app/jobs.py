@@ -78,21 +78,23 @@ def refine_request(deformer, transforms: np.ndarray, key: tuple | None,
 
 
 def animation_export_request(source, deformer, poses: np.ndarray, path: str, *, fps: float,
-                             mode: str, paint: dict) -> Request:
+                             mode: str, options: dict) -> Request:
     """Write every frame of ``poses`` (F,k,2,3), copied here, to ``path``
-    (:func:`splineskin.core.anim.export.export_animation`; the format from the extension).
+    (:func:`splineskin.core.anim.export.export_animation`; the format from the extension, a
+    folder of frames for a path ending in ``/``).
 
-    ``source`` (the rest drawing) and ``deformer`` are immutable; ``paint`` the export options
-    (``scale_strokes``, ``expand_clones``). Context: ``path``. The result is the path written.
+    ``source`` (the rest drawing) and ``deformer`` are immutable; ``options`` the export's
+    keyword options (paint, ``png``, ``fit_page``, ``max_error``, ``max_curves``), copied.
+    Context: ``path``. The result is core's one-line description of what was written.
     Cost of the job: one solve product plus the writing or rendering of every frame, seconds.
     """
-    from splineskin.core.anim import export as anim_export   # lands with the export module
+    from splineskin.core.anim import export as anim_export
 
-    P, paint = np.array(poses, dtype=np.float64), dict(paint)
+    P, options = np.array(poses, dtype=np.float64), dict(options)
 
     def job(progress, cancelled):
         return anim_export.export_animation(source, deformer, P, path, fps=float(fps),
                                             mode=mode, progress=progress, cancelled=cancelled,
-                                            **paint)
+                                            **options)
 
     return Request("export-animation", job, f"Exporting {len(P)} frames", context=path)

@@ -187,16 +187,16 @@ class MainWindow(MenusMixin, QMainWindow):
             self.report("error", "an animation export is already running")
             return False
         try:
-            self.exporter.start(str(path), paint=self.canvas.export_options)
+            self.exporter.start(str(path), paint=self.canvas.export_options,
+                                fit_page=self.act_fit_page.isChecked())
         except (SplineSkinError, OSError) as err:
             self.report("error", str(err))
             return False
         return True
 
-    def _on_animation_exported(self, path: str) -> None:
+    def _on_animation_exported(self, written: str) -> None:
         self._on_busy(False, "")
-        frames = self.doc.frames
-        self.report("info", f"exported {frames} frames to {Path(path).name or path}")
+        self.report("info", written)        # core's line: what was written, where
 
     def _on_animation_failed(self, text: str) -> None:
         self._on_busy(False, "")

@@ -231,16 +231,36 @@ def test_set_key_without_handles_is_one_line(make_window):
     assert level == "error" and "handles" in text and "\n" not in text
 
 
-def test_export_animation_writes_a_file(make_window, mouse_for, tmp_path):
-    pytest.importorskip("splineskin.core.anim.export")
+@pytest.mark.parametrize("name, magic", [("shell-anim.svg", b"<animate"),
+                                         ("shell-anim.json", b'"layers"')])
+def test_export_animation_writes_a_file(make_window, mouse_for, tmp_path, name, magic):
     win = rigged(make_window)
     two_keys(win, mouse_for(win.canvas))
     win.timeline.frames.setValue(12)
-    out = tmp_path / "shell-anim.svg"
-    win.ask_path = lambda *a: str(out)
+    out = tmp_path / name
+    asked = []
+    win.ask_path = lambda kind, caption, start, filters: asked.append(filters) or str(out)
     assert win.export_animation_dialog(), win.messages
-    assert out.is_file() and b"<animate" in out.read_bytes()
-    assert win.messages[-1][0] == "info" and out.name in win.messages[-1][1]
+    assert "Lottie" in asked[0] and "*.gif" in asked[0]       # core's formats in the dialog
+    assert out.is_file() and magic in out.read_bytes()[:4000] + out.read_bytes()[-4000:]
+    level, text = win.messages[-1]
+    assert level == "info" and out.name in text and "12 frames" in text
+    assert not win.exporter.running and not win.progress.isVisible()
+
+
+def test_export_animation_failure_is_one_line(make_window, mouse_for, tmp_path):
+    win = rigged(make_window)
+    two_keys(win, mouse_for(win.canvas))
+    assert win.export_animation(tmp_path / "missing" / "deeper" / "x.gif") or True
+    level, text = win.messages[-1]
+    assert level == "error" and "\n" not in text and "Traceback" not in text
+
+
+def test_a_name_without_extension_is_a_folder_of_frames():
+    from splineskin.app.animexport import target
+    assert target("/tmp/out/anim") == "/tmp/out/anim/"
+    assert target("/tmp/out/anim.GIF") == "/tmp/out/anim.GIF"
+    assert target("/tmp/out/") == "/tmp/out/"
 
 
 def test_export_animation_without_keys_says_why(make_window, tmp_path):
