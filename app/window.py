@@ -176,7 +176,8 @@ class MainWindow(MenusMixin, QMainWindow):
         """File ▸ Export Animation…: pick a file (the extension picks the format)."""
         if self.doc.source is None:
             return False
-        start = files.default_export_path(self.doc).with_suffix(".svg")
+        base = files.default_export_path(self.doc)
+        start = base.with_name(base.name.replace("-deformed.svg", "-animation.svg"))
         path = self.ask_path("save", "Export animation", str(start), animexport.file_filters())
         return bool(path) and self.export_animation(path)
 
