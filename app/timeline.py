@@ -40,9 +40,10 @@ CUSTOM_EASE = "custom"
 class Player:
     """Plays the document's frames on a QTimer (``1000 / fps`` ms a frame)."""
 
-    def __init__(self, doc, parent):
+    def __init__(self, doc, parent, held=lambda: False):
         self.doc = doc
         self.loop = True
+        self.held = held          # True while the user drags a handle: the frame waits
         self.timer = QTimer(parent)
         self.timer.timeout.connect(self._step)
 
@@ -68,6 +69,8 @@ class Player:
         d = self.doc
         if not d.has_keys:
             self.stop()
+            return
+        if self.held():
             return
         nxt = d.frame + 1
         if nxt >= d.frames:
@@ -197,7 +200,7 @@ class TimelineDock(QDockWidget):
         self.setObjectName("TimelineDock")
         self.win = window
         self.doc = doc = window.doc
-        self.player = Player(doc, self)
+        self.player = Player(doc, self, held=lambda: window.canvas.dragging)
         self.actions: dict[str, QAction] = {}
         self._syncing = False
         split = QSplitter(Qt.Horizontal, self)
