@@ -51,6 +51,7 @@ GESTURES: list[tuple[str, list[tuple[str, str]]]] = [
         ("Click a badge", "menu of joint kinds and Pinned"),
     ]),
     ("Timeline (Animation menu)", [
+        ("Ctrl+T", "show / hide the timeline (it opens by itself once there is a key)"),
         ("K", "set a key at the current frame from the handles' transforms"),
         ("Shift+K", "delete the key at the current frame"),
         ("Space (tap)", "play / pause (Space held with a drag still pans)"),

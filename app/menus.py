@@ -153,8 +153,10 @@ class MenusMixin:
             self.settings_panel.toggleViewAction(), self.inspector.toggleViewAction(),
             self.timeline.toggleViewAction(), self.problems.toggleViewAction()])
         a = self.timeline.actions
+        show = self.timeline.toggleViewAction()
+        show.setShortcut("Ctrl+T")
         self._add_actions(mb.addMenu("&Animation"), [
-            a["play"], a["loop"], None, a["first"], a["prev_key"], a["prev_frame"],
+            show, None, a["play"], a["loop"], None, a["first"], a["prev_key"], a["prev_frame"],
             a["next_frame"], a["next_key"], a["last"], None, a["set_key"], a["delete_key"]])
         self._add_actions(mb.addMenu("&Tools"), [self.act_tool_handle, self.act_tool_select,
                                                  self.act_tool_joint])

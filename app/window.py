@@ -95,6 +95,11 @@ class MainWindow(MenusMixin, QMainWindow):
         self.onion = OnionSkin(self.canvas)
         self.timeline = TimelineDock(self)
         self.addDockWidget(Qt.BottomDockWidgetArea, self.timeline)
+        # Hidden until there is an animation (a key set with K or from the Animation menu, a
+        # rig with keys opened) or View ▸ Timeline asks: a drawing that is only posed keeps
+        # the whole height for the canvas.
+        self.timeline.setVisible(False)
+        self.doc.keysChanged.connect(self._show_timeline_for_keys)
         self.exporter = animexport.AnimationExporter(self.doc, self, synchronous=synchronous)
         self.exporter.started.connect(lambda label: self._on_busy(True, label))
         self.exporter.progress.connect(lambda f: self._on_progress(f, ""))
@@ -164,6 +169,10 @@ class MainWindow(MenusMixin, QMainWindow):
             self.exporter.cancel()
         else:
             self.doc.cancel_work()
+
+    def _show_timeline_for_keys(self) -> None:
+        if self.doc.has_keys and not self.timeline.isVisible():
+            self.timeline.setVisible(True)
 
     def set_onion(self, on: bool) -> None:
         """View ▸ Onion Skin and the timeline's box (kept in step)."""

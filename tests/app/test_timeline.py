@@ -29,7 +29,9 @@ def rigged(make_window):
 def two_keys(win, mouse):
     """Key at 0 (rest), then at frame 10 with handle 0 dragged 60 px right."""
     d, tl = win.doc, win.timeline
+    assert not tl.isVisible()               # hidden until there is an animation
     tl.set_key()
+    assert tl.isVisible()
     tl.scrub(10)
     mouse.drag(HANDLES[0], (60, 0), steps=4)
     assert d.transforms[0, 0, 2] > 1
@@ -112,6 +114,7 @@ def test_save_rig_reload_restores_keys_and_poses(make_window, mouse_for, tmp_pat
     assert other.open_path(rig_file, confirm=False), other.messages
     d = other.doc
     assert d.key_frames() == [0, 10] and list(d.animation.poses) == ["reach"]
+    assert other.timeline.isVisible()               # a rig with keys opens the timeline
     np.testing.assert_allclose(d.animation.key_at(10).transforms, key10, atol=1e-12)
     other.timeline.scrub(10)
     np.testing.assert_allclose(d.transforms, key10, atol=1e-12)
