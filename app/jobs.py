@@ -75,3 +75,26 @@ def refine_request(deformer, transforms: np.ndarray, key: tuple | None,
                                progress=progress, cancelled=cancelled)
 
     return Request("refine", job, "Adaptive refinement", context=(key, T))
+
+
+def animation_export_request(source, deformer, poses: np.ndarray, path: str, *, fps: float,
+                             mode: str, options: dict) -> Request:
+    """Write every frame of ``poses`` (F,k,2,3), copied here, to ``path``
+    (:func:`splineskin.core.anim.export.export_animation`; the format from the extension, a
+    folder of frames for a path ending in ``/``).
+
+    ``source`` (the rest drawing) and ``deformer`` are immutable; ``options`` the export's
+    keyword options (paint, ``png``, ``fit_page``, ``max_error``, ``max_curves``), copied.
+    Context: ``path``. The result is core's one-line description of what was written.
+    Cost of the job: one solve product plus the writing or rendering of every frame, seconds.
+    """
+    from splineskin.core.anim import export as anim_export
+
+    P, options = np.array(poses, dtype=np.float64), dict(options)
+
+    def job(progress, cancelled):
+        return anim_export.export_animation(source, deformer, P, path, fps=float(fps),
+                                            mode=mode, progress=progress, cancelled=cancelled,
+                                            **options)
+
+    return Request("export-animation", job, f"Exporting {len(P)} frames", context=path)
