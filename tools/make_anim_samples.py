@@ -21,9 +21,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def shell_rig() -> Rig:
     doc = svgdoc.load(str(ROOT / "sample_svgs" / "shell.svg"))
-    # hinge (bottom centre), left and right wing tips, the top of the fan, the caption
-    handles = np.array([[200.0, 262.0], [40.0, 208.0], [360.0, 208.0], [200.0, 112.0],
-                        [200.0, 362.0]])
+    # hinge (bottom centre), left and right wing tips, the top of the fan, the foot
+    handles = np.array([[200.0, 262.0], [40.0, 208.0], [360.0, 208.0], [200.0, 140.0],
+                        [200.0, 290.0]])
     k = len(handles)
 
     def pose(spread: float, lift: float, tilt: float) -> np.ndarray:

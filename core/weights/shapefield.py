@@ -161,7 +161,7 @@ def place_handles(region: ShapeRegion, H: np.ndarray, clearance: float
         if where[i] < 0:
             where[i] = int(tree.query_nearest(pt, all_matches=False)[0])
             dist = shapely.distance(pt, parts[where[i]])
-            messages.append(f"handle {i} is outside the drawing: it joins the nearest part "
+            messages.append(f"handle {i + 1} is outside the drawing: it joins the nearest part "
                             f"({dist:.3g} units away)")
         part = parts[where[i]]
         edge = shapely.get_coordinates(shapely.shortest_line(pt, part.boundary))[1]

@@ -102,7 +102,7 @@ def test_a_part_without_handles_takes_its_nearest_points_weights():
 def test_a_handle_outside_every_part_joins_the_nearest_one():
     doc = two_squares(gap=40.0)
     f = field_of(doc, [[20.0, 20.0], [-30.0, 50.0]])
-    assert any("handle 1 is outside the drawing" in m for m in f.messages)
+    assert any("handle 2 is outside the drawing" in m for m in f.messages)   # numbered from 1, as in the editor
     assert f.shape.handle_part.tolist() == [0, 0] or len(set(f.shape.handle_part.tolist())) == 1
     W = f.evaluate(np.array([[1.0, 50.0]]))
     assert W[0, 1] > 0.8
