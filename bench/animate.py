@@ -75,12 +75,15 @@ def solve_row(label: str, d, anim: Animation, handles: np.ndarray) -> dict:
     allf = median_time(lambda: op.solve_frames(poses), 15)
     loop = median_time(lambda: [op.solve(T) for T in poses], 5)
     interp = median_time(lambda: anim.all_poses(handles), 15)
+    mid = len(poses) // 2
+    frame = median_time(lambda: op.solve(anim.poses_at([mid], handles)[0]), 30, 20)
     X = op.solve_frames(poses)
     ref = np.stack([op.solve(T) for T in poses])
     err = float(np.abs(X - ref).max() / np.abs(ref).max())
     return {"drawing": label, "curves": d.n_curves, "handles": len(handles), "frames": len(poses),
             "one_ms": one * 1e3, "all_ms": allf * 1e3, "ratio": allf / one, "loop_ms": loop * 1e3,
-            "poses_ms": interp * 1e3, "err": err}
+            "poses_ms": interp * 1e3, "err": err, "frame_ms": frame * 1e3,
+            "frame_ratio": (allf + interp) / frame}
 
 
 def render_rows(frames: int, size: int, tmp: Path) -> list[dict]:
@@ -126,12 +129,14 @@ def main() -> int:
     handles = spread_handles(doc.rest_points(), 8, "shepard")
     d = pipeline.build(doc, handles, weights="shepard")
     rows.append(solve_row("glyphs 10k (Shepard)", d, page_animation(handles, args.frames), handles))
-    print("| drawing | curves | handles | frames | one frame (ms) | all frames (ms) | all / one | "
-          "loop of one-frame solves (ms) | poses of all frames (ms) | max rel. diff |")
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("| drawing | curves | handles | frames | solve of one pose (ms) | solve of all frames (ms) | "
+          "ratio | loop of one-pose solves (ms) | poses of all frames (ms) | one frame, pose + solve (ms) | "
+          "all frames, poses + solve / one frame | max rel. diff |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
         print(f"| {r['drawing']} | {r['curves']} | {r['handles']} | {r['frames']} | {r['one_ms']:.3f} | "
-              f"{r['all_ms']:.2f} | {r['ratio']:.1f}× | {r['loop_ms']:.1f} | {r['poses_ms']:.2f} | {r['err']:.1e} |")
+              f"{r['all_ms']:.2f} | {r['ratio']:.1f}× | {r['loop_ms']:.1f} | {r['poses_ms']:.2f} | "
+              f"{r['frame_ms']:.3f} | {r['frame_ratio']:.1f}× | {r['err']:.1e} |")
     if args.skip_render or not OCTOPUS.exists():
         return 0
     with tempfile.TemporaryDirectory() as tmp:
