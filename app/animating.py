@@ -130,7 +130,7 @@ class AnimationMixin:
         for key in anim.keys:
             key.transforms = _rebase(key.transforms, now)
             key.angles = None if key.angles is None else \
-                key.angles - np.degrees(np.arctan2(now[:, 1, 0], now[:, 0, 0]))
+                key.angles - np.degrees(affine.decompose(now)[0])
         anim.poses = {n: _rebase(p, now) for n, p in anim.poses.items()}
 
     def _animation_handles_added(self, count: int) -> None:
