@@ -159,7 +159,6 @@ class PaintFollower:
                 if _local(node.tag) in _SERVER_TAGS:
                     self._servers.setdefault(nid, node)
         self._copies: dict[tuple, str] = {}
-        self._element = -1
 
     def edit(self, style: dict[str, str], L: np.ndarray, rest_bbox: np.ndarray,
              element: int = -1) -> FollowEdit:
@@ -167,7 +166,9 @@ class PaintFollower:
         bounding box ``rest_bbox`` (4,) in its user space (``element``: its source offset, which
         keeps the copies of a stable follower apart)."""
         out = FollowEdit()
-        self._element = element
+        # copies are shared between elements that move alike, but a stable follower keeps
+        # every element's own (keyed by ``element``)
+        owner = element if self.stable else None
         if not self.stable and np.allclose(L, affine.IDENTITY, rtol=0, atol=1e-12):
             return out
         for prop in ("fill", "stroke"):
@@ -175,14 +176,14 @@ class PaintFollower:
             if not m or m.group(1) not in self._servers or not self._follows(m.group(1)) \
                     or _local(self._servers[m.group(1)].tag) == "filter":
                 continue
-            new_id, insert = self._copy(m.group(1), L, rest_bbox)
+            new_id, insert = self._copy(m.group(1), L, rest_bbox, owner)
             if insert:
                 out.inserts.append(insert)
             fallback = f" {m.group(2)}" if m.group(2) else ""
             out.style[prop] = f"url(#{new_id}){fallback}"
         m = _URL_RE.match(style.get("filter", "") or "")
         if m and m.group(1) in self._servers and _local(self._servers[m.group(1)].tag) == "filter":
-            new_id, insert = self._filter_copy(m.group(1), L)
+            new_id, insert = self._filter_copy(m.group(1), L, owner)
             if insert:
                 out.inserts.append(insert)
             out.style["filter"] = f"url(#{new_id})"
@@ -194,7 +195,8 @@ class PaintFollower:
 
     # -- servers --------------------------------------------------------------------------
 
-    def _copy(self, server_id: str, L: np.ndarray, bbox: np.ndarray) -> tuple[str, bytes | None]:
+    def _copy(self, server_id: str, L: np.ndarray, bbox: np.ndarray,
+              owner: int | None = None) -> tuple[str, bytes | None]:
         chain = self._chain(server_id)
         tag = _local(chain[0].tag)
         units_attr, transform_attr = _UNITS[tag]
@@ -217,7 +219,7 @@ class PaintFollower:
             attrs[units_attr] = "userSpaceOnUse"
             attrs.update(_resolved_coords(chain, tag))
         attrs[transform_attr] = matrix_text(M)
-        key = (server_id, tuple(sorted(attrs.items())), self._element if self.stable else None)
+        key = (server_id, tuple(sorted(attrs.items())), owner)
         if key in self._copies:
             return self._copies[key], None
         new_id = self.fresh_id(server_id)
@@ -227,12 +229,13 @@ class PaintFollower:
                f'id="{new_id}" xlink:href="#{server_id}"{body}/>')
         return new_id, xml.encode("utf-8")
 
-    def _filter_copy(self, server_id: str, L: np.ndarray) -> tuple[str, bytes | None]:
+    def _filter_copy(self, server_id: str, L: np.ndarray,
+                     owner: int | None = None) -> tuple[str, bytes | None]:
         """A copy of filter ``server_id`` whose lengths follow ``L``: blur radii, morphology
         radii and displacement scales ×√|det L|, offsets through L's linear part, a user-space
         filter region mapped by L (a bounding-box region follows the element by itself)."""
         node = self._servers[server_id]
-        key = (server_id, self._element) if self.stable else (server_id, tuple(np.round(L, 12).ravel()))
+        key = (server_id, owner) if owner is not None else (server_id, tuple(np.round(L, 12).ravel()))
         if key in self._copies:
             return self._copies[key], None
         new_id = self.fresh_id(server_id)

@@ -154,13 +154,14 @@ def _rewrite_element(doc: Document, ref: ElementRef, d: str,
 
 def escape_attribute(text: str, quote: bytes = b'"') -> bytes:
     """``text`` as the UTF-8 value of an attribute quoted with ``quote`` (the inverse of
-    :func:`_unescape`)."""
+    :func:`unescape_attribute`)."""
     out = text.replace("&", "&amp;").replace("<", "&lt;")
     out = out.replace('"', "&quot;") if quote == b'"' else out.replace("'", "&apos;")
     return out.encode("utf-8")
 
 
 def unescape_attribute(text: str) -> str:
+    """The text of an attribute value as written in the source (entities of :func:`escape_attribute`)."""
     return text.replace("&quot;", '"').replace("&apos;", "'").replace("&lt;", "<") \
         .replace("&gt;", ">").replace("&amp;", "&")
 
