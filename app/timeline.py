@@ -2,7 +2,8 @@
 
 :class:`TimelineView` paints a frame ruler with the current-frame cursor (click or drag on it,
 or on the rows, to scrub) and one row per handle with a diamond at every key (filled where that
-handle's transform changes at the key; the selected handle's row is highlighted).
+handle's transform changes at the key; the selected handle's row is highlighted); drag a
+diamond to retime its key (every handle's diamond of that key moves with it).
 :class:`Player` advances the frame on a QTimer at ``1000 / fps`` ms (each step is the regular
 solve, ``EditorDocument.set_frame``); it stops at the last frame unless looping.
 :class:`TimelineDock` puts them together with the buttons (first / previous key / play / next
@@ -82,15 +83,20 @@ class Player:
 
 
 class TimelineView(QWidget):
-    """Ruler + key rows (module docstring). ``scrubbed(int)`` while clicking / dragging."""
+    """Ruler + key rows (module docstring). ``scrubbed(int)`` while clicking / dragging the
+    ruler or the rows; ``keyMoved(from, to)`` when a key's diamond is dragged to another frame
+    (the diamonds of every handle move together: a key is a whole pose)."""
 
     scrubbed = Signal(int)
+    keyMoved = Signal(int, int)
     spacePressed = Signal()
 
     def __init__(self, doc, parent=None):
         super().__init__(parent)
         self.doc = doc
         self.selected = -1
+        self._drag_key: int | None = None      # the frame of the key being dragged
+        self._drag_to: int | None = None
         self.setMinimumHeight(RULER_PX + ROW_PX)
         self.setFocusPolicy(Qt.ClickFocus)
         for sig in (doc.frameChanged, doc.keysChanged, doc.handlesChanged):
@@ -122,16 +128,40 @@ class TimelineView(QWidget):
             return
         super().keyPressEvent(event)
 
+    def key_under(self, x: float, y: float) -> int | None:
+        """The frame of the key whose diamond is under (x, y) in the rows, else None."""
+        if y < RULER_PX or self.doc.animation is None:
+            return None
+        hits = [k.frame for k in self.doc.animation.keys
+                if abs(self.x_of(k.frame) - x) <= DIAMOND_PX + 2]
+        return min(hits, key=lambda f: abs(self.x_of(f) - x)) if hits else None
+
     def mousePressEvent(self, event) -> None:
         if event.button() == Qt.LeftButton:
-            self.scrubbed.emit(self.frame_at(event.position().x()))
+            pos = event.position()
+            self._drag_key = self.key_under(pos.x(), pos.y())
+            self._drag_to = self._drag_key
+            self.scrubbed.emit(self.frame_at(pos.x()) if self._drag_key is None else self._drag_key)
             event.accept()
 
     def mouseMoveEvent(self, event) -> None:
         if event.buttons() & Qt.LeftButton:
             f = self.frame_at(event.position().x())
-            if f != self.doc.frame:
+            if self._drag_key is not None:     # retiming a key: show where it would land
+                if f != self._drag_to:
+                    self._drag_to = f
+                    self.update()
+            elif f != self.doc.frame:
                 self.scrubbed.emit(f)
+            event.accept()
+
+    def mouseReleaseEvent(self, event) -> None:
+        if event.button() == Qt.LeftButton and self._drag_key is not None:
+            start, to = self._drag_key, self._drag_to
+            self._drag_key = self._drag_to = None
+            self.update()
+            if to is not None and to != start:
+                self.keyMoved.emit(start, to)
             event.accept()
 
     # -- painting ----------------------------------------------------------------------------
@@ -168,6 +198,12 @@ class TimelineView(QWidget):
                 changed = prev is None or T is None or not np.allclose(T, prev, atol=1e-9)
                 self._diamond(p, self.x_of(key.frame), y + ROW_PX / 2, changed)
                 prev = T
+        if self._drag_key is not None and self._drag_to not in (None, self._drag_key):
+            gx = self.x_of(self._drag_to)        # where the dragged key would land
+            p.setPen(QPen(QColor("#7a4b00"), 1, Qt.DashLine))
+            p.drawLine(QPointF(gx, RULER_PX), QPointF(gx, h))
+            for j in range(d.handle_count):
+                self._diamond(p, gx, RULER_PX + j * ROW_PX + ROW_PX / 2, False)
         x = self.x_of(d.frame)
         p.setPen(QPen(QColor("#1f5fbf"), 2))
         p.drawLine(QPointF(x, RULER_PX), QPointF(x, h))
@@ -211,6 +247,7 @@ class TimelineDock(QDockWidget):
         timing = self._build_bar(lay)
         self.view = TimelineView(doc, left)
         self.view.scrubbed.connect(self.scrub)
+        self.view.keyMoved.connect(self.move_key)
         lay.addWidget(self.view, 1)
         side = QVBoxLayout(right)
         side.setContentsMargins(2, 2, 4, 2)
@@ -362,6 +399,17 @@ class TimelineDock(QDockWidget):
         anim = d.edited_animation()
         anim.delete_key(d.frame)
         self._push(anim, f"Delete Key at {d.frame}")
+
+    def move_key(self, frame: int, to: int) -> None:
+        """Retime the key at ``frame`` to ``to`` (one undo step); the cursor follows it."""
+        anim = self.doc.edited_animation()
+        try:
+            anim.move_key(frame, to)
+        except SplineSkinError as err:
+            self.win.report("error", str(err))
+            return
+        self.doc.frame = to
+        self._push(anim, f"Move Key {frame} → {to}")
 
     def set_ease(self, name: str) -> None:
         d = self.doc

@@ -106,6 +106,22 @@ class Animation:
         self.keys = [k for k in self.keys if k.frame != frame]
         return len(self.keys) != n
 
+    def move_key(self, frame: int, to: int) -> Key:
+        """Move the key at ``frame`` to frame ``to`` (its pose, ease and angles with it).
+
+        RigError when there is no key at ``frame``, ``to`` is outside the frames, or another key
+        sits at ``to``.
+        """
+        key = self.key_at(frame)
+        if key is None:
+            raise RigError(f"there is no key at frame {frame}")
+        to = _frame(to, self.frames, "the key's new frame")
+        if to != frame and self.key_at(to) is not None:
+            raise RigError(f"frame {to} already has a key: delete it first or pick another frame")
+        key.frame = to
+        self.keys.sort(key=lambda k: k.frame)
+        return key
+
     def add_handle(self, transform=affine.IDENTITY) -> None:
         """A handle was appended to the rig: every key and pose gets ``transform`` for it."""
         T = np.asarray(transform, dtype=np.float64).reshape(1, 2, 3)

@@ -271,3 +271,28 @@ def test_export_animation_without_keys_says_why(make_window, tmp_path):
     assert not win.export_animation(tmp_path / "x.svg")
     level, text = win.messages[-1]
     assert level == "error" and "\n" not in text
+
+
+def test_dragging_a_key_diamond_retimes_the_key(make_window, mouse_for, qtbot):
+    from PySide6.QtCore import QPoint
+    from splineskin.app.timeline import ROW_PX, RULER_PX
+    win = rigged(make_window)
+    d, view = win.doc, win.timeline.view
+    key10 = two_keys(win, mouse_for(win.canvas))
+    view.resize(800, 120)
+    y = RULER_PX + ROW_PX // 2
+    start, end = QPoint(round(view.x_of(10)), y), QPoint(round(view.x_of(20)), y)
+    with qtbot.waitSignal(view.keyMoved, timeout=2000) as moved:
+        qtbot.mousePress(view, Qt.LeftButton, pos=start)
+        qtbot.mouseMove(view, QPoint(round(view.x_of(15)), y))
+        qtbot.mouseMove(view, end)
+        qtbot.mouseRelease(view, Qt.LeftButton, pos=end)
+    assert moved.args == [10, 20]
+    assert d.key_frames() == [0, 20] and d.frame == 20
+    np.testing.assert_allclose(d.animation.key_at(20).transforms, key10)
+    win.undo.undo()
+    assert d.key_frames() == [0, 10]
+    # onto another key: refused with one line, nothing changes
+    win.timeline.move_key(10, 0)
+    assert d.key_frames() == [0, 10]
+    assert "already has a key" in win.messages[-1][1]
