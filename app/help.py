@@ -60,6 +60,7 @@ GESTURES: list[tuple[str, list[tuple[str, str]]]] = [
         ("[ / ]", "previous / next key"),
         (", / .", "previous / next frame"),
         ("Click or drag on the ruler", "scrub: the handles take the frame's pose"),
+        ("Drag a key's diamond", "retime the key (the whole pose moves to the new frame)"),
         ("O", "onion skin: the frames before (red) and after (green) drawn faintly"),
         ("Ctrl+Shift+E", "export the animation (SVG, Lottie, GIF, WebP, frames)"),
     ]),

@@ -212,3 +212,17 @@ def test_frame_poses_of_a_rig_without_keys_is_its_own_pose():
     np.testing.assert_array_equal(solve.frame_poses(r), np.tile(affine.translate(7, 0), (3, 1, 1, 1)))
     with pytest.raises(RigError, match="no 'animation' block"):
         solve.frame_poses(rigmod.load_rig(_rig_json()))
+
+
+def test_move_key_keeps_its_pose_and_ease_and_refuses_a_taken_frame():
+    anim = Animation(24, 30, [Key(0, np.array([affine.IDENTITY]), "hold"),
+                              Key(10, np.array([affine.translate(5, 0)]), "ease-in")])
+    anim.move_key(10, 20)
+    assert [k.frame for k in anim.keys] == [0, 20] and anim.keys[1].ease == "ease-in"
+    np.testing.assert_array_equal(anim.keys[1].transforms[0], affine.translate(5, 0))
+    with pytest.raises(RigError, match="already has a key"):
+        anim.move_key(20, 0)
+    with pytest.raises(RigError, match="outside"):
+        anim.move_key(20, 30)
+    with pytest.raises(RigError, match="no key at frame 7"):
+        anim.move_key(7, 8)
