@@ -8,10 +8,14 @@ bilinear in (points, σ). We solve it by Gauss–Newton with Levenberg damping a
 line search, starting from the regular solution for the same transforms (``σ`` = rest ratio),
 so the result depends only on the transforms — never on the drag history.
 
-Speed: the unknowns are ordered along the chains (cyclic ones zig-zagged), so the normal matrix
-``Jᵀ H J`` is banded with a small, fixed band. Each iteration assembles it from per-curve dense
-blocks in one vectorised pass and factorises it with LAPACK's banded Cholesky — O(n · band²),
-the symbolic structure (ordering, band, scatter indices) computed once here.
+Speed: the unknowns are ordered along the chains (cyclic ones zig-zagged), each keyed by the
+last chain position of the curves that touch it, so the normal matrix ``Jᵀ H J`` is banded with
+a small, fixed band (~13–19). Each iteration assembles it from per-curve blocks in one vectorised
+pass — the blocks in complex form, ``Cᴴ Gram C`` with ``C`` a curve's complex slot
+coefficients, from one batched real product — and factorises it with LAPACK's banded Cholesky:
+O(n · band²), the symbolic structure (ordering, band, gather and scatter indices) computed once
+here. Complex numbers: a complex unknown ``u`` enters a slot as ``c u``; its real and imaginary
+parts' normal entries are the real and imaginary parts of ``Cᴴ Gram C`` (H = Gram ⊗ I2).
 """
 from __future__ import annotations
 
@@ -24,6 +28,7 @@ import scipy.sparse.linalg as spla
 
 from splineskin.core.errors import SplineSkinWarning
 from splineskin.core.geometry.affine import complex_coefficients
+from splineskin.core.skin2d.constraints import chain_positions
 
 #: Band width above which the sparse LU path is used instead of banded Cholesky.
 MAX_BAND = 400
@@ -76,22 +81,33 @@ class FlexibleSolver:
         self.rho = p.e_s[flex] / np.abs(p.e_s[flex]) if nf else np.zeros(0, complex)
         self.sigma_rest = np.abs(p.e_s[flex])
         self.n_real = 2 * p.n_vars + nf
-        self._order_unknowns()
         local_vars, terms, e_of_slot = self._slot_terms()
+        self._order_unknowns(local_vars)
         self._local_blocks(local_vars, terms, e_of_slot)
         self._band_structure()
         self.var_slot = p.first_slot_of_var()
         self.gram_inv = np.linalg.inv(op.gram)      # (S,4,4): per-curve unconstrained optimum
         self.scale = float(np.ptp(op.rest.reshape(-1, 2), axis=0).max()) or 1.0
 
-    def _order_unknowns(self) -> None:
-        """``perm``: real unknowns ordered along the chains (key = owning curve position)."""
-        p, n, nf = self.op.param, self.op.param.n_vars, self.nf
-        key = np.concatenate([np.repeat(p.var_pos, 2), p.e_pos[self.flex]])
-        tie = np.concatenate([np.arange(2 * n), 2 * n + np.arange(nf)])
-        order = np.lexsort((tie, key))
+    def _order_unknowns(self, local_vars) -> None:
+        """``perm``: real unknowns ordered along the chains (unpermuted index -> banded index).
+
+        Each unknown's key is the *last* chain position (cyclic chains zig-zagged, see
+        :func:`~splineskin.core.skin2d.constraints.chain_positions`) of the curves that touch it,
+        so a joint's point, its free length ratio and the tangent handle its eliminated slot
+        refers to share one key, and a curve touches the keys of its own position and the next
+        one only: the band is about two joints' unknowns (~9) on open chains and three (~14) on
+        zig-zagged cyclic ones, instead of ~26 when keyed by the owning curve.
+        """
+        pos = chain_positions(self.op.offsets, self.op.closed)
+        counts = np.array([len(lv) for lv in local_vars], dtype=np.int64)
+        touched = np.fromiter((r for lv in local_vars for r in lv), dtype=np.int64,
+                              count=int(counts.sum()))
+        key = np.full(self.n_real, -1, dtype=np.int64)
+        np.maximum.at(key, touched, np.repeat(pos, counts))
+        order = np.lexsort((np.arange(self.n_real), key))
         self.perm = np.empty(self.n_real, dtype=np.int64)
-        self.perm[order] = np.arange(self.n_real)   # unpermuted index -> banded index
+        self.perm[order] = np.arange(self.n_real)
 
     def _slot_terms(self):
         """Terms of each slot: (slot, kind, real index of the unknown's first component) with
@@ -130,47 +146,100 @@ class FlexibleSolver:
         return local_vars, terms, e_of_slot
 
     def _local_blocks(self, local_vars, terms, e_of_slot) -> None:
-        """Local columns of each curve's (8 × NL) Jacobian block and where each term's partial
-        derivatives go in it."""
-        S = self.S
-        NL = max(1, max(len(lv) for lv in local_vars))
-        self.NL = NL
-        gidx = np.full((S, NL), -1, dtype=np.int64)   # banded index of each local column
-        col_of = {}
-        for c, lv in enumerate(local_vars):
-            for j, r in enumerate(lv):
-                gidx[c, j] = self.perm[r]
-                col_of[(c, r)] = j
-        self.gidx = gidx
+        """Complex local columns of each curve and where each term's coefficient goes.
+
+        A curve's slots are ``x = C u`` with ``C`` (4 × NC) complex and ``u`` its local unknowns:
+        complex variables, and length ratios σ (real unknowns with a complex coefficient).
+        Column ``NC`` of the per-curve block is reserved for the misfit ``X − X*``, so one
+        batched product gives the normal matrix and the gradient together (see
+        :meth:`_assemble`).
+        """
+        S, n = self.S, self.op.param.n_vars
         t = np.array(terms, dtype=np.int64).reshape(-1, 3)
-        self.t_slot, self.t_kind, self.t_real = t[:, 0], t[:, 1], t[:, 2]
-        self.t_curve = self.t_slot // 4
-        self.t_row = 2 * (self.t_slot % 4)          # row of the x component in the local block
-        self.t_col = np.array([col_of[(c, r)] for c, r in zip(self.t_curve, self.t_real)],
-                              dtype=np.int64)
-        self.t_e = e_of_slot[self.t_slot]
-        # d x/d(re), d y/d(re) (or d/dσ), then d x/d(im), d y/d(im) for complex unknowns.
-        base = (self.t_curve * 8 + self.t_row) * NL + self.t_col
-        self.t_complex = self.t_kind != 3
-        cx = self.t_complex
-        self.jl_index = np.concatenate([base, base + NL, base[cx] + 1, base[cx] + NL + 1])
+        t_slot, t_kind, t_real = t[:, 0], t[:, 1], t[:, 2]
+        t_curve = t_slot // 4
+        # local unknown id: the complex variable's first real index, or σ's real index
+        cols: list[dict] = [{} for _ in range(S)]
+        t_col = np.empty(len(t), dtype=np.int64)
+        for i, (c, r) in enumerate(zip(t_curve.tolist(), t_real.tolist())):
+            t_col[i] = cols[c].setdefault(r, len(cols[c]))
+        NC = max(1, max(len(cc) for cc in cols))
+        self.NC = NC
+        W = NC + 1                                          # with the misfit column
+        ucol = np.full((S, NC), -1, dtype=np.int64)         # unpermuted real index of each column
+        for c, cc in enumerate(cols):
+            for r, j in cc.items():
+                ucol[c, j] = r
+        self.ucol = ucol
+        e = e_of_slot[t_slot]
+        self.t_e = e
+        self.t_kind = t_kind
+        self.t_cidx = (t_curve * 4 + t_slot % 4) * W + t_col     # flat index into (S,4,W)
+        self.unique_terms = len(np.unique(self.t_cidx)) == len(self.t_cidx)
+        # coefficient kinds: 0 = 1, 1 = 1 + s_e, 2 = −s_e, 3 = ρ (J − R) (σ's column)
+        self.k1 = np.flatnonzero(t_kind == 1)
+        self.k2 = np.flatnonzero(t_kind == 2)
+        self.k3 = np.flatnonzero(t_kind == 3)
+        self.coef0 = np.where(t_kind == 0, 1.0 + 0j, 0j)
+        # variable coefficients only where s is the free σ ρ: constant C1 ones are folded in
+        s_rest = self.op.param.e_s
+        self.coef0[self.k1] = 1.0 + s_rest[e[self.k1]]
+        self.coef0[self.k2] = -s_rest[e[self.k2]]
+        fe = self.flex_of_e
+        self.k1 = self.k1[fe[e[self.k1]] >= 0]
+        self.k2 = self.k2[fe[e[self.k2]] >= 0]
+        self.coef0[self.k1] = 1.0
+        self.coef0[self.k2] = 0.0
+        self.k1_f = fe[e[self.k1]]
+        self.k2_f = fe[e[self.k2]]
+        p = self.op.param
+        e3 = e[self.k3]
+        self.k3_f = fe[e3]
+        self.k3_j, self.k3_r = p.e_jvar[e3], p.e_rvar[e3]
+        self.k3_jc = np.where(self.k3_j >= 0, 0j, p.e_jconst[e3])
+        self.k3_rc = np.where(self.k3_r >= 0, 0j, p.e_rconst[e3])
+        self.k3_jm, self.k3_rm = self.k3_j >= 0, self.k3_r >= 0
+        self.k3_j, self.k3_r = np.maximum(self.k3_j, 0), np.maximum(self.k3_r, 0)
+        self.n_complex_real = 2 * n
 
     def _band_structure(self) -> None:
-        """Banded scatter indices for the upper triangle of every per-curve block."""
-        S, NL, gidx = self.S, self.NL, self.gidx
-        gi = gidx[:, :, None]
-        gj = gidx[:, None, :]
+        """Banded scatter indices of every curve's real unknowns (upper triangle) and of the
+        gradient, as gathers from the per-curve complex block ``Wc = Cᴴ Gram C``.
+
+        A real unknown is ``(column a, φ)`` with ``φ = 1`` (real part, or σ) or ``i`` (imaginary
+        part); its entry with ``(b, ψ)`` is ``Re(conj φ ψ Wc[a,b])``: ``Re Wc[a,b]`` for equal
+        parts, ``Im Wc[a,b]`` for (i, 1) and ``Im Wc[b,a]`` for (1, i) (Wc is Hermitian).
+        """
+        S, NC, n2 = self.S, self.NC, self.n_complex_real
+        W = NC + 1
+        uc = self.ucol
+        is_cx = (uc >= 0) & (uc < n2)
+        # real unknowns of each curve: (S, 2NC) = columns' real part / σ, then imaginary parts
+        ureal = np.concatenate([uc, np.where(is_cx, uc + 1, -1)], axis=1)
+        part = np.concatenate([np.zeros((S, NC), np.int64), np.ones((S, NC), np.int64)], axis=1)
+        colj = np.concatenate([np.arange(NC), np.arange(NC)])
+        g_of = np.where(ureal >= 0, self.perm[np.maximum(ureal, 0)], -1)      # banded index
+        NR = 2 * NC
+        gi = np.broadcast_to(g_of[:, :, None], (S, NR, NR))
+        gj = np.broadcast_to(g_of[:, None, :], (S, NR, NR))
         valid = (gi >= 0) & (gj >= 0) & (gi <= gj)
-        self.pair_sel = np.flatnonzero(valid.ravel())
-        bi = np.broadcast_to(gi, (S, NL, NL)).ravel()[self.pair_sel]
-        bj = np.broadcast_to(gj, (S, NL, NL)).ravel()[self.pair_sel]
+        cc, pi, pj = np.nonzero(valid)
+        bi, bj = g_of[cc, pi], g_of[cc, pj]
+        a, b = colj[pi], colj[pj]
+        fa, fb = part[cc, pi], part[cc, pj]
+        re_src = (cc * W + a) * W + b
+        im_ab = S * W * W + (cc * W + a) * W + b
+        im_ba = S * W * W + (cc * W + b) * W + a
+        self.pair_src = np.where(fa == fb, re_src, np.where(fa == 1, im_ab, im_ba))
         self.band = int((bj - bi).max()) if len(bi) else 0
         self.pair_i, self.pair_j = bi, bj
         self.banded = self.band <= MAX_BAND
         self.band_index = (self.band + bi - bj) * self.n_real + bj
-        gl = np.broadcast_to(gidx, (S, NL)).ravel()
-        self.vec_sel = np.flatnonzero(gl >= 0)
-        self.vec_index = gl[self.vec_sel]
+        cv, pv = np.nonzero(g_of >= 0)
+        av = colj[pv]
+        self.vec_src = np.where(part[cv, pv] == 0, (cv * W + av) * W + NC,
+                                S * W * W + (cv * W + av) * W + NC)
+        self.vec_index = g_of[cv, pv]
 
     # -- state <-> slots ----------------------------------------------------------------
     def _similarities(self, sigma):
@@ -187,34 +256,40 @@ class FlexibleSolver:
         return float(np.real(np.sum(np.conj(D) * GD)))
 
     def _assemble(self, y, sigma, x, Xs, lam):
-        """Normal matrix (banded or sparse) and gradient of E at (y, σ)."""
-        p = self.op.param
-        S, NL = self.S, self.NL
-        s = self._similarities(sigma)
-        e = self.t_e
-        coef = np.ones(len(self.t_slot), dtype=np.complex128)
-        kind = self.t_kind
-        m1, m2, m3 = kind == 1, kind == 2, kind == 3
-        coef[m1] = 1.0 + s[e[m1]]
-        coef[m2] = -s[e[m2]]
-        if m3.any():
-            e3 = e[m3]
-            J = np.where(p.e_jvar[e3] >= 0, y[np.maximum(p.e_jvar[e3], 0)], p.e_jconst[e3])
-            R = np.where(p.e_rvar[e3] >= 0, y[np.maximum(p.e_rvar[e3], 0)], p.e_rconst[e3])
-            coef[m3] = self.rho[self.flex_of_e[e3]] * (J - R)
-        cx = self.t_complex
-        val = np.concatenate([coef.real, coef.imag, -coef.imag[cx], coef.real[cx]])
-        Jl = np.bincount(self.jl_index, weights=val, minlength=S * 8 * NL).reshape(S, 8, NL)
-        X = x.reshape(S, 4)
+        """Normal matrix (banded or sparse) and gradient of E at (y, σ).
+
+        Per curve, ``P = [C | X − X*]`` (4 × NC+1 complex, as 4 × 2NC+2 real) and one batched
+        real product ``Q = Pᵀ Gram P``; ``Re``/``Im`` of ``Cᴴ Gram C`` are sums of Q's 2×2
+        blocks (H = Gram ⊗ I2: x and y decouple), and its last column is ``Cᴴ Gram (X − X*)``,
+        the gradient. Then two gathers and one scatter into the band.
+        """
+        S, NC = self.S, self.NC
+        W = NC + 1
+        coef = self.coef0.copy()
+        if self.nf:
+            s = sigma * self.rho
+            coef[self.k1] += s[self.k1_f]
+            coef[self.k2] -= s[self.k2_f]
+            J = np.where(self.k3_jm, y[self.k3_j], self.k3_jc)
+            R = np.where(self.k3_rm, y[self.k3_r], self.k3_rc)
+            coef[self.k3] = self.rho[self.k3_f] * (J - R)
+        P = np.zeros((S, 4, W), dtype=np.complex128)
+        flat = P.reshape(-1)
+        if self.unique_terms:
+            flat[self.t_cidx] = coef
+        else:
+            flat[:] = (np.bincount(self.t_cidx, coef.real, minlength=flat.size)
+                       + 1j * np.bincount(self.t_cidx, coef.imag, minlength=flat.size))
+        P[:, :, NC] = x.reshape(S, 4) - Xs
+        Pr = P.view(np.float64)                                    # (S,4,2W) real
         gram = self.op.gram
-        resid = np.matmul(gram, (X - Xs)[:, :, None])[:, :, 0]    # (S,4) complex, = ½ ∂E/∂x̄
-        # H = Gram ⊗ I2: the x rows and the y rows of the local Jacobian decouple.
-        Jx, Jy = Jl[:, 0::2], Jl[:, 1::2]                          # (S,4,NL)
-        JxT, JyT = Jx.transpose(0, 2, 1), Jy.transpose(0, 2, 1)
-        Nc = np.matmul(JxT, np.matmul(gram, Jx)) + np.matmul(JyT, np.matmul(gram, Jy))
-        gc = (np.matmul(JxT, resid.real[:, :, None]) + np.matmul(JyT, resid.imag[:, :, None]))[:, :, 0]
-        g = np.bincount(self.vec_index, weights=gc.ravel()[self.vec_sel], minlength=self.n_real)
-        vals = Nc.ravel()[self.pair_sel]
+        Q = np.matmul(Pr.transpose(0, 2, 1), np.matmul(gram, Pr)).reshape(S, W, 2, W, 2)
+        V = np.empty((2, S, W, W))
+        np.add(Q[:, :, 0, :, 0], Q[:, :, 1, :, 1], out=V[0])          # Re Cᴴ G C
+        np.subtract(Q[:, :, 0, :, 1], Q[:, :, 1, :, 0], out=V[1])     # Im Cᴴ G C
+        V = V.reshape(-1)
+        g = np.bincount(self.vec_index, weights=V[self.vec_src], minlength=self.n_real)
+        vals = V[self.pair_src]
         if self.banded:
             ab = np.bincount(self.band_index, weights=vals,
                              minlength=(self.band + 1) * self.n_real).reshape(self.band + 1, self.n_real)
