@@ -30,6 +30,9 @@ from splineskin.core.errors import SplineSkinWarning
 from splineskin.core.geometry.affine import complex_coefficients
 from splineskin.core.skin2d.constraints import chain_positions
 
+#: Curves per assembly chunk: a chunk's per-curve blocks stay in cache (the whole page's do not,
+#: which made the assembly grow faster than the curve count).
+CHUNK = 1024
 #: Band width above which the sparse LU path is used instead of banded Cholesky.
 MAX_BAND = 400
 #: Converged when no control point moved by more than this fraction of the drawing's size
@@ -103,9 +106,12 @@ class FlexibleSolver:
         counts = np.array([len(lv) for lv in local_vars], dtype=np.int64)
         touched = np.fromiter((r for lv in local_vars for r in lv), dtype=np.int64,
                               count=int(counts.sum()))
+        at = np.repeat(pos, counts)
         key = np.full(self.n_real, -1, dtype=np.int64)
-        np.maximum.at(key, touched, np.repeat(pos, counts))
-        order = np.lexsort((np.arange(self.n_real), key))
+        np.maximum.at(key, touched, at)
+        first = np.full(self.n_real, np.iinfo(np.int64).max, dtype=np.int64)
+        np.minimum.at(first, touched, at)
+        order = np.lexsort((np.arange(self.n_real), first, key))
         self.perm = np.empty(self.n_real, dtype=np.int64)
         self.perm[order] = np.arange(self.n_real)
 
@@ -174,8 +180,8 @@ class FlexibleSolver:
         e = e_of_slot[t_slot]
         self.t_e = e
         self.t_kind = t_kind
-        self.t_cidx = (t_curve * 4 + t_slot % 4) * W + t_col     # flat index into (S,4,W)
-        self.unique_terms = len(np.unique(self.t_cidx)) == len(self.t_cidx)
+        self.t_ridx = (t_curve * 4 + t_slot % 4) * 2 * W + t_col   # flat index into (S,4,2W)
+        self.unique_terms = len(np.unique(self.t_ridx)) == len(self.t_ridx)
         # coefficient kinds: 0 = 1, 1 = 1 + s_e, 2 = −s_e, 3 = ρ (J − R) (σ's column)
         self.k1 = np.flatnonzero(t_kind == 1)
         self.k2 = np.flatnonzero(t_kind == 2)
@@ -237,9 +243,23 @@ class FlexibleSolver:
         self.band_index = (self.band + bi - bj) * self.n_real + bj
         cv, pv = np.nonzero(g_of >= 0)
         av = colj[pv]
-        self.vec_src = np.where(part[cv, pv] == 0, (cv * W + av) * W + NC,
-                                S * W * W + (cv * W + av) * W + NC)
+        vec_src = np.where(part[cv, pv] == 0, (cv * W + av) * W + NC,
+                           S * W * W + (cv * W + av) * W + NC)
         self.vec_index = g_of[cv, pv]
+        # per chunk of curves: its pairs and gradient entries (both sorted by curve) and their
+        # sources in the chunk's own (2, Sc, W, W) block array
+        self.chunks = []
+        for c0 in range(0, S, CHUNK):
+            c1 = min(S, c0 + CHUNK)
+            p0, p1 = np.searchsorted(cc, [c0, c1])
+            v0, v1 = np.searchsorted(cv, [c0, c1])
+
+            def local(src, c0=c0, c1=c1):
+                part_, rest = np.divmod(src, S * W * W)
+                return part_ * ((c1 - c0) * W * W) + rest - c0 * W * W
+
+            self.chunks.append((c0, c1, p0, p1, local(self.pair_src[p0:p1]), v0, v1,
+                                local(vec_src[v0:v1])))
 
     # -- state <-> slots ----------------------------------------------------------------
     def _similarities(self, sigma):
@@ -251,17 +271,18 @@ class FlexibleSolver:
     def _energy(self, x, Xs):
         """Σ_c (X−X*)ᴴ Gram_c (X−X*): the misfit up to a constant, in a form that keeps its
         precision (xᴴGx − 2Re xᴴr cancels catastrophically: 1e10 − 1e10 for a 0.1 misfit)."""
-        D = x.reshape(-1, 4) - Xs
-        GD = np.matmul(self.op.gram, D[:, :, None])[:, :, 0]
-        return float(np.real(np.sum(np.conj(D) * GD)))
+        D = (x.reshape(-1, 4) - Xs).view(np.float64).reshape(-1, 4, 2)   # x and y columns
+        return float(np.vdot(D, np.matmul(self.op.gram, D)))
 
     def _assemble(self, y, sigma, x, Xs, lam):
         """Normal matrix (banded or sparse) and gradient of E at (y, σ).
 
-        Per curve, ``P = [C | X − X*]`` (4 × NC+1 complex, as 4 × 2NC+2 real) and one batched
-        real product ``Q = Pᵀ Gram P``; ``Re``/``Im`` of ``Cᴴ Gram C`` are sums of Q's 2×2
-        blocks (H = Gram ⊗ I2: x and y decouple), and its last column is ``Cᴴ Gram (X − X*)``,
-        the gradient. Then two gathers and one scatter into the band.
+        Per curve, ``P = [C | X − X*]`` (4 × NC+1 complex, stored as its real parts then its
+        imaginary parts: 4 × 2NC+2 real) and one batched real product ``Q = Pᵀ Gram P``;
+        ``Re``/``Im`` of ``Cᴴ Gram C`` are sums of Q's blocks (H = Gram ⊗ I2: x and y
+        decouple), and its last column is ``Cᴴ Gram (X − X*)``, the gradient. Then two gathers
+        and one scatter into the band. Done by chunks of :data:`CHUNK` curves (cache-sized).
+        Cost: O(S) with ~40 numpy calls per chunk.
         """
         S, NC = self.S, self.NC
         W = NC + 1
@@ -273,23 +294,32 @@ class FlexibleSolver:
             J = np.where(self.k3_jm, y[self.k3_j], self.k3_jc)
             R = np.where(self.k3_rm, y[self.k3_r], self.k3_rc)
             coef[self.k3] = self.rho[self.k3_f] * (J - R)
-        P = np.zeros((S, 4, W), dtype=np.complex128)
-        flat = P.reshape(-1)
+        # real layout: per curve 4 × 2W, the real parts of the W columns, then their imaginary
+        # parts (the last column of each half: the misfit X − X*)
+        Pr = np.zeros((S, 4, 2 * W))
+        flat = Pr.reshape(-1)
         if self.unique_terms:
-            flat[self.t_cidx] = coef
+            flat[self.t_ridx] = coef.real
+            flat[self.t_ridx + W] = coef.imag
         else:
-            flat[:] = (np.bincount(self.t_cidx, coef.real, minlength=flat.size)
-                       + 1j * np.bincount(self.t_cidx, coef.imag, minlength=flat.size))
-        P[:, :, NC] = x.reshape(S, 4) - Xs
-        Pr = P.view(np.float64)                                    # (S,4,2W) real
+            flat += np.bincount(self.t_ridx, coef.real, minlength=flat.size)
+            flat += np.bincount(self.t_ridx + W, coef.imag, minlength=flat.size)
+        D = x.reshape(S, 4) - Xs
+        Pr[:, :, NC] = D.real
+        Pr[:, :, W + NC] = D.imag
         gram = self.op.gram
-        Q = np.matmul(Pr.transpose(0, 2, 1), np.matmul(gram, Pr)).reshape(S, W, 2, W, 2)
-        V = np.empty((2, S, W, W))
-        np.add(Q[:, :, 0, :, 0], Q[:, :, 1, :, 1], out=V[0])          # Re Cᴴ G C
-        np.subtract(Q[:, :, 0, :, 1], Q[:, :, 1, :, 0], out=V[1])     # Im Cᴴ G C
-        V = V.reshape(-1)
-        g = np.bincount(self.vec_index, weights=V[self.vec_src], minlength=self.n_real)
-        vals = V[self.pair_src]
+        vals = np.empty(len(self.pair_src))
+        gvals = np.empty(len(self.vec_index))
+        for c0, c1, p0, p1, psrc, v0, v1, vsrc in self.chunks:
+            Pc = Pr[c0:c1]
+            Q = np.matmul(np.ascontiguousarray(Pc.transpose(0, 2, 1)), np.matmul(gram[c0:c1], Pc))
+            V = np.empty((2, c1 - c0, W, W))
+            np.add(Q[:, :W, :W], Q[:, W:, W:], out=V[0])           # Re Cᴴ G C
+            np.subtract(Q[:, :W, W:], Q[:, W:, :W], out=V[1])      # Im Cᴴ G C
+            V = V.reshape(-1)
+            vals[p0:p1] = V[psrc]
+            gvals[v0:v1] = V[vsrc]
+        g = np.bincount(self.vec_index, weights=gvals, minlength=self.n_real)
         if self.banded:
             ab = np.bincount(self.band_index, weights=vals,
                              minlength=(self.band + 1) * self.n_real).reshape(self.band + 1, self.n_real)

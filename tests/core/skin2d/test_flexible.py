@@ -143,3 +143,34 @@ def test_normal_equations_match_a_dense_reference(art, joints_of):
     # the banded step solves the reference system
     d = fs._step(ab, g)[fs.perm]
     assert np.abs(N_ref @ d + g_ref).max() <= 1e-9 * np.abs(g_ref).max()
+
+
+def test_assembly_is_the_same_by_chunks_and_with_repeated_terms(art, monkeypatch):
+    """Chunks of 3 curves (every chunk boundary inside a chain) and the scatter path for
+    repeated terms give the same normal matrix and gradient as the default path."""
+    from splineskin.core.skin2d import flexible
+
+    rest, offsets, closed = art
+    field = field_for("bbw", rest)
+    T = random_transforms(len(field.handles), seed=4, scale=0.5, shift=20)
+    joints = _mixed_joints(offsets, closed)
+
+    def assembled():
+        op = skinning.precompute(rest, offsets, closed, joints, field)
+        op.solve_flexible(T)
+        fs = op._flex
+        x = op.slots_complex(T)
+        Xs = x.reshape(-1, 4) * 0.99
+        return fs, fs._assemble(x[fs.var_slot], fs.sigma_rest * 1.2, x, Xs, 1e-3)
+
+    fs, (ab, g) = assembled()
+    monkeypatch.setattr(flexible, "CHUNK", 3)
+    fs3, (ab3, g3) = assembled()
+    assert len(fs3.chunks) > 5
+    fs3.unique_terms = False
+    ab4, g4 = fs3._assemble(*(a for a in (fs3.op.slots_complex(T)[fs3.var_slot],
+                                          fs3.sigma_rest * 1.2, fs3.op.slots_complex(T),
+                                          fs3.op.slots_complex(T).reshape(-1, 4) * 0.99, 1e-3)))
+    for other, og in ((ab3, g3), (ab4, g4)):
+        np.testing.assert_allclose(other, ab, rtol=0, atol=1e-12 * np.abs(ab).max())
+        np.testing.assert_allclose(og, g, rtol=0, atol=1e-12 * np.abs(g).max())
