@@ -157,8 +157,7 @@ def test_assembly_is_the_same_by_chunks_and_with_repeated_terms(art, monkeypatch
 
     def assembled():
         op = skinning.precompute(rest, offsets, closed, joints, field)
-        op.solve_flexible(T)
-        fs = op._flex
+        fs = flexible.FlexibleSolver(op)
         x = op.slots_complex(T)
         Xs = x.reshape(-1, 4) * 0.99
         return fs, fs._assemble(x[fs.var_slot], fs.sigma_rest * 1.2, x, Xs, 1e-3)
