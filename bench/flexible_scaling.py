@@ -69,8 +69,9 @@ def one_round(c) -> dict:
     c["op"].solve_flexible(c["T"])
     t1 = time.perf_counter()
     c["fs"]._assemble(*c["args"])
+    A = c["A"][0].copy()     # _step factorises its (freshly assembled) matrix in place
     t2 = time.perf_counter()
-    c["fs"]._step(*c["A"])
+    c["fs"]._step(A, c["A"][1])
     t3 = time.perf_counter()
     return {"total_ms": (t1 - t0) * 1e3, "assemble_ms": (t2 - t1) * 1e3,
             "factor_solve_ms": (t3 - t2) * 1e3}

@@ -22,7 +22,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-import scipy.linalg as sla
+from scipy.linalg.lapack import dpbsv as _pbsv
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
@@ -337,8 +337,13 @@ class FlexibleSolver:
         return N, g
 
     def _step(self, A, g):
+        """Gauss–Newton step ``−N⁻¹ g`` in banded order. The banded ``A`` is freshly assembled
+        for this step, so LAPACK factorises it in place (no copy)."""
         if self.banded:
-            return sla.solveh_banded(A, -g, lower=False, check_finite=False)
+            _, d, info = _pbsv(A, -g, lower=0, overwrite_ab=1, overwrite_b=1)
+            if info != 0:
+                raise np.linalg.LinAlgError(f"normal matrix not positive definite (info {info})")
+            return d
         return spla.splu(A).solve(-g)
 
     def solve(self, T, *, tol=1e-9, max_iter=30):
