@@ -5,7 +5,8 @@ A :class:`WeightField` maps any points (q,2) to weights (q,k) that are non-negat
 curve, so :meth:`WeightField.evaluate` is fully vectorised (~50 ms for 200k points).
 
 * ``bbw`` (default) — bounded biharmonic weights (Jacobson, Baran, Popović, Sorkine 2011),
-  solved by ``igl.bbw``, clipped to [0,1] and normalised (:mod:`core.weights.rules`),
+  solved by our active-set QP (:mod:`core.weights.bbwqp`, the same optimum as ``igl.bbw``),
+  clipped to [0,1] and normalised (:mod:`core.weights.rules`),
   interpolated barycentrically, on one of two regions (:data:`REGIONS`):
 
   - ``shape`` (the default when the drawing is given): the painted area of the art grown by a
@@ -39,7 +40,7 @@ from typing import Callable
 import numpy as np
 from scipy.spatial import cKDTree
 
-from splineskin.core.weights import iglwrap
+from splineskin.core.weights import bbwqp, iglwrap
 from splineskin.core.weights import mesh as region
 from splineskin.core.weights import shape as shapemod
 from splineskin.core.weights import shapefield
@@ -342,7 +343,7 @@ def _mesh_weights(kind, H, A, vertex_budget, stage) -> WeightField:
         if k == 1:
             W, violation = np.ones((len(mesh.V), 1)), 0.0    # one handle moves everything
         else:
-            raw = iglwrap.bbw(mesh.V, mesh.F, mesh.handle_vertices, np.eye(k))
+            raw = bbwqp.bbw(mesh.V, mesh.F, mesh.handle_vertices)
             W, violation = normalise_weights(raw, "BBW solver")
     else:
         raw = iglwrap.harmonic(mesh.V, mesh.F, mesh.boundary, boundary_values, power=1)

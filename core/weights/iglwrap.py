@@ -16,7 +16,7 @@ import igl
 from splineskin.core.errors import WeightsError
 
 
-def _prepare(V, F, b, bc) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def prepare(V, F, b, bc) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     V = np.ascontiguousarray(V, dtype=np.float64)
     F = np.ascontiguousarray(F, dtype=np.int64)
     b = np.ascontiguousarray(b, dtype=np.int64).reshape(-1)
@@ -37,6 +37,25 @@ def _prepare(V, F, b, bc) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarra
     if not (np.isfinite(V).all() and np.isfinite(bc).all()):
         raise ValueError("V and bc must be finite")
     return V, F, b, bc
+
+
+def cotmatrix_and_mass(V: np.ndarray, F: np.ndarray) -> tuple:
+    """Cotangent Laplacian ``L`` (n,n) sparse and the diagonal of libigl's default mass matrix
+    (Voronoi for triangles) (n,) — the two operators ``igl.bbw`` builds its energy from.
+
+    Cost: ~2 ms at 3000 vertices. Raises WeightsError on a library failure or NaN output.
+    """
+    V = np.ascontiguousarray(V, dtype=np.float64)
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    try:
+        L = igl.cotmatrix(V, F)
+        M = igl.massmatrix(V, F, igl.MASSMATRIX_TYPE_DEFAULT)
+    except (RuntimeError, ValueError, TypeError, MemoryError) as err:
+        raise WeightsError(f"BBW operators failed: {err}") from err
+    mass = np.asarray(M.diagonal(), dtype=np.float64)
+    if L.shape != (len(V), len(V)) or not (np.isfinite(L.data).all() and np.isfinite(mass).all()):
+        raise WeightsError("BBW operators failed: NaN or infinite cotangent weights")
+    return L, mass
 
 
 def _check_output(W, n: int, w: int, what: str) -> np.ndarray:
@@ -68,7 +87,7 @@ def bbw(V: np.ndarray, F: np.ndarray, b: np.ndarray, bc: np.ndarray, *,
     Cost: ~0.3 s for 3000 vertices and 4 handles here; grows with handles. Any thread (the GIL
     is held by the binding, so run it in a worker, not the UI thread).
     """
-    V, F, b, bc = _prepare(V, F, b, bc)
+    V, F, b, bc = prepare(V, F, b, bc)
     try:
         W = igl.bbw(V, F, b, bc, partition_unity=False, verbosity=0, max_iter=int(max_iter))
     except (RuntimeError, ValueError, TypeError, MemoryError) as err:
@@ -95,7 +114,7 @@ def harmonic(V: np.ndarray, F: np.ndarray, b: np.ndarray, bc: np.ndarray, *,
     -------
     (n,w) float64 array. Cost: one sparse Cholesky, ~20 ms at 3000 vertices.
     """
-    V, F, b, bc = _prepare(V, F, b, bc)
+    V, F, b, bc = prepare(V, F, b, bc)
     if power < 1:
         raise ValueError(f"power must be ≥ 1, got {power}")
     try:

@@ -25,7 +25,7 @@ import shapely
 from scipy.spatial import cKDTree
 
 from splineskin.core.errors import WeightsError
-from splineskin.core.weights import iglwrap, shapemesh
+from splineskin.core.weights import bbwqp, shapemesh
 from splineskin.core.weights.rules import normalise_weights
 from splineskin.core.weights.shape import ShapeRegion, part_of_points
 
@@ -226,8 +226,7 @@ def solve(region: ShapeRegion, H: np.ndarray, *, vertex_budget: int = 3000, dens
         if len(hs) == 1:
             W[verts, hs[0]] = 1.0
             continue
-        raw = iglwrap.bbw(mesh.V[verts], local[mesh.F[faces]], local[mesh.handle_vertices[hs]],
-                          np.eye(len(hs)))
+        raw = bbwqp.bbw(mesh.V[verts], local[mesh.F[faces]], local[mesh.handle_vertices[hs]])
         Wp, v = normalise_weights(raw, "BBW solver")
         W[np.ix_(verts, hs)] = Wp
         violation = max(violation, v)

@@ -1,0 +1,229 @@
+"""Bounded biharmonic weights by our own active-set QP: one Q, cheap iterations.
+
+BBW (Jacobson, Baran, Popović, Sorkine 2011) solves, for each handle j of k point handles,
+
+    min_w ½ wᵀ Q w   s.t.  w = e_j at the handle vertices,  0 ≤ w ≤ 1,
+
+with ``Q = Lᵀ M⁻¹ L`` (cotangent Laplacian ``L``, Voronoi mass matrix ``M``, both from libigl
+through :mod:`core.weights.iglwrap`) — exactly the problem ``igl.bbw`` solves with
+``partition_unity=False``; rows are normalised afterwards by the caller
+(:func:`core.weights.rules.normalise_weights`).
+
+``igl.bbw`` runs a primal–dual active-set loop per handle and refactorises the reduced system
+at every iteration (~3 ms each at 2–3k vertices; 15–70 iterations per handle). Here:
+
+* **one factorisation for all k starts**: every handle's problem has the same ``Q`` and the
+  same constrained vertices, so the unconstrained biharmonic weights of all handles come from
+  one sparse factorisation with k right-hand sides; the loop starts from them;
+* **the same active-set rule as libigl** (add the vertices that leave [0,1], release the
+  bound ones whose multiplier ``(Q w)_i`` has the wrong sign, stop when nothing changes), so
+  the result is the same optimum (differences ~1e-7 on the paper's octopus);
+* **cheap iterations**: the reduced system is factorised only now and then; between
+  refactorisations the vertices released from or added to the active set since the last one
+  are handled by a small dense Schur complement (bordered system), each new vertex costing one
+  pair of triangular solves (block-LU update as in QP active-set codes, e.g. Bartlett &
+  Biegler's QPSchur, 2006).
+
+A handle whose loop does not settle within ``max_iter`` iterations (the rule can cycle on a
+bad mesh; not seen on our meshes) is solved again by ``igl.bbw``, so the result is never worse
+than libigl's.
+
+Cost: ~10–20 ms per handle at 2.5k vertices here (igl.bbw: ~50–300 ms). Any thread; pure
+function of its input (numpy/scipy only).
+
+Example
+-------
+>>> import numpy as np
+>>> V = np.array([[x, y] for y in np.linspace(0, 1, 6) for x in np.linspace(0, 1, 6)])
+>>> F = np.array([[i + 6 * j, i + 1 + 6 * j, i + 7 + 6 * j] for j in range(5) for i in range(5)]
+...              + [[i + 6 * j, i + 7 + 6 * j, i + 6 + 6 * j] for j in range(5) for i in range(5)])
+>>> W = bbw(V, F, np.array([0, 35]))
+>>> bool(W.min() >= 0.0 and W.max() <= 1.0), W[0].tolist(), W[35].tolist()
+(True, [1.0, 0.0], [0.0, 1.0])
+"""
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from splineskin.core.errors import WeightsError
+from splineskin.core.weights import iglwrap
+
+#: Changes of the active set since the last factorisation handled by the Schur complement;
+#: past this many the reduced system is factorised again.
+MAX_SCHUR = 120
+#: Tolerance on bound violation, and (times the largest diagonal entry of Q) on the sign of
+#: multipliers — libigl's active-set thresholds are 1e-14 too.
+TOLERANCE = 1e-14
+
+
+def biharmonic_operator(V: np.ndarray, F: np.ndarray) -> sp.csc_matrix:
+    """``Q = Lᵀ M⁻¹ L`` (n,n) as libigl's bbw builds it (cotangent L, Voronoi mass M)."""
+    L, mass = iglwrap.cotmatrix_and_mass(V, F)
+    if (mass <= 0).any():
+        raise WeightsError("BBW: the mesh has a vertex with zero area (degenerate triangles)")
+    Q = (L.T @ sp.diags(1.0 / mass) @ L).tocsc()
+    Q.sort_indices()
+    return Q
+
+
+def _factor(A: sp.spmatrix):
+    """Sparse LU of a symmetric positive definite matrix (symmetric ordering, no pivoting)."""
+    return spla.splu(sp.csc_matrix(A), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                     options={"SymmetricMode": True})
+
+
+def bbw(V: np.ndarray, F: np.ndarray, b: np.ndarray, *, max_iter: int = 300) -> np.ndarray:
+    """Raw BBW (n,c) of the c handle vertices ``b`` (boundary values: the identity).
+
+    Parameters
+    ----------
+    V : (n,2) float64 array
+    F : (m,3) int64 array
+    b : (c,) int64 array
+        Handle vertices, distinct, c ≥ 1.
+    max_iter : int
+        Active-set iterations per handle before that handle falls back to ``igl.bbw``.
+
+    Returns
+    -------
+    (n,c) float64 array in [0,1] (up to rounding), exactly the identity at ``b``, *not*
+    normalised.
+
+    Raises
+    ------
+    WeightsError
+        A singular system (a component without a handle), a library failure.
+    """
+    V, F, b, _ = iglwrap.prepare(V, F, b, np.eye(len(np.asarray(b).reshape(-1))))
+    n, c = len(V), len(b)
+    Q = biharmonic_operator(V, F)
+    Qr = Q.tocsr()
+    fixed = np.zeros(n, bool)
+    fixed[b] = True
+    free = np.flatnonzero(~fixed)
+    W = np.zeros((n, c))
+    W[b] = np.eye(c)
+    if len(free):
+        try:
+            lu = _factor(Q[free][:, free])
+        except RuntimeError as err:
+            raise WeightsError(f"BBW: singular biharmonic system ({err})") from err
+        W[free] = lu.solve(-(Q[free][:, b] @ np.eye(c)).reshape(len(free), c))
+    gtol = TOLERANCE * max(1.0, float(np.abs(Q.diagonal()).max()))
+    bad = []
+    for j in range(c):
+        w, ok = _active_set(Q, Qr, fixed, b, j, W[:, j], max_iter, gtol)
+        W[:, j] = w
+        if not ok:
+            bad.append(j)
+    if bad:
+        W[:, bad] = iglwrap.bbw(V, F, b, np.eye(c)[:, bad], max_iter=max_iter)
+    if not np.isfinite(W).all():
+        raise WeightsError("BBW solver failed: NaN or infinite weights")
+    return W
+
+
+class _Base:
+    """A factorised reduced system on the free set ``Fb`` and the Schur columns cached on it.
+
+    ``Y[:, :used]`` holds Kb⁻¹ c for each cached change, c = Q[:,v] (v released since the
+    factorisation) or e_v (v newly bound); ``slot[kind][v]`` is its column.
+    """
+
+    def __init__(self, Q: sp.csc_matrix, free_mask: np.ndarray, capacity: int):
+        self.mask = free_mask.copy()
+        self.Fb = np.flatnonzero(free_mask)
+        self.lu = _factor(Q[self.Fb][:, self.Fb]) if len(self.Fb) else None
+        self.n = len(free_mask)
+        self.Y = np.zeros((self.n, capacity))
+        self.used = 0
+        self.slot = (np.full(self.n, -1, np.int64), np.full(self.n, -1, np.int64))
+
+    def apply(self, r: np.ndarray) -> np.ndarray:
+        """Kb⁻¹ r on the base's free set, zero elsewhere: (n,) or (n,p) → same shape."""
+        out = np.zeros(r.shape)
+        if self.lu is not None:
+            out[self.Fb] = self.lu.solve(np.ascontiguousarray(r[self.Fb]))
+        return out
+
+    def columns(self, Q: sp.csc_matrix, R: np.ndarray, N: np.ndarray) -> np.ndarray | None:
+        """Column indices into ``Y`` of the changes R (released) then N (bound); None when the
+        cache is full (refactorise)."""
+        newR = R[self.slot[0][R] < 0]
+        newN = N[self.slot[1][N] < 0]
+        p = len(newR) + len(newN)
+        if self.used + p > self.Y.shape[1]:
+            return None
+        if p:
+            rhs = np.zeros((self.n, p))
+            if len(newR):
+                rhs[:, :len(newR)] = Q[:, newR].toarray()
+            rhs[newN, len(newR) + np.arange(len(newN))] = 1.0
+            self.Y[:, self.used:self.used + p] = self.apply(rhs)
+            self.slot[0][newR] = self.used + np.arange(len(newR))
+            self.slot[1][newN] = self.used + len(newR) + np.arange(len(newN))
+            self.used += p
+        return np.concatenate([self.slot[0][R], self.slot[1][N]])
+
+
+def _active_set(Q, Qr, fixed, b, j, w0, max_iter, gtol) -> tuple[np.ndarray, bool]:
+    """libigl's active-set rule for handle ``j`` from start ``w0``; → (w, converged)."""
+    n = len(w0)
+    xf = np.zeros(n)
+    xf[b[j]] = 1.0
+    lo = (w0 < -TOLERANCE) & ~fixed
+    hi = (w0 > 1.0 + TOLERANCE) & ~fixed
+    base = None
+    x = w0.copy()
+    for _ in range(max_iter):
+        free = ~(fixed | lo | hi)
+        val = xf.copy()
+        val[hi] = 1.0
+        if base is not None:
+            R = np.flatnonzero(free & ~base.mask)
+            N = np.flatnonzero(base.mask & ~free)
+            if len(R) + len(N) > MAX_SCHUR:
+                base = None
+        idx = None
+        if base is not None:
+            idx = base.columns(Q, R, N)
+            if idx is None:
+                base = None
+        if base is None:
+            base = _Base(Q, free, 2 * MAX_SCHUR)
+            R = N = np.zeros(0, np.int64)
+        outside = ~(base.mask | free)          # bound or handle, and not in the base
+        r = -(Q @ np.where(outside, val, 0.0))
+        y0 = base.apply(r)
+        if len(R) + len(N) == 0:
+            x = np.where(outside, val, y0)
+        else:
+            Yu = base.Y[:, :base.used]
+            QRY = (Qr[R] @ Yu)[:, idx]                        # (|R|, m)
+            S = -np.vstack([QRY, Yu[N][:, idx]])
+            if len(R):
+                S[:len(R), :len(R)] += Qr[R][:, R].toarray()
+            rhs = np.concatenate([r[R] - Qr[R] @ y0, val[N] - y0[N]])
+            try:
+                yy = np.linalg.solve(S, rhs)
+            except np.linalg.LinAlgError:
+                base = None
+                continue
+            coef = np.zeros(base.used)
+            coef[idx] = yy
+            x = y0 - Yu @ coef
+            x[R] = yy[:len(R)]
+            x[outside] = val[outside]
+            x[N] = val[N]
+        g = Q @ x
+        add_lo = (x < -TOLERANCE) & free
+        add_hi = (x > 1.0 + TOLERANCE) & free
+        rel_lo = lo & (g < -gtol)
+        rel_hi = hi & (g > gtol)
+        if not (add_lo.any() or add_hi.any() or rel_lo.any() or rel_hi.any()):
+            return x, True
+        lo = (lo & ~rel_lo) | add_lo
+        hi = (hi & ~rel_hi) | add_hi
+    return x, False

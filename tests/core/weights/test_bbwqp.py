@@ -1,0 +1,61 @@
+"""Tests of core/weights/bbwqp.py: our active-set BBW against libigl's, and its invariants."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from splineskin.core.weights import bbwqp, iglwrap
+from splineskin.core.weights import mesh as region
+from splineskin.core.weights.rules import normalise_weights
+
+ART = np.column_stack([np.linspace(0, 100, 80), 20 * np.sin(np.linspace(0, 2 * np.pi, 80))])
+
+
+def _mesh(k: int, seed: int, budget: int = 700):
+    rng = np.random.default_rng(seed)
+    H = np.column_stack([rng.uniform(0, 100, k), rng.uniform(-20, 20, k)])
+    return region.rectangle_mesh(H, ART, vertex_budget=budget)
+
+
+@pytest.mark.parametrize("k,seed", [
+    (2, 0),      # two handles: one weight is 1 minus the other before normalisation
+    (4, 1),      # the default rig size
+    (12, 2),     # many handles: small supports, large active sets at 0
+])
+def test_same_optimum_as_igl(k, seed):
+    m = _mesh(k, seed)
+    ours = bbwqp.bbw(m.V, m.F, m.handle_vertices)
+    ref = iglwrap.bbw(m.V, m.F, m.handle_vertices, np.eye(k))
+    assert ours.shape == ref.shape == (len(m.V), k)
+    assert np.abs(ours - ref).max() < 1e-5
+    assert ours.min() >= -1e-12 and ours.max() <= 1.0 + 1e-12
+    np.testing.assert_array_equal(ours[m.handle_vertices], np.eye(k))
+
+
+def test_normalised_weights_are_a_partition_of_unity():
+    m = _mesh(6, 3)
+    W, violation = normalise_weights(bbwqp.bbw(m.V, m.F, m.handle_vertices), "BBW")
+    assert violation < 1e-10
+    np.testing.assert_allclose(W.sum(axis=1), 1.0, atol=1e-12)
+    np.testing.assert_array_equal(W[m.handle_vertices], np.eye(6))
+
+
+def test_unsettled_handles_fall_back_to_igl():
+    m = _mesh(5, 4)
+    # One iteration is too few for any handle here: every column comes from igl.bbw.
+    ours = bbwqp.bbw(m.V, m.F, m.handle_vertices, max_iter=1)
+    ref = iglwrap.bbw(m.V, m.F, m.handle_vertices, np.eye(5), max_iter=1)
+    np.testing.assert_allclose(ours, ref, atol=1e-12)
+
+
+def test_operator_is_symmetric_and_kills_constants():
+    m = _mesh(3, 5)
+    Q = bbwqp.biharmonic_operator(m.V, m.F)
+    assert abs(Q - Q.T).max() <= 1e-9 * abs(Q).max()
+    assert np.abs(Q @ np.ones(len(m.V))).max() <= 1e-8 * abs(Q).max()
+
+
+def test_bad_input_is_rejected():
+    m = _mesh(3, 6)
+    with pytest.raises(ValueError, match="b must"):
+        bbwqp.bbw(m.V, m.F, np.array([0, 0]))
