@@ -43,16 +43,18 @@ Example
 """
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from splineskin.core.errors import WeightsError
-from splineskin.core.weights import iglwrap
+from splineskin.core.weights import bbwworker, iglwrap
 
 #: Changes of the active set since the last factorisation handled by the Schur complement;
 #: past this many the reduced system is factorised again.
-MAX_SCHUR = 120
+MAX_SCHUR = 60
 #: Tolerance on bound violation, and (times the largest diagonal entry of Q) on the sign of
 #: multipliers — libigl's active-set thresholds are 1e-14 too.
 TOLERANCE = 1e-14
@@ -74,7 +76,8 @@ def _factor(A: sp.spmatrix):
                      options={"SymmetricMode": True})
 
 
-def bbw(V: np.ndarray, F: np.ndarray, b: np.ndarray, *, max_iter: int = 300) -> np.ndarray:
+def bbw(V: np.ndarray, F: np.ndarray, b: np.ndarray, *, max_iter: int = 300,
+        parallel: bool | None = None) -> np.ndarray:
     """Raw BBW (n,c) of the c handle vertices ``b`` (boundary values: the identity).
 
     Parameters
@@ -85,6 +88,12 @@ def bbw(V: np.ndarray, F: np.ndarray, b: np.ndarray, *, max_iter: int = 300) -> 
         Handle vertices, distinct, c ≥ 1.
     max_iter : int
         Active-set iterations per handle before that handle falls back to ``igl.bbw``.
+    parallel : bool or None
+        Solve every other handle in a worker process (:func:`_worker`) while this process
+        solves the rest. None: when the problem is big enough (:data:`PARALLEL_WORK`), there
+        are two CPUs or more and the worker is already running (the first call starts it in
+        the background and solves here, so it is never slower than serial). True waits for
+        the worker; False never uses it.
 
     Returns
     -------
@@ -99,10 +108,30 @@ def bbw(V: np.ndarray, F: np.ndarray, b: np.ndarray, *, max_iter: int = 300) -> 
     V, F, b, _ = iglwrap.prepare(V, F, b, np.eye(len(np.asarray(b).reshape(-1))))
     n, c = len(V), len(b)
     Q = biharmonic_operator(V, F)
-    Qr = Q.tocsr()
-    fixed = np.zeros(n, bool)
-    fixed[b] = True
-    free = np.flatnonzero(~fixed)
+    W = _unconstrained(Q, b, n)
+    cols = np.arange(c)
+    theirs = cols[1::2]
+    future = None
+    if c >= 2 and _use_worker(parallel, n * c):
+        future = _submit(V, F, b, theirs, W[:, theirs], max_iter)
+    mine = cols if future is None else cols[0::2]
+    W[:, mine], bad_mine = _solve_columns(Q, b, mine, W[:, mine], max_iter)
+    bad = [int(mine[j]) for j in bad_mine]
+    if future is not None:
+        result = future.result()          # None: the worker failed; solve its share here
+        W[:, theirs], bad_theirs = result or _solve_columns(Q, b, theirs, W[:, theirs], max_iter)
+        bad = bad + [int(theirs[j]) for j in bad_theirs]
+    if bad:
+        W[:, bad] = iglwrap.bbw(V, F, b, np.eye(c)[:, bad], max_iter=max_iter)
+    if not np.isfinite(W).all():
+        raise WeightsError("BBW solver failed: NaN or infinite weights")
+    return W
+
+
+def _unconstrained(Q: sp.csc_matrix, b: np.ndarray, n: int) -> np.ndarray:
+    """(n,c) biharmonic functions, the identity at ``b``: one factorisation, c right-hand sides."""
+    c = len(b)
+    free = np.setdiff1d(np.arange(n), b)
     W = np.zeros((n, c))
     W[b] = np.eye(c)
     if len(free):
@@ -110,19 +139,50 @@ def bbw(V: np.ndarray, F: np.ndarray, b: np.ndarray, *, max_iter: int = 300) -> 
             lu = _factor(Q[free][:, free])
         except RuntimeError as err:
             raise WeightsError(f"BBW: singular biharmonic system ({err})") from err
-        W[free] = lu.solve(-(Q[free][:, b] @ np.eye(c)).reshape(len(free), c))
-    gtol = TOLERANCE * max(1.0, float(np.abs(Q.diagonal()).max()))
-    bad = []
-    for j in range(c):
-        w, ok = _active_set(Q, Qr, fixed, b, j, W[:, j], max_iter, gtol)
-        W[:, j] = w
-        if not ok:
-            bad.append(j)
-    if bad:
-        W[:, bad] = iglwrap.bbw(V, F, b, np.eye(c)[:, bad], max_iter=max_iter)
-    if not np.isfinite(W).all():
-        raise WeightsError("BBW solver failed: NaN or infinite weights")
+        W[free] = lu.solve(-(Q[free][:, b].toarray()))
     return W
+
+
+def _solve_columns(Q, b, cols, W0, max_iter) -> tuple[np.ndarray, list[int]]:
+    """The active-set loop for handles ``cols`` from starts ``W0`` (n,len(cols)) → (W, the
+    indices into ``cols`` that did not settle)."""
+    n = Q.shape[0]
+    Qr = Q.tocsr()
+    fixed = np.zeros(n, bool)
+    fixed[b] = True
+    gtol = TOLERANCE * max(1.0, float(np.abs(Q.diagonal()).max()))
+    out = np.empty_like(W0)
+    bad = []
+    for i, j in enumerate(cols):
+        out[:, i], ok = _active_set(Q, Qr, fixed, b, int(j), W0[:, i], max_iter, gtol)
+        if not ok:
+            bad.append(i)
+    return out, bad
+
+
+# --- the worker process -------------------------------------------------------------------------
+#: n·c (mesh vertices × handles) from which every other handle goes to the worker process.
+PARALLEL_WORK = 8000
+
+
+def _solve_request(request: dict) -> tuple[np.ndarray, list[int]]:
+    """What the worker does with one request (:mod:`core.weights.bbwworker`)."""
+    Q = biharmonic_operator(request["V"], request["F"])
+    return _solve_columns(Q, request["b"], request["cols"], request["W0"], request["max_iter"])
+
+
+def _use_worker(parallel: bool | None, work: int) -> bool:
+    if parallel is False:
+        return False
+    if parallel is None and (work < PARALLEL_WORK or (os.cpu_count() or 1) < 2):
+        return False
+    return bbwworker.WORKER.ready(wait=bool(parallel))
+
+
+def _submit(V, F, b, cols, W0, max_iter):
+    request = {"V": V, "F": F, "b": b, "cols": cols, "W0": np.ascontiguousarray(W0),
+               "max_iter": int(max_iter)}
+    return bbwworker.WORKER.submit("splineskin.core.weights.bbwqp:_solve_request", request)
 
 
 class _Base:
@@ -148,24 +208,26 @@ class _Base:
             out[self.Fb] = self.lu.solve(np.ascontiguousarray(r[self.Fb]))
         return out
 
-    def columns(self, Q: sp.csc_matrix, R: np.ndarray, N: np.ndarray) -> np.ndarray | None:
-        """Column indices into ``Y`` of the changes R (released) then N (bound); None when the
-        cache is full (refactorise)."""
+    def columns(self, Q: sp.csc_matrix, R: np.ndarray, N: np.ndarray, r: np.ndarray):
+        """Column indices into ``Y`` of the changes R (released) then N (bound), and Kb⁻¹ r (one
+        solve for both); None when the cache is full (refactorise)."""
         newR = R[self.slot[0][R] < 0]
         newN = N[self.slot[1][N] < 0]
         p = len(newR) + len(newN)
         if self.used + p > self.Y.shape[1]:
             return None
+        rhs = np.zeros((self.n, p + 1))
+        if len(newR):
+            rhs[:, :len(newR)] = Q[:, newR].toarray()
+        rhs[newN, len(newR) + np.arange(len(newN))] = 1.0
+        rhs[:, p] = r
+        sol = self.apply(rhs)
         if p:
-            rhs = np.zeros((self.n, p))
-            if len(newR):
-                rhs[:, :len(newR)] = Q[:, newR].toarray()
-            rhs[newN, len(newR) + np.arange(len(newN))] = 1.0
-            self.Y[:, self.used:self.used + p] = self.apply(rhs)
+            self.Y[:, self.used:self.used + p] = sol[:, :p]
             self.slot[0][newR] = self.used + np.arange(len(newR))
             self.slot[1][newN] = self.used + len(newR) + np.arange(len(newN))
             self.used += p
-        return np.concatenate([self.slot[0][R], self.slot[1][N]])
+        return np.concatenate([self.slot[0][R], self.slot[1][N]]), sol[:, p]
 
 
 def _active_set(Q, Qr, fixed, b, j, w0, max_iter, gtol) -> tuple[np.ndarray, bool]:
@@ -186,26 +248,28 @@ def _active_set(Q, Qr, fixed, b, j, w0, max_iter, gtol) -> tuple[np.ndarray, boo
             N = np.flatnonzero(base.mask & ~free)
             if len(R) + len(N) > MAX_SCHUR:
                 base = None
-        idx = None
+        got = None
         if base is not None:
-            idx = base.columns(Q, R, N)
-            if idx is None:
-                base = None
-        if base is None:
+            outside = ~(base.mask | free)          # bound or handle, and not in the base
+            r = -(Q @ np.where(outside, val, 0.0))
+            got = base.columns(Q, R, N, r)
+        if got is None:
             base = _Base(Q, free, 2 * MAX_SCHUR)
             R = N = np.zeros(0, np.int64)
-        outside = ~(base.mask | free)          # bound or handle, and not in the base
-        r = -(Q @ np.where(outside, val, 0.0))
-        y0 = base.apply(r)
+            outside = ~free
+            r = -(Q @ np.where(outside, val, 0.0))
+            y0 = base.apply(r)
+        else:
+            idx, y0 = got
         if len(R) + len(N) == 0:
             x = np.where(outside, val, y0)
         else:
             Yu = base.Y[:, :base.used]
-            QRY = (Qr[R] @ Yu)[:, idx]                        # (|R|, m)
-            S = -np.vstack([QRY, Yu[N][:, idx]])
+            QR = Qr[R]
+            S = -np.vstack([(QR @ Yu)[:, idx], Yu[N][:, idx]])
             if len(R):
-                S[:len(R), :len(R)] += Qr[R][:, R].toarray()
-            rhs = np.concatenate([r[R] - Qr[R] @ y0, val[N] - y0[N]])
+                S[:len(R), :len(R)] += QR[:, R].toarray()
+            rhs = np.concatenate([r[R] - QR @ y0, val[N] - y0[N]])
             try:
                 yy = np.linalg.solve(S, rhs)
             except np.linalg.LinAlgError:

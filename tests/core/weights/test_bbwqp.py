@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from splineskin.core.weights import bbwqp, iglwrap
+from splineskin.core.weights import bbwqp, bbwworker, iglwrap
 from splineskin.core.weights import mesh as region
 from splineskin.core.weights.rules import normalise_weights
 
@@ -59,3 +59,39 @@ def test_bad_input_is_rejected():
     m = _mesh(3, 6)
     with pytest.raises(ValueError, match="b must"):
         bbwqp.bbw(m.V, m.F, np.array([0, 0]))
+
+
+def test_the_worker_process_gives_the_same_weights():
+    m = _mesh(6, 7)
+    serial = bbwqp.bbw(m.V, m.F, m.handle_vertices, parallel=False)
+    shared = bbwqp.bbw(m.V, m.F, m.handle_vertices, parallel=True)
+    np.testing.assert_array_equal(shared, serial)
+
+
+def test_a_worker_that_dies_mid_request_is_replaced():
+    m = _mesh(4, 8)
+    assert bbwworker.WORKER.ready(wait=True)
+    request = {"V": m.V, "F": m.F, "b": m.handle_vertices, "cols": np.array([1]),
+               "W0": np.zeros((len(m.V), 1)), "max_iter": 10}
+    pending = bbwworker.WORKER.submit("splineskin.core.weights.bbwqp:_solve_request", request)
+    bbwworker.WORKER._proc.kill()
+    assert pending.result() is None
+    assert bbwworker.WORKER.ready(wait=True)       # a new helper
+
+
+def test_a_failed_share_is_solved_here(monkeypatch):
+    m = _mesh(4, 9)
+    serial = bbwqp.bbw(m.V, m.F, m.handle_vertices, parallel=False)
+
+    class Lost:
+        def result(self):
+            return None
+    monkeypatch.setattr(bbwqp, "_submit", lambda *args: Lost())
+    np.testing.assert_array_equal(bbwqp.bbw(m.V, m.F, m.handle_vertices, parallel=True), serial)
+
+
+def test_the_worker_reports_errors_instead_of_dying():
+    assert bbwworker.WORKER.ready(wait=True)
+    pending = bbwworker.WORKER.submit("splineskin.core.weights.bbwqp:_solve_request", {"V": None})
+    assert pending is not None and pending.result() is None
+    assert bbwworker.WORKER.ready(wait=True)
