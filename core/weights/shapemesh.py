@@ -28,6 +28,8 @@ Example
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 import shapely
 from scipy.spatial import Delaunay, cKDTree
@@ -99,10 +101,26 @@ def thickness(parts: list, spacing: float, reach: float) -> tuple[np.ndarray, np
     return pts, np.minimum(facing_distance(pts, nrm, reach, outward=False), NARROW * gap)
 
 
+@lru_cache(maxsize=8)
+def _thickness(parts: tuple, spacing: float, reach: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`thickness`, remembered: it depends on the parts only, not on the handles, and the
+    editor meshes the same region again after every handle edit (~0.1 s saved each time)."""
+    pts, t = thickness(list(parts), spacing, reach)
+    pts.flags.writeable = False
+    t.flags.writeable = False
+    return pts, t
+
+
+@lru_cache(maxsize=8)
+def _simplified(parts: tuple, tolerance: float) -> tuple:
+    """The parts simplified within ``tolerance`` (and made valid again), remembered likewise."""
+    return tuple(shapely.make_valid(shapely.simplify(p, tolerance)) for p in parts)
+
+
 def size_field(parts: list, handles: np.ndarray, h0: float, thick=None) -> SizeField:
     """The target edge length of :func:`shape_mesh` (module docstring, step 1); ``thick`` is
     :func:`thickness`'s result when already known."""
-    pts, t = thick if thick is not None else thickness(parts, h0 / 4.0, 3.0 * h0)
+    pts, t = thick if thick is not None else _thickness(tuple(parts), h0 / 4.0, 3.0 * h0)
     return SizeField(h0, handles, pts, np.maximum(np.minimum(h0, t / NARROW), 1e-6 * h0))
 
 
@@ -228,7 +246,7 @@ def shape_mesh(parts: list, handles: np.ndarray, *, vertex_budget: int = 3000,
     target = max(float(vertex_budget) * TARGET_SHARE * density, 16.0)
     qa, qb = 2.0 * area / _SQRT3, perim
     h0 = 1.0 / ((-qb + np.sqrt(qb * qb + 4 * qa * target)) / (2 * qa))
-    thick = thickness(parts, h0 / 4.0, 3.0 * h0 * 1.15 ** 8)
+    thick = _thickness(tuple(parts), h0 / 4.0, 3.0 * h0 * 1.15 ** 8)
     for _step in range(8):     # grading and narrow parts cost vertices: grow h0 until it fits
         if estimate_vertices(parts, handles, h0, thick) <= target:
             break
@@ -248,7 +266,7 @@ def shape_mesh(parts: list, handles: np.ndarray, *, vertex_budget: int = 3000,
 def _build(parts: list, handles: np.ndarray, h0: float) -> tuple[RegionMesh, np.ndarray]:
     k = len(handles)
     # One polygon set for everything (boundary samples and the inside test): the simplified one.
-    parts = [shapely.make_valid(shapely.simplify(p, 0.02 * h0)) for p in parts]
+    parts = list(_simplified(tuple(parts), 0.02 * h0))
     size = size_field(parts, handles, h0)
     B, ring_id, pos = _boundary(parts, size)
     interior = _lattice(parts, h0, np.vstack([handles, B]), size)
@@ -260,7 +278,6 @@ def _build(parts: list, handles: np.ndarray, h0: float) -> tuple[RegionMesh, np.
         pieces = _pieces(ring_id)
         a, b = B[pieces[:, 0]], B[pieces[:, 1]]
         length = np.hypot(*(b - a).T)
-        splittable = length > 2 * MIN_EDGE * size((a + b) / 2.0)
         points = np.vstack([handles, B, interior])
         d = Delaunay(points)
         if len(d.coplanar):
@@ -274,7 +291,10 @@ def _build(parts: list, handles: np.ndarray, h0: float) -> tuple[RegionMesh, np.
         # (Ruppert), the others are inserted
         cand, radius = _poor_triangles(points, S, face_part, size, h_min)
         enc = _encroached(cand, B, pieces)
-        split[enc[(enc >= 0)][splittable[enc[enc >= 0]]]] = True
+        hit = np.unique(enc[enc >= 0])
+        if len(hit):       # an encroached piece is split unless already tiny for its place
+            mid = (a[hit] + b[hit]) / 2.0
+            split[hit[length[hit] > 2 * MIN_EDGE * size(mid)]] = True
         free = (enc < 0) & (part_of_points(parts, cand) >= 0)
         cand, radius = cand[free], radius[free]
         if not split.any() and len(cand) == 0:
@@ -322,11 +342,13 @@ def _poor_triangles(points, S, face_part, size, h_min) -> tuple[np.ndarray, np.n
     A, B, C = points[S[:, 0]], points[S[:, 1]], points[S[:, 2]]
     E = np.stack([np.hypot(*(A - B).T), np.hypot(*(B - C).T), np.hypot(*(C - A).T)], axis=1)
     angles = triangle_min_angles(points, S)
-    cent = (A + B + C) / 3.0
+    kept = np.flatnonzero(face_part >= 0)
+    h = np.full(len(S), np.inf)
+    h[kept] = size((A[kept] + B[kept] + C[kept]) / 3.0)      # at the centroids, once
     # Triangles already far below the local target size sit in a sharp corner of the input:
     # no refinement fixes those, so leave them.
-    bad = (face_part >= 0) & (E.min(axis=1) > MIN_EDGE * size(cent)) & (
-        (angles < TARGET_MIN_ANGLE) | (E.max(axis=1) > 1.5 * size(cent)))
+    bad = (face_part >= 0) & (E.min(axis=1) > MIN_EDGE * h) & (
+        (angles < TARGET_MIN_ANGLE) | (E.max(axis=1) > 1.5 * h))
     idx = np.flatnonzero(bad)
     idx = idx[np.lexsort((idx, angles[idx]))]
     cc, r = _circumcircles(A[idx], B[idx], C[idx])
