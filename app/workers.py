@@ -17,9 +17,11 @@ Threading contract: :meth:`Worker.submit`, :meth:`Worker.cancel` and :meth:`Work
 called from the UI thread only; the job function runs on the worker thread and must not touch Qt
 objects; every signal is delivered on the UI thread.
 
-Caveat: libigl's Python bindings hold the GIL during ``igl.bbw``, so the UI thread can stall for
-the duration of one such call (about a second on 8k mesh vertices); everything else in the
-precompute is numpy/scipy and shares the interpreter fairly.
+Caveat: libigl's Python bindings hold the GIL during a call. BBW no longer runs in one long
+``igl.bbw`` call (about a second on 8k mesh vertices, the UI thread stalled meanwhile): it is our
+numpy/scipy active-set loop (:mod:`splineskin.core.weights.bbwqp`) of millisecond steps, half of
+it in a helper process; ``igl.bbw`` runs only for a handle whose loop does not settle. The rest of
+the precompute is numpy/scipy too and shares the interpreter fairly.
 """
 from __future__ import annotations
 

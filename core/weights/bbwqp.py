@@ -28,8 +28,12 @@ A handle whose loop does not settle within ``max_iter`` iterations (the rule can
 bad mesh; not seen on our meshes) is solved again by ``igl.bbw``, so the result is never worse
 than libigl's.
 
-Cost: ~10–20 ms per handle at 2.5k vertices here (igl.bbw: ~50–300 ms). Any thread; pure
-function of its input (numpy/scipy only).
+Every other handle is solved in a helper process (:mod:`core.weights.bbwworker`) while this
+process solves the rest, when the problem is big enough and the helper is already up.
+
+Cost on the paper's octopus (2.4k vertices, this 2-core machine): 4 handles 0.5 s alone, 0.3 s
+with the helper (igl.bbw 0.75 s); 18 handles 0.6 s alone, 0.35–0.4 s with the helper (igl.bbw
+0.6 s). Any thread; a pure function of its input (numpy/scipy, libigl only for ``L`` and ``M``).
 
 Example
 -------

@@ -29,6 +29,8 @@ import threading
 
 #: Seconds :meth:`Worker.ready` waits for a starting helper when asked to wait.
 START_TIMEOUT = 60.0
+#: After this many helpers died or failed to start, none is started again in this process.
+MAX_FAILURES = 3
 _READY = b"R"
 
 
@@ -61,6 +63,7 @@ class Worker:
         self._proc: subprocess.Popen | None = None
         self._started = False
         self._busy = False
+        self._failures = 0
 
     def _start(self) -> None:
         env = dict(os.environ)
@@ -78,10 +81,13 @@ class Worker:
             if self._busy:
                 return False
             if self._proc is None or self._proc.poll() is not None:
+                if self._failures >= MAX_FAILURES:
+                    return False
                 try:
                     self._start()
                 except OSError:
                     self._proc = None
+                    self._failures += 1
                     return False
             if not self._started:
                 r, _, _ = select.select([self._proc.stdout], [], [], START_TIMEOUT if wait else 0)
@@ -119,6 +125,7 @@ class Worker:
         if proc is self._proc:
             self._proc = None
             self._started = False
+            self._failures += 1
         try:
             proc.kill()
             proc.wait(timeout=5)
