@@ -93,11 +93,11 @@ def bbw(V: np.ndarray, F: np.ndarray, b: np.ndarray, *, max_iter: int = 300,
     max_iter : int
         Active-set iterations per handle before that handle falls back to ``igl.bbw``.
     parallel : bool or None
-        Solve every other handle in a worker process (:func:`_worker`) while this process
-        solves the rest. None: when the problem is big enough (:data:`PARALLEL_WORK`), there
-        are two CPUs or more and the worker is already running (the first call starts it in
-        the background and solves here, so it is never slower than serial). True waits for
-        the worker; False never uses it.
+        Solve every other handle in the helper process (:mod:`core.weights.bbwworker`) while
+        this process solves the rest. None: when the problem is big enough
+        (:data:`PARALLEL_WORK`), there are two CPUs or more and the helper is already up (the
+        first call of a session starts it in the background and solves here alone, so it is
+        never slower than serial). True waits for the helper; False never uses it.
 
     Returns
     -------
@@ -176,11 +176,11 @@ def _solve_request(request: dict) -> tuple[np.ndarray, list[int]]:
 
 
 def _use_worker(parallel: bool | None, work: int) -> bool:
-    if parallel is False:
+    if parallel is False or (parallel is None and (os.cpu_count() or 1) < 2):
         return False
-    if parallel is None and (work < PARALLEL_WORK or (os.cpu_count() or 1) < 2):
-        return False
-    return bbwworker.WORKER.ready(wait=bool(parallel))
+    # (started, in the background, by any BBW solve: warm by the time one is big enough)
+    up = bbwworker.WORKER.ready(wait=bool(parallel))
+    return up and (bool(parallel) or work >= PARALLEL_WORK)
 
 
 def _submit(V, F, b, cols, W0, max_iter):
