@@ -47,6 +47,7 @@ Example
 """
 from __future__ import annotations
 
+import itertools
 import os
 
 import numpy as np
@@ -113,18 +114,26 @@ def bbw(V: np.ndarray, F: np.ndarray, b: np.ndarray, *, max_iter: int = 300,
     n, c = len(V), len(b)
     Q = biharmonic_operator(V, F)
     W = _unconstrained(Q, b, n)
-    cols = np.arange(c)
-    theirs = cols[1::2]
-    future = None
+    here = _Handles(Q, b, max_iter)
+    # This process takes handles from the front, the helper chunks from the back, a new chunk
+    # whenever it has answered (the handles' costs differ several-fold: no fixed split fits).
+    todo = list(range(c))
+    bad: list[int] = []
+    share = None
     if c >= 2 and _use_worker(parallel, n * c):
-        future = _submit(V, F, b, theirs, W[:, theirs], max_iter)
-    mine = cols if future is None else cols[0::2]
-    W[:, mine], bad_mine = _solve_columns(Q, b, mine, W[:, mine], max_iter)
-    bad = [int(mine[j]) for j in bad_mine]
-    if future is not None:
-        result = future.result()          # None: the worker failed; solve its share here
-        W[:, theirs], bad_theirs = result or _solve_columns(Q, b, theirs, W[:, theirs], max_iter)
-        bad = bad + [int(theirs[j]) for j in bad_theirs]
+        key = next(_KEYS)
+        share = _send(todo, W, {"key": key, "V": V, "F": F, "b": b, "max_iter": int(max_iter)},
+                      first=True)
+    while todo:
+        j = todo.pop(0)
+        W[:, j], ok = here.solve(j, W[:, j])
+        if not ok:
+            bad.append(j)
+        if share is not None and share[0].done():
+            bad += _collect(share, W, here)
+            share = _send(todo, W, {"key": key}) if todo else None
+    if share is not None:
+        bad += _collect(share, W, here)
     if bad:
         W[:, bad] = iglwrap.bbw(V, F, b, np.eye(c)[:, bad], max_iter=max_iter)
     if not np.isfinite(W).all():
@@ -147,21 +156,19 @@ def _unconstrained(Q: sp.csc_matrix, b: np.ndarray, n: int) -> np.ndarray:
     return W
 
 
-def _solve_columns(Q, b, cols, W0, max_iter) -> tuple[np.ndarray, list[int]]:
-    """The active-set loop for handles ``cols`` from starts ``W0`` (n,len(cols)) → (W, the
-    indices into ``cols`` that did not settle)."""
-    n = Q.shape[0]
-    Qr = Q.tocsr()
-    fixed = np.zeros(n, bool)
-    fixed[b] = True
-    gtol = TOLERANCE * max(1.0, float(np.abs(Q.diagonal()).max()))
-    out = np.empty_like(W0)
-    bad = []
-    for i, j in enumerate(cols):
-        out[:, i], ok = _active_set(Q, Qr, fixed, b, int(j), W0[:, i], max_iter, gtol)
-        if not ok:
-            bad.append(i)
-    return out, bad
+class _Handles:
+    """What every handle's loop shares: Q (both layouts), the handle vertices, tolerances."""
+
+    def __init__(self, Q: sp.csc_matrix, b: np.ndarray, max_iter: int):
+        self.Q, self.Qr, self.b, self.max_iter = Q, Q.tocsr(), b, int(max_iter)
+        self.fixed = np.zeros(Q.shape[0], bool)
+        self.fixed[b] = True
+        self.gtol = TOLERANCE * max(1.0, float(np.abs(Q.diagonal()).max()))
+
+    def solve(self, j: int, w0: np.ndarray) -> tuple[np.ndarray, bool]:
+        """Handle ``j`` from start ``w0`` (n,) → (weights (n,), converged)."""
+        return _active_set(self.Q, self.Qr, self.fixed, self.b, int(j), w0, self.max_iter,
+                           self.gtol)
 
 
 # --- the worker process -------------------------------------------------------------------------
@@ -169,10 +176,20 @@ def _solve_columns(Q, b, cols, W0, max_iter) -> tuple[np.ndarray, list[int]]:
 PARALLEL_WORK = 8000
 
 
+_KEYS = itertools.count(1)
+#: In the helper: the problem of the request in progress, {key: _Handles}.
+_HELPER: dict = {}
+
+
 def _solve_request(request: dict) -> tuple[np.ndarray, list[int]]:
-    """What the worker does with one request (:mod:`core.weights.bbwworker`)."""
-    Q = biharmonic_operator(request["V"], request["F"])
-    return _solve_columns(Q, request["b"], request["cols"], request["W0"], request["max_iter"])
+    """In the helper: handles ``cols`` from starts ``W0`` → (weights, the indices into
+    ``cols`` that did not settle). The first chunk of a problem carries the mesh."""
+    if "V" in request:
+        _HELPER.clear()
+        _HELPER[request["key"]] = _Handles(biharmonic_operator(request["V"], request["F"]),
+                                           request["b"], request["max_iter"])
+    here = _HELPER[request["key"]]          # KeyError (a new helper): reported, solved there
+    return _solve_chunk(here, request["cols"], request["W0"])
 
 
 def _use_worker(parallel: bool | None, work: int) -> bool:
@@ -183,10 +200,38 @@ def _use_worker(parallel: bool | None, work: int) -> bool:
     return up and (bool(parallel) or work >= PARALLEL_WORK)
 
 
-def _submit(V, F, b, cols, W0, max_iter):
-    request = {"V": V, "F": F, "b": b, "cols": cols, "W0": np.ascontiguousarray(W0),
-               "max_iter": int(max_iter)}
-    return bbwworker.WORKER.submit("splineskin.core.weights.bbwqp:_solve_request", request)
+def _send(todo: list, W: np.ndarray, request: dict, first: bool = False):
+    """Send the helper a chunk from the back of ``todo`` (removed from it) → (Pending, cols),
+    or None when the helper takes nothing (the chunk goes back)."""
+    k = max(1, len(todo) // (3 if first else 4))
+    cols = np.array(todo[-k:], np.int64)
+    request = dict(request, cols=cols, W0=np.ascontiguousarray(W[:, cols]))
+    pending = bbwworker.WORKER.submit("splineskin.core.weights.bbwqp:_solve_request", request)
+    if pending is None:
+        return None
+    del todo[-k:]
+    return pending, cols
+
+
+def _collect(share, W: np.ndarray, here: _Handles) -> list[int]:
+    """Put the helper's answer in ``W`` (or solve its chunk here if it failed) → unsettled."""
+    pending, cols = share
+    result = pending.result()
+    if result is None:
+        result = _solve_chunk(here, cols, W[:, cols])
+    W[:, cols], bad = result
+    return [int(cols[i]) for i in bad]
+
+
+def _solve_chunk(here: _Handles, cols: np.ndarray, W0: np.ndarray):
+    """Handles ``cols`` from starts ``W0`` → (weights, the indices into ``cols`` unsettled)."""
+    out = np.empty_like(W0)
+    bad = []
+    for i, j in enumerate(cols):
+        out[:, i], ok = here.solve(int(j), W0[:, i])
+        if not ok:
+            bad.append(i)
+    return out, bad
 
 
 class _Base:

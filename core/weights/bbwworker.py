@@ -41,6 +41,13 @@ class Pending:
         self._worker = worker
         self._proc = proc
 
+    def done(self) -> bool:
+        """True when the answer has come (or the helper is gone): :meth:`result` won't wait."""
+        try:
+            return bool(select.select([self._proc.stdout], [], [], 0)[0])
+        except (OSError, ValueError):
+            return True
+
     def result(self):
         try:
             status, value = pickle.load(self._proc.stdout)

@@ -71,7 +71,7 @@ def test_the_worker_process_gives_the_same_weights():
 def test_a_worker_that_dies_mid_request_is_replaced():
     m = _mesh(4, 8)
     assert bbwworker.WORKER.ready(wait=True)
-    request = {"V": m.V, "F": m.F, "b": m.handle_vertices, "cols": np.array([1]),
+    request = {"key": -1, "V": m.V, "F": m.F, "b": m.handle_vertices, "cols": np.array([1]),
                "W0": np.zeros((len(m.V), 1)), "max_iter": 10}
     pending = bbwworker.WORKER.submit("splineskin.core.weights.bbwqp:_solve_request", request)
     bbwworker.WORKER._proc.kill()
@@ -83,10 +83,14 @@ def test_a_failed_share_is_solved_here(monkeypatch):
     m = _mesh(4, 9)
     serial = bbwqp.bbw(m.V, m.F, m.handle_vertices, parallel=False)
 
-    class Lost:
+    class Lost:                      # a helper that answers nothing (it died)
+        def done(self):
+            return True
+
         def result(self):
             return None
-    monkeypatch.setattr(bbwqp, "_submit", lambda *args: Lost())
+    assert bbwworker.WORKER.ready(wait=True)
+    monkeypatch.setattr(bbwworker.WORKER, "submit", lambda *args: Lost())
     np.testing.assert_array_equal(bbwqp.bbw(m.V, m.F, m.handle_vertices, parallel=True), serial)
 
 
