@@ -32,7 +32,9 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 import shapely
+from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from splineskin.core.errors import WeightsError
@@ -218,6 +220,32 @@ def element_area(chains: list[tuple[np.ndarray, bool]], style: dict, ctm_scale: 
     return shapely.union_all(pieces)
 
 
+#: Below this many geometries one GEOS union is as fast as grouping them first.
+GROUPED_UNION_MIN = 64
+
+
+def union(geoms):
+    """The union of ``geoms`` (areas), uniting only the ones that touch: a drawing's parts are
+    mostly apart (glyphs, limbs), and one GEOS union of thousands of them costs seconds where
+    an R-tree query and the unions of the few touching groups cost a fraction."""
+    polys = [g for g in geoms if g is not None and not g.is_empty]
+    if len(polys) < GROUPED_UNION_MIN:
+        return shapely.union_all(polys) if polys else shapely.Polygon()
+    arr = np.array(polys, dtype=object)
+    a, b = shapely.STRtree(arr).query(arr, predicate="intersects")
+    n = len(arr)
+    _, label = connected_components(sp.coo_matrix((np.ones(len(a)), (a, b)), shape=(n, n)),
+                                    directed=False)
+    order = np.argsort(label, kind="stable")
+    cuts = np.flatnonzero(np.diff(label[order])) + 1
+    out = []
+    for group in np.split(order, cuts):
+        merged = arr[group[0]] if len(group) == 1 else shapely.union_all(arr[group])
+        out.extend(shapely.get_parts(merged))
+    out = [g for g in out if isinstance(g, shapely.Polygon) and not g.is_empty]
+    return shapely.MultiPolygon(out) if len(out) > 1 else (out[0] if out else shapely.Polygon())
+
+
 def painted_area(doc, step: float, min_width: float):
     """Union of what the document's visible elements paint → shapely (Multi)Polygon."""
     areas = []
@@ -232,7 +260,7 @@ def painted_area(doc, step: float, min_width: float):
                   for c, closed in chains]
         det = abs(float(ref.ctm[0, 0] * ref.ctm[1, 1] - ref.ctm[0, 1] * ref.ctm[1, 0]))
         areas.append(element_area(chains, ref.style, math.sqrt(det), step, min_width))
-    return shapely.make_valid(shapely.union_all(areas)) if areas else shapely.Polygon()
+    return shapely.make_valid(union(areas)) if areas else shapely.Polygon()
 
 
 # --- the gap-aware margin ----------------------------------------------------------------------
@@ -319,27 +347,28 @@ def grow(painted, expand: float):
         ring = moved[start:start + len(c)]
         start += len(c)
         (shells if ext else holes).append(shapely.make_valid(shapely.Polygon(ring)))
-    grown = shapely.union_all(shells)
+    grown = union([q for g in shells for q in shapely.get_parts(g)])
     if holes:
         # A hole shrinks: what is left of it is the moved ring's inside, minus the loops that
         # the move turned inside out (make_valid returns those as extra polygons).
-        grown = grown.difference(shapely.union_all(holes))
-    return shapely.make_valid(shapely.union_all([grown, painted]))
+        grown = grown.difference(union([q for g in holes for q in shapely.get_parts(g)]))
+    return shapely.make_valid(union([*shapely.get_parts(grown), *shapely.get_parts(painted)]))
 
 
 # --- components --------------------------------------------------------------------------------
 
 def part_of_points(parts: list, points: np.ndarray) -> np.ndarray:
-    """Index of the part containing each point (q,2) → (q,) int64, -1 outside all."""
+    """Index of the part containing each point (q,2) → (q,) int64, -1 outside all.
+
+    One R-tree query for all points (parts do not overlap: a point lies in at most one), so
+    the cost grows with the points and parts, not with their product.
+    """
     out = np.full(len(points), -1, np.int64)
-    bounds = shapely.bounds(np.array(parts, dtype=object))
-    for j, (part, b) in enumerate(zip(parts, bounds)):
-        cand = np.flatnonzero((points[:, 0] >= b[0]) & (points[:, 0] <= b[2])
-                              & (points[:, 1] >= b[1]) & (points[:, 1] <= b[3]))
-        if len(cand):
-            shapely.prepare(part)
-            inside = shapely.contains_xy(part, points[cand, 0], points[cand, 1])
-            out[cand[inside]] = j
+    if len(points) == 0 or len(parts) == 0:
+        return out
+    tree = shapely.STRtree(parts)
+    pt, part = tree.query(shapely.points(points), predicate="within")
+    out[pt] = part
     return out
 
 
@@ -370,7 +399,7 @@ def _drop_specks(geom, min_area: float):
         keep = [h for h in p.interiors
                 if (a := shapely.Polygon(h).area) > min_area and 2 * a / h.length > MIN_VISIBLE]
         polys.append(shapely.Polygon(p.exterior, keep))
-    return shapely.union_all(polys) if polys else shapely.Polygon()
+    return union(polys)
 
 
 def build(painted, splines_points: list[np.ndarray], diag: float, expand: float, step: float,
@@ -378,7 +407,11 @@ def build(painted, splines_points: list[np.ndarray], diag: float, expand: float,
     """The :class:`ShapeRegion` of a painted area and the rest splines [(s_i,4,2)] it came from."""
     messages = [] if messages is None else messages
     min_area = (1e-3 * diag) ** 2
-    painted = _drop_specks(shapely.simplify(painted, step / 4.0), min_area)
+    # part by part: simplifying the whole multipolygon at once checks every part against every
+    # other (seconds on a 100k-curve page); parts that come to overlap are united below
+    parts = shapely.get_parts(painted)
+    painted = _drop_specks(shapely.GeometryCollection(list(shapely.simplify(parts, step / 4.0))),
+                           min_area)
     grown = _drop_specks(grow(painted, expand), min_area)
     parts = [p for p in shapely.get_parts(shapely.make_valid(grown))
              if isinstance(p, shapely.Polygon) and p.area > min_area]
@@ -423,6 +456,6 @@ def from_curves(rest: np.ndarray, offsets: np.ndarray, closed: np.ndarray, *,
             c = c[:-1]
         style = {"fill": "black" if closed[i] else "none", "stroke": "black", "stroke-width": "1"}
         areas.append(element_area([(c, bool(closed[i]))], style, 1.0, step, 1e-3 * diag))
-    painted = shapely.make_valid(shapely.union_all(areas))
+    painted = shapely.make_valid(union(areas))
     return build(painted, [rest[offsets[i]:offsets[i + 1]] for i in range(len(offsets) - 1)],
                  diag, expand, step)

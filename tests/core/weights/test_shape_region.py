@@ -211,3 +211,24 @@ def test_the_mesh_honours_its_vertex_budget_and_quality(legs):
         assert len(m.V) <= shapemesh.BUDGET_SLACK * budget
         if budget >= 3000:
             assert triangle_min_angles(m.V, m.F).min() >= 20.0
+
+
+def test_grouped_union_equals_one_geos_union():
+    from splineskin.core.weights import shape as shapemod
+    rng = np.random.default_rng(5)
+    # 150 squares: most apart, some overlapping or touching (chains and clusters)
+    polys = []
+    for i in range(150):
+        x, y = rng.integers(0, 40, 2) * 3.0
+        polys.append(shapely.box(x, y, x + rng.choice([2.0, 3.0, 4.5]), y + 2.0))
+    grouped, reference = shapemod.union(polys), shapely.union_all(polys)
+    assert len(polys) >= shapemod.GROUPED_UNION_MIN and grouped.is_valid
+    assert grouped.symmetric_difference(reference).area <= 1e-9 * reference.area
+    assert len(shapely.get_parts(grouped)) == len(shapely.get_parts(reference))
+
+
+def test_part_of_points_by_one_tree_query():
+    from splineskin.core.weights import shape as shapemod
+    parts = [shapely.box(0, 0, 1, 1), shapely.box(2, 0, 3, 1), shapely.box(0, 2, 1, 3)]
+    pts = np.array([[0.5, 0.5], [2.5, 0.5], [0.5, 2.5], [1.5, 0.5], [1.0, 0.5], [9, 9]])
+    assert shapemod.part_of_points(parts, pts).tolist() == [0, 1, 2, -1, -1, -1]
