@@ -124,14 +124,9 @@ class AnimationMixin:
     # ------------------------------------------------------------------ rest changes
     def _rebase_animation(self, now: np.ndarray) -> None:
         """The rest drawing became the current pose ``now`` (k,2,3): keys and poses follow."""
-        anim = self.animation
-        if anim is None:
-            return
-        for key in anim.keys:
-            key.transforms = _rebase(key.transforms, now)
-            key.angles = None if key.angles is None else \
-                key.angles - np.degrees(affine.decompose(now)[0])
-        anim.poses = {n: _rebase(p, now) for n, p in anim.poses.items()}
+        if self.animation is not None:
+            turn = np.degrees(affine.decompose(now)[0])
+            self.animation.map_poses(lambda P: _rebase(P, now), lambda a: a - turn)
 
     def _animation_handles_added(self, count: int) -> None:
         if self.animation is not None:
@@ -144,13 +139,8 @@ class AnimationMixin:
                 self.animation.remove_handle(i)
 
     def _animation_permuted(self, perm: np.ndarray) -> None:
-        anim = self.animation
-        if anim is None:
-            return
-        for key in anim.keys:
-            key.transforms = key.transforms[perm]
-            key.angles = None if key.angles is None else key.angles[perm]
-        anim.poses = {n: p[perm] for n, p in anim.poses.items()}
+        if self.animation is not None:
+            self.animation.map_poses(lambda P: P[perm], lambda a: a[perm])
 
     def _animation_reverted(self, bakes) -> None:
         """Revert to Original: compose the keys back with each bake's transforms (newest
@@ -166,6 +156,4 @@ class AnimationMixin:
                 P[:n] = np.array([affine.compose(p, t) for p, t in zip(P[:n], T[:n])])
             return P
 
-        for key in anim.keys:
-            key.transforms, key.angles = back(key.transforms), None
-        anim.poses = {n: back(p) for n, p in anim.poses.items()}
+        anim.map_poses(back, lambda a: None)

@@ -227,7 +227,7 @@ class EditorDocument(AnimationMixin, SolveMixin, QObject):
         self.transforms = np.zeros((0, 2, 3))
         self.overrides = {}
         self.original, self.origins, self._bakes = source, np.zeros((0, 2)), ()
-        self.animation, self.frame = None, 0
+        self._init_animation()
         self.deformer, self.deformer_key = None, None
         self._cache.clear()
         self._reset_points()

@@ -62,12 +62,16 @@ class OnionSkin:
             for item in self.items:
                 item.setVisible(False)
             return
-        for item, f in zip(self.items, (d.frame - 1, d.frame + 1)):
-            if not 0 <= f < d.frames:
+        frames = (d.frame - 1, d.frame + 1)
+        try:
+            poses = d.poses_of(frames)
+        except SplineSkinError:
+            poses = [None, None]
+        for item, f, T in zip(self.items, frames, poses):
+            if not 0 <= f < d.frames or T is None:
                 item.setVisible(False)
                 continue
             try:
-                T = d.animation.poses_at([f], d.handles, d.transforms)[0]
                 X = np.asarray(d_solve.solve(T), dtype=np.float64)
             except SplineSkinError:
                 item.setVisible(False)

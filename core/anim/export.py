@@ -45,6 +45,17 @@ def format_of(path) -> str:
     return kinds[ext]
 
 
+def check_request(path, *, png: bool = False, fps: float = 24.0) -> str:
+    """The format of ``path`` (:func:`format_of`) after checking what can be checked before
+    any work: the ``png`` option needs a folder, ``fps`` must be positive. Raises SvgError."""
+    kind = format_of(path)
+    if not fps > 0:
+        raise SvgError(f"fps must be positive, got {fps}")
+    if png and kind != "frames":
+        raise SvgError("--png adds PNGs to a folder of frames: end the output in '/'")
+    return kind
+
+
 def export_animation(doc, deformer, poses, path, *, fps: float, mode: str = "regular",
                      png: bool = False, jobs: int | None = None, size: int | None = None,
                      scale_strokes: bool = True, expand_clones: bool = True,
@@ -57,11 +68,7 @@ def export_animation(doc, deformer, poses, path, *, fps: float, mode: str = "reg
     one topology for all). ``size``: longer side of rendered frames in px (default: the page).
     Returns a one-line description of what was written. Raises SvgError, SolverError, Cancelled.
     """
-    kind = format_of(path)
-    if not fps > 0:
-        raise SvgError(f"fps must be positive, got {fps}")
-    if png and kind != "frames":
-        raise SvgError("--png adds PNGs to a folder of frames: end the output in '/'")
+    kind = check_request(path, png=png, fps=fps)
     if kind == "lottie" and max_error is not None:
         raise SvgError("adaptive refinement (--max-error) is not available for Lottie: its "
                        "layers keep the drawing's own curves; export SVG, frames or a movie")

@@ -122,22 +122,23 @@ class Animation:
         self.keys.sort(key=lambda k: k.frame)
         return key
 
+    def map_poses(self, pose, angles=lambda a: a) -> None:
+        """Apply ``pose`` ((k,2,3) → (k',2,3)) to every key's transforms and every saved pose,
+        and ``angles`` ((k,) → (k',) or None) to the keys' angles that are given."""
+        for k in self.keys:
+            k.transforms = pose(k.transforms)
+            k.angles = None if k.angles is None else angles(k.angles)
+        self.poses = {n: pose(p) for n, p in self.poses.items()}
+
     def add_handle(self, transform=affine.IDENTITY) -> None:
         """A handle was appended to the rig: every key and pose gets ``transform`` for it."""
         T = np.asarray(transform, dtype=np.float64).reshape(1, 2, 3)
-        for k in self.keys:
-            k.transforms = np.concatenate([k.transforms, T])
-            if k.angles is not None:
-                k.angles = np.append(k.angles, math.degrees(_angle(T)[0]))
-        self.poses = {n: np.concatenate([p, T]) for n, p in self.poses.items()}
+        turn = math.degrees(_angle(T)[0])
+        self.map_poses(lambda P: np.concatenate([P, T]), lambda a: np.append(a, turn))
 
     def remove_handle(self, index: int) -> None:
         """Handle ``index`` was removed from the rig: it leaves every key and pose."""
-        for k in self.keys:
-            k.transforms = np.delete(k.transforms, index, axis=0)
-            if k.angles is not None:
-                k.angles = np.delete(k.angles, index)
-        self.poses = {n: np.delete(p, index, axis=0) for n, p in self.poses.items()}
+        self.map_poses(lambda P: np.delete(P, index, axis=0), lambda a: np.delete(a, index))
 
     def copy(self) -> "Animation":
         return Animation(self.fps, self.frames,

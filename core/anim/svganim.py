@@ -155,7 +155,7 @@ def _animations(attrs: list[dict[str, str]], timing: Timing) -> bytes:
             pieces += _style_animations(vals, timing)
         elif name in TRANSFORM_ATTRIBUTES:
             pieces.append(_transform_animation(name, vals, timing))
-        elif name != "id":
+        else:
             pieces.append(_animate(name, vals, timing))
     return "".join(pieces).encode("utf-8")
 

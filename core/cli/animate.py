@@ -68,7 +68,7 @@ class TerminalBar:
 def _check_output(args) -> str:
     """The output path, checked before any work: writable, not the input or the rig."""
     out = args.output
-    kind = animexport.format_of(out)
+    kind = animexport.check_request(out, png=args.png)
     if kind != "frames":
         target = os.path.abspath(out)
         check_writable(target, SvgError)
@@ -76,8 +76,6 @@ def _check_output(args) -> str:
             if source:
                 refuse_overwrite(target, source, error=SvgError, what=what,
                                  hint="choose another -o")
-    if args.png and kind != "frames":
-        raise SvgError("--png adds PNGs to a folder of frames: end -o in '/'")
     return out
 
 

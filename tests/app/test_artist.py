@@ -262,6 +262,20 @@ def test_save_drawing_as_makes_the_deformed_drawing_the_document(make_window, mo
     assert win.doc.original is win.doc.source      # Revert now goes to bent.svg
 
 
+def reopen_without_asking(win, rig):
+    """Save the window's rig to ``rig`` and open it again, failing if a file dialog would
+    come up; the deformed points before reopening."""
+    assert win._write_rig(rig)
+    pose = win.doc.points.copy()
+
+    def never(*args):
+        raise AssertionError(f"asked for a file: {args}")
+
+    win.ask_path = never
+    assert win.open_path(rig, confirm=False), win.messages
+    return pose
+
+
 def test_a_rig_saved_elsewhere_reopens_its_drawing_without_asking(make_window, mouse_for,
                                                                   tmp_path):
     drawing = tmp_path / "art" / "shell.svg"
@@ -273,14 +287,7 @@ def test_a_rig_saved_elsewhere_reopens_its_drawing_without_asking(make_window, m
     mouse.drag(HANDLES[0], (20, 0))
     rig = tmp_path / "rigs" / "pose.skin.json"
     rig.parent.mkdir()
-    assert win._write_rig(rig)
-    pose = win.doc.points.copy()
-
-    def never(*args):
-        raise AssertionError(f"asked for a file: {args}")
-
-    win.ask_path = never
-    assert win.open_path(rig, confirm=False), win.messages
+    pose = reopen_without_asking(win, rig)
     assert win.doc.path == drawing
     np.testing.assert_allclose(win.doc.points, pose, atol=1e-9)
 
@@ -419,14 +426,7 @@ def test_octopus_rig_opens_fitted_and_its_saved_rig_reopens_without_asking(make_
     assert V.min() >= 0 and V[:, 0].max() <= cv.viewport().width() \
         and V[:, 1].max() <= cv.viewport().height(), "the deformed art is not cut off"
     rig = tmp_path / "octopus.skin.json"
-    assert win._write_rig(rig)
-    pose = win.doc.points.copy()
-
-    def never(*args):
-        raise AssertionError(f"asked for a file: {args}")
-
-    win.ask_path = never
-    assert win.open_path(rig, confirm=False), win.messages
+    pose = reopen_without_asking(win, rig)
     np.testing.assert_allclose(win.doc.points, pose, atol=1e-9)
 
 

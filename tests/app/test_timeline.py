@@ -138,15 +138,21 @@ def test_adding_a_handle_on_a_bent_frame_keeps_each_handle_on_its_path(make_wind
     assert all(k.transforms.shape == (3, 2, 3) for k in d.animation.keys)
 
 
-def test_play_with_loop_reaches_the_end_and_wraps(make_window, mouse_for, qtbot):
+def ready_to_play(make_window, mouse_for, loop: bool, start: int):
+    """Two keys, 12 frames at 240 fps, looping or not, the cursor at ``start``."""
     win = rigged(make_window)
-    d, tl = win.doc, win.timeline
+    tl = win.timeline
     two_keys(win, mouse_for(win.canvas))
     tl.frames.setValue(12)
     tl.fps.setValue(240)
-    tl.act_loop.setChecked(True)
-    tl.set_loop(True)
-    tl.scrub(8)
+    tl.act_loop.setChecked(loop)
+    tl.set_loop(loop)
+    tl.scrub(start)
+    return win, win.doc, tl
+
+
+def test_play_with_loop_reaches_the_end_and_wraps(make_window, mouse_for, qtbot):
+    win, d, tl = ready_to_play(make_window, mouse_for, True, 8)
     with qtbot.waitSignal(d.frameChanged, timeout=5000, check_params_cb=lambda f: f == 11):
         tl.toggle_play()
     with qtbot.waitSignal(d.frameChanged, timeout=5000, check_params_cb=lambda f: f == 0):
@@ -157,13 +163,7 @@ def test_play_with_loop_reaches_the_end_and_wraps(make_window, mouse_for, qtbot)
 
 
 def test_play_without_loop_stops_at_the_end(make_window, mouse_for, qtbot):
-    win = rigged(make_window)
-    d, tl = win.doc, win.timeline
-    two_keys(win, mouse_for(win.canvas))
-    tl.frames.setValue(12)
-    tl.fps.setValue(240)
-    tl.set_loop(False)
-    tl.scrub(9)
+    win, d, tl = ready_to_play(make_window, mouse_for, False, 9)
     tl.toggle_play()
     qtbot.waitUntil(lambda: not tl.player.playing, timeout=5000)
     assert d.frame == 11
