@@ -22,6 +22,7 @@ Thread: UI thread only (the jobs' functions run on the worker).
 """
 from __future__ import annotations
 
+import threading
 import time
 
 import numpy as np
@@ -209,6 +210,8 @@ class SolveMixin:
             self._flexible_ms.clear()
         self.preview, self._preview_key = None, None
         self.deformer, self.deformer_key = deformer, key
+        if self.settings.flexible:
+            _prepare_flexible(deformer)
         self.deformerChanged.emit()
         if not self.solve_regular():
             self._reset_points()
@@ -285,3 +288,12 @@ class SolveMixin:
 
     def shutdown(self) -> None:
         self.worker.shutdown()
+
+
+def _prepare_flexible(deformer) -> None:
+    """Build the flexible solve's structure and load its compiled kernels on a daemon thread
+    (~0.35 s for 10k curves, more the first time the kernels compile), so neither the drag nor
+    the precompute (whose end is the click-to-drag time) waits for it."""
+    op = getattr(deformer, "operator", None)
+    if op is not None and hasattr(op, "flexible_solver"):
+        threading.Thread(target=op.flexible_solver, name="prepare-flexible", daemon=True).start()

@@ -19,22 +19,16 @@ parts' normal entries are the real and imaginary parts of ``Cᴴ Gram C`` (H = G
 """
 from __future__ import annotations
 
+import threading
 import warnings
 
 import numpy as np
 from scipy.linalg.lapack import dpbsv as _pbsv
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from splineskin.core.errors import SplineSkinWarning
 from splineskin.core.geometry.affine import complex_coefficients
 from splineskin.core.skin2d.constraints import chain_positions
 
-#: Curves per assembly chunk: a chunk's per-curve blocks stay in cache (the whole page's do not,
-#: which made the assembly grow faster than the curve count).
-CHUNK = 1024
-#: Band width above which the sparse LU path is used instead of banded Cholesky.
-MAX_BAND = 400
 #: Converged when no control point moved by more than this fraction of the drawing's size
 #: (3e-6: 0.003 px on a 1000-px drawing; the reference stopped at 1 unit).
 STEP_TOL = 3e-6
@@ -70,10 +64,19 @@ class FlexibleResult:
         return self._partial_regular + self._c()
 
 
+class _ActiveSets:
+    """Index sets of the chains still moving (see :meth:`FlexibleSolver._active_sets`)."""
+
+    __slots__ = ("curves", "cols", "re", "im", "sig", "vars", "sigmas")
+
+
 class FlexibleSolver:
     """Symbolic part of the flexible solve for one :class:`splineskin.core.skin2d.operator.SkinningOperator`."""
 
     def __init__(self, op):
+        # imported here: numba (~0.5 s) loads only for a flexible solve, never for a regular one
+        from splineskin.core.skin2d import banded
+        self._kernels = banded
         self.op = op
         p = op.param
         self.S = op.n_curves
@@ -86,9 +89,10 @@ class FlexibleSolver:
         self.n_real = 2 * p.n_vars + nf
         local_vars, terms, e_of_slot = self._slot_terms()
         self._order_unknowns(local_vars)
-        self._local_blocks(local_vars, terms, e_of_slot)
+        self._local_blocks(terms, e_of_slot)
         self._band_structure()
         self.var_slot = p.first_slot_of_var()
+        self._chains()
         self.gram_inv = np.linalg.inv(op.gram)      # (S,4,4): per-curve unconstrained optimum
         self.scale = float(np.ptp(op.rest.reshape(-1, 2), axis=0).max()) or 1.0
 
@@ -122,6 +126,7 @@ class FlexibleSolver:
         p, S, n = self.op.param, self.S, self.op.param.n_vars
         e_of_slot = np.full(4 * S, -1, dtype=np.int64)
         e_of_slot[p.e_slot] = np.arange(len(p.e_slot))
+        self.e_of_slot = e_of_slot
         flex_of_e = np.full(len(p.e_slot), -1, dtype=np.int64)
         flex_of_e[self.flex] = np.arange(self.nf)
         self.flex_of_e = flex_of_e
@@ -151,115 +156,78 @@ class FlexibleSolver:
                 terms.append((slot, 3, r))
         return local_vars, terms, e_of_slot
 
-    def _local_blocks(self, local_vars, terms, e_of_slot) -> None:
-        """Complex local columns of each curve and where each term's coefficient goes.
+    def _local_blocks(self, terms, e_of_slot) -> None:
+        """Each term's slot, kind and unknown, and how its coefficient is computed.
 
-        A curve's slots are ``x = C u`` with ``C`` (4 × NC) complex and ``u`` its local unknowns:
-        complex variables, and length ratios σ (real unknowns with a complex coefficient).
-        Column ``NC`` of the per-curve block is reserved for the misfit ``X − X*``, so one
-        batched product gives the normal matrix and the gradient together (see
-        :meth:`_assemble`).
+        A curve's slots are ``x = C u`` with ``C`` (4 × its unknowns) complex: complex
+        variables, and length ratios σ (real unknowns with a complex coefficient). Coefficient
+        kinds: 0 = 1 (a base variable), 1 = 1 + s_e (a joint's point), 2 = −s_e (the reference
+        point), 3 = ρ (J − R) (σ); only the terms where ``s_e = σ ρ`` is free change per step.
         """
-        S, n = self.S, self.op.param.n_vars
         t = np.array(terms, dtype=np.int64).reshape(-1, 3)
-        t_slot, t_kind, t_real = t[:, 0], t[:, 1], t[:, 2]
-        t_curve = t_slot // 4
-        # local unknown id: the complex variable's first real index, or σ's real index
-        cols: list[dict] = [{} for _ in range(S)]
-        t_col = np.empty(len(t), dtype=np.int64)
-        for i, (c, r) in enumerate(zip(t_curve.tolist(), t_real.tolist())):
-            t_col[i] = cols[c].setdefault(r, len(cols[c]))
-        NC = max(1, max(len(cc) for cc in cols))
-        self.NC = NC
-        W = NC + 1                                          # with the misfit column
-        ucol = np.full((S, NC), -1, dtype=np.int64)         # unpermuted real index of each column
-        for c, cc in enumerate(cols):
-            for r, j in cc.items():
-                ucol[c, j] = r
-        self.ucol = ucol
+        t_slot, t_kind = t[:, 0], t[:, 1]
+        self.t_slot, self.t_real = t_slot, t[:, 2]
         e = e_of_slot[t_slot]
-        self.t_e = e
         self.t_kind = t_kind
-        self.t_ridx = (t_curve * 4 + t_slot % 4) * 2 * W + t_col   # flat index into (S,4,2W)
-        self.unique_terms = len(np.unique(self.t_ridx)) == len(self.t_ridx)
-        # coefficient kinds: 0 = 1, 1 = 1 + s_e, 2 = −s_e, 3 = ρ (J − R) (σ's column)
-        self.k1 = np.flatnonzero(t_kind == 1)
-        self.k2 = np.flatnonzero(t_kind == 2)
-        self.k3 = np.flatnonzero(t_kind == 3)
-        self.coef0 = np.where(t_kind == 0, 1.0 + 0j, 0j)
-        # variable coefficients only where s is the free σ ρ: constant C1 ones are folded in
-        s_rest = self.op.param.e_s
-        self.coef0[self.k1] = 1.0 + s_rest[e[self.k1]]
-        self.coef0[self.k2] = -s_rest[e[self.k2]]
         fe = self.flex_of_e
-        self.k1 = self.k1[fe[e[self.k1]] >= 0]
-        self.k2 = self.k2[fe[e[self.k2]] >= 0]
-        self.coef0[self.k1] = 1.0
-        self.coef0[self.k2] = 0.0
-        self.k1_f = fe[e[self.k1]]
-        self.k2_f = fe[e[self.k2]]
         p = self.op.param
-        e3 = e[self.k3]
-        self.k3_f = fe[e3]
-        self.k3_j, self.k3_r = p.e_jvar[e3], p.e_rvar[e3]
-        self.k3_jc = np.where(self.k3_j >= 0, 0j, p.e_jconst[e3])
-        self.k3_rc = np.where(self.k3_r >= 0, 0j, p.e_rconst[e3])
-        self.k3_jm, self.k3_rm = self.k3_j >= 0, self.k3_r >= 0
-        self.k3_j, self.k3_r = np.maximum(self.k3_j, 0), np.maximum(self.k3_r, 0)
-        self.n_complex_real = 2 * n
+        # per eliminated slot, padded with one entry that terms without one (e = −1) pick
+        def of_e(a, fill):
+            return np.concatenate([a, np.array([fill], dtype=a.dtype)])[e]
+
+        k3 = t_kind == 3
+        self.t_flex = np.where(t_kind == 0, -1, of_e(fe, -1))
+        # constant coefficients (base variables, and the rest similarity of C1 joints)
+        s_rest = of_e(p.e_s, 0j)
+        coef0 = np.where(t_kind == 1, 1.0 + s_rest, np.where(t_kind == 2, -s_rest, 1.0 + 0j))
+        self.t_jvar = np.where(k3, of_e(p.e_jvar, -1), -1)
+        self.t_rvar = np.where(k3, of_e(p.e_rvar, -1), -1)
+        self.t_cx = np.stack([coef0, np.where(k3, of_e(p.e_jconst, 0j), 0j),
+                              np.where(k3, of_e(p.e_rconst, 0j), 0j)], axis=1)
 
     def _band_structure(self) -> None:
-        """Banded scatter indices of every curve's real unknowns (upper triangle) and of the
-        gradient, as gathers from the per-curve complex block ``Wc = Cᴴ Gram C``.
+        """Per-term data of the compiled assembly (:mod:`~splineskin.core.skin2d.banded`):
+        banded indices of each term's unknown (real part or σ; imaginary part or −1), its slot
+        within the curve, the curves' term ranges, and the band — the widest spread of banded
+        indices one curve touches (structurally small: a curve touches the unknowns of its own
+        chain position and the next one)."""
+        t_curve = self.t_slot // 4
+        self.t_a = self.perm[self.t_real]
+        self.t_b = np.where(self.t_kind == 3, -1, self.perm[np.minimum(self.t_real + 1, self.n_real - 1)])
+        self.t_int = np.ascontiguousarray(np.stack(
+            [self.t_slot % 4, self.t_a, self.t_b, self.t_kind, self.t_flex, self.t_jvar,
+             self.t_rvar], axis=1).astype(np.int64))
+        self.term_start = np.searchsorted(t_curve, np.arange(self.S + 1)).astype(np.int64)
+        both = np.concatenate([self.t_a, self.t_b[self.t_b >= 0]])
+        owner = np.concatenate([t_curve, t_curve[self.t_b >= 0]])
+        hi = np.full(self.S, -1, dtype=np.int64)
+        lo = np.full(self.S, np.iinfo(np.int64).max, dtype=np.int64)
+        np.maximum.at(hi, owner, both)
+        np.minimum.at(lo, owner, both)
+        has = hi >= 0
+        self.band = int((hi[has] - lo[has]).max()) if has.any() else 0
+        self.all_curves = np.arange(self.S, dtype=np.int64)
+        self.all_columns = np.arange(self.n_real, dtype=np.int64)
+        self._tls = threading.local()
 
-        A real unknown is ``(column a, φ)`` with ``φ = 1`` (real part, or σ) or ``i`` (imaginary
-        part); its entry with ``(b, ψ)`` is ``Re(conj φ ψ Wc[a,b])``: ``Re Wc[a,b]`` for equal
-        parts, ``Im Wc[a,b]`` for (i, 1) and ``Im Wc[b,a]`` for (1, i) (Wc is Hermitian).
-        """
-        S, NC, n2 = self.S, self.NC, self.n_complex_real
-        W = NC + 1
-        uc = self.ucol
-        is_cx = (uc >= 0) & (uc < n2)
-        # real unknowns of each curve: (S, 2NC) = columns' real part / σ, then imaginary parts
-        ureal = np.concatenate([uc, np.where(is_cx, uc + 1, -1)], axis=1)
-        part = np.concatenate([np.zeros((S, NC), np.int64), np.ones((S, NC), np.int64)], axis=1)
-        colj = np.concatenate([np.arange(NC), np.arange(NC)])
-        g_of = np.where(ureal >= 0, self.perm[np.maximum(ureal, 0)], -1)      # banded index
-        NR = 2 * NC
-        gi = np.broadcast_to(g_of[:, :, None], (S, NR, NR))
-        gj = np.broadcast_to(g_of[:, None, :], (S, NR, NR))
-        valid = (gi >= 0) & (gj >= 0) & (gi <= gj)
-        cc, pi, pj = np.nonzero(valid)
-        bi, bj = g_of[cc, pi], g_of[cc, pj]
-        a, b = colj[pi], colj[pj]
-        fa, fb = part[cc, pi], part[cc, pj]
-        re_src = (cc * W + a) * W + b
-        im_ab = S * W * W + (cc * W + a) * W + b
-        im_ba = S * W * W + (cc * W + b) * W + a
-        self.pair_src = np.where(fa == fb, re_src, np.where(fa == 1, im_ab, im_ba))
-        self.band = int((bj - bi).max()) if len(bi) else 0
-        self.pair_i, self.pair_j = bi, bj
-        self.banded = self.band <= MAX_BAND
-        self.band_index = (self.band + bi - bj) * self.n_real + bj
-        cv, pv = np.nonzero(g_of >= 0)
-        av = colj[pv]
-        vec_src = np.where(part[cv, pv] == 0, (cv * W + av) * W + NC,
-                           S * W * W + (cv * W + av) * W + NC)
-        self.vec_index = g_of[cv, pv]
-        # per chunk of curves: its pairs and gradient entries (both sorted by curve) and their
-        # sources in the chunk's own (2, Sc, W, W) block array
-        self.chunks = []
-        for c0 in range(0, S, CHUNK):
-            c1 = min(S, c0 + CHUNK)
-            p0, p1 = np.searchsorted(cc, [c0, c1])
-            v0, v1 = np.searchsorted(cv, [c0, c1])
-
-            def local(src, c0=c0, c1=c1):
-                part_, rest = np.divmod(src, S * W * W)
-                return part_ * ((c1 - c0) * W * W) + rest - c0 * W * W
-
-            self.chunks.append((c0, c1, p0, p1, local(self.pair_src[p0:p1]), v0, v1,
-                                local(vec_src[v0:v1])))
+    def _chains(self) -> None:
+        """Which chain (spline) each curve, slot, variable, length ratio and banded unknown
+        belongs to. Chains share no unknown and the energy is a sum over curves, so the flexible
+        problem is one independent problem per chain (:meth:`solve`)."""
+        op, p = self.op, self.op.param
+        self.n_chains = len(op.offsets) - 1
+        self.curve_chain = np.repeat(np.arange(self.n_chains), np.diff(op.offsets))
+        self.slot_chain = np.repeat(self.curve_chain, 4)
+        self.var_chain = self.slot_chain[self.var_slot]
+        self.sigma_chain = self.slot_chain[p.e_slot[self.flex]]
+        real_chain = np.concatenate([np.repeat(self.var_chain, 2), self.sigma_chain])
+        self.chain_b = np.empty(self.n_real, dtype=np.int64)
+        self.chain_b[self.perm] = real_chain                  # chain of each banded unknown
+        self.sigma_b = self.perm[2 * p.n_vars + np.arange(self.nf)]   # banded index of each σ
+        self.iperm = np.argsort(self.perm)                    # banded index -> unknown
+        self.nv2 = 2 * p.n_vars
+        # a chain without a free length ratio is linear: its regular solution is its optimum
+        self.chain_flexible = np.bincount(self.sigma_chain, minlength=self.n_chains) > 0
 
     # -- state <-> slots ----------------------------------------------------------------
     def _similarities(self, sigma):
@@ -268,144 +236,192 @@ class FlexibleSolver:
             s[self.flex] = sigma * self.rho
         return s
 
-    def _energy(self, x, Xs):
-        """Σ_c (X−X*)ᴴ Gram_c (X−X*): the misfit up to a constant, in a form that keeps its
-        precision (xᴴGx − 2Re xᴴr cancels catastrophically: 1e10 − 1e10 for a 0.1 misfit)."""
-        D = (x.reshape(-1, 4) - Xs).view(np.float64).reshape(-1, 4, 2)   # x and y columns
-        return float(np.vdot(D, np.matmul(self.op.gram, D)))
+    def _assemble(self, y, sigma, x, Xs, lam, curves=None, cols=None, hold=None):
+        """Normal matrix (LAPACK upper band layout, Fortran order) and gradient of E at (y, σ),
+        in banded order, Levenberg-damped by ``lam`` (a number, or one per column): one compiled
+        pass over the curves' term pairs (:func:`~splineskin.core.skin2d.banded.assemble`).
 
-    def _assemble(self, y, sigma, x, Xs, lam):
-        """Normal matrix (banded or sparse) and gradient of E at (y, σ).
-
-        Per curve, ``P = [C | X − X*]`` (4 × NC+1 complex, stored as its real parts then its
-        imaginary parts: 4 × 2NC+2 real) and one batched real product ``Q = Pᵀ Gram P``;
-        ``Re``/``Im`` of ``Cᴴ Gram C`` are sums of Q's blocks (H = Gram ⊗ I2: x and y
-        decouple), and its last column is ``Cᴴ Gram (X − X*)``, the gradient. Then two gathers
-        and one scatter into the band. Done by chunks of :data:`CHUNK` curves (cache-sized).
-        Cost: O(S) with ~40 numpy calls per chunk.
+        ``curves``, ``cols``: the curves and the (sorted) banded unknowns of some whole chains,
+        their columns side by side (chains share no unknown, so that is the same banded system
+        restricted to them); None: all. ``hold``: length ratios (indices) at their lower bound;
+        those the gradient pushes further down are held — their row and column become the
+        identity's, gradient 0 — so the step moves the other unknowns only (a projected,
+        active-set step).
         """
-        S, NC = self.S, self.NC
-        W = NC + 1
-        coef = self.coef0.copy()
-        if self.nf:
-            s = sigma * self.rho
-            coef[self.k1] += s[self.k1_f]
-            coef[self.k2] -= s[self.k2_f]
-            J = np.where(self.k3_jm, y[self.k3_j], self.k3_jc)
-            R = np.where(self.k3_rm, y[self.k3_r], self.k3_rc)
-            coef[self.k3] = self.rho[self.k3_f] * (J - R)
-        # real layout: per curve 4 × 2W, the real parts of the W columns, then their imaginary
-        # parts (the last column of each half: the misfit X − X*)
-        Pr = np.zeros((S, 4, 2 * W))
-        flat = Pr.reshape(-1)
-        if self.unique_terms:
-            flat[self.t_ridx] = coef.real
-            flat[self.t_ridx + W] = coef.imag
-        else:
-            flat += np.bincount(self.t_ridx, coef.real, minlength=flat.size)
-            flat += np.bincount(self.t_ridx + W, coef.imag, minlength=flat.size)
-        D = x.reshape(S, 4) - Xs
-        Pr[:, :, NC] = D.real
-        Pr[:, :, W + NC] = D.imag
-        gram = self.op.gram
-        vals = np.empty(len(self.pair_src))
-        gvals = np.empty(len(self.vec_index))
-        for c0, c1, p0, p1, psrc, v0, v1, vsrc in self.chunks:
-            Pc = Pr[c0:c1]
-            Q = np.matmul(np.ascontiguousarray(Pc.transpose(0, 2, 1)), np.matmul(gram[c0:c1], Pc))
-            V = np.empty((2, c1 - c0, W, W))
-            np.add(Q[:, :W, :W], Q[:, W:, W:], out=V[0])           # Re Cᴴ G C
-            np.subtract(Q[:, :W, W:], Q[:, W:, :W], out=V[1])      # Im Cᴴ G C
-            V = V.reshape(-1)
-            vals[p0:p1] = V[psrc]
-            gvals[v0:v1] = V[vsrc]
-        g = np.bincount(self.vec_index, weights=gvals, minlength=self.n_real)
-        if self.banded:
-            ab = np.bincount(self.band_index, weights=vals,
-                             minlength=(self.band + 1) * self.n_real).reshape(self.band + 1, self.n_real)
-            diag = ab[self.band]                       # the main diagonal is the last band row
-            diag += lam * diag + 1e-14 * diag.max(initial=1.0)
-            return ab, g
-        diag = np.bincount(self.pair_i[self.pair_i == self.pair_j],
-                           weights=vals[self.pair_i == self.pair_j], minlength=self.n_real)
-        damp = lam * diag + 1e-14 * diag.max(initial=1.0)
-        off = self.pair_i != self.pair_j
-        N = sp.coo_matrix((np.concatenate([vals, vals[off], damp]),
-                           (np.concatenate([self.pair_i, self.pair_j[off], np.arange(self.n_real)]),
-                            np.concatenate([self.pair_j, self.pair_i[off], np.arange(self.n_real)]))),
-                          shape=(self.n_real, self.n_real)).tocsc()
-        return N, g
+        work = self._workspace()
+        if curves is None:
+            curves, cols = self.all_curves, self.all_columns
+        n = len(cols)
+        col = work.col
+        col[cols] = np.arange(n)
+        ab = work.ab[:, :n]
+        ab.fill(0.0)
+        g = np.zeros(n)
+        self._kernels.assemble(self.t_int, self.t_cx, self.term_start, curves, col, y, sigma, self.rho,
+                        x.reshape(self.S, 4), Xs, self.op.gram, ab, g)
+        diag = ab[self.band]                       # the main diagonal is the last band row
+        diag += lam * diag + 1e-14 * diag.max(initial=1.0)
+        if hold is not None and len(hold):
+            hold = col[self.sigma_b[hold]]
+            hold = hold[g[hold] > 0]
+            b = self.band
+            for m in range(1, b + 1):              # row `hold`, right of the diagonal
+                j = hold + m
+                ab[b - m, j[j < n]] = 0.0
+            ab[:, hold] = 0.0                      # column `hold`, above the diagonal
+            ab[b, hold] = 1.0
+            g[hold] = 0.0
+        return ab, g
+
+    def warm_up(self) -> None:
+        """Compile the kernels, or load them from the disk cache (first use ~4 s, then ~0.5 s)."""
+        self._kernels.warm_up()
+
+    def _workspace(self):
+        """This thread's scratch arrays (the editor may solve on two threads at once): the
+        column map (n_real,) and the band (band+1, n_real), allocated once — a fresh band
+        costs its page faults on every step."""
+        work = self._tls
+        if getattr(work, "ab", None) is None:
+            work.col = np.zeros(self.n_real, dtype=np.int64)
+            work.ab = np.zeros((self.band + 1, self.n_real), order="F")
+        return work
 
     def _step(self, A, g):
-        """Gauss–Newton step ``−N⁻¹ g`` in banded order. The banded ``A`` is freshly assembled
-        for this step, so LAPACK factorises it in place (no copy)."""
-        if self.banded:
-            _, d, info = _pbsv(A, -g, lower=0, overwrite_ab=1, overwrite_b=1)
-            if info != 0:
-                raise np.linalg.LinAlgError(f"normal matrix not positive definite (info {info})")
-            return d
-        return spla.splu(A).solve(-g)
+        """Gauss–Newton step ``−N⁻¹ g`` in banded order; factorises ``A`` in place."""
+        _, d, info = _pbsv(A, -g, lower=0, overwrite_ab=1, overwrite_b=1)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"normal matrix not positive definite (info {info})")
+        return d
 
     def solve(self, T, *, tol=1e-9, max_iter=30):
+        """Flexible solve for transforms ``T`` (k,2,3), from the regular solution.
 
+        Gauss–Newton with Levenberg damping, run on every chain as its own problem (they share
+        no unknown): each chain has its own damping, its own line search and its own stopping
+        rule, and a chain that has converged drops out of the assembly and the factorisation.
+        So a chain's result does not depend on the rest of the drawing, one chain's overshoot
+        does not shorten every other chain's step, and the work of a step shrinks as chains
+        settle. Chains without a free length ratio are linear and start converged.
+        """
         op = self.op
         p = op.param
         Rc = (op.R @ complex_coefficients(T)).reshape(-1, 4)
         Xs = np.matmul(self.gram_inv, Rc[:, :, None])[:, :, 0]      # (S,4) unconstrained fit
         x = op.slots_complex(T)
-        e_reg = self._energy(x, Xs)
+        e_curve = np.empty(self.S)
+        E = self._chain_energies(x, Xs, e_curve)
+        e_reg = float(E.sum())
         if self.nf == 0:
             pts = x.view(np.float64).reshape(-1, 4, 2).copy()
             return FlexibleResult(pts, 0, True, e_reg, e_reg, lambda: self._misfit_offset(T, Xs))
         y = x[self.var_slot]
+        x = x.reshape(self.S, 4)
         sigma = self.sigma_rest.copy()
         sigma_min = 1e-3 * self.sigma_rest
-        E = e_reg
-        lam = 1e-9
-        converged = False
+        lam = np.full(self.n_chains, 1e-9)
+        active = self.chain_flexible.copy()
+        act = self._active_sets(active, self.all_curves, self.all_columns)
+        x_try, y_try, s_try = x.copy(), y.copy(), sigma.copy()
         it = 0
         for it in range(1, max_iter + 1):
-            A, g = self._assemble(y, sigma, x, Xs, lam)
-            try:
-                d = self._step(A, g)
-            except (np.linalg.LinAlgError, RuntimeError, ValueError):
-                lam = max(lam * 100.0, 1e-6)   # not positive definite: damp harder
-                continue
-            d = d[self.perm]                          # banded order -> unknown order
-            dy = d[0:2 * p.n_vars:2] + 1j * d[1:2 * p.n_vars:2]
-            ds = d[2 * p.n_vars:]
-            alpha = 1.0
-            neg = sigma + ds < sigma_min
-            if neg.any():  # keep every length ratio positive (the tangent must not flip)
-                alpha = min(1.0, 0.9 * float(np.min((sigma[neg] - sigma_min[neg]) / -ds[neg])))
-            accepted = False
-            for _ in range(12):
-                y_new = y + alpha * dy
-                s_new = sigma + alpha * ds
-                x_new = p.slots(y_new, self._similarities(s_new))
-                E_new = self._energy(x_new, Xs)
-                if E_new <= E:
-                    accepted = True
-                    break
-                alpha *= 0.5
-            if not accepted:
-                lam = max(lam * 100.0, 1e-6)
-                if lam > 1e6:
-                    converged = True  # no descent direction left: a stationary point
-                    break
-                continue
-            step = float(np.abs(x_new - x).max()) / self.scale   # largest control-point move
-            decrease = E - E_new
-            y, sigma, x, E = y_new, s_new, x_new, E_new
-            lam = max(lam * 0.1, 1e-12)
-            if step < STEP_TOL or decrease <= tol * E:
-                converged = True
+            if not len(act.curves):
                 break
-        pts = x.view(np.float64).reshape(-1, 4, 2).copy()
+            curves, vi, si = act.curves, act.vars, act.sigmas
+            try:
+                d = self._step(*self._assemble(y, sigma, x, Xs, lam[self.chain_b[act.cols]],
+                                               curves, act.cols, si[sigma[si] <= sigma_min[si]]))
+            except np.linalg.LinAlgError:
+                lam[active] = np.maximum(lam[active] * 100.0, 1e-6)  # damp harder
+                continue
+            dy = d[act.re] + 1j * d[act.im]
+            ds = d[act.sig]
+            # per chain: the step, halved until the chain's energy does not grow; length ratios
+            # projected onto their bound (a tangent shrinks to 1/1000 of its rest length at
+            # most, never flips)
+            alpha = np.where(active, 1.0, 0.0)
+            trying = active.copy()
+            accepted = np.zeros(self.n_chains, dtype=bool)
+            for _ in range(12):
+                y_try[vi] = y[vi] + alpha[self.var_chain[vi]] * dy
+                s_try[si] = np.maximum(sigma[si] + alpha[self.sigma_chain[si]] * ds, sigma_min[si])
+                E_try = self._trial(curves, y_try, s_try, Xs, x_try, e_curve)
+                ok = trying & (E_try <= E)
+                accepted |= ok
+                trying &= ~ok
+                if not trying.any():
+                    break
+                alpha[trying] *= 0.5
+            failed = active & ~accepted
+            lam[failed] = np.maximum(lam[failed] * 100.0, 1e-6)
+            stuck = failed & (lam > 1e6)               # no descent direction left: stationary
+            # the accepted chains take their trial point
+            take = curves[accepted[self.curve_chain[curves]]]
+            moved = np.zeros(self.n_chains)
+            np.maximum.at(moved, self.curve_chain[take], np.abs(x_try[take] - x[take]).max(axis=1))
+            x[take] = x_try[take]
+            y[vi] = np.where(accepted[self.var_chain[vi]], y_try[vi], y[vi])
+            sigma[si] = np.where(accepted[self.sigma_chain[si]], s_try[si], sigma[si])
+            decrease = np.where(accepted, E - E_try, np.inf)
+            E = np.where(accepted, E_try, E)
+            # Levenberg–Marquardt: a full step trusts the model more, a shortened one less (the
+            # damping grows by 1/α: a step cut to 1/1000 means the model is far off)
+            full = accepted & (alpha >= 1.0)
+            cut = accepted & (alpha < 1.0)
+            lam[full] = np.maximum(lam[full] * 0.1, 1e-12)
+            lam[cut] = np.maximum(lam[cut], 1e-4) / alpha[cut]
+            done = stuck | (accepted & ((moved / self.scale < STEP_TOL) | (decrease <= tol * E)))
+            if done.any():
+                active &= ~done
+                act = self._active_sets(active, act.curves, act.cols)
+        converged = not active.any()
+        pts = x.reshape(-1).view(np.float64).reshape(-1, 4, 2).copy()
         if not converged:
-            warnings.warn(f"flexible solve stopped after {it} iterations without converging; "
-                          "returning the best iterate", SplineSkinWarning)
-        return FlexibleResult(pts, it, converged, E, e_reg, lambda: self._misfit_offset(T, Xs))
+            warnings.warn(f"flexible solve stopped after {it} iterations without converging on "
+                          f"{int(active.sum())} of {self.n_chains} chains; returning the best iterate",
+                          SplineSkinWarning)
+        return FlexibleResult(pts, it, converged, float(E.sum()), e_reg,
+                              lambda: self._misfit_offset(T, Xs))
+
+    def _active_sets(self, active, curves, cols):
+        """The curves and banded unknowns of the ``active`` chains, filtered from a superset
+        (work proportional to what is still active), and where the step's parts are: ``vars``,
+        ``sigmas`` (the variables and length ratios), and the step's entries ``re``, ``im``
+        (each variable's real and imaginary part, in ``vars`` order) and ``sig``."""
+        act = _ActiveSets()
+        act.curves = curves[active[self.curve_chain[curves]]]
+        act.cols = cols[active[self.chain_b[cols]]]
+        u = self.iperm[act.cols]                       # compact column -> unknown
+        is_var = u < self.nv2
+        re = np.flatnonzero(is_var & (u % 2 == 0))
+        order = np.argsort(u[re] // 2, kind="stable")
+        act.re = re[order]
+        act.vars = u[act.re] // 2
+        imag_of = np.empty(self.n_real, dtype=np.int64)
+        imv = np.flatnonzero(is_var & (u % 2 == 1))
+        imag_of[u[imv] // 2] = imv
+        act.im = imag_of[act.vars]
+        act.sig = np.flatnonzero(~is_var)
+        act.sigmas = u[act.sig] - self.nv2
+        return act
+
+    def _trial(self, curves, y, sigma, Xs, x, e_curve):
+        """(nchains,) chain misfits after writing the slots of ``curves`` for (y, σ) into ``x``
+        (S,4) and their misfits into ``e_curve`` (S,) (:func:`~splineskin.core.skin2d.banded.trial`);
+        chains without a listed curve get 0."""
+        p = self.op.param
+        self._kernels.trial(curves, y, sigma, self.rho, p.var, p.const, self.e_of_slot, p.e_jvar,
+                     p.e_jconst, p.e_rvar, p.e_rconst, p.e_s, self.flex_of_e, Xs, self.op.gram,
+                     x, e_curve)
+        return np.bincount(self.curve_chain[curves], weights=e_curve[curves],
+                           minlength=self.n_chains)
+
+    def _chain_energies(self, x, Xs, out):
+        """(nchains,) each chain's misfit Σ_c (X−X*)ᴴ Gram_c (X−X*) — the energy up to a
+        constant, in a form that keeps its precision (xᴴGx − 2Re xᴴr cancels catastrophically:
+        1e10 − 1e10 for a 0.1 misfit); ``out`` (S,) scratch."""
+        self._kernels.curve_energies(x.reshape(-1, 4), Xs, self.op.gram, out)
+        return np.bincount(self.curve_chain, weights=out, minlength=self.n_chains)
 
     def _misfit_offset(self, T, Xs):
         """L2 misfit of the unconstrained per-curve fit X*: E(X) = (X−X*)ᴴG(X−X*) + E(X*)."""

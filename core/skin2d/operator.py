@@ -22,6 +22,7 @@ composite Gauss–Legendre quadrature (:mod:`splineskin.core.skin2d.quadrature`)
 """
 from __future__ import annotations
 
+import threading
 import time
 from dataclasses import dataclass, field as dc_field
 import numpy as np
@@ -49,6 +50,10 @@ def _check_transforms(T, k: int) -> np.ndarray:
     if not np.isfinite(T).all():
         raise SolverError("transforms contain NaN or infinite values")
     return T
+
+
+#: Guards the one-time construction of an operator's flexible solver.
+_FLEX_LOCK = threading.Lock()
 
 
 @dataclass
@@ -138,9 +143,19 @@ class SkinningOperator:
         depends only on ``T``. See :mod:`splineskin.core.skin2d.flexible`.
         """
         T = _check_transforms(T, self.k)
+        return self.flexible_solver().solve(T, tol=tol, max_iter=max_iter)
+
+    def flexible_solver(self) -> FlexibleSolver:
+        """The flexible solve's symbolic structure, made on first use (about 0.35 s for 10k
+        curves) and its compiled kernels loaded; thread-safe — the editor prepares it on a
+        background thread while a drag may already ask for it."""
         if self._flex is None:
-            self._flex = FlexibleSolver(self)
-        return self._flex.solve(T, tol=tol, max_iter=max_iter)
+            with _FLEX_LOCK:
+                if self._flex is None:
+                    solver = FlexibleSolver(self)
+                    solver.warm_up()
+                    self._flex = solver
+        return self._flex
 
     # -- targets and errors -------------------------------------------------------------
     def target_nodes(self, T: np.ndarray) -> np.ndarray:

@@ -145,31 +145,86 @@ def test_normal_equations_match_a_dense_reference(art, joints_of):
     assert np.abs(N_ref @ d + g_ref).max() <= 1e-9 * np.abs(g_ref).max()
 
 
-def test_assembly_is_the_same_by_chunks_and_with_repeated_terms(art, monkeypatch):
-    """Chunks of 3 curves (every chunk boundary inside a chain) and the scatter path for
-    repeated terms give the same normal matrix and gradient as the default path."""
-    from splineskin.core.skin2d import flexible
+def _dense_banded(ab):
+    """Symmetric dense matrix of LAPACK upper banded storage, in banded order."""
+    b, n = ab.shape[0] - 1, ab.shape[1]
+    M = np.zeros((n, n))
+    for k in range(b + 1):
+        off = b - k
+        j = np.arange(off, n)
+        M[j - off, j] = ab[k, off:]
+    return np.triu(M) + np.triu(M, 1).T
 
+
+def _assembly_point(art, seed=4):
     rest, offsets, closed = art
     field = field_for("bbw", rest)
-    T = random_transforms(len(field.handles), seed=4, scale=0.5, shift=20)
-    joints = _mixed_joints(offsets, closed)
+    op = skinning.precompute(rest, offsets, closed, _mixed_joints(offsets, closed), field)
+    op.solve_flexible(IDENTITY[None].repeat(len(field.handles), 0))
+    fs = op._flex
+    x = op.slots_complex(random_transforms(len(field.handles), seed=seed, scale=0.5, shift=20))
+    Xs = x.reshape(-1, 4) * 0.99
+    sigma = fs.sigma_rest * np.linspace(0.5, 1.5, fs.nf)
+    return fs, (x[fs.var_slot], sigma, x, Xs)
 
-    def assembled():
-        op = skinning.precompute(rest, offsets, closed, joints, field)
-        fs = flexible.FlexibleSolver(op)
-        x = op.slots_complex(T)
-        Xs = x.reshape(-1, 4) * 0.99
-        return fs, fs._assemble(x[fs.var_slot], fs.sigma_rest * 1.2, x, Xs, 1e-3)
 
-    fs, (ab, g) = assembled()
-    monkeypatch.setattr(flexible, "CHUNK", 3)
-    fs3, (ab3, g3) = assembled()
-    assert len(fs3.chunks) > 5
-    fs3.unique_terms = False
-    ab4, g4 = fs3._assemble(*(a for a in (fs3.op.slots_complex(T)[fs3.var_slot],
-                                          fs3.sigma_rest * 1.2, fs3.op.slots_complex(T),
-                                          fs3.op.slots_complex(T).reshape(-1, 4) * 0.99, 1e-3)))
-    for other, og in ((ab3, g3), (ab4, g4)):
-        np.testing.assert_allclose(other, ab, rtol=0, atol=1e-12 * np.abs(ab).max())
-        np.testing.assert_allclose(og, g, rtol=0, atol=1e-12 * np.abs(g).max())
+def _without_regulariser(ab):
+    """Dense matrix of ``ab`` less the solver's tiny regulariser (1e-14 of the largest
+    assembled diagonal entry; ``lam`` = 0 here)."""
+    M = _dense_banded(ab)
+    np.fill_diagonal(M, np.diag(M) - 1e-14 * ab[-1].max() / (1 + 1e-14))
+    return M
+
+
+def test_assembly_of_some_chains_is_the_full_system_restricted_to_them(art):
+    """The solve assembles only the chains still moving, their columns side by side: the same
+    matrix and gradient as the whole system's rows and columns of those chains."""
+    fs, point = _assembly_point(art)
+    ab, g = fs._assemble(*point, 0.0)
+    full = _without_regulariser(ab)
+    scale = np.abs(full).max()
+    for keep in ([True, False, True], [False, True, False], [False, False, True]):
+        active = np.array(keep)
+        curves = np.flatnonzero(active[fs.curve_chain])
+        cols = np.flatnonzero(active[fs.chain_b])
+        ab_s, g_s = fs._assemble(*point, 0.0, curves, cols)
+        np.testing.assert_allclose(_without_regulariser(ab_s), full[np.ix_(cols, cols)],
+                                   rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(g_s, g[cols], rtol=0, atol=1e-12 * np.abs(g).max())
+
+
+def test_a_held_length_ratio_does_not_move(art):
+    """A length ratio at its bound that the gradient pushes further down is held: its row and
+    column are the identity's and its step is 0; the other unknowns solve the rest."""
+    fs, point = _assembly_point(art)
+    ab, g = fs._assemble(*point, 0.0)
+    N = _dense_banded(ab)
+    down = np.flatnonzero(g[fs.sigma_b] > 0)          # ratios whose descent is downwards
+    up = np.flatnonzero(g[fs.sigma_b] < 0)
+    assert len(down) >= 2 and len(up) >= 1
+    ab_h, g_h = fs._assemble(*point, 0.0, hold=np.concatenate([down[:2], up[:1]]))
+    d = fs._step(ab_h, g_h)
+    held = fs.sigma_b[down[:2]]
+    assert np.all(d[held] == 0.0)
+    assert d[fs.sigma_b[up[0]]] != 0.0                 # pushed up: not held
+    free = np.setdiff1d(np.arange(fs.n_real), held)    # the others: the system without them
+    np.testing.assert_allclose(N[np.ix_(free, free)] @ d[free], -g[free],
+                               rtol=0, atol=1e-8 * np.abs(g).max())
+
+
+def test_each_chain_is_solved_as_its_own_problem(art):
+    """A chain's flexible result does not depend on the rest of the drawing (chains share no
+    unknown; each has its own damping, line search and stopping rule): the blob solved alone
+    gives the same points as the blob within the whole drawing (with the same stopping
+    length: a fraction of the drawing's size)."""
+    rest, offsets, closed = art
+    field = field_for("shepard", rest)
+    T = random_transforms(len(field.handles), seed=5, scale=0.5, shift=20)
+    whole = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "G1"), field)
+    n = offsets[1]
+    alone = skinning.precompute(rest[:n], offsets[:2], closed[:1],
+                                all_joints(offsets[:2], closed[:1], "G1"), field)
+    expected = whole.solve_flexible(T).points[:n]
+    alone.solve_flexible(T)
+    alone._flex.scale = whole._flex.scale
+    np.testing.assert_allclose(alone.solve_flexible(T).points, expected, rtol=0, atol=1e-9)

@@ -101,7 +101,8 @@ def test_constraints_hold_after_a_solve(art, kind):
     op = skinning.precompute(rest, offsets, closed, joints, field)
     T = random_transforms(len(field.handles), seed=3)
     kinds = [[j.kind for j in js] for js in joints]
-    for X, exact in ((op.solve(T), False), (op.solve_flexible(T).points, True)):
+    # a large random deformation: Gauss–Newton converges linearly here (~120 steps)
+    for X, exact in ((op.solve(T), False), (op.solve_flexible(T, max_iter=300).points, True)):
         _check_constraints(X, rest, offsets, closed, kinds, exact)
         for i in range(len(offsets) - 1):   # pinned joints stay at rest
             a, b = offsets[i], offsets[i + 1]

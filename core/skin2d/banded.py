@@ -1,0 +1,182 @@
+"""Compiled kernels of the flexible solve: banded normal equations and per-curve energies.
+
+The flexible solve's Gauss–Newton step needs, per curve, the normal-matrix block ``Cᴴ Gram C``
+of its complex slot coefficients ``C`` and the gradient ``Cᴴ Gram (X − X*)``. A curve's slots
+hold only a few *terms* (a coefficient times one unknown: 4–8 per curve), so the block is the
+sum over term pairs ``(p, q)`` of ``Gram[slot p, slot q] · conj(c_p) c_q`` — tens of complex
+products per curve. Written as loops (numba) this is O(S) with a small constant and scatters
+straight into the band, where numpy needed a dense per-curve product, gathers and a scatter
+(~40 array passes per chunk of curves).
+
+Storage: the normal matrix of the ``n`` real unknowns (banded order) is kept in LAPACK's upper
+band layout ``ab[band + i - j, j] = A[i, j]`` for ``j − band ≤ i ≤ j``, Fortran-ordered so that
+LAPACK's banded Cholesky (``dpbsv``) factorises it in place without a copy, and a range of
+whole chains is a contiguous column slice. (A compiled banded Cholesky was measured at half
+LAPACK's speed for band 15, so LAPACK keeps that part.)
+
+Real unknowns of a complex variable ``u = a + i b``: ``∂x/∂a = c``, ``∂x/∂b = i c``, so with
+``z = Gram · conj(c_p) c_q`` the four real entries are ``(a_p, a_q) = Re z``, ``(a_p, b_q) =
+−Im z``, ``(b_p, a_q) = Im z``, ``(b_p, b_q) = Re z``; a length ratio σ is a real unknown with
+a complex coefficient (its ``b`` index is −1).
+
+Compiled on first use and cached on disk (``cache=True``); the editor warms them on a worker
+thread (:func:`warm_up`), so a drag never waits for the compiler.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, nogil=True)
+def _add(ab, band, i, j, v):
+    """A[i, j] += v for the upper triangle only (the lower one is its mirror)."""
+    if i <= j:
+        ab[band + i - j, j] += v
+
+
+#: Columns of the per-term integer table ``t_int`` (T, 7).
+SLOT, A, B, KIND, FLEX, JVAR, RVAR = range(7)
+#: Columns of the per-term complex table ``t_cx`` (T, 3).
+COEF0, JCONST, RCONST = range(3)
+
+
+@njit(cache=True, nogil=True)
+def _coefficient(t_int, t_cx, p, y, sigma, rho):
+    """Term p's coefficient (its Jacobian entry) at (y, σ). Kinds: 0 a base variable (1),
+    1 a joint's point (1 + s), 2 the reference point (−s), 3 a length ratio (ρ (J − R)), with
+    ``s = σ ρ`` for a free ratio; a term whose coefficient does not depend on σ (FLEX = −1)
+    has it folded into COEF0 (rest similarities of C1 joints)."""
+    f = t_int[p, FLEX]
+    if f < 0:
+        return t_cx[p, COEF0]
+    kind = t_int[p, KIND]
+    s = sigma[f] * rho[f]
+    if kind == 1:
+        return 1.0 + s
+    if kind == 2:
+        return -s
+    J = y[t_int[p, JVAR]] if t_int[p, JVAR] >= 0 else t_cx[p, JCONST]
+    R = y[t_int[p, RVAR]] if t_int[p, RVAR] >= 0 else t_cx[p, RCONST]
+    return rho[f] * (J - R)
+
+
+@njit(cache=True, nogil=True)
+def assemble(t_int, t_cx, term_start, curves, col, y, sigma, rho, x, Xs, gram, ab, g):
+    """Gauss–Newton normal matrix ``Jᵀ H J`` (into ``ab``, zeroed by the caller) and gradient
+    ``Jᵀ H (x − X*)`` (into ``g``) of the curves listed in ``curves``, in the columns ``col``
+    gives their unknowns.
+
+    t_int : (T,7) int — per term: its slot within the curve (0..3), the banded index of its
+        unknown's real part (or of σ) and of its imaginary part (−1 for σ), its kind, its free
+        length ratio (or −1) and, for a length ratio's term, the variables J and R (or −1)
+    t_cx : (T,3) complex — the constant coefficient, and J's and R's constants
+    term_start : (S+1,) int — the terms of curve c are term_start[c]:term_start[c+1]
+    curves : (K,) int — the curves to assemble
+    col : (n,) int — column of each banded unknown in ``ab`` / ``g``: the identity, or a
+        compaction that keeps whole chains in order (chains do not couple, so the columns of
+        several chains side by side are again a banded matrix of the same band)
+    y : (n_vars,) complex; sigma, rho : (nf,) — the current point
+    x, Xs : (S,4) complex — slot values and the unconstrained fit; gram : (S,4,4)
+    ab : (band+1, n) float, Fortran order; g : (n,) float
+    """
+    band = ab.shape[0] - 1
+    gd = np.empty(4, dtype=np.complex128)
+    most = 0
+    for c in curves:
+        most = max(most, term_start[c + 1] - term_start[c])
+    cf = np.empty(most, dtype=np.complex128)              # the curve's coefficients
+    for c in curves:
+        t0, t1 = term_start[c], term_start[c + 1]
+        for k in range(4):
+            acc = 0j
+            for m in range(4):
+                acc += gram[c, k, m] * (x[c, m] - Xs[c, m])
+            gd[k] = acc
+        for p in range(t0, t1):
+            cf[p - t0] = _coefficient(t_int, t_cx, p, y, sigma, rho)
+        for p in range(t0, t1):
+            cp = np.conj(cf[p - t0])
+            sp = t_int[p, SLOT]
+            ap = col[t_int[p, A]]
+            bp = col[t_int[p, B]] if t_int[p, B] >= 0 else -1
+            w = cp * gd[sp]
+            g[ap] += w.real
+            if bp >= 0:
+                g[bp] += w.imag
+            for q in range(t0, t1):
+                z = gram[c, sp, t_int[q, SLOT]] * cp * cf[q - t0]
+                aq = col[t_int[q, A]]
+                bq = col[t_int[q, B]] if t_int[q, B] >= 0 else -1
+                _add(ab, band, ap, aq, z.real)
+                if bq >= 0:
+                    _add(ab, band, ap, bq, -z.imag)
+                if bp >= 0:
+                    _add(ab, band, bp, aq, z.imag)
+                    if bq >= 0:
+                        _add(ab, band, bp, bq, z.real)
+
+
+@njit(cache=True, nogil=True)
+def _misfit(x, Xs, gram, c):
+    """(x_c − X*_c)ᴴ Gram_c (x_c − X*_c) of curve c; x, Xs (S,4) complex."""
+    acc = 0.0
+    for k in range(4):
+        dk = x[c, k] - Xs[c, k]
+        s = 0j
+        for m in range(4):
+            s += gram[c, k, m] * (x[c, m] - Xs[c, m])
+        acc += dk.real * s.real + dk.imag * s.imag
+    return acc
+
+
+@njit(cache=True, nogil=True)
+def curve_energies(x, Xs, gram, out):
+    """``out[c]`` = the misfit of every curve c; x, Xs (S,4) complex."""
+    for c in range(x.shape[0]):
+        out[c] = _misfit(x, Xs, gram, c)
+
+
+@njit(cache=True, nogil=True)
+def trial(curves, y, sigma, rho, var, const, e_of_slot, e_jvar, e_jconst, e_rvar, e_rconst,
+          e_s, flex_of_e, Xs, gram, x, e_curve):
+    """Slot values (into ``x`` (S,4) complex) and misfits (into ``e_curve`` (S,)) of the
+    curves listed in ``curves``, for variables ``y`` and length ratios ``sigma``: the line
+    search's trial point, evaluated only where chains still move.
+
+    A slot is its variable (``var ≥ 0``), its constant, or an eliminated tangent slot
+    ``J + s (J − R)`` with ``s`` the rest similarity or, for a free length ratio, ``σ ρ``
+    (the rules of :meth:`~splineskin.core.skin2d.constraints.Parameterization.slots`).
+    """
+    for c in curves:
+        for k in range(4):
+            slot = 4 * c + k
+            e = e_of_slot[slot]
+            if e < 0:
+                v = var[slot]
+                x[c, k] = y[v] if v >= 0 else const[slot]
+            else:
+                J = y[e_jvar[e]] if e_jvar[e] >= 0 else e_jconst[e]
+                R = y[e_rvar[e]] if e_rvar[e] >= 0 else e_rconst[e]
+                f = flex_of_e[e]
+                s = sigma[f] * rho[f] if f >= 0 else e_s[e]
+                x[c, k] = J + s * (J - R)
+        e_curve[c] = _misfit(x, Xs, gram, c)
+
+
+def warm_up() -> None:
+    """Compile (or load from the disk cache) every kernel on a tiny problem."""
+    ab = np.zeros((2, 2), order="F")
+    g = np.zeros(2)
+    gram = np.eye(4)[None].copy()
+    D = np.ones((1, 4), dtype=np.complex128)
+    ints = np.zeros(1, dtype=np.int64)
+    t_int = np.array([[0, 0, 1, 0, -1, -1, -1]], dtype=np.int64)
+    t_cx = np.ones((1, 3), dtype=np.complex128)
+    one = np.ones(1, dtype=np.complex128)
+    assemble(t_int, t_cx, np.array([0, 1]), ints, np.arange(2), one, np.ones(1), one, D, D * 0,
+             gram, ab, g)
+    curve_energies(D, D * 0, gram, np.zeros(1))
+    slot_ints = np.array([0, -1, -1, -1], dtype=np.int64)
+    trial(ints, one, np.ones(1), one, slot_ints, np.zeros(4, dtype=np.complex128), slot_ints,
+          ints, one, ints, one, one, ints, D * 0, gram, D.copy(), np.zeros(1))
