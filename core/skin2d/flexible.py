@@ -67,7 +67,8 @@ class FlexibleResult:
 class _ActiveSets:
     """Index sets of the chains still moving (see :meth:`FlexibleSolver._active_sets`)."""
 
-    __slots__ = ("curves", "cols", "re", "im", "sig", "vars", "sigmas")
+    __slots__ = ("curves", "cols", "re", "sig", "vars", "sigmas", "curve_ch", "col_ch", "var_ch",
+                 "sig_ch", "starts")
 
 
 class FlexibleSolver:
@@ -225,6 +226,9 @@ class FlexibleSolver:
         self.chain_b[self.perm] = real_chain                  # chain of each banded unknown
         self.sigma_b = self.perm[2 * p.n_vars + np.arange(self.nf)]   # banded index of each σ
         self.iperm = np.argsort(self.perm)                    # banded index -> unknown
+        # a variable's imaginary part follows its real part in banded order (same key)
+        if p.n_vars and not np.array_equal(self.perm[1:2 * p.n_vars:2], self.perm[0:2 * p.n_vars:2] + 1):
+            raise AssertionError("real and imaginary parts of a variable are not adjacent")
         self.nv2 = 2 * p.n_vars
         # a chain without a free length ratio is linear: its regular solution is its optimum
         self.chain_flexible = np.bincount(self.sigma_chain, minlength=self.n_chains) > 0
@@ -329,12 +333,12 @@ class FlexibleSolver:
                 break
             curves, vi, si = act.curves, act.vars, act.sigmas
             try:
-                d = self._step(*self._assemble(y, sigma, x, Xs, lam[self.chain_b[act.cols]],
-                                               curves, act.cols, si[sigma[si] <= sigma_min[si]]))
+                d = self._step(*self._assemble(y, sigma, x, Xs, lam[act.col_ch], curves, act.cols,
+                                               si[sigma[si] <= sigma_min[si]]))
             except np.linalg.LinAlgError:
                 lam[active] = np.maximum(lam[active] * 100.0, 1e-6)  # damp harder
                 continue
-            dy = d[act.re] + 1j * d[act.im]
+            dy = d[act.re] + 1j * d[act.re + 1]
             ds = d[act.sig]
             # per chain: the step, halved until the chain's energy does not grow; length ratios
             # projected onto their bound (a tangent shrinks to 1/1000 of its rest length at
@@ -343,9 +347,9 @@ class FlexibleSolver:
             trying = active.copy()
             accepted = np.zeros(self.n_chains, dtype=bool)
             for _ in range(12):
-                y_try[vi] = y[vi] + alpha[self.var_chain[vi]] * dy
-                s_try[si] = np.maximum(sigma[si] + alpha[self.sigma_chain[si]] * ds, sigma_min[si])
-                E_try = self._trial(curves, y_try, s_try, Xs, x_try, e_curve)
+                y_try[vi] = y[vi] + alpha[act.var_ch] * dy
+                s_try[si] = np.maximum(sigma[si] + alpha[act.sig_ch] * ds, sigma_min[si])
+                E_try = self._trial(curves, act.curve_ch, y_try, s_try, Xs, x_try, e_curve)
                 ok = trying & (E_try <= E)
                 accepted |= ok
                 trying &= ~ok
@@ -356,12 +360,13 @@ class FlexibleSolver:
             lam[failed] = np.maximum(lam[failed] * 100.0, 1e-6)
             stuck = failed & (lam > 1e6)               # no descent direction left: stationary
             # the accepted chains take their trial point
-            take = curves[accepted[self.curve_chain[curves]]]
             moved = np.zeros(self.n_chains)
-            np.maximum.at(moved, self.curve_chain[take], np.abs(x_try[take] - x[take]).max(axis=1))
+            moved[act.curve_ch[act.starts]] = np.maximum.reduceat(
+                np.abs(x_try[curves] - x[curves]).max(axis=1), act.starts)
+            take = curves[accepted[act.curve_ch]]
             x[take] = x_try[take]
-            y[vi] = np.where(accepted[self.var_chain[vi]], y_try[vi], y[vi])
-            sigma[si] = np.where(accepted[self.sigma_chain[si]], s_try[si], sigma[si])
+            y[vi] = np.where(accepted[act.var_ch], y_try[vi], y[vi])
+            sigma[si] = np.where(accepted[act.sig_ch], s_try[si], sigma[si])
             decrease = np.where(accepted, E - E_try, np.inf)
             E = np.where(accepted, E_try, E)
             # Levenberg–Marquardt: a full step trusts the model more, a shortened one less (the
@@ -385,36 +390,36 @@ class FlexibleSolver:
 
     def _active_sets(self, active, curves, cols):
         """The curves and banded unknowns of the ``active`` chains, filtered from a superset
-        (work proportional to what is still active), and where the step's parts are: ``vars``,
-        ``sigmas`` (the variables and length ratios), and the step's entries ``re``, ``im``
-        (each variable's real and imaginary part, in ``vars`` order) and ``sig``."""
+        (work proportional to what is still active), and what each round needs of them: the
+        step's entries ``re`` (a variable's real part; its imaginary part is the next column,
+        see :meth:`_order_unknowns`) and ``sig``, the variables ``vars`` and length ratios
+        ``sigmas`` they move, the chain of each curve / column / variable / ratio, and where
+        each active chain's curves start (``starts``, for per-chain maxima)."""
         act = _ActiveSets()
         act.curves = curves[active[self.curve_chain[curves]]]
         act.cols = cols[active[self.chain_b[cols]]]
         u = self.iperm[act.cols]                       # compact column -> unknown
         is_var = u < self.nv2
-        re = np.flatnonzero(is_var & (u % 2 == 0))
-        order = np.argsort(u[re] // 2, kind="stable")
-        act.re = re[order]
+        act.re = np.flatnonzero(is_var & (u % 2 == 0))
         act.vars = u[act.re] // 2
-        imag_of = np.empty(self.n_real, dtype=np.int64)
-        imv = np.flatnonzero(is_var & (u % 2 == 1))
-        imag_of[u[imv] // 2] = imv
-        act.im = imag_of[act.vars]
         act.sig = np.flatnonzero(~is_var)
         act.sigmas = u[act.sig] - self.nv2
+        act.curve_ch = self.curve_chain[act.curves]
+        act.col_ch = self.chain_b[act.cols]
+        act.var_ch = self.var_chain[act.vars]
+        act.sig_ch = self.sigma_chain[act.sigmas]
+        act.starts = np.flatnonzero(np.diff(act.curve_ch, prepend=-1))
         return act
 
-    def _trial(self, curves, y, sigma, Xs, x, e_curve):
+    def _trial(self, curves, curve_chain, y, sigma, Xs, x, e_curve):
         """(nchains,) chain misfits after writing the slots of ``curves`` for (y, σ) into ``x``
         (S,4) and their misfits into ``e_curve`` (S,) (:func:`~splineskin.core.skin2d.banded.trial`);
-        chains without a listed curve get 0."""
+        ``curve_chain`` the chain of each listed curve; chains without a listed curve get 0."""
         p = self.op.param
         self._kernels.trial(curves, y, sigma, self.rho, p.var, p.const, self.e_of_slot, p.e_jvar,
                      p.e_jconst, p.e_rvar, p.e_rconst, p.e_s, self.flex_of_e, Xs, self.op.gram,
                      x, e_curve)
-        return np.bincount(self.curve_chain[curves], weights=e_curve[curves],
-                           minlength=self.n_chains)
+        return np.bincount(curve_chain, weights=e_curve[curves], minlength=self.n_chains)
 
     def _chain_energies(self, x, Xs, out):
         """(nchains,) each chain's misfit Σ_c (X−X*)ᴴ Gram_c (X−X*) — the energy up to a
