@@ -1,14 +1,17 @@
-"""Time per Gauss–Newton step of the flexible solve vs curve count (glyph page subsets, the
-page, and a two-page book = the page and a translated copy side by side), with the log-log
-slope. Prints a table.
+"""Time of the flexible solve and of one Gauss–Newton step of the whole system vs curve count
+(glyph page subsets, the page, and a two-page book = the page and a translated copy side by
+side), with the log-log slopes. Prints a table.
 
     python bench/flexible_scaling.py [bench/cache/glyphs10k.svg]
 
 Shepard weights, 4 spread handles, G1 joints (flexible=True); the drag of
-:func:`splineskin.core.benchmark.drag_transforms`. Per step: one assembly (``_assemble``) and one
-factorised solve (``_step``) at the regular solution. All sets are built first and then timed
-in interleaved rounds (one of each per round), medians over the rounds, so that a shared
-machine's load drifts over all sets alike.
+:func:`splineskin.core.benchmark.drag_transforms`, its middle step. The solve runs every chain
+as its own problem and drops converged chains, so its rounds shrink: "full steps" is its work
+in steps of the whole system (Σ over rounds of the moving unknowns / all unknowns). One full
+step: one assembly (``_assemble``) and one factorised solve (``_step``) of the whole system at
+the regular solution. All sets are built first and then timed in interleaved rounds (one of
+each per round), medians over the rounds, so that a shared machine's load drifts over all
+sets alike.
 """
 from __future__ import annotations
 
@@ -60,7 +63,7 @@ def prepare(art):
     x = op.slots_complex(T)
     args = (x[fs.var_slot], fs.sigma_rest.copy(), x, Xs, 1e-9)
     return {"op": op, "T": T, "fs": fs, "args": args, "its": r.iterations,
-            "A": fs._assemble(*args), "curves": len(rest)}
+            "full_steps": r.full_steps, "A": fs._assemble(*args), "curves": len(rest)}
 
 
 def one_round(c) -> dict:
@@ -74,7 +77,7 @@ def one_round(c) -> dict:
     c["fs"]._step(A, c["A"][1])
     t3 = time.perf_counter()
     return {"total_ms": (t1 - t0) * 1e3, "assemble_ms": (t2 - t1) * 1e3,
-            "factor_solve_ms": (t3 - t2) * 1e3}
+            "factor_solve_ms": (t3 - t2) * 1e3, "step_ms": (t3 - t1) * 1e3}
 
 
 def main(path):
@@ -91,16 +94,16 @@ def main(path):
     for label, c in sets:
         rec = {key: float(np.median([t[key] for t in times[label]])) for key in times[label][0]}
         rec.update(label=label, curves=c["curves"], unknowns=c["fs"].n_real, band=c["fs"].band,
-                   its=c["its"])
-        rec["per_it_ms"] = rec["total_ms"] / max(rec["its"], 1)
+                   its=c["its"], full_steps=c["full_steps"])
         rows.append(rec)
-    print("\n| set | curves | real unknowns | band | GN its | flexible ms | ms / GN step | assembly ms | banded factor+solve ms |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("\n| set | curves | real unknowns | band | GN rounds | full steps | flexible ms | ms / full step | assembly ms | banded factor+solve ms |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['label']} | {r['curves']} | {r['unknowns']} | {r['band']} | {r['its']} | "
-              f"{r['total_ms']:.1f} | {r['per_it_ms']:.2f} | {r['assemble_ms']:.2f} | {r['factor_solve_ms']:.2f} |")
+              f"{r['full_steps']:.2f} | {r['total_ms']:.1f} | {r['step_ms']:.2f} | "
+              f"{r['assemble_ms']:.2f} | {r['factor_solve_ms']:.2f} |")
     c = np.log([r["curves"] for r in rows])
-    for key in ("per_it_ms", "assemble_ms", "factor_solve_ms"):
+    for key in ("step_ms", "assemble_ms", "factor_solve_ms", "total_ms"):
         slope = np.polyfit(c, np.log([r[key] for r in rows]), 1)[0]
         big = np.log(rows[-1][key] / rows[-2][key]) / np.log(rows[-1]["curves"] / rows[-2]["curves"])
         print(f"log-log slope of {key}: {slope:.3f} (fit over all sets); page → book {big:.3f}")

@@ -19,8 +19,10 @@ parts' normal entries are the real and imaginary parts of ``Cᴴ Gram C`` (H = G
 """
 from __future__ import annotations
 
+import os
 import threading
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from scipy.linalg.lapack import dpbsv as _pbsv
@@ -37,16 +39,20 @@ STEP_TOL = 3e-6
 class FlexibleResult:
     """Outcome of :meth:`SkinningOperator.solve_flexible`.
 
-    points : (S,4,2) control points; iterations : Gauss–Newton steps taken; converged : bool;
-    energy : final L2 misfit (same units as :meth:`SkinningOperator.energy`); energy_regular :
-    misfit of the regular solution it started from. The two energies are computed on first
-    access (one pass over the quadrature nodes), so the drag path does not pay for them.
+    points : (S,4,2) control points; iterations : Gauss–Newton rounds taken (the most any chain
+    took); converged : bool; full_steps : the work done, in steps of the whole system (the
+    unknowns of every round's moving chains, over all unknowns); energy : final L2 misfit (same
+    units as :meth:`SkinningOperator.energy`); energy_regular : misfit of the regular solution
+    it started from. The two energies are computed on first access (one pass over the
+    quadrature nodes), so the drag path does not pay for them.
     """
 
-    def __init__(self, points, iterations, converged, partial, partial_regular, offset):
+    def __init__(self, points, iterations, converged, partial, partial_regular, offset,
+                 full_steps=0.0):
         self.points = points
         self.iterations = int(iterations)
         self.converged = bool(converged)
+        self.full_steps = float(full_steps)
         self._partial, self._partial_regular, self._offset_fn = partial, partial_regular, offset
         self._offset = None
 
@@ -62,6 +68,35 @@ class FlexibleResult:
     @property
     def energy_regular(self) -> float:
         return self._partial_regular + self._c()
+
+
+class _Shared:
+    """The state the groups of chains update in place, each in its own part: slot values
+    ``x`` (S,4), variables ``y``, length ratios ``sigma`` and their bound ``sigma_min``, the
+    unconstrained fit ``Xs``, per-curve misfits ``e_curve`` and the line search's trial copies."""
+
+    __slots__ = ("x", "y", "sigma", "sigma_min", "Xs", "e_curve", "x_try", "y_try", "s_try")
+
+    def __init__(self, *values):
+        for name, value in zip(self.__slots__, values):
+            setattr(self, name, value)
+
+
+#: Unknowns from which a solve splits its chains into groups descending on threads side by side
+#: (below it, a thread's start and the shared interpreter cost more than they save).
+SPLIT_UNKNOWNS = 20000
+_POOL: ThreadPoolExecutor | None = None
+_POOL_LOCK = threading.Lock()
+
+
+def _pool() -> ThreadPoolExecutor:
+    """The threads that descend the groups after the first (the caller descends the first)."""
+    global _POOL
+    with _POOL_LOCK:
+        if _POOL is None:
+            _POOL = ThreadPoolExecutor(max_workers=max(1, (os.cpu_count() or 1) - 1),
+                                       thread_name_prefix="flexible")
+        return _POOL
 
 
 class _ActiveSets:
@@ -232,6 +267,16 @@ class FlexibleSolver:
         self.nv2 = 2 * p.n_vars
         # a chain without a free length ratio is linear: its regular solution is its optimum
         self.chain_flexible = np.bincount(self.sigma_chain, minlength=self.n_chains) > 0
+        self.groups = self._split(min(os.cpu_count() or 1, 2) if self.n_real >= SPLIT_UNKNOWNS else 1)
+
+    def _split(self, n: int) -> list[np.ndarray]:
+        """``n`` groups of the flexible chains, (nchains,) bool each, of about equal unknowns
+        (consecutive chains: a group's unknowns stay one stretch of the band)."""
+        size = np.bincount(self.chain_b, minlength=self.n_chains) * self.chain_flexible
+        cum = np.cumsum(size) - size
+        part = np.minimum((cum * n) // max(int(size.sum()), 1), n - 1)
+        groups = [self.chain_flexible & (part == i) for i in range(n)]
+        return [g for g in groups if g.any()] or [self.chain_flexible.copy()]
 
     # -- state <-> slots ----------------------------------------------------------------
     def _similarities(self, sigma):
@@ -322,16 +367,48 @@ class FlexibleSolver:
         y = x[self.var_slot]
         x = x.reshape(self.S, 4)
         sigma = self.sigma_rest.copy()
-        sigma_min = 1e-3 * self.sigma_rest
+        shared = _Shared(x, y, sigma, 1e-3 * self.sigma_rest, Xs, e_curve,
+                         x.copy(), y.copy(), sigma.copy())
+        # the groups of chains descend side by side (they share no unknown, and write disjoint
+        # parts of the shared arrays); the kernels and LAPACK release the GIL
+        runs = [None] * len(self.groups)
+        if len(self.groups) > 1:
+            later = [_pool().submit(self._descend, g, shared, E, tol, max_iter)
+                     for g in self.groups[1:]]
+            runs[0] = self._descend(self.groups[0], shared, E, tol, max_iter)
+            runs[1:] = [f.result() for f in later]
+        else:
+            runs[0] = self._descend(self.groups[0], shared, E, tol, max_iter)
+        it = max(r[0] for r in runs)
+        left = sum(int(r[1].sum()) for r in runs)
+        E = E.copy()
+        for group, (_, _, E_g, _) in zip(self.groups, runs):
+            E[group] = E_g[group]
+        pts = x.reshape(-1).view(np.float64).reshape(-1, 4, 2).copy()
+        if left:
+            warnings.warn(f"flexible solve stopped after {it} iterations without converging on "
+                          f"{left} of {self.n_chains} chains; returning the best iterate",
+                          SplineSkinWarning)
+        return FlexibleResult(pts, it, not left, float(E.sum()), e_reg,
+                              lambda: self._misfit_offset(T, Xs),
+                              sum(r[3] for r in runs) / self.n_real)
+
+    def _descend(self, chains, sh, E, tol, max_iter):
+        """Gauss–Newton on the ``chains`` (nchains,) bool, each chain as its own problem (see
+        :meth:`solve`), updating their parts of the shared state ``sh`` in place. Returns
+        (rounds, chains not converged, chain energies (nchains,) — valid on ``chains``, unknowns
+        stepped)."""
+        x, y, sigma, sigma_min, Xs, e_curve = sh.x, sh.y, sh.sigma, sh.sigma_min, sh.Xs, sh.e_curve
+        x_try, y_try, s_try = sh.x_try, sh.y_try, sh.s_try
         lam = np.full(self.n_chains, 1e-9)
-        active = self.chain_flexible.copy()
+        active = chains.copy()
         act = self._active_sets(active, self.all_curves, self.all_columns)
-        x_try, y_try, s_try = x.copy(), y.copy(), sigma.copy()
-        it = 0
+        it = work = 0
         for it in range(1, max_iter + 1):
             if not len(act.curves):
                 break
             curves, vi, si = act.curves, act.vars, act.sigmas
+            work += len(act.cols)
             try:
                 d = self._step(*self._assemble(y, sigma, x, Xs, lam[act.col_ch], curves, act.cols,
                                                si[sigma[si] <= sigma_min[si]]))
@@ -379,14 +456,7 @@ class FlexibleSolver:
             if done.any():
                 active &= ~done
                 act = self._active_sets(active, act.curves, act.cols)
-        converged = not active.any()
-        pts = x.reshape(-1).view(np.float64).reshape(-1, 4, 2).copy()
-        if not converged:
-            warnings.warn(f"flexible solve stopped after {it} iterations without converging on "
-                          f"{int(active.sum())} of {self.n_chains} chains; returning the best iterate",
-                          SplineSkinWarning)
-        return FlexibleResult(pts, it, converged, float(E.sum()), e_reg,
-                              lambda: self._misfit_offset(T, Xs))
+        return it, active, E, work
 
     def _active_sets(self, active, curves, cols):
         """The curves and banded unknowns of the ``active`` chains, filtered from a superset
