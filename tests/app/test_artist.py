@@ -418,6 +418,35 @@ def test_auto_runs_live_only_while_it_fits_a_frame(make_window, mouse_for):
     assert doc.live_flexible()
 
 
+def test_the_flexible_solver_is_prepared_in_the_background(make_window, mouse_for, qtbot):
+    """With the flexible solve on, a new operator's flexible structure is built (and its
+    kernels loaded) on a background thread as the operator is adopted, not by the first drag."""
+    import threading
+
+    from splineskin.app import solving
+
+    win = make_window()
+    add_three(win, mouse_for(win.canvas))
+    doc = win.doc
+    built_on = []
+    prepare = solving._prepare_flexible
+
+    def recording(deformer):
+        op = deformer.operator
+        make = op.flexible_solver
+        op.flexible_solver = lambda: (built_on.append(threading.current_thread().name), make())[1]
+        prepare(deformer)
+
+    solving._prepare_flexible, restore = recording, prepare
+    try:
+        doc.set_settings(EditorSettings(flexible=True, flexible_live="auto"))
+        qtbot.waitUntil(lambda: doc.operator_ready and doc.deformer.operator._flex is not None,
+                        timeout=60_000)
+    finally:
+        solving._prepare_flexible = restore
+    assert "prepare-flexible" in built_on
+
+
 def test_octopus_rig_opens_fitted_and_its_saved_rig_reopens_without_asking(make_window,
                                                                            paper_dir, tmp_path):
     win = make_window(paper_dir / "octopus" / "bbw" / "alec-octopus-deformation.json")
