@@ -29,10 +29,15 @@ from numba import njit
 
 
 @njit(cache=True, nogil=True)
-def _add(ab, band, i, j, v):
-    """A[i, j] += v for the upper triangle only (the lower one is its mirror)."""
-    if i <= j:
+def _add_pair(ab, band, i, j, v):
+    """A[i, j] += v and A[j, i] += v, kept in the upper triangle (twice on the diagonal: two
+    terms of one curve on the same unknown)."""
+    if i == j:
+        ab[band, i] += 2.0 * v
+    elif i < j:
         ab[band + i - j, j] += v
+    else:
+        ab[band + j - i, i] += v
 
 
 #: Columns of the per-term integer table ``t_int`` (T, 7).
@@ -85,36 +90,48 @@ def assemble(t_int, t_cx, term_start, curves, col, y, sigma, rho, x, Xs, gram, a
     most = 0
     for c in curves:
         most = max(most, term_start[c + 1] - term_start[c])
-    cf = np.empty(most, dtype=np.complex128)              # the curve's coefficients
+    # the curve's terms, gathered once: coefficient, slot, columns of the real / imaginary part
+    cf = np.empty(most, dtype=np.complex128)
+    sl = np.empty(most, dtype=np.int64)
+    ca = np.empty(most, dtype=np.int64)
+    cb = np.empty(most, dtype=np.int64)
     for c in curves:
         t0, t1 = term_start[c], term_start[c + 1]
+        nt = t1 - t0
         for k in range(4):
             acc = 0j
             for m in range(4):
                 acc += gram[c, k, m] * (x[c, m] - Xs[c, m])
             gd[k] = acc
-        for p in range(t0, t1):
-            cf[p - t0] = _coefficient(t_int, t_cx, p, y, sigma, rho)
-        for p in range(t0, t1):
-            cp = np.conj(cf[p - t0])
-            sp = t_int[p, SLOT]
-            ap = col[t_int[p, A]]
-            bp = col[t_int[p, B]] if t_int[p, B] >= 0 else -1
+        for i in range(nt):
+            p = t0 + i
+            cf[i] = _coefficient(t_int, t_cx, p, y, sigma, rho)
+            sl[i] = t_int[p, SLOT]
+            ca[i] = col[t_int[p, A]]
+            cb[i] = col[t_int[p, B]] if t_int[p, B] >= 0 else -1
+        for i in range(nt):
+            cp = np.conj(cf[i])
+            ap, bp, sp = ca[i], cb[i], sl[i]
             w = cp * gd[sp]
             g[ap] += w.real
             if bp >= 0:
                 g[bp] += w.imag
-            for q in range(t0, t1):
-                z = gram[c, sp, t_int[q, SLOT]] * cp * cf[q - t0]
-                aq = col[t_int[q, A]]
-                bq = col[t_int[q, B]] if t_int[q, B] >= 0 else -1
-                _add(ab, band, ap, aq, z.real)
+            # the term with itself: z = Gram |c|² is real
+            zz = gram[c, sp, sp] * (cp * cf[i]).real
+            ab[band, ap] += zz
+            if bp >= 0:
+                ab[band, bp] += zz
+            # each pair of different terms once; the pair (j, i) gives the mirrored entries
+            for j in range(i + 1, nt):
+                z = gram[c, sp, sl[j]] * cp * cf[j]
+                aq, bq = ca[j], cb[j]
+                _add_pair(ab, band, ap, aq, z.real)
                 if bq >= 0:
-                    _add(ab, band, ap, bq, -z.imag)
+                    _add_pair(ab, band, ap, bq, -z.imag)
                 if bp >= 0:
-                    _add(ab, band, bp, aq, z.imag)
+                    _add_pair(ab, band, bp, aq, z.imag)
                     if bq >= 0:
-                        _add(ab, band, bp, bq, z.real)
+                        _add_pair(ab, band, bp, bq, z.real)
 
 
 @njit(cache=True, nogil=True)
