@@ -6,7 +6,9 @@ the document's public ``add_handles`` as clicks would), waits for the weights
 (the document's ``operatorReady`` signal), then replays a drag of one handle as real mouse
 events sent to the canvas viewport. For each mouse-move event it measures the time from sending
 the event to a repainted canvas (``viewport().repaint()`` forces the paint inside the timed
-region) and reports the median, as a table or as one JSON object.
+region) and reports the median, as a table or as one JSON object. It then switches the document
+to the flexible solve (``flexible_live="auto"``), waits for its operator and replays the same
+drag: the ``flexible_*`` keys (:func:`measure_flexible`).
 
 Goals (DESIGN/issue): ≤ 16 ms for the octopus (1,706 curves), ≤ 50 ms for 10,000 curves.
 """
@@ -46,21 +48,46 @@ def measure(win, moves: int = 60, radius_frac: float = 0.08) -> dict:
         QApplication.sendEvent(vp, ev)
 
     send(QMouseEvent.Type.MouseButtonPress, start, Qt.LeftButton)
-    times, solve = [], []
+    times, solve, live = [], [], []
     for m in range(moves):
         ang = 2 * np.pi * (m + 1) / moves
         p = start + r * np.array([np.sin(ang), 1 - np.cos(ang)]) * 0.5 + \
             np.array([r * 0.5 * (m + 1) / moves, 0])
+        n_live = doc.live_flexible_steps
         t0 = time.perf_counter()
         send(QMouseEvent.Type.MouseMove, p, Qt.LeftButton)
         vp.repaint()
         times.append((time.perf_counter() - t0) * 1e3)
         solve.append(doc.last_solve_ms)
+        live.append(doc.live_flexible_steps > n_live)
     send(QMouseEvent.Type.MouseButtonRelease, p, Qt.NoButton)
     QApplication.processEvents()
     return {"drag_event_ms": statistics.median(times),
             "drag_event_p90_ms": float(np.percentile(times, 90)),
-            "solve_ms": statistics.median(solve), "moves": moves}
+            "solve_ms": statistics.median(solve), "moves": moves,
+            "_live": live, "_solve": solve}
+
+
+def measure_flexible(win, moves: int = 60, timeout_s: float = 600.0) -> dict:
+    """Switch the document to the flexible solve ("auto": live on drag steps while recent
+    flexible solves fit a frame, :data:`~splineskin.app.values.FRAME_MS`), wait for its operator
+    and the flexible refinement of the current pose (the document's signals, through
+    :func:`wait_until`), then replay :func:`measure`'s drag. ``flexible_live_fraction`` is the
+    share of drag steps whose shown points came from the flexible solve itself (the
+    document's ``live_flexible_steps``); ``flexible_solve_ms`` the median of those solves, or,
+    when none ran live, the document's recent flexible solve time (the refinement's)."""
+    doc = win.doc
+    doc.set_settings(replace(doc.settings, flexible=True, flexible_live="auto"))
+    _wait_ready(win)
+    wait_until(lambda: not doc.busy, timeout_s)   # the refinement of the current pose
+    res = measure(win, moves)
+    wait_until(lambda: not doc.busy, timeout_s)   # the release's refinement, if any
+    live = res["_live"]
+    live_ms = [t for t, is_live in zip(res["_solve"], live) if is_live]
+    return {"flexible_drag_event_ms": res["drag_event_ms"],
+            "flexible_drag_p90_ms": res["drag_event_p90_ms"],
+            "flexible_solve_ms": statistics.median(live_ms) if live_ms else doc.flexible_ms,
+            "flexible_live_fraction": sum(live) / len(live) if live else 0.0}
 
 
 def measure_click(win, user_pos, timeout_s: float = 600.0) -> dict:
@@ -120,7 +147,8 @@ def run(args) -> int:
     _wait_ready(win)
     win.canvas.fit()
     qapp.processEvents()
-    res = {**click, **measure(win)}
+    regular = {key: v for key, v in measure(win).items() if not key.startswith("_")}
+    res = {**click, **regular, **measure_flexible(win)}
     out = {"file": os.path.basename(str(args.file)), "curves": win.doc.curve_count,
            "elements": len(win.doc.source.elements), "handles": k, "weights": weights,
            "load_s": round(load_s, 3), "precompute_s": round(pre_s, 3),

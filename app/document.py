@@ -141,6 +141,11 @@ class EditorDocument(AnimationMixin, SolveMixin, QObject):
         self._bakes: tuple = ()                # ((deformer, T (k,2,3)), ...) since ``original``
         self.note = ""
         self._flexible_ms: deque[float] = deque(maxlen=3)
+        self._art_splines: tuple | None = None   # (source, (nsplines,) bool art mask)
+        #: drag steps (preview_transforms calls) so far, and those the flexible solve ran live
+        #: for (a benchmark's and the status's figures; never reset)
+        self.preview_steps = 0
+        self.live_flexible_steps = 0
         self._flexible_T: np.ndarray | None = None  # transforms the points are flexible for
         self.preview = None                    # PreviewDeformer while the final weights compute
         self._preview_key: tuple | None = None
@@ -163,11 +168,15 @@ class EditorDocument(AnimationMixin, SolveMixin, QObject):
         """Curves of the art itself (what the status bar reports)."""
         if self.source is None:
             return 0
-        roles = self.source.spline_roles()
-        counts = np.diff(self.offsets) if len(self.offsets) == len(roles) + 1 else None
-        if counts is None:
+        # the status bar asks on every drag step: the art mask is kept per drawing
+        cached = self._art_splines
+        if cached is None or cached[0] is not self.source:
+            art = np.array([r == "art" for r in self.source.spline_roles()], dtype=bool)
+            cached = self._art_splines = (self.source, art)
+        art = cached[1]
+        if len(self.offsets) != len(art) + 1:
             return self.curve_count
-        return int(sum(int(c) for c, r in zip(counts, roles) if r == "art"))
+        return int(np.diff(self.offsets)[art].sum())
 
     def rest_key(self) -> tuple:
         """Identifies what the precompute depends on (drawing, handles, joints, settings)."""
@@ -585,7 +594,10 @@ class EditorDocument(AnimationMixin, SolveMixin, QObject):
         self.transforms[idx] = T
         self._cancel_refinements()
         self.transformsChanged.emit()
-        if not (self.live_flexible() and self.solve_flexible_now()):
+        self.preview_steps += 1
+        if self.live_flexible() and self.solve_flexible_now():
+            self.live_flexible_steps += 1
+        else:
             self.solve_regular()
 
     def set_transform(self, index: int, T) -> None:

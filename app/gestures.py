@@ -274,6 +274,7 @@ class GestureMixin:
                                                                 drag.T0, drag.T, text))
         except SplineSkinError as err:
             self.errorRaised.emit(str(err))
+        self.end_drag_frames()
         self.refresh_overlays()
 
     def _finish_band(self, drag: Drag) -> None:
@@ -303,6 +304,7 @@ class GestureMixin:
         else:
             self.doc.preview_transforms(drag.indices, drag.T0)
             self.doc.drag_finished()
+        self.end_drag_frames()
         self.refresh_overlays()
 
     @property

@@ -83,23 +83,128 @@ class PathBuilder:
                        for e in range(self.n_elements)]
         self.curve_count = int(o[-1])
 
-    def build(self, points: np.ndarray) -> list[QPainterPath]:
-        """Paths for all elements (empty path for elements without curves). Cost ~5 µs/element."""
+    def build(self, points: np.ndarray, elements=None) -> list[QPainterPath]:
+        """Paths for all elements, or for the element indices ``elements`` (in that order);
+        an empty path for elements without curves. Cost ~5 µs/element + ~0.15 µs/curve."""
         P = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-        xy = P[self.index]
-        self.records["x"] = xy[:, 0]
-        self.records["y"] = xy[:, 1]
-        raw = self.records.tobytes()
-        out = []
         st, sz = self.starts, _REC.itemsize
-        for e in range(self.n_elements):
+        if elements is None:
+            xy = P[self.index]
+            self.records["x"] = xy[:, 0]
+            self.records["y"] = xy[:, 1]
+            raw, base = self.records.tobytes(), np.zeros(self.n_elements + 1, dtype=np.int64)
+        else:   # a few elements (a drag frame): fill only their records
+            elements = [int(e) for e in elements]
+            rows = np.concatenate([np.arange(st[e], st[e + 1]) for e in elements]) \
+                if elements else np.zeros(0, dtype=np.int64)
+            rec = self.records[rows]
+            xy = P[self.index[rows]]
+            rec["x"], rec["y"] = xy[:, 0], xy[:, 1]
+            raw = rec.tobytes()
+            base = np.zeros(self.n_elements + 1, dtype=np.int64)   # record e starts at row 0 …
+            at = 0
+            for e in elements:                                    # … of its slice in ``rec``
+                base[e] = st[e] - at
+                at += st[e + 1] - st[e]
+        out = []
+        for e in (range(self.n_elements) if elements is None else elements):
             path = QPainterPath()
-            if st[e + 1] > st[e]:
-                ds = QDataStream(QByteArray(self._heads[e] + raw[st[e] * sz:st[e + 1] * sz]
-                                            + self._tails[e]))
+            a, b = st[e] - base[e], st[e + 1] - base[e]
+            if b > a:
+                ds = QDataStream(QByteArray(self._heads[e] + raw[a * sz:b * sz] + self._tails[e]))
                 ds >> path
             out.append(path)
         return out
+
+
+class ElementAffines:
+    """Per element, the least-squares affine map of its rest control points onto the deformed
+    ones, and whether that map draws the element within a tolerance of its deformed curves.
+
+    Why: on big drawings rebuilding every element's path on every drag step is the editor's
+    slowest part (100k curves: ~150 ms), yet with smooth weights a small element (a glyph)
+    moves almost affinely. Drawing its *rest* path under its best affine map costs one
+    ``setTransform``. The map is used only where it is provably close: with ``q_i`` an
+    element's rest control points, ``x_i`` its deformed ones and ``A`` the fit, the sum of
+    squared misses ``Σ|A q_i − x_i|²`` bounds the largest miss, and by the convex-hull property
+    of Bézier curves the largest control-point miss bounds the distance between the mapped rest
+    curve and the deformed curve everywhere.
+
+    Parameters
+    ----------
+    rest : (s,4,2) float array — rest control points (the topology of the deformed points)
+    offsets, element_of_spline, n_elements : as :class:`PathBuilder`
+
+    Cost: ~6 ms per :meth:`fit` for 100k curves (seven sums over the 4s control points, in
+    numpy); UI thread.
+    """
+
+    def __init__(self, rest, offsets, element_of_spline, n_elements: int):
+        R = np.asarray(rest, dtype=np.float64).reshape(-1, 2)
+        o = np.asarray(offsets, dtype=np.int64)
+        curve_elem = np.repeat(np.asarray(element_of_spline, dtype=np.int64), np.diff(o))
+        pe = np.repeat(curve_elem, 4)                       # element of each control point
+        self.n_points, self.n_elements = len(pe), int(n_elements)
+        cnt = np.bincount(pe, minlength=self.n_elements).astype(np.float64)
+        centre = np.stack([np.bincount(pe, R[:, 0], self.n_elements),
+                           np.bincount(pe, R[:, 1], self.n_elements)], 1)
+        centre /= np.maximum(cnt, 1.0)[:, None]
+        q = R - centre[pe] if len(pe) else R                # centred: well-conditioned sums
+        self._qx, self._qy = np.ascontiguousarray(q[:, 0]), np.ascontiguousarray(q[:, 1])
+        # runs of points of one element (an element's splines are contiguous)
+        self._runs = np.flatnonzero(np.r_[True, pe[1:] != pe[:-1]]) if len(pe) else \
+            np.zeros(0, dtype=np.int64)
+        self._run_elem = pe[self._runs] if len(pe) else self._runs
+        self.centre = centre   # (e,2)
+        #: (e,) how far an element's rest control points reach from its centre
+        self.radius = np.zeros(self.n_elements)
+        if len(pe):
+            np.maximum.at(self.radius, pe, np.hypot(q[:, 0], q[:, 1]))
+        M = np.zeros((self.n_elements, 3, 3))               # Σ [q;1][q;1]ᵀ per element
+        for i, a in enumerate((self._qx, self._qy, np.ones(len(pe)))):
+            for j, b in enumerate((self._qx, self._qy, np.ones(len(pe)))):
+                M[:, i, j] = np.bincount(pe, a * b, self.n_elements)
+        cov = M[:, :2, :2]
+        tr = cov[:, 0, 0] + cov[:, 1, 1]
+        det = cov[:, 0, 0] * cov[:, 1, 1] - cov[:, 0, 1] ** 2
+        # an element whose rest points (nearly) lie on a line has no unique affine map (a
+        # degenerate one would draw its stroke with zero width): always drawn exactly
+        self.usable = (cnt >= 3) & (det > 1e-6 * tr ** 2) & (tr > 0)
+        M[~self.usable] = np.eye(3)
+        self._Minv = np.linalg.inv(M)
+        self._G = np.empty((7, len(pe)))
+
+    def fit(self, points: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(A (e,2,3) maps rest → deformed in SVG matrix order [[a,c,e],[b,d,f]], ok (e,) bool:
+        the element's mapped rest curves lie within ``tol`` (user units) of ``points``,
+        miss (e,): a bound on how far they lie from them, user units)."""
+        X = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        if len(X) != self.n_points:
+            raise ValueError(f"points must be ({self.n_points // 4},4,2), got {points.shape}")
+        A = np.zeros((self.n_elements, 2, 3))
+        ok = np.zeros(self.n_elements, dtype=bool)
+        if len(X) == 0:
+            return A, ok, np.full(self.n_elements, np.inf)
+        x, y, G = X[:, 0], X[:, 1], self._G
+        np.multiply(x, self._qx, out=G[0])
+        np.multiply(x, self._qy, out=G[1])
+        G[2] = x
+        np.multiply(y, self._qx, out=G[3])
+        np.multiply(y, self._qy, out=G[4])
+        G[5] = y
+        np.multiply(x, x, out=G[6])
+        G[6] += y * y
+        sums = np.zeros((7, self.n_elements))
+        np.add.at(sums.T, self._run_elem, np.add.reduceat(G, self._runs, axis=1).T)
+        B = sums[:6].T.reshape(-1, 2, 3)                    # Σ x [q;1]ᵀ
+        Ac = np.einsum("eij,ejk->eik", B, self._Minv)        # x ≈ Ac [q;1]
+        sse = sums[6] - np.einsum("eij,eij->e", Ac, B)      # Σ|Ac [q;1] − x|² (least squares)
+        miss = np.where(self.usable, np.sqrt(np.maximum(sse, 0.0)), np.inf)
+        ok = miss <= tol
+        L = Ac[:, :, :2]
+        A[:, :, :2] = L                                     # in rest coordinates: q = p − centre
+        A[:, :, 2] = Ac[:, :, 2] - np.einsum("eij,ej->ei", L, self.centre)
+        return A, ok, miss
 
 
 def make_art_item(paint, parent: QGraphicsItem) -> QGraphicsPathItem:
