@@ -151,6 +151,8 @@ class ElementAffines:
         centre /= np.maximum(cnt, 1.0)[:, None]
         q = R - centre[pe] if len(pe) else R                # centred: well-conditioned sums
         self._qx, self._qy = np.ascontiguousarray(q[:, 0]), np.ascontiguousarray(q[:, 1])
+        cp = centre[pe] if len(pe) else R
+        self._cx, self._cy = np.ascontiguousarray(cp[:, 0]), np.ascontiguousarray(cp[:, 1])
         # runs of points of one element (an element's splines are contiguous)
         self._runs = np.flatnonzero(np.r_[True, pe[1:] != pe[:-1]]) if len(pe) else \
             np.zeros(0, dtype=np.int64)
@@ -185,7 +187,9 @@ class ElementAffines:
         ok = np.zeros(self.n_elements, dtype=bool)
         if len(X) == 0:
             return A, ok, np.full(self.n_elements, np.inf)
-        x, y, G = X[:, 0], X[:, 1], self._G
+        # deformed points relative to their element's rest centre too: smaller sums, less
+        # rounding in the residual below
+        x, y, G = X[:, 0] - self._cx, X[:, 1] - self._cy, self._G
         np.multiply(x, self._qx, out=G[0])
         np.multiply(x, self._qy, out=G[1])
         G[2] = x
@@ -199,11 +203,13 @@ class ElementAffines:
         B = sums[:6].T.reshape(-1, 2, 3)                    # Σ x [q;1]ᵀ
         Ac = np.einsum("eij,ejk->eik", B, self._Minv)        # x ≈ Ac [q;1]
         sse = sums[6] - np.einsum("eij,eij->e", Ac, B)      # Σ|Ac [q;1] − x|² (least squares)
-        miss = np.where(self.usable, np.sqrt(np.maximum(sse, 0.0)), np.inf)
+        # the subtraction loses ~eps·Σ|x|²: added back so that the bound stays a bound
+        sse = np.maximum(sse, 0.0) + 16 * np.finfo(float).eps * sums[6]
+        miss = np.where(self.usable, np.sqrt(sse), np.inf)
         ok = miss <= tol
         L = Ac[:, :, :2]
-        A[:, :, :2] = L                                     # in rest coordinates: q = p − centre
-        A[:, :, 2] = Ac[:, :, 2] - np.einsum("eij,ej->ei", L, self.centre)
+        A[:, :, :2] = L               # in rest coordinates: q = p − centre, x = p' − centre
+        A[:, :, 2] = Ac[:, :, 2] + self.centre - np.einsum("eij,ej->ei", L, self.centre)
         return A, ok, miss
 
 

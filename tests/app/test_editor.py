@@ -357,3 +357,38 @@ def test_reference_rig_import_matches_headless_replay(make_window, paper_dir):
     expected = np.concatenate(pipeline.deform(doc, rig, mode="regular"))
     np.testing.assert_allclose(win.doc.points, expected, atol=1e-9)
     assert not np.allclose(win.doc.points, doc.rest_points())
+
+
+def _path_points(path) -> np.ndarray:
+    return np.array([[path.elementAt(i).x, path.elementAt(i).y]
+                     for i in range(path.elementCount())]).reshape(-1, 2)
+
+
+def test_drag_frames_stay_within_the_tolerance_and_the_release_is_exact(make_window,
+                                                                        mouse_for):
+    from PySide6.QtGui import QPainter
+    from splineskin.app.canvas import DRAG_TOL_PX
+    win = make_window()
+    mouse = mouse_for(win.canvas)
+    add_three(win, mouse)
+    canvas, doc = win.canvas, win.doc
+    start = mouse.press(HANDLES[0])
+    for k in range(1, 4):
+        mouse.move_px(start + (1.0 * k, 0.5 * k))    # a slow drag: small changes per frame
+    exact = canvas._ensure_builder().build(doc.points)
+    t = canvas.user_to_view()
+    px = float(np.linalg.norm([[t.m11(), t.m12()], [t.m21(), t.m22()]], 2))
+    mapped = 0
+    for item, want in zip(canvas._art, exact):
+        drawn = _path_points(item.transform().map(item.path()))
+        assert drawn.shape == _path_points(want).shape
+        # control points within the tolerance bound the curves (convex hull)
+        assert np.abs(drawn - _path_points(want)).max() * px <= DRAG_TOL_PX + 1e-9
+        mapped += not item.transform().isIdentity()
+    assert mapped > 0, "some elements are drawn by their affine map during the drag"
+    mouse.release_px(start + (3.0, 1.5))
+    exact = canvas._ensure_builder().build(doc.points)
+    for item, want in zip(canvas._art, exact):
+        assert item.transform().isIdentity()
+        np.testing.assert_allclose(_path_points(item.path()), _path_points(want), atol=1e-9)
+    assert canvas.renderHints() & QPainter.Antialiasing
