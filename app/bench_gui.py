@@ -22,7 +22,7 @@ import time
 from dataclasses import replace
 
 import numpy as np
-from PySide6.QtCore import QPointF, Qt
+from PySide6.QtCore import QEventLoop, QPointF, Qt, QTimer
 from PySide6.QtGui import QMouseEvent
 from PySide6.QtWidgets import QApplication
 
@@ -78,10 +78,13 @@ def measure_flexible(win, moves: int = 60, timeout_s: float = 600.0) -> dict:
     when none ran live, the document's recent flexible solve time (the refinement's)."""
     doc = win.doc
     doc.set_settings(replace(doc.settings, flexible=True, flexible_live="auto"))
-    _wait_ready(win)
-    wait_until(lambda: not doc.busy, timeout_s)   # the refinement of the current pose
+    signals = (doc.busyChanged, doc.operatorReady)
+    # the operator, then the refinement of the current pose: "auto" decides from its time
+    wait_for(lambda: doc.operator_ready and not doc.busy, signals, timeout_s)
+    if not doc.operator_ready:
+        _wait_ready(win)    # raises with the reason
     res = measure(win, moves)
-    wait_until(lambda: not doc.busy, timeout_s)   # the release's refinement, if any
+    wait_for(lambda: not doc.busy, signals, timeout_s)   # the release's refinement, if any
     live = res["_live"]
     live_ms = [t for t, is_live in zip(res["_solve"], live) if is_live]
     return {"flexible_drag_event_ms": res["drag_event_ms"],
@@ -156,6 +159,34 @@ def run(args) -> int:
     win.doc.shutdown()
     _print(out, getattr(args, "json", False))
     return 0
+
+
+def wait_for(predicate, signals, timeout_s: float) -> bool:
+    """Run a real event loop until ``predicate()`` holds, checked whenever one of ``signals``
+    fires; False on timeout. Unlike polling (:func:`wait_until`) the loop sleeps in between, so
+    the worker thread gets the CPU and the GIL as in the idle editor, and the times it reports
+    (which the "auto" rule reads) are not inflated by the waiting."""
+    if predicate():
+        return True
+    loop = QEventLoop()
+
+    def check(*_args):
+        if predicate():
+            loop.quit()
+
+    timer = QTimer()
+    timer.setSingleShot(True)
+    timer.timeout.connect(loop.quit)
+    for sig in signals:
+        sig.connect(check)
+    timer.start(int(timeout_s * 1000))
+    try:
+        loop.exec()
+    finally:
+        timer.stop()
+        for sig in signals:
+            sig.disconnect(check)
+    return predicate()
 
 
 def _wait_ready(win) -> None:

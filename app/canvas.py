@@ -27,10 +27,11 @@ from PySide6.QtSvgWidgets import QGraphicsSvgItem
 from splineskin.app.document import EditorDocument
 from splineskin.app.help import RING_TOOLTIP
 from splineskin.app.values import decompose
+from splineskin.app.dragframes import DragFramesMixin
 from splineskin.app.exact import ExactViewMixin
 from splineskin.app.gestures import NEAR_PX, ROTATE_RAD_PER_PX, SCALE_LOG_PER_PX, GestureMixin
 from splineskin.app.items import (HANDLE_RADIUS, KNOB_RADIUS, ControlPolygonItem, CurveErrorItem,
-                       ElementAffines, HandleItem, JointBadgesItem, MeshFieldItem, PathBuilder, RingItem,
+                       HandleItem, JointBadgesItem, MeshFieldItem, PathBuilder, RingItem,
                        cosmetic_pen, make_art_item, polyline_path, static_backdrop_svg)
 from splineskin.app.paint import make_paint, qtransform
 from splineskin.core.svg.paint import GradientResolver, resolve_paint
@@ -39,13 +40,6 @@ from splineskin.core.errors import SplineSkinError
 OVERLAYS = ("control", "lbs", "weights", "mesh", "errors")
 TOOLS = ("handle", "select", "joint")
 ZOOM_STEP = 1.25
-#: During a drag an element may be drawn as its rest path under its best affine map when that
-#: draws it within this many screen pixels of its exact deformed curves (a quarter pixel is
-#: below what antialiasing shows); at rest every element is exact.
-DRAG_TOL_PX = 0.25
-#: A drag draws the art without antialiasing once an antialiased drag frame took longer than
-#: this to paint (ms; heavy drawings, as Illustrator and Inkscape do); full quality on release.
-DRAG_AA_MS = 12.0
 # NEAR_PX, ROTATE_RAD_PER_PX, SCALE_LOG_PER_PX now live in app/gestures.py; re-exported here.
 __all__ = ["OVERLAYS", "NEAR_PX", "ROTATE_RAD_PER_PX", "SCALE_LOG_PER_PX", "Canvas"]
 
@@ -64,7 +58,7 @@ class _Root(QGraphicsItem):
         pass
 
 
-class Canvas(GestureMixin, ExactViewMixin, QGraphicsView):
+class Canvas(GestureMixin, DragFramesMixin, ExactViewMixin, QGraphicsView):
     """The drawing view. Signals: selectionChanged(int or -1), toolChanged(str),
     framePainted(float seconds since the previous frame), jointMenuShown(QMenu)."""
 
@@ -86,14 +80,8 @@ class Canvas(GestureMixin, ExactViewMixin, QGraphicsView):
         self.selection: list[int] = []
         self.overlays = {name: False for name in OVERLAYS}
         self._init_gestures()  # _drag, _pan_last, _space, joint_menu
+        self._init_drag_frames()
         self._builder: PathBuilder | None = None
-        # drag frames: per element affine maps of the rest paths (see update_paths)
-        self._affines: ElementAffines | None = None
-        self._rest_paths: list | None = None
-        self._affine_mode: np.ndarray | None = None   # (e,) bool: item shows rest path + map
-        self._rest_offsets: np.ndarray | None = None
-        self._px_per_unit = 1.0
-        self._aa_paint_ms = 0.0   # the last antialiased drag frame's paint (ms)
         self._art: list = []
         self._backdrop, self._backdrop_renderer = None, None
         self._handles: list[HandleItem] = []
@@ -188,8 +176,7 @@ class Canvas(GestureMixin, ExactViewMixin, QGraphicsView):
         for item in self._art:
             self.scene().removeItem(item)
         self._art, self._builder = [], None
-        self._affines, self._rest_paths, self._affine_mode = None, None, None
-        self._rest_offsets = None
+        self._init_drag_frames()
         if self._exact is not None:
             self._exact.setVisible(False)
         src = doc.source
@@ -249,99 +236,16 @@ class Canvas(GestureMixin, ExactViewMixin, QGraphicsView):
         return self._builder
 
     def update_paths(self) -> None:
-        """Deformed points changed: new paths on the art items (the drag hot path). During a
-        drag, elements that their best affine map draws within :data:`DRAG_TOL_PX` keep their
-        rest path under that map (:class:`ElementAffines`); all others, and every element
-        once the drag ends, get their exact deformed path."""
+        """Deformed points changed: new paths on the art items (the drag hot path; during a
+        drag most elements of a big drawing only get a new affine map: app/dragframes.py)."""
         if not self._art:
             return
-        builder = self._ensure_builder()
-        affine = self._drag_affines() if self._drag is not None else None
-        if self._drag is not None and self._aa_paint_ms > DRAG_AA_MS:
-            self.setRenderHint(QPainter.Antialiasing, False)   # back on in end_drag_frames
-        if affine is None:
-            self._set_exact_paths(builder, range(len(self._art)))
-        else:
-            A, ok, miss_px = affine
-            art, rest, mode, shown = self._art, self._rest_paths, self._affine_mode, self._shown
-            new = ok & ~mode
-            for e in np.flatnonzero(new).tolist():
-                art[e].setPath(rest[e])
-            # an item keeps the map it shows while that map still draws it within DRAG_TOL_PX:
-            # its miss is at most the fit's plus how far the new map moves its points (far
-            # from the dragged handles most elements barely move; each skip saves a
-            # setTransform)
-            fits, dA = self._affines, A - shown
-            lag = np.linalg.norm(dA[:, :, :2], axis=(1, 2)) * fits.radius + \
-                np.hypot(*(np.einsum("eij,ej->ie", dA[:, :, :2], fits.centre) + dA[:, :, 2].T))
-            stale = lag * self._px_per_unit + miss_px > DRAG_TOL_PX
-            chosen = np.flatnonzero(new | (ok & stale))
-            for e, (a, c, tx, b, d, ty) in zip(chosen.tolist(),
-                                               A[chosen].reshape(-1, 6).tolist()):
-                art[e].setTransform(QTransform(a, b, c, d, tx, ty))
-            shown[chosen] = A[chosen]
-            mode[ok] = True
-            self._set_exact_paths(builder, np.flatnonzero(~ok).tolist())
+        self._update_art_paths()
         self._points_changed_exact()
         if self._drag is None:
             self.refresh_overlays()
         else:
             self._refresh_cheap_overlays()
-
-    def _set_exact_paths(self, builder: PathBuilder, elements) -> None:
-        """The exact deformed paths of ``elements`` (indices), without an affine map."""
-        if len(elements) == 0:
-            return
-        mode = self._affine_mode
-        paths = builder.build(self.doc.points, None if len(elements) == len(self._art)
-                              else elements)
-        for e, path in zip(elements, paths):
-            item = self._art[e]
-            item.setPath(path)
-            if mode is not None and mode[e]:
-                item.setTransform(QTransform())
-        if mode is not None:
-            mode[np.asarray(elements, dtype=np.int64)] = False
-
-    def _prepare_affines(self) -> None:
-        """After the art is built: the rest paths and affine fits that drag frames use (the
-        items' own paths when they show the rest; else one more build)."""
-        src = self.doc.source
-        rest, offsets = src.rest_points(), src.spline_offsets()
-        self._affines = ElementAffines(rest, offsets, self.doc.element_of_spline,
-                                       len(self._art))
-        self._rest_offsets = offsets
-        builder = self._ensure_builder()
-        if self.doc.points.shape == rest.shape and np.array_equal(self.doc.points, rest):
-            self._rest_paths = [item.path() for item in self._art]
-        else:
-            self._rest_paths = builder.build(rest) if builder.curve_count == len(rest) else None
-        self._affine_mode = np.zeros(len(self._art), dtype=bool)
-        self._shown = np.zeros((len(self._art), 2, 3))   # the maps the items show
-
-    def _drag_affines(self):
-        """(A (e,2,3), ok (e,), miss (e,) in screen px): :meth:`ElementAffines.fit` for the
-        current points within :data:`DRAG_TOL_PX` on screen, or None when the points' curves are not the rest
-        drawing's (an adaptive refinement split them)."""
-        doc, fits = self.doc, self._affines
-        if fits is None or self._rest_paths is None or \
-                doc.points.shape[0] * 4 != fits.n_points or \
-                not np.array_equal(doc.offsets, self._rest_offsets):
-            return None
-        t = self.user_to_view()
-        px_per_unit = max(float(np.linalg.norm([[t.m11(), t.m12()], [t.m21(), t.m22()]], 2)),
-                          1e-12)
-        self._px_per_unit = px_per_unit
-        A, ok, miss = fits.fit(doc.points, DRAG_TOL_PX / px_per_unit)
-        return A, ok, miss * px_per_unit
-
-    def end_drag_frames(self) -> None:
-        """A drag ended: antialiasing back on, and elements still drawn by an affine map get
-        their exact paths (usually the release's own solve has done it already)."""
-        self.setRenderHint(QPainter.Antialiasing, True)
-        mode = self._affine_mode
-        if mode is not None and mode.any() and self._art:
-            self._set_exact_paths(self._ensure_builder(), np.flatnonzero(mode).tolist())
 
     def rebuild_handles(self) -> None:
         for h in self._handles:
@@ -659,8 +563,7 @@ class Canvas(GestureMixin, ExactViewMixin, QGraphicsView):
         t0 = time.perf_counter()
         super().paintEvent(event)
         now = time.perf_counter()
-        if self._drag is not None and self.renderHints() & QPainter.Antialiasing:
-            self._aa_paint_ms = (now - t0) * 1e3
+        self._painted_drag_frame((now - t0) * 1e3)
         if self._last_frame is not None:
             self.framePainted.emit(now - self._last_frame)
         self._last_frame = now

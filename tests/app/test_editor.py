@@ -367,7 +367,7 @@ def _path_points(path) -> np.ndarray:
 def test_drag_frames_stay_within_the_tolerance_and_the_release_is_exact(make_window,
                                                                         mouse_for):
     from PySide6.QtGui import QPainter
-    from splineskin.app.canvas import DRAG_TOL_PX
+    from splineskin.app.dragframes import DRAG_TOL_PX
     win = make_window()
     mouse = mouse_for(win.canvas)
     add_three(win, mouse)

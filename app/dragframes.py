@@ -1,0 +1,231 @@
+"""Drag frames of big drawings: most elements follow a drag by an affine map of their rest path.
+
+Rebuilding every element's ``QPainterPath`` from the deformed points on every drag step is the
+editor's slowest part on big drawings (100k curves: ~150 ms of the ~220 ms a step took), yet
+with smooth weights a small element (a glyph) moves almost affinely. During a drag, an element
+whose best affine map of its rest path draws it within :data:`DRAG_TOL_PX` screen pixels of its
+deformed curves keeps its rest path under that map (one ``setTransform``; none while the map it
+shows is still within the bound); the others get their exact path. The bound is a bound: see
+:class:`ElementAffines`. Heavy frames are painted without antialiasing while the mouse is down
+(as Illustrator and Inkscape do). On release every element gets its exact path back and
+antialiasing returns; the settled view is the export drawn by resvg (``app/exact.py``), as
+before.
+
+:class:`DragFramesMixin` is mixed into the Canvas (a QGraphicsView with ``doc``, ``_art``,
+``_drag``, ``_ensure_builder``, ``user_to_view``). Thread: UI thread.
+"""
+from __future__ import annotations
+
+import numpy as np
+from PySide6.QtGui import QPainter, QTransform
+
+from splineskin.app.items import PathBuilder
+
+#: During a drag an element may be drawn as its rest path under its best affine map when that
+#: draws it within this many screen pixels of its exact deformed curves (a quarter pixel is
+#: below what antialiasing shows); at rest every element is exact.
+DRAG_TOL_PX = 0.25
+#: A drag draws the art without antialiasing once an antialiased drag frame took longer than
+#: this to paint (ms; heavy drawings, as Illustrator and Inkscape do); full quality on release.
+DRAG_AA_MS = 12.0
+
+
+class ElementAffines:
+    """Per element, the least-squares affine map of its rest control points onto the deformed
+    ones, and whether that map draws the element within a tolerance of its deformed curves.
+
+    Why: on big drawings rebuilding every element's path on every drag step is the editor's
+    slowest part (100k curves: ~150 ms), yet with smooth weights a small element (a glyph)
+    moves almost affinely. Drawing its *rest* path under its best affine map costs one
+    ``setTransform``. The map is used only where it is provably close: with ``q_i`` an
+    element's rest control points, ``x_i`` its deformed ones and ``A`` the fit, the sum of
+    squared misses ``Σ|A q_i − x_i|²`` bounds the largest miss, and by the convex-hull property
+    of Bézier curves the largest control-point miss bounds the distance between the mapped rest
+    curve and the deformed curve everywhere.
+
+    Parameters
+    ----------
+    rest : (s,4,2) float array — rest control points (the topology of the deformed points)
+    offsets, element_of_spline, n_elements : as :class:`PathBuilder`
+
+    Cost: ~6 ms per :meth:`fit` for 100k curves (seven sums over the 4s control points, in
+    numpy); UI thread.
+    """
+
+    def __init__(self, rest, offsets, element_of_spline, n_elements: int):
+        R = np.asarray(rest, dtype=np.float64).reshape(-1, 2)
+        o = np.asarray(offsets, dtype=np.int64)
+        curve_elem = np.repeat(np.asarray(element_of_spline, dtype=np.int64), np.diff(o))
+        pe = np.repeat(curve_elem, 4)                       # element of each control point
+        self.n_points, self.n_elements = len(pe), int(n_elements)
+        cnt = np.bincount(pe, minlength=self.n_elements).astype(np.float64)
+        centre = np.stack([np.bincount(pe, R[:, 0], self.n_elements),
+                           np.bincount(pe, R[:, 1], self.n_elements)], 1)
+        centre /= np.maximum(cnt, 1.0)[:, None]
+        q = R - centre[pe] if len(pe) else R                # centred: well-conditioned sums
+        self._qx, self._qy = np.ascontiguousarray(q[:, 0]), np.ascontiguousarray(q[:, 1])
+        cp = centre[pe] if len(pe) else R
+        self._cx, self._cy = np.ascontiguousarray(cp[:, 0]), np.ascontiguousarray(cp[:, 1])
+        # runs of points of one element (an element's splines are contiguous)
+        self._runs = np.flatnonzero(np.r_[True, pe[1:] != pe[:-1]]) if len(pe) else \
+            np.zeros(0, dtype=np.int64)
+        self._run_elem = pe[self._runs] if len(pe) else self._runs
+        self.centre = centre   # (e,2)
+        #: (e,) how far an element's rest control points reach from its centre
+        self.radius = np.zeros(self.n_elements)
+        if len(pe):
+            np.maximum.at(self.radius, pe, np.hypot(q[:, 0], q[:, 1]))
+        M = np.zeros((self.n_elements, 3, 3))               # Σ [q;1][q;1]ᵀ per element
+        for i, a in enumerate((self._qx, self._qy, np.ones(len(pe)))):
+            for j, b in enumerate((self._qx, self._qy, np.ones(len(pe)))):
+                M[:, i, j] = np.bincount(pe, a * b, self.n_elements)
+        cov = M[:, :2, :2]
+        tr = cov[:, 0, 0] + cov[:, 1, 1]
+        det = cov[:, 0, 0] * cov[:, 1, 1] - cov[:, 0, 1] ** 2
+        # an element whose rest points (nearly) lie on a line has no unique affine map (a
+        # degenerate one would draw its stroke with zero width): always drawn exactly
+        self.usable = (cnt >= 3) & (det > 1e-6 * tr ** 2) & (tr > 0)
+        M[~self.usable] = np.eye(3)
+        self._Minv = np.linalg.inv(M)
+        self._G = np.empty((7, len(pe)))
+
+    def fit(self, points: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(A (e,2,3) maps rest → deformed in SVG matrix order [[a,c,e],[b,d,f]], ok (e,) bool:
+        the element's mapped rest curves lie within ``tol`` (user units) of ``points``,
+        miss (e,): a bound on how far they lie from them, user units)."""
+        X = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        if len(X) != self.n_points:
+            raise ValueError(f"points must be ({self.n_points // 4},4,2), got {points.shape}")
+        A = np.zeros((self.n_elements, 2, 3))
+        ok = np.zeros(self.n_elements, dtype=bool)
+        if len(X) == 0:
+            return A, ok, np.full(self.n_elements, np.inf)
+        # deformed points relative to their element's rest centre too: smaller sums, less
+        # rounding in the residual below
+        x, y, G = X[:, 0] - self._cx, X[:, 1] - self._cy, self._G
+        np.multiply(x, self._qx, out=G[0])
+        np.multiply(x, self._qy, out=G[1])
+        G[2] = x
+        np.multiply(y, self._qx, out=G[3])
+        np.multiply(y, self._qy, out=G[4])
+        G[5] = y
+        np.multiply(x, x, out=G[6])
+        G[6] += y * y
+        sums = np.zeros((7, self.n_elements))
+        np.add.at(sums.T, self._run_elem, np.add.reduceat(G, self._runs, axis=1).T)
+        B = sums[:6].T.reshape(-1, 2, 3)                    # Σ x [q;1]ᵀ
+        Ac = np.einsum("eij,ejk->eik", B, self._Minv)        # x ≈ Ac [q;1]
+        sse = sums[6] - np.einsum("eij,eij->e", Ac, B)      # Σ|Ac [q;1] − x|² (least squares)
+        # the subtraction loses ~eps·Σ|x|²: added back so that the bound stays a bound
+        sse = np.maximum(sse, 0.0) + 16 * np.finfo(float).eps * sums[6]
+        miss = np.where(self.usable, np.sqrt(sse), np.inf)
+        ok = miss <= tol
+        L = Ac[:, :, :2]
+        A[:, :, :2] = L               # in rest coordinates: q = p − centre, x = p' − centre
+        A[:, :, 2] = Ac[:, :, 2] + self.centre - np.einsum("eij,ej->ei", L, self.centre)
+        return A, ok, miss
+
+
+class DragFramesMixin:
+    """The canvas's drag frames (module docstring)."""
+
+    def _init_drag_frames(self) -> None:
+        self._affines: ElementAffines | None = None
+        self._rest_paths: list | None = None
+        self._affine_mode: np.ndarray | None = None   # (e,) bool: item shows rest path + map
+        self._rest_offsets: np.ndarray | None = None
+        self._px_per_unit = 1.0
+        self._shown = np.zeros((0, 2, 3))   # (e,2,3) the maps the items show
+        self._aa_paint_ms = 0.0   # the last antialiased drag frame's paint (ms)
+
+    def _update_art_paths(self) -> None:
+        """New points on the art items: exact paths, or during a drag affine maps where they
+        draw within :data:`DRAG_TOL_PX`."""
+        builder = self._ensure_builder()
+        affine = self._drag_affines() if self._drag is not None else None
+        if self._drag is not None and self._aa_paint_ms > DRAG_AA_MS:
+            self.setRenderHint(QPainter.Antialiasing, False)   # back on in end_drag_frames
+        if affine is None:
+            self._set_exact_paths(builder, range(len(self._art)))
+        else:
+            A, ok, miss_px = affine
+            art, rest, mode, shown = self._art, self._rest_paths, self._affine_mode, self._shown
+            new = ok & ~mode
+            for e in np.flatnonzero(new).tolist():
+                art[e].setPath(rest[e])
+            # an item keeps the map it shows while that map still draws it within DRAG_TOL_PX:
+            # its miss is at most the fit's plus how far the new map moves its points (far
+            # from the dragged handles most elements barely move; each skip saves a
+            # setTransform)
+            fits, dA = self._affines, A - shown
+            lag = np.linalg.norm(dA[:, :, :2], axis=(1, 2)) * fits.radius + \
+                np.hypot(*(np.einsum("eij,ej->ie", dA[:, :, :2], fits.centre) + dA[:, :, 2].T))
+            stale = lag * self._px_per_unit + miss_px > DRAG_TOL_PX
+            chosen = np.flatnonzero(new | (ok & stale))
+            for e, (a, c, tx, b, d, ty) in zip(chosen.tolist(),
+                                               A[chosen].reshape(-1, 6).tolist()):
+                art[e].setTransform(QTransform(a, b, c, d, tx, ty))
+            shown[chosen] = A[chosen]
+            mode[ok] = True
+            self._set_exact_paths(builder, np.flatnonzero(~ok).tolist())
+
+    def _set_exact_paths(self, builder: PathBuilder, elements) -> None:
+        """The exact deformed paths of ``elements`` (indices), without an affine map."""
+        if len(elements) == 0:
+            return
+        mode = self._affine_mode
+        paths = builder.build(self.doc.points, None if len(elements) == len(self._art)
+                              else elements)
+        for e, path in zip(elements, paths):
+            item = self._art[e]
+            item.setPath(path)
+            if mode is not None and mode[e]:
+                item.setTransform(QTransform())
+        if mode is not None:
+            mode[np.asarray(elements, dtype=np.int64)] = False
+
+    def _prepare_affines(self) -> None:
+        """After the art is built: the rest paths and affine fits that drag frames use (the
+        items' own paths when they show the rest; else one more build)."""
+        src = self.doc.source
+        rest, offsets = src.rest_points(), src.spline_offsets()
+        self._affines = ElementAffines(rest, offsets, self.doc.element_of_spline,
+                                       len(self._art))
+        self._rest_offsets = offsets
+        builder = self._ensure_builder()
+        if self.doc.points.shape == rest.shape and np.array_equal(self.doc.points, rest):
+            self._rest_paths = [item.path() for item in self._art]
+        else:
+            self._rest_paths = builder.build(rest) if builder.curve_count == len(rest) else None
+        self._affine_mode = np.zeros(len(self._art), dtype=bool)
+        self._shown = np.zeros((len(self._art), 2, 3))   # the maps the items show
+
+    def _drag_affines(self):
+        """(A (e,2,3), ok (e,), miss (e,) in screen px): :meth:`ElementAffines.fit` for the
+        current points within :data:`DRAG_TOL_PX` on screen, or None when the points' curves
+        are not the rest drawing's (an adaptive refinement split them)."""
+        doc, fits = self.doc, self._affines
+        if fits is None or self._rest_paths is None or \
+                doc.points.shape[0] * 4 != fits.n_points or \
+                not np.array_equal(doc.offsets, self._rest_offsets):
+            return None
+        t = self.user_to_view()
+        px_per_unit = max(float(np.linalg.norm([[t.m11(), t.m12()], [t.m21(), t.m22()]], 2)),
+                          1e-12)
+        self._px_per_unit = px_per_unit
+        A, ok, miss = fits.fit(doc.points, DRAG_TOL_PX / px_per_unit)
+        return A, ok, miss * px_per_unit
+
+    def end_drag_frames(self) -> None:
+        """A drag ended: antialiasing back on, and elements still drawn by an affine map get
+        their exact paths (usually the release's own solve has done it already)."""
+        self.setRenderHint(QPainter.Antialiasing, True)
+        mode = self._affine_mode
+        if mode is not None and mode.any() and self._art:
+            self._set_exact_paths(self._ensure_builder(), np.flatnonzero(mode).tolist())
+
+    def _painted_drag_frame(self, ms: float) -> None:
+        """A frame was painted in ``ms``: remember it when it was an antialiased drag frame
+        (the next drag steps drop antialiasing when it was slow)."""
+        if self._drag is not None and self.renderHints() & QPainter.Antialiasing:
+            self._aa_paint_ms = ms

@@ -1,0 +1,43 @@
+"""app.dragframes: the affine maps that draw elements during a drag, and their bound."""
+from __future__ import annotations
+
+import numpy as np
+
+from splineskin.app.dragframes import ElementAffines
+
+
+def _element_curves(rng, n_curves, centre):
+    """(n,4,2) random cubics around ``centre`` (2,), spread in both directions."""
+    return centre + rng.normal(scale=5.0, size=(n_curves, 4, 2))
+
+
+def test_element_affines_reproduce_affine_motions_and_bound_the_miss():
+    rng = np.random.default_rng(7)
+    # three elements: 3, 2 and 4 curves (one spline each), far apart on the page
+    parts = [_element_curves(rng, n, c) for n, c in ((3, (0, 0)), (2, (100, 40)), (4, (-60, 300)))]
+    rest = np.concatenate(parts)
+    offsets = np.array([0, 3, 5, 9])
+    fits = ElementAffines(rest, offsets, [0, 1, 2], 3)
+    maps = [np.array([[1.1, -0.3, 5.0], [0.2, 0.9, -2.0]]),
+            np.array([[0.7, 0.0, 40.0], [0.0, 1.4, 3.0]]),
+            np.array([[-1.0, 0.5, 0.0], [0.1, -1.0, 9.0]])]
+    moved = np.concatenate([p @ T[:, :2].T + T[:, 2] for p, T in zip(parts, maps)])
+    A, ok, miss = fits.fit(moved, tol=1e-3)   # (the bound keeps a rounding allowance)
+    np.testing.assert_allclose(A, np.stack(maps), atol=1e-9)   # each element's own affine
+    assert ok.all() and np.all(miss < 1e-3)
+    # a non-affine change of element 1: the reported miss bounds every control point's miss
+    bent = moved.copy()
+    bent[3, 1] += (1.5, -0.5)
+    A, ok, miss = fits.fit(bent, tol=0.1)
+    rest1, bent1 = rest[3:5].reshape(-1, 2), bent[3:5].reshape(-1, 2)
+    worst = np.linalg.norm(rest1 @ A[1, :, :2].T + A[1, :, 2] - bent1, axis=1).max()
+    assert 0.1 < worst <= miss[1] + 1e-12 and not ok[1]
+    assert ok[0] and ok[2]
+
+
+def test_element_affines_never_map_a_straight_element():
+    t = np.linspace(0, 1, 8).reshape(2, 4)
+    line = np.stack([t * 100, np.zeros_like(t)], axis=-1)    # two cubics on the x axis
+    fits = ElementAffines(line, np.array([0, 2]), [0], 1)
+    A, ok, miss = fits.fit(line * 2.0, tol=1.0)
+    assert not ok[0] and not fits.usable[0]    # no unique map: drawn from its exact path
