@@ -179,14 +179,21 @@ def wait_for(predicate, signals, timeout_s: float) -> bool:
     timer.timeout.connect(loop.quit)
     for sig in signals:
         sig.connect(check)
-    timer.start(int(timeout_s * 1000))
+    deadline = time.monotonic() + timeout_s
     try:
-        loop.exec()
+        # re-checked after each wake: a state can hold only for a moment (the operator is
+        # adopted, then its refinement is submitted in the same call)
+        while not predicate():
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return False
+            timer.start(max(1, int(left * 1000)))
+            loop.exec()
     finally:
         timer.stop()
         for sig in signals:
             sig.disconnect(check)
-    return predicate()
+    return True
 
 
 def _wait_ready(win) -> None:
