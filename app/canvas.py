@@ -27,6 +27,7 @@ from PySide6.QtSvgWidgets import QGraphicsSvgItem
 from splineskin.app.document import EditorDocument
 from splineskin.app.help import RING_TOOLTIP
 from splineskin.app.values import decompose
+from splineskin.app.dragframes import DragFramesMixin
 from splineskin.app.exact import ExactViewMixin
 from splineskin.app.gestures import NEAR_PX, ROTATE_RAD_PER_PX, SCALE_LOG_PER_PX, GestureMixin
 from splineskin.app.items import (HANDLE_RADIUS, KNOB_RADIUS, ControlPolygonItem, CurveErrorItem,
@@ -57,7 +58,7 @@ class _Root(QGraphicsItem):
         pass
 
 
-class Canvas(GestureMixin, ExactViewMixin, QGraphicsView):
+class Canvas(GestureMixin, DragFramesMixin, ExactViewMixin, QGraphicsView):
     """The drawing view. Signals: selectionChanged(int or -1), toolChanged(str),
     framePainted(float seconds since the previous frame), jointMenuShown(QMenu)."""
 
@@ -79,6 +80,7 @@ class Canvas(GestureMixin, ExactViewMixin, QGraphicsView):
         self.selection: list[int] = []
         self.overlays = {name: False for name in OVERLAYS}
         self._init_gestures()  # _drag, _pan_last, _space, joint_menu
+        self._init_drag_frames()
         self._builder: PathBuilder | None = None
         self._art: list = []
         self._backdrop, self._backdrop_renderer = None, None
@@ -174,6 +176,7 @@ class Canvas(GestureMixin, ExactViewMixin, QGraphicsView):
         for item in self._art:
             self.scene().removeItem(item)
         self._art, self._builder = [], None
+        self._init_drag_frames()
         if self._exact is not None:
             self._exact.setVisible(False)
         src = doc.source
@@ -198,6 +201,7 @@ class Canvas(GestureMixin, ExactViewMixin, QGraphicsView):
         self._rebuild_backdrop(src)
         self._update_scene_rect()
         self.update_paths()
+        self._prepare_affines()
 
     def _rebuild_backdrop(self, src) -> None:
         """Text, images, <use>: not deformed, drawn as they render, behind the art."""
@@ -232,12 +236,11 @@ class Canvas(GestureMixin, ExactViewMixin, QGraphicsView):
         return self._builder
 
     def update_paths(self) -> None:
-        """Deformed points changed: setPath on every art item (the drag hot path)."""
+        """Deformed points changed: new paths on the art items (the drag hot path; during a
+        drag most elements of a big drawing only get a new affine map: app/dragframes.py)."""
         if not self._art:
             return
-        paths = self._ensure_builder().build(self.doc.points)
-        for item, path in zip(self._art, paths):
-            item.setPath(path)
+        self._update_art_paths()
         self._points_changed_exact()
         if self._drag is None:
             self.refresh_overlays()
@@ -557,8 +560,10 @@ class Canvas(GestureMixin, ExactViewMixin, QGraphicsView):
         event.accept()
 
     def paintEvent(self, event) -> None:
+        t0 = time.perf_counter()
         super().paintEvent(event)
         now = time.perf_counter()
+        self._painted_drag_frame((now - t0) * 1e3)
         if self._last_frame is not None:
             self.framePainted.emit(now - self._last_frame)
         self._last_frame = now

@@ -83,20 +83,35 @@ class PathBuilder:
                        for e in range(self.n_elements)]
         self.curve_count = int(o[-1])
 
-    def build(self, points: np.ndarray) -> list[QPainterPath]:
-        """Paths for all elements (empty path for elements without curves). Cost ~5 µs/element."""
+    def build(self, points: np.ndarray, elements=None) -> list[QPainterPath]:
+        """Paths for all elements, or for the element indices ``elements`` (in that order);
+        an empty path for elements without curves. Cost ~5 µs/element + ~0.15 µs/curve."""
         P = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-        xy = P[self.index]
-        self.records["x"] = xy[:, 0]
-        self.records["y"] = xy[:, 1]
-        raw = self.records.tobytes()
-        out = []
         st, sz = self.starts, _REC.itemsize
-        for e in range(self.n_elements):
+        if elements is None:
+            xy = P[self.index]
+            self.records["x"] = xy[:, 0]
+            self.records["y"] = xy[:, 1]
+            raw, base = self.records.tobytes(), np.zeros(self.n_elements + 1, dtype=np.int64)
+        else:   # a few elements (a drag frame): fill only their records
+            elements = [int(e) for e in elements]
+            rows = np.concatenate([np.arange(st[e], st[e + 1]) for e in elements]) \
+                if elements else np.zeros(0, dtype=np.int64)
+            rec = self.records[rows]
+            xy = P[self.index[rows]]
+            rec["x"], rec["y"] = xy[:, 0], xy[:, 1]
+            raw = rec.tobytes()
+            base = np.zeros(self.n_elements + 1, dtype=np.int64)   # record e starts at row 0 …
+            at = 0
+            for e in elements:                                    # … of its slice in ``rec``
+                base[e] = st[e] - at
+                at += st[e + 1] - st[e]
+        out = []
+        for e in (range(self.n_elements) if elements is None else elements):
             path = QPainterPath()
-            if st[e + 1] > st[e]:
-                ds = QDataStream(QByteArray(self._heads[e] + raw[st[e] * sz:st[e + 1] * sz]
-                                            + self._tails[e]))
+            a, b = st[e] - base[e], st[e + 1] - base[e]
+            if b > a:
+                ds = QDataStream(QByteArray(self._heads[e] + raw[a * sz:b * sz] + self._tails[e]))
                 ds >> path
             out.append(path)
         return out

@@ -103,3 +103,4 @@ def test_static_backdrop_shows_text_but_hides_the_deformed_art(qapp, make_window
     assert win.canvas._backdrop is not None and win.canvas._backdrop.zValue() < 0
     plain = svgdoc.load(b'<svg xmlns="http://www.w3.org/2000/svg"><path d="M0 0 L3 0"/></svg>')
     assert static_backdrop_svg(plain) is None
+
