@@ -1,4 +1,4 @@
-"""Compiled kernels of the flexible solve: banded normal equations and per-curve energies.
+"""Compiled kernels of the flexible solve: banded normal equations, banded Cholesky, misfits.
 
 The flexible solve's Gauss–Newton step needs, per curve, the normal-matrix block ``Cᴴ Gram C``
 of its complex slot coefficients ``C`` and the gradient ``Cᴴ Gram (X − X*)``. A curve's slots
@@ -10,9 +10,8 @@ straight into the band, where numpy needed a dense per-curve product, gathers an
 
 Storage: the normal matrix of the ``n`` real unknowns (banded order) is kept in LAPACK's upper
 band layout ``ab[band + i - j, j] = A[i, j]`` for ``j − band ≤ i ≤ j``, Fortran-ordered so that
-LAPACK's banded Cholesky (``dpbsv``) factorises it in place without a copy, and a range of
-whole chains is a contiguous column slice. (A compiled banded Cholesky was measured at half
-LAPACK's speed for band 15, so LAPACK keeps that part.)
+the banded Cholesky (:func:`cholesky_solve`, LAPACK's layout) factorises it in place, and the
+columns of some whole chains side by side are again such a matrix.
 
 Real unknowns of a complex variable ``u = a + i b``: ``∂x/∂a = c``, ``∂x/∂b = i c``, so with
 ``z = Gram · conj(c_p) c_q`` the four real entries are ``(a_p, a_q) = Re z``, ``(a_p, b_q) =
@@ -134,6 +133,50 @@ def assemble(t_int, t_cx, term_start, curves, col, y, sigma, rho, x, Xs, gram, a
                         _add_pair(ab, band, bp, bq, z.real)
 
 
+@njit(cache=True, nogil=True, fastmath=True)
+def cholesky_solve(ab, rhs):
+    """Solve ``A d = rhs`` in place: ``ab`` (upper band layout, Fortran order) becomes the
+    Cholesky factor ``U`` (A = Uᵀ U, LAPACK ``dpbtrf``'s layout), ``rhs`` the solution.
+    Returns 0, or 1 + the column whose pivot was not positive.
+
+    Right-looking, as LAPACK's unblocked ``dpbtf2``, but with the pivot row copied to a small
+    contiguous buffer, so that the rank-1 update of the trailing band window runs on contiguous
+    memory (SIMD): about 20 % faster than OpenBLAS's ``dpbsv`` for band 15.
+    """
+    b = ab.shape[0] - 1
+    n = ab.shape[1]
+    u = np.empty(b + 1)
+    for j in range(n):
+        ajj = ab[b, j]
+        if not ajj > 0.0:
+            return j + 1
+        ajj = np.sqrt(ajj)
+        ab[b, j] = ajj
+        kn = min(b, n - j - 1)
+        inv = 1.0 / ajj
+        for m in range(1, kn + 1):             # row j of U, right of the diagonal
+            v = ab[b - m, j + m] * inv
+            ab[b - m, j + m] = v
+            u[m] = v
+        for m2 in range(1, kn + 1):            # A[j+1.., j+m2] −= u uᵀ, column by column
+            u2 = u[m2]
+            col = j + m2
+            off = b - m2
+            for m1 in range(1, m2 + 1):
+                ab[off + m1, col] -= u[m1] * u2
+    for j in range(n):                         # Uᵀ z = rhs
+        s = rhs[j]
+        for k in range(max(0, j - b), j):
+            s -= ab[b + k - j, j] * rhs[k]
+        rhs[j] = s / ab[b, j]
+    for j in range(n - 1, -1, -1):             # U d = z, by columns
+        rhs[j] /= ab[b, j]
+        dj = rhs[j]
+        for k in range(max(0, j - b), j):
+            rhs[k] -= ab[b + k - j, j] * dj
+    return 0
+
+
 @njit(cache=True, nogil=True)
 def _misfit(x, Xs, gram, c):
     """(x_c − X*_c)ᴴ Gram_c (x_c − X*_c) of curve c; x, Xs (S,4) complex."""
@@ -194,6 +237,7 @@ def warm_up() -> None:
     assemble(t_int, t_cx, np.array([0, 1]), ints, np.arange(2), one, np.ones(1), one, D, D * 0,
              gram, ab, g)
     curve_energies(D, D * 0, gram, np.zeros(1))
+    cholesky_solve(np.ones((2, 2), order="F"), np.ones(2))
     slot_ints = np.array([0, -1, -1, -1], dtype=np.int64)
     trial(ints, one, np.ones(1), one, slot_ints, np.zeros(4, dtype=np.complex128), slot_ints,
           ints, one, ints, one, one, ints, D * 0, gram, D.copy(), np.zeros(1))

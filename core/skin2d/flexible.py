@@ -6,27 +6,28 @@ constraint holds for any value of the unknowns (complex points as real pairs, pl
 G1/A joint), so the flexible solve is an *unconstrained* nonlinear least-squares problem,
 bilinear in (points, σ). We solve it by Gauss–Newton with Levenberg damping and a backtracking
 line search, starting from the regular solution for the same transforms (``σ`` = rest ratio),
-so the result depends only on the transforms — never on the drag history.
+so the result depends only on the transforms — never on the drag history. A ratio that reaches
+its bound (1/1000 of the rest length) is projected onto it and held while the gradient pushes
+it further down.
+
+Chains (splines) share no unknown and the misfit is a sum over curves, so the problem is one
+independent problem per chain: each chain has its own damping, line search and stopping rule
+(its result does not depend on the rest of the drawing), and a chain that has converged leaves
+the assembly and the factorisation — the work of a round shrinks as chains settle. Chains
+without a free ratio are linear: the regular solution is already their optimum.
 
 Speed: the unknowns are ordered along the chains (cyclic ones zig-zagged), each keyed by the
 last chain position of the curves that touch it, so the normal matrix ``Jᵀ H J`` is banded with
-a small, fixed band (~13–19). Each iteration assembles it from per-curve blocks in one vectorised
-pass — the blocks in complex form, ``Cᴴ Gram C`` with ``C`` a curve's complex slot
-coefficients, from one batched real product — and factorises it with LAPACK's banded Cholesky:
-O(n · band²), the symbolic structure (ordering, band, gather and scatter indices) computed once
-here. Complex numbers: a complex unknown ``u`` enters a slot as ``c u``; its real and imaginary
-parts' normal entries are the real and imaginary parts of ``Cᴴ Gram C`` (H = Gram ⊗ I2).
+a small, fixed band (~13–19), and the columns of any set of whole chains side by side are again
+such a banded matrix. Each round assembles it from the moving chains' curves and factorises it
+with compiled loops (:mod:`~splineskin.core.skin2d.banded`): O(unknowns · band²).
 """
 from __future__ import annotations
 
-import os
 import threading
 import warnings
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
-from scipy.linalg.lapack import dpbsv as _pbsv
-
 from splineskin.core.errors import SplineSkinWarning
 from splineskin.core.geometry.affine import complex_coefficients
 from splineskin.core.skin2d.constraints import chain_positions
@@ -68,35 +69,6 @@ class FlexibleResult:
     @property
     def energy_regular(self) -> float:
         return self._partial_regular + self._c()
-
-
-class _Shared:
-    """The state the groups of chains update in place, each in its own part: slot values
-    ``x`` (S,4), variables ``y``, length ratios ``sigma`` and their bound ``sigma_min``, the
-    unconstrained fit ``Xs``, per-curve misfits ``e_curve`` and the line search's trial copies."""
-
-    __slots__ = ("x", "y", "sigma", "sigma_min", "Xs", "e_curve", "x_try", "y_try", "s_try")
-
-    def __init__(self, *values):
-        for name, value in zip(self.__slots__, values):
-            setattr(self, name, value)
-
-
-#: Unknowns from which a solve splits its chains into groups descending on threads side by side
-#: (below it, a thread's start and the shared interpreter cost more than they save).
-SPLIT_UNKNOWNS = 20000
-_POOL: ThreadPoolExecutor | None = None
-_POOL_LOCK = threading.Lock()
-
-
-def _pool() -> ThreadPoolExecutor:
-    """The threads that descend the groups after the first (the caller descends the first)."""
-    global _POOL
-    with _POOL_LOCK:
-        if _POOL is None:
-            _POOL = ThreadPoolExecutor(max_workers=max(1, (os.cpu_count() or 1) - 1),
-                                       thread_name_prefix="flexible")
-        return _POOL
 
 
 class _ActiveSets:
@@ -267,16 +239,6 @@ class FlexibleSolver:
         self.nv2 = 2 * p.n_vars
         # a chain without a free length ratio is linear: its regular solution is its optimum
         self.chain_flexible = np.bincount(self.sigma_chain, minlength=self.n_chains) > 0
-        self.groups = self._split(min(os.cpu_count() or 1, 2) if self.n_real >= SPLIT_UNKNOWNS else 1)
-
-    def _split(self, n: int) -> list[np.ndarray]:
-        """``n`` groups of the flexible chains, (nchains,) bool each, of about equal unknowns
-        (consecutive chains: a group's unknowns stay one stretch of the band)."""
-        size = np.bincount(self.chain_b, minlength=self.n_chains) * self.chain_flexible
-        cum = np.cumsum(size) - size
-        part = np.minimum((cum * n) // max(int(size.sum()), 1), n - 1)
-        groups = [self.chain_flexible & (part == i) for i in range(n)]
-        return [g for g in groups if g.any()] or [self.chain_flexible.copy()]
 
     # -- state <-> slots ----------------------------------------------------------------
     def _similarities(self, sigma):
@@ -338,9 +300,10 @@ class FlexibleSolver:
 
     def _step(self, A, g):
         """Gauss–Newton step ``−N⁻¹ g`` in banded order; factorises ``A`` in place."""
-        _, d, info = _pbsv(A, -g, lower=0, overwrite_ab=1, overwrite_b=1)
+        d = -g
+        info = self._kernels.cholesky_solve(A, d)
         if info != 0:
-            raise np.linalg.LinAlgError(f"normal matrix not positive definite (info {info})")
+            raise np.linalg.LinAlgError(f"normal matrix not positive definite (column {info - 1})")
         return d
 
     def solve(self, T, *, tol=1e-9, max_iter=30):
@@ -367,41 +330,25 @@ class FlexibleSolver:
         y = x[self.var_slot]
         x = x.reshape(self.S, 4)
         sigma = self.sigma_rest.copy()
-        shared = _Shared(x, y, sigma, 1e-3 * self.sigma_rest, Xs, e_curve,
-                         x.copy(), y.copy(), sigma.copy())
-        # the groups of chains descend side by side (they share no unknown, and write disjoint
-        # parts of the shared arrays); the kernels and LAPACK release the GIL
-        runs = [None] * len(self.groups)
-        if len(self.groups) > 1:
-            later = [_pool().submit(self._descend, g, shared, E, tol, max_iter)
-                     for g in self.groups[1:]]
-            runs[0] = self._descend(self.groups[0], shared, E, tol, max_iter)
-            runs[1:] = [f.result() for f in later]
-        else:
-            runs[0] = self._descend(self.groups[0], shared, E, tol, max_iter)
-        it = max(r[0] for r in runs)
-        left = sum(int(r[1].sum()) for r in runs)
-        E = E.copy()
-        for group, (_, _, E_g, _) in zip(self.groups, runs):
-            E[group] = E_g[group]
+        it, left, E, work = self._descend(x, y, sigma, Xs, E, e_curve, tol, max_iter)
+        left = int(left.sum())
         pts = x.reshape(-1).view(np.float64).reshape(-1, 4, 2).copy()
         if left:
             warnings.warn(f"flexible solve stopped after {it} iterations without converging on "
                           f"{left} of {self.n_chains} chains; returning the best iterate",
                           SplineSkinWarning)
         return FlexibleResult(pts, it, not left, float(E.sum()), e_reg,
-                              lambda: self._misfit_offset(T, Xs),
-                              sum(r[3] for r in runs) / self.n_real)
+                              lambda: self._misfit_offset(T, Xs), work / self.n_real)
 
-    def _descend(self, chains, sh, E, tol, max_iter):
-        """Gauss–Newton on the ``chains`` (nchains,) bool, each chain as its own problem (see
-        :meth:`solve`), updating their parts of the shared state ``sh`` in place. Returns
-        (rounds, chains not converged, chain energies (nchains,) — valid on ``chains``, unknowns
-        stepped)."""
-        x, y, sigma, sigma_min, Xs, e_curve = sh.x, sh.y, sh.sigma, sh.sigma_min, sh.Xs, sh.e_curve
-        x_try, y_try, s_try = sh.x_try, sh.y_try, sh.s_try
+    def _descend(self, x, y, sigma, Xs, E, e_curve, tol, max_iter):
+        """Gauss–Newton on every flexible chain, each as its own problem (see :meth:`solve`),
+        from slot values ``x`` (S,4), variables ``y`` and length ratios ``sigma``, updated in
+        place; ``E`` the chains' misfits there, ``e_curve`` (S,) scratch. Returns (rounds, the
+        chains not converged (nchains,) bool, the chains' misfits, unknowns stepped)."""
+        sigma_min = 1e-3 * self.sigma_rest
+        x_try, y_try, s_try = x.copy(), y.copy(), sigma.copy()
         lam = np.full(self.n_chains, 1e-9)
-        active = chains.copy()
+        active = self.chain_flexible.copy()
         act = self._active_sets(active, self.all_curves, self.all_columns)
         it = work = 0
         for it in range(1, max_iter + 1):

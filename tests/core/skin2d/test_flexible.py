@@ -229,20 +229,3 @@ def test_each_chain_is_solved_as_its_own_problem(art):
     alone._flex.scale = whole._flex.scale
     np.testing.assert_allclose(alone.solve_flexible(T).points, expected, rtol=0, atol=1e-9)
 
-
-def test_groups_of_chains_descending_on_threads_give_the_one_group_result(art):
-    """Large drawings split their chains into groups solved on two threads; the result is the
-    one-group result (each chain is its own problem; only the 1e-14 regulariser, relative to
-    the group's largest diagonal entry, differs)."""
-    rest, offsets, closed = art
-    field = field_for("bbw", rest)
-    op = skinning.precompute(rest, offsets, closed, _mixed_joints(offsets, closed), field)
-    T = random_transforms(len(field.handles), seed=6, scale=0.3, shift=10)
-    fs = op.flexible_solver()
-    one = fs.solve(T)
-    fs.groups = fs._split(2)
-    assert len(fs.groups) == 2 and not (fs.groups[0] & fs.groups[1]).any()
-    assert np.array_equal(fs.groups[0] | fs.groups[1], fs.chain_flexible)
-    two = fs.solve(T)
-    np.testing.assert_allclose(two.points, one.points, rtol=0, atol=1e-8)
-    assert two.converged == one.converged and np.isclose(two.energy, one.energy, rtol=1e-9)
