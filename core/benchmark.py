@@ -12,6 +12,7 @@ import warnings
 import numpy as np
 
 from splineskin.core import pipeline
+from splineskin.core.geometry.affine import complex_coefficients
 from splineskin.core.errors import ObjError, RigError, SplineSkinWarning
 from splineskin.core.geometry import bezier
 from splineskin.core.skin2d import preview as previews
@@ -78,6 +79,17 @@ def _median_ms(fn, items, repeat: int) -> float:
     return float(np.median(times))
 
 
+def _matvec_floor_ms(op, drag, repeat: int) -> float | None:
+    """The floor of a regular update: one bare dense product of the same operator with the
+    transforms' complex coefficients (``G @ c``, what :meth:`SkinningOperator.solve` does
+    before shaping its result); None when the operator back-substitutes instead."""
+    if op.G is None:
+        return None
+    coeffs = [complex_coefficients(T) for T in drag]
+    G = op.G
+    return _median_ms(lambda c: G @ c, coeffs, repeat)
+
+
 def run_bench(doc, k: int, kind: str, *, vertex_budget: int = 3000, steps: int = 20,
               flexible: bool = True, region: str = "shape", expand: float | None = None,
               click: bool = True) -> dict:
@@ -94,6 +106,7 @@ def run_bench(doc, k: int, kind: str, *, vertex_budget: int = 3000, steps: int =
     op = d.operator
     op.solve(drag[0])
     reg = _median_ms(op.solve, drag, repeat=50 if d.n_curves < 5000 else 10)
+    floor = _matvec_floor_ms(op, drag, repeat=50 if d.n_curves < 5000 else 10)
     rec = {
         "file": doc.name,
         "curves": int(d.n_curves),
@@ -104,6 +117,7 @@ def run_bench(doc, k: int, kind: str, *, vertex_budget: int = 3000, steps: int =
         "messages": list(getattr(d.field, "messages", [])),
         "precompute_s": precompute_s,
         "regular_update_ms": reg,
+        "regular_floor_ms": floor,
         "flexible_update_ms": None,
         "flexible_iterations": None,
         "g1_joints": int(op.param.e_flex.sum()),
@@ -169,16 +183,18 @@ def click_to_drag(doc, k: int, kind: str, *, vertex_budget: int = 3000, region: 
 
 
 def format_table(rows: list[dict]) -> str:
-    head = ["file", "curves", "handles", "weights", "precompute s", "regular ms", "flexible ms",
-            "GN its", "click-to-drag ms", "final weights s"]
+    head = ["file", "curves", "handles", "weights", "precompute s", "regular ms",
+            "regular / matvec", "flexible ms", "GN rounds", "click-to-drag ms", "final weights s"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         fl = "—" if r["flexible_update_ms"] is None else f"{r['flexible_update_ms']:.1f}"
         it = "—" if r["flexible_iterations"] is None else f"{r['flexible_iterations']:.0f}"
         c = r.get("click_to_drag_ms")
         f = r.get("bbw_final_s")
+        fm = r.get("regular_floor_ms")
+        ratio = "—" if not fm else f"{r['regular_update_ms'] / fm:.2f}"
         lines.append(f"| {r['file']} | {r['curves']} | {r['handles']} | {r['weights']} | "
-                     f"{r['precompute_s']:.3f} | {r['regular_update_ms']:.4f} | {fl} | {it} | "
+                     f"{r['precompute_s']:.3f} | {r['regular_update_ms']:.4f} | {ratio} | {fl} | {it} | "
                      f"{'—' if c is None else f'{c:.1f}'} | {'—' if f is None else f'{f:.3f}'} |")
     return "\n".join(lines)
 
