@@ -35,6 +35,9 @@ from splineskin.core.skin2d.constraints import chain_positions
 #: Converged when no control point moved by more than this fraction of the drawing's size
 #: (3e-6: 0.003 px on a 1000-px drawing; the reference stopped at 1 unit).
 STEP_TOL = 3e-6
+#: A chain whose full step moved at most this fraction of its previous full step converges
+#: fast enough that a move below STEP_TOL / FAST_RATE leaves less than STEP_TOL to go.
+FAST_RATE = 0.1
 
 
 class FlexibleResult:
@@ -350,6 +353,7 @@ class FlexibleSolver:
         lam = np.full(self.n_chains, 1e-9)
         active = self.chain_flexible.copy()
         act = self._active_sets(active, self.all_curves, self.all_columns)
+        prev = np.full(self.n_chains, np.inf)      # each chain's last full step's move
         it = work = 0
         for it in range(1, max_iter + 1):
             if not len(act.curves):
@@ -399,7 +403,13 @@ class FlexibleSolver:
             cut = accepted & (alpha < 1.0)
             lam[full] = np.maximum(lam[full] * 0.1, 1e-12)
             lam[cut] = np.maximum(lam[cut], 1e-4) / alpha[cut]
-            done = stuck | (accepted & ((moved / self.scale < STEP_TOL) | (decrease <= tol * E)))
+            # converged: the move is below the tolerance, or — after two full steps converging
+            # fast (rate ≤ 0.1) — the rest of the way, ≤ rate / (1 − rate) of this move, is
+            # (saves the round that would only confirm it)
+            step = moved / self.scale
+            fast = full & (prev < np.inf) & (moved <= FAST_RATE * prev) & (step < STEP_TOL / FAST_RATE)
+            prev = np.where(full, moved, np.inf)
+            done = stuck | (accepted & ((step < STEP_TOL) | fast | (decrease <= tol * E)))
             if done.any():
                 active &= ~done
                 act = self._active_sets(active, act.curves, act.cols)
