@@ -361,13 +361,16 @@ def part_of_points(parts: list, points: np.ndarray) -> np.ndarray:
     """Index of the part containing each point (q,2) → (q,) int64, -1 outside all.
 
     One R-tree query for all points (parts do not overlap: a point lies in at most one), so
-    the cost grows with the points and parts, not with their product.
+    the cost grows with the points and parts, not with their product. The tree holds the
+    points and the parts query it: GEOS prepares each query geometry once, so every
+    containment test is a prepared point-in-polygon test (querying a tree of parts with the
+    points tests each point against an unprepared part, O(vertices) each: 10× slower).
     """
     out = np.full(len(points), -1, np.int64)
     if len(points) == 0 or len(parts) == 0:
         return out
-    tree = shapely.STRtree(parts)
-    pt, part = tree.query(shapely.points(points), predicate="within")
+    tree = shapely.STRtree(shapely.points(points))
+    part, pt = tree.query(parts, predicate="contains")
     out[pt] = part
     return out
 
