@@ -13,6 +13,8 @@ Thread: builders on the UI thread; the returned job functions on the worker thre
 """
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from splineskin.app.values import EditorSettings
@@ -49,12 +51,19 @@ def precompute_request(source, handles: np.ndarray, settings: EditorSettings, ov
 def flexible_request(deformer, transforms: np.ndarray, key: tuple | None) -> Request:
     """Flexible (G1) solve of ``deformer`` for ``transforms`` (k,2,3), copied here.
 
+    The result: ``(points (S,4,2), solve ms)`` — the solve's own time, without the one-time
+    build of the flexible structure (which "auto" must not mistake for the cost of a drag step).
     Context: ``(key, T)``, the operator's rest key and the transforms solved for.
     """
     d, T = deformer, transforms.copy()
 
     def job(progress, cancelled):
-        return np.asarray(d.solve(T, mode="flexible"), dtype=np.float64)
+        prepare = getattr(getattr(d, "operator", None), "flexible_solver", None)
+        if prepare is not None:
+            prepare()
+        t0 = time.perf_counter()
+        X = np.asarray(d.solve(T, mode="flexible"), dtype=np.float64)
+        return X, (time.perf_counter() - t0) * 1e3
 
     return Request("flexible", job, "Flexible (G1) solve", context=(key, T))
 

@@ -247,9 +247,10 @@ class SolveMixin:
                 self.message.emit("warning" if "rectangle" in text else "info", text)
         elif req.kind == "flexible":
             key, T = req.context
-            self._flexible_ms.append(req.seconds * 1e3)
+            points, solve_ms = result
+            self._flexible_ms.append(solve_ms)
             if key == self.deformer_key and np.array_equal(T, self.transforms):
-                self.points = result
+                self.points = points
                 self._flexible_T = T
                 self.pointsChanged.emit()
         elif req.kind == "refine":
