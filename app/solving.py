@@ -51,8 +51,12 @@ class SolveMixin:
         s = self.settings
         if not s.flexible or s.adaptive or s.flexible_live == "release" or not self.operator_ready:
             return False
-        if s.flexible_live == "live" or not self._flexible_ms:
+        if s.flexible_live == "live":
             return True
+        if not self._flexible_ms:
+            # unmeasured: try it live once its structure is ready (built on a background
+            # thread, see _prepare_flexible; a drag step must not wait for that build)
+            return bool(getattr(getattr(self.deformer, "operator", None), "flexible_ready", False))
         return min(self._flexible_ms) <= FRAME_MS
 
     def solve_flexible_now(self) -> bool:

@@ -145,6 +145,11 @@ class SkinningOperator:
         T = _check_transforms(T, self.k)
         return self.flexible_solver().solve(T, tol=tol, max_iter=max_iter)
 
+    @property
+    def flexible_ready(self) -> bool:
+        """True once :meth:`flexible_solver` has built the flexible structure."""
+        return self._flex is not None
+
     def flexible_solver(self) -> FlexibleSolver:
         """The flexible solve's symbolic structure, made on first use (about 0.35 s for 10k
         curves) and its compiled kernels loaded; thread-safe — the editor prepares it on a

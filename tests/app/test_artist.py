@@ -404,14 +404,16 @@ def test_flexible_solve_live_or_after_release(make_window, mouse_for, mode, live
     np.testing.assert_allclose(win.doc.points, flexible, atol=1e-9)  # refined on release
 
 
-def test_auto_runs_live_only_while_it_fits_a_frame(make_window, mouse_for):
+def test_auto_runs_live_only_while_it_fits_a_frame(make_window, mouse_for, qtbot):
     win = make_window()
     mouse = mouse_for(win.canvas)
     add_three(win, mouse)
     doc = win.doc
     doc.set_settings(EditorSettings(flexible=True, flexible_live="auto"))
+    qtbot.waitUntil(lambda: doc.operator_ready and doc.deformer.operator.flexible_ready,
+                    timeout=60_000)
     doc._flexible_ms.clear()
-    assert doc.live_flexible(), "unmeasured: try it live"
+    assert doc.live_flexible(), "unmeasured, its structure ready: try it live"
     doc._flexible_ms.extend([40.0, 35.0, 50.0])
     assert not doc.live_flexible()
     doc._flexible_ms.append(3.0)
