@@ -8,8 +8,9 @@ Shepard weights, 4 spread handles, G1 joints (flexible=True); the drag of
 :func:`splineskin.core.benchmark.drag_transforms`, its middle step. The solve runs every chain
 as its own problem and drops converged chains, so its rounds shrink: "full steps" is its work
 in steps of the whole system (Σ over rounds of the moving unknowns / all unknowns). One full
-step: one assembly (``_assemble``) and one factorised solve (``_step``) of the whole system at
-the regular solution. All sets are built first and then timed in interleaved rounds (one of
+step: every chain's system assembled and solved at the regular solution, chain by chain as the
+solve does (``_chain_steps``); "assembly" the same without the factorisation, "factor+solve"
+the difference. All sets are built first and then timed in interleaved rounds (one of
 each per round), medians over the rounds, so that a shared machine's load drifts over all
 sets alike.
 """
@@ -63,21 +64,27 @@ def prepare(art):
     x = op.slots_complex(T)
     args = (x[fs.var_slot], fs.sigma_rest.copy(), x, Xs, 1e-9)
     return {"op": op, "T": T, "fs": fs, "args": args, "its": r.iterations,
-            "full_steps": r.full_steps, "A": fs._assemble(*args), "curves": len(rest)}
+            "full_steps": r.full_steps, "curves": len(rest)}
 
 
 def one_round(c) -> dict:
-    """One timing of the whole solve, one assembly and one factor+solve (ms)."""
+    """One timing of the whole solve, of one full step (every chain's system made and solved,
+    chain by chain, as the solve does) and of its assembly alone (ms)."""
+    fs = c["fs"]
+    y, sigma, x, Xs, lam = c["args"]
+    cols, curves = fs.all_columns, fs.all_curves
+    parts = (curves, fs._starts(fs.curve_chain[curves]), cols, fs._starts(fs.chain_b[cols]),
+             np.zeros(len(cols), dtype=bool))
+    lam = np.full(len(cols), lam)
     t0 = time.perf_counter()
     c["op"].solve_flexible(c["T"])
     t1 = time.perf_counter()
-    c["fs"]._assemble(*c["args"])
-    A = c["A"][0].copy()     # _step factorises its (freshly assembled) matrix in place
+    fs._chain_steps(y, sigma, x, Xs, lam, *parts, solve=False)
     t2 = time.perf_counter()
-    c["fs"]._step(A, c["A"][1])
+    fs._chain_steps(y, sigma, x, Xs, lam, *parts, solve=True)
     t3 = time.perf_counter()
     return {"total_ms": (t1 - t0) * 1e3, "assemble_ms": (t2 - t1) * 1e3,
-            "factor_solve_ms": (t3 - t2) * 1e3, "step_ms": (t3 - t1) * 1e3}
+            "step_ms": (t3 - t2) * 1e3, "factor_solve_ms": (t3 - t2 - (t2 - t1)) * 1e3}
 
 
 def main(path):

@@ -133,6 +133,52 @@ def assemble(t_int, t_cx, term_start, curves, col, y, sigma, rho, x, Xs, gram, a
                         _add_pair(ab, band, bp, bq, z.real)
 
 
+@njit(cache=True, nogil=True)
+def chain_steps(t_int, t_cx, term_start, curves, curve_start, col, col_start, y, sigma, rho,
+                x, Xs, gram, lam, hold, ab, g, d, solve):
+    """Chain by chain: assemble the normal matrix and gradient (:func:`assemble`), damp it,
+    hold the length ratios at their bound that the gradient pushes down, and — with ``solve`` —
+    factorise it and write the Gauss–Newton step ``d`` = −N⁻¹ g. One chain's block is made and
+    solved while it is in cache, so the cost grows with the unknowns and nothing else.
+
+    Chain q has the curves ``curves[curve_start[q]:curve_start[q+1]]`` and the columns
+    ``col_start[q]:col_start[q+1]`` (``col`` maps banded unknowns to columns); ``lam`` (n,)
+    the Levenberg factor of each column (diag += λ·diag + 1e-14·the chain's largest diagonal
+    entry, at least 1e-14); ``hold`` (n,) bool: a length ratio at its bound — held (row and
+    column the identity's, gradient 0) when its gradient is positive. ``ab`` (band+1, n),
+    ``g``, ``d`` (n,) are written. Returns (chains,) int: 0, or the failed pivot + 1.
+    """
+    band = ab.shape[0] - 1
+    nq = curve_start.shape[0] - 1
+    status = np.zeros(nq, dtype=np.int64)
+    for q in range(nq):
+        k0, k1 = col_start[q], col_start[q + 1]
+        for k in range(k0, k1):
+            g[k] = 0.0
+            for r in range(band + 1):
+                ab[r, k] = 0.0
+        assemble(t_int, t_cx, term_start, curves[curve_start[q]:curve_start[q + 1]], col, y,
+                 sigma, rho, x, Xs, gram, ab, g)
+        top = 1.0
+        for k in range(k0, k1):
+            top = max(top, ab[band, k])
+        for k in range(k0, k1):
+            ab[band, k] += lam[k] * ab[band, k] + 1e-14 * top
+        for k in range(k0, k1):
+            if hold[k] and g[k] > 0.0:
+                for m in range(1, min(band, k1 - 1 - k) + 1):   # row k, right of the diagonal
+                    ab[band - m, k + m] = 0.0
+                for r in range(band):                          # column k, above it
+                    ab[r, k] = 0.0
+                ab[band, k] = 1.0
+                g[k] = 0.0
+        if solve:
+            for k in range(k0, k1):
+                d[k] = -g[k]
+            status[q] = cholesky_solve(ab[:, k0:k1], d[k0:k1])
+    return status
+
+
 @njit(cache=True, nogil=True, fastmath=True)
 def cholesky_solve(ab, rhs):
     """Solve ``A d = rhs`` in place: ``ab`` (upper band layout, Fortran order) becomes the
@@ -238,6 +284,10 @@ def warm_up() -> None:
              gram, ab, g)
     curve_energies(D, D * 0, gram, np.zeros(1))
     cholesky_solve(np.ones((2, 2), order="F"), np.ones(2))
+    two = np.array([0, 1])
+    chain_steps(t_int, t_cx, two, ints, two, np.arange(2), np.array([0, 2]), one, np.ones(1),
+                one, D, D * 0, gram, np.zeros(2), np.zeros(2, dtype=np.bool_),
+                np.zeros((2, 2), order="F"), np.zeros(2), np.zeros(2), True)
     slot_ints = np.array([0, -1, -1, -1], dtype=np.int64)
     trial(ints, one, np.ones(1), one, slot_ints, np.zeros(4, dtype=np.complex128), slot_ints,
           ints, one, ints, one, one, ints, D * 0, gram, D.copy(), np.zeros(1))

@@ -78,7 +78,7 @@ class _ActiveSets:
     """Index sets of the chains still moving (see :meth:`FlexibleSolver._active_sets`)."""
 
     __slots__ = ("curves", "cols", "re", "sig", "vars", "sigmas", "curve_ch", "col_ch", "var_ch",
-                 "sig_ch", "starts")
+                 "sig_ch", "starts", "chains", "curve_start", "col_start")
 
 
 class FlexibleSolver:
@@ -252,8 +252,8 @@ class FlexibleSolver:
 
     def _assemble(self, y, sigma, x, Xs, lam, curves=None, cols=None, hold=None):
         """Normal matrix (LAPACK upper band layout, Fortran order) and gradient of E at (y, σ),
-        in banded order, Levenberg-damped by ``lam`` (a number, or one per column): one compiled
-        pass over the curves' term pairs (:func:`~splineskin.core.skin2d.banded.assemble`).
+        in banded order, Levenberg-damped by ``lam`` (a number, or one per column) — what
+        :meth:`_chain_steps` factorises, for tests and benchmarks.
 
         ``curves``, ``cols``: the curves and the (sorted) banded unknowns of some whole chains,
         their columns side by side (chains share no unknown, so that is the same banded system
@@ -262,30 +262,39 @@ class FlexibleSolver:
         identity's, gradient 0 — so the step moves the other unknowns only (a projected,
         active-set step).
         """
-        work = self._workspace()
         if curves is None:
             curves, cols = self.all_curves, self.all_columns
+        at_bound = np.zeros(self.n_real, dtype=bool)
+        if hold is not None:
+            at_bound[self.sigma_b[hold]] = True
+        ab, g, _, _ = self._chain_steps(y, sigma, x, Xs, np.broadcast_to(lam, len(cols)),
+                                        curves, self._starts(self.curve_chain[curves]), cols,
+                                        self._starts(self.chain_b[cols]), at_bound[cols], False)
+        return ab, g
+
+    @staticmethod
+    def _starts(chain_of) -> np.ndarray:
+        """Where each chain's run starts in a list sorted by chain, and its end: (runs+1,)."""
+        return np.append(np.flatnonzero(np.diff(chain_of, prepend=-1)), len(chain_of))
+
+    def _chain_steps(self, y, sigma, x, Xs, lam, curves, curve_start, cols, col_start, hold,
+                     solve=True):
+        """The Gauss–Newton step of the chains whose curves and (sorted) banded unknowns are
+        ``curves``, ``cols`` (chain runs at ``curve_start``, ``col_start``), each chain's
+        system made and solved while in cache
+        (:func:`~splineskin.core.skin2d.banded.chain_steps`). Returns (band matrix, gradient,
+        step, per-chain status: 0 or a failed pivot)."""
+        work = self._workspace()
         n = len(cols)
         col = work.col
         col[cols] = np.arange(n)
         ab = work.ab[:, :n]
-        ab.fill(0.0)
-        g = np.zeros(n)
-        self._kernels.assemble(self.t_int, self.t_cx, self.term_start, curves, col, y, sigma, self.rho,
-                        x.reshape(self.S, 4), Xs, self.op.gram, ab, g)
-        diag = ab[self.band]                       # the main diagonal is the last band row
-        diag += lam * diag + 1e-14 * diag.max(initial=1.0)
-        if hold is not None and len(hold):
-            hold = col[self.sigma_b[hold]]
-            hold = hold[g[hold] > 0]
-            b = self.band
-            for m in range(1, b + 1):              # row `hold`, right of the diagonal
-                j = hold + m
-                ab[b - m, j[j < n]] = 0.0
-            ab[:, hold] = 0.0                      # column `hold`, above the diagonal
-            ab[b, hold] = 1.0
-            g[hold] = 0.0
-        return ab, g
+        g, d = np.empty(n), np.zeros(n)
+        status = self._kernels.chain_steps(
+            self.t_int, self.t_cx, self.term_start, curves, curve_start, col, col_start, y,
+            sigma, self.rho, x.reshape(self.S, 4), Xs, self.op.gram,
+            np.ascontiguousarray(lam, dtype=np.float64), np.ascontiguousarray(hold), ab, g, d, solve)
+        return ab, g, d, status
 
     def warm_up(self) -> None:
         """Compile the kernels, or load them from the disk cache (first use ~4 s, then ~0.5 s)."""
@@ -360,19 +369,22 @@ class FlexibleSolver:
                 break
             curves, vi, si = act.curves, act.vars, act.sigmas
             work += len(act.cols)
-            try:
-                d = self._step(*self._assemble(y, sigma, x, Xs, lam[act.col_ch], curves, act.cols,
-                                               si[sigma[si] <= sigma_min[si]]))
-            except np.linalg.LinAlgError:
-                lam[active] = np.maximum(lam[active] * 100.0, 1e-6)  # damp harder
-                continue
+            hold = np.zeros(len(act.cols), dtype=bool)          # ratios at their bound
+            hold[act.sig] = sigma[si] <= sigma_min[si]
+            _, _, d, status = self._chain_steps(y, sigma, x, Xs, lam[act.col_ch], curves,
+                                                act.curve_start, act.cols, act.col_start, hold)
+            # a chain whose matrix was not positive definite takes no step this round
+            broken = np.zeros(self.n_chains, dtype=bool)
+            broken[act.chains[status != 0]] = True
+            if broken.any():
+                d[broken[act.col_ch]] = 0.0
             dy = d[act.re] + 1j * d[act.re + 1]
             ds = d[act.sig]
             # per chain: the step, halved until the chain's energy does not grow; length ratios
             # projected onto their bound (a tangent shrinks to 1/1000 of its rest length at
             # most, never flips)
-            alpha = np.where(active, 1.0, 0.0)
-            trying = active.copy()
+            alpha = np.where(active & ~broken, 1.0, 0.0)
+            trying = active & ~broken
             accepted = np.zeros(self.n_chains, dtype=bool)
             for _ in range(12):
                 y_try[vi] = y[vi] + alpha[act.var_ch] * dy
@@ -384,7 +396,7 @@ class FlexibleSolver:
                 if not trying.any():
                     break
                 alpha[trying] *= 0.5
-            failed = active & ~accepted
+            failed = active & ~accepted                # no descent, or no step: damp harder
             lam[failed] = np.maximum(lam[failed] * 100.0, 1e-6)
             stuck = failed & (lam > 1e6)               # no descent direction left: stationary
             # the accepted chains take their trial point
@@ -436,6 +448,9 @@ class FlexibleSolver:
         act.var_ch = self.var_chain[act.vars]
         act.sig_ch = self.sigma_chain[act.sigmas]
         act.starts = np.flatnonzero(np.diff(act.curve_ch, prepend=-1))
+        act.chains = act.curve_ch[act.starts]
+        act.curve_start = np.append(act.starts, len(act.curves))
+        act.col_start = self._starts(act.col_ch)
         return act
 
     def _trial(self, curves, curve_chain, y, sigma, Xs, x, e_curve):
