@@ -39,6 +39,10 @@ def _add_pair(ab, band, i, j, v):
         ab[band + j - i, i] += v
 
 
+#: Floating-point licence of the solve kernels: reassociation and fused multiply-adds (SIMD in
+#: the Cholesky's inner loops), but not "no NaN / no infinity" — a NaN pivot must still fail.
+FAST = {"reassoc", "contract", "arcp", "nsz"}
+
 #: Columns of the per-term integer table ``t_int`` (T, 7).
 SLOT, A, B, KIND, FLEX, JVAR, RVAR = range(7)
 #: Columns of the per-term complex table ``t_cx`` (T, 3).
@@ -67,6 +71,14 @@ def _coefficient(t_int, t_cx, p, y, sigma, rho):
 
 @njit(cache=True, nogil=True)
 def assemble(t_int, t_cx, term_start, curves, col, y, sigma, rho, x, Xs, gram, ab, g):
+    """:func:`_assemble_range` over all of ``curves``."""
+    _assemble_range(t_int, t_cx, term_start, curves, 0, len(curves), col, y, sigma, rho, x, Xs,
+                    gram, ab, g)
+
+
+@njit(cache=True, nogil=True)
+def _assemble_range(t_int, t_cx, term_start, curves, c_lo, c_hi, col, y, sigma, rho, x, Xs,
+                    gram, ab, g):
     """Gauss–Newton normal matrix ``Jᵀ H J`` (into ``ab``, zeroed by the caller) and gradient
     ``Jᵀ H (x − X*)`` (into ``g``) of the curves listed in ``curves``, in the columns ``col``
     gives their unknowns.
@@ -76,7 +88,8 @@ def assemble(t_int, t_cx, term_start, curves, col, y, sigma, rho, x, Xs, gram, a
         length ratio (or −1) and, for a length ratio's term, the variables J and R (or −1)
     t_cx : (T,3) complex — the constant coefficient, and J's and R's constants
     term_start : (S+1,) int — the terms of curve c are term_start[c]:term_start[c+1]
-    curves : (K,) int — the curves to assemble
+    curves : (K,) int — the curves to assemble: ``curves[c_lo:c_hi]`` (indices, not a slice:
+        a slice would be an array of unknown layout to the compiler, and slower)
     col : (n,) int — column of each banded unknown in ``ab`` / ``g``: the identity, or a
         compaction that keeps whole chains in order (chains do not couple, so the columns of
         several chains side by side are again a banded matrix of the same band)
@@ -87,14 +100,16 @@ def assemble(t_int, t_cx, term_start, curves, col, y, sigma, rho, x, Xs, gram, a
     band = ab.shape[0] - 1
     gd = np.empty(4, dtype=np.complex128)
     most = 0
-    for c in curves:
+    for i in range(c_lo, c_hi):
+        c = curves[i]
         most = max(most, term_start[c + 1] - term_start[c])
     # the curve's terms, gathered once: coefficient, slot, columns of the real / imaginary part
     cf = np.empty(most, dtype=np.complex128)
     sl = np.empty(most, dtype=np.int64)
     ca = np.empty(most, dtype=np.int64)
     cb = np.empty(most, dtype=np.int64)
-    for c in curves:
+    for i0 in range(c_lo, c_hi):
+        c = curves[i0]
         t0, t1 = term_start[c], term_start[c + 1]
         nt = t1 - t0
         for k in range(4):
@@ -133,7 +148,7 @@ def assemble(t_int, t_cx, term_start, curves, col, y, sigma, rho, x, Xs, gram, a
                         _add_pair(ab, band, bp, bq, z.real)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def chain_steps(t_int, t_cx, term_start, curves, curve_start, col, col_start, y, sigma, rho,
                 x, Xs, gram, lam, hold, ab, g, d, solve):
     """Chain by chain: assemble the normal matrix and gradient (:func:`assemble`), damp it,
@@ -151,14 +166,15 @@ def chain_steps(t_int, t_cx, term_start, curves, curve_start, col, col_start, y,
     band = ab.shape[0] - 1
     nq = curve_start.shape[0] - 1
     status = np.zeros(nq, dtype=np.int64)
+    u = np.empty(band + 1)
     for q in range(nq):
         k0, k1 = col_start[q], col_start[q + 1]
         for k in range(k0, k1):
             g[k] = 0.0
             for r in range(band + 1):
                 ab[r, k] = 0.0
-        assemble(t_int, t_cx, term_start, curves[curve_start[q]:curve_start[q + 1]], col, y,
-                 sigma, rho, x, Xs, gram, ab, g)
+        _assemble_range(t_int, t_cx, term_start, curves, curve_start[q], curve_start[q + 1], col,
+                        y, sigma, rho, x, Xs, gram, ab, g)
         top = 1.0
         for k in range(k0, k1):
             top = max(top, ab[band, k])
@@ -175,11 +191,11 @@ def chain_steps(t_int, t_cx, term_start, curves, curve_start, col, col_start, y,
         if solve:
             for k in range(k0, k1):
                 d[k] = -g[k]
-            status[q] = cholesky_solve(ab[:, k0:k1], d[k0:k1])
+            status[q] = _cholesky_range(ab, d, k0, k1, u)
     return status
 
 
-@njit(cache=True, nogil=True, fastmath=True)
+@njit(cache=True, nogil=True, fastmath=FAST)
 def cholesky_solve(ab, rhs):
     """Solve ``A d = rhs`` in place: ``ab`` (upper band layout, Fortran order) becomes the
     Cholesky factor ``U`` (A = Uᵀ U, LAPACK ``dpbtrf``'s layout), ``rhs`` the solution.
@@ -189,16 +205,22 @@ def cholesky_solve(ab, rhs):
     contiguous buffer, so that the rank-1 update of the trailing band window runs on contiguous
     memory (SIMD): about 20 % faster than OpenBLAS's ``dpbsv`` for band 15.
     """
+    return _cholesky_range(ab, rhs, 0, ab.shape[1], np.empty(ab.shape[0]))
+
+
+@njit(cache=True, nogil=True, fastmath=FAST)
+def _cholesky_range(ab, rhs, lo, hi, u):
+    """:func:`cholesky_solve` on the columns ``lo:hi`` of ``ab`` and ``rhs`` (a block that does
+    not couple to the others), ``u`` (band+1,) scratch; returns 0, or 1 + the failed column
+    counted from ``lo``."""
     b = ab.shape[0] - 1
-    n = ab.shape[1]
-    u = np.empty(b + 1)
-    for j in range(n):
+    for j in range(lo, hi):
         ajj = ab[b, j]
         if not ajj > 0.0:
-            return j + 1
+            return j - lo + 1
         ajj = np.sqrt(ajj)
         ab[b, j] = ajj
-        kn = min(b, n - j - 1)
+        kn = min(b, hi - j - 1)
         inv = 1.0 / ajj
         for m in range(1, kn + 1):             # row j of U, right of the diagonal
             v = ab[b - m, j + m] * inv
@@ -210,15 +232,15 @@ def cholesky_solve(ab, rhs):
             off = b - m2
             for m1 in range(1, m2 + 1):
                 ab[off + m1, col] -= u[m1] * u2
-    for j in range(n):                         # Uᵀ z = rhs
+    for j in range(lo, hi):                    # Uᵀ z = rhs
         s = rhs[j]
-        for k in range(max(0, j - b), j):
+        for k in range(max(lo, j - b), j):
             s -= ab[b + k - j, j] * rhs[k]
         rhs[j] = s / ab[b, j]
-    for j in range(n - 1, -1, -1):             # U d = z, by columns
+    for j in range(hi - 1, lo - 1, -1):        # U d = z, by columns
         rhs[j] /= ab[b, j]
         dj = rhs[j]
-        for k in range(max(0, j - b), j):
+        for k in range(max(lo, j - b), j):
             rhs[k] -= ab[b + k - j, j] * dj
     return 0
 
