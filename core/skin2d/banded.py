@@ -18,8 +18,9 @@ Real unknowns of a complex variable ``u = a + i b``: ``∂x/∂a = c``, ``∂x/�
 −Im z``, ``(b_p, a_q) = Im z``, ``(b_p, b_q) = Re z``; a length ratio σ is a real unknown with
 a complex coefficient (its ``b`` index is −1).
 
-Compiled on first use and cached on disk (``cache=True``); the editor warms them on a worker
-thread (:func:`warm_up`), so a drag never waits for the compiler.
+Compiled on first use and cached on disk (``cache=True``: ~4 s the first time, ~0.5 s to load
+after); the editor loads them with an operator's flexible structure on a background thread
+(:func:`warm_up`, ``app/solving.py``), so a drag never waits for the compiler.
 """
 from __future__ import annotations
 

@@ -243,13 +243,6 @@ class FlexibleSolver:
         # a chain without a free length ratio is linear: its regular solution is its optimum
         self.chain_flexible = np.bincount(self.sigma_chain, minlength=self.n_chains) > 0
 
-    # -- state <-> slots ----------------------------------------------------------------
-    def _similarities(self, sigma):
-        s = self.op.param.e_s.copy()
-        if self.nf:
-            s[self.flex] = sigma * self.rho
-        return s
-
     def _assemble(self, y, sigma, x, Xs, lam, curves=None, cols=None, hold=None):
         """Normal matrix (LAPACK upper band layout, Fortran order) and gradient of E at (y, σ),
         in banded order, Levenberg-damped by ``lam`` (a number, or one per column) — what

@@ -24,6 +24,14 @@ def art():
     return drawing()
 
 
+def _similarities(fs, sigma):
+    """(E,) the eliminated slots' similarities for length ratios ``sigma``: σ ρ where the
+    ratio is free, the rest similarity elsewhere (the rule the solver's kernels apply)."""
+    s = fs.op.param.e_s.copy()
+    s[fs.flex] = sigma * fs.rho
+    return s
+
+
 def test_flexible_lengths_actually_change_and_lower_the_energy(art):
     rest, offsets, closed = art
     field = field_for("shepard", rest)
@@ -69,17 +77,17 @@ def _reference_normal(fs, y, sigma, Xs):
     import scipy.sparse as sp
 
     p, n2 = fs.op.param, 2 * fs.op.param.n_vars
-    base = p.slots(y, fs._similarities(sigma))
+    base = p.slots(y, _similarities(fs, sigma))
     rows, cols, vals = [], [], []
     for k in range(fs.n_real):
         if k < n2:
             dy = np.zeros_like(y)
             dy[k // 2] = 1.0 if k % 2 == 0 else 1j
-            col = p.slots(y + dy, fs._similarities(sigma)) - base
+            col = p.slots(y + dy, _similarities(fs, sigma)) - base
         else:
             ds = np.zeros_like(sigma)
             ds[k - n2] = 1.0
-            col = p.slots(y, fs._similarities(sigma + ds)) - base
+            col = p.slots(y, _similarities(fs, sigma + ds)) - base
         r = col.view(np.float64)
         nz = np.flatnonzero(r)
         rows.append(nz)
@@ -132,7 +140,7 @@ def test_normal_equations_match_a_dense_reference(art, joints_of):
     x = op.slots_complex(T)
     y = x[fs.var_slot]
     sigma = fs.sigma_rest * np.linspace(0.7, 1.4, fs.nf)      # away from the rest ratios
-    x = op.param.slots(y, fs._similarities(sigma))
+    x = op.param.slots(y, _similarities(fs, sigma))
     ab, g = fs._assemble(y, sigma, x, Xs, 0.0)
     N_ref, g_ref = _reference_normal(fs, y, sigma, Xs)
     N = _banded_to_dense(fs, ab)
