@@ -93,15 +93,27 @@ def start_tangent_slot(P: np.ndarray, tol: float) -> int | None:
     return None
 
 
-def rest_angle_deg(P: np.ndarray, Q: np.ndarray, tol: float) -> float | None:
-    """Signed angle (degrees) from the end tangent of ``P`` to the start tangent of ``Q``."""
-    k = end_tangent_slot(P, tol)
-    m = start_tangent_slot(Q, tol)
-    if k is None or m is None:
-        return None
-    u = P[3] - P[k]
-    v = Q[m] - Q[0]
-    return float(np.degrees(np.arctan2(u[0] * v[1] - u[1] * v[0], u @ v)))
+def rest_angles_deg(P: np.ndarray, closed: bool, tol: float) -> np.ndarray:
+    """(joints,) signed angle (degrees) at every joint of one spline, from the end tangent of the
+    curve ending there to the start tangent of the next (the tangents of
+    :func:`end_tangent_slot` / :func:`start_tangent_slot`, for all curves at once); NaN at an
+    open end or where a tangent is degenerate."""
+    n = len(P)
+    d_end = np.hypot(*(P[:, 3:4] - P[:, :3]).transpose(2, 0, 1))      # (n,3): to P0, P1, P2
+    d_start = np.hypot(*(P[:, 1:] - P[:, :1]).transpose(2, 0, 1))     # (n,3): to P1, P2, P3
+    # the first differing point going back from P3 (2, 1, 0) and forward from P0 (1, 2, 3)
+    k = np.where(d_end[:, 2] > tol, 2, np.where(d_end[:, 1] > tol, 1, np.where(d_end[:, 0] > tol, 0, -1)))
+    m = np.where(d_start[:, 0] > tol, 1, np.where(d_start[:, 1] > tol, 2, np.where(d_start[:, 2] > tol, 3, -1)))
+    j = np.arange(joint_count(n, closed))
+    prev = (j - 1) % n if closed else j - 1
+    nxt = j if closed else np.minimum(j, n - 1)
+    ok = (prev >= 0) & (closed | (j < n))
+    prev, nxt = np.maximum(prev, 0), nxt
+    ok &= (k[prev] >= 0) & (m[nxt] >= 0)
+    u = P[prev, 3] - P[prev, np.maximum(k[prev], 0)]
+    v = P[nxt, np.maximum(m[nxt], 0)] - P[nxt, 0]
+    ang = np.degrees(np.arctan2(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0], (u * v).sum(axis=1)))
+    return np.where(ok, ang, np.nan)
 
 
 def infer_joints(points: np.ndarray, closed: bool, *, flexible: bool = False) -> list[Joint]:
@@ -134,20 +146,18 @@ def infer_joints(points: np.ndarray, closed: bool, *, flexible: bool = False) ->
     if P.ndim != 3 or P.shape[1:] != (4, 2):
         raise SolverError(f"points must be (s,4,2), got {P.shape}")
     n = len(P)
-    tol = degenerate_tolerance(P)
     smooth = "G1" if flexible else "C1"
+    angles = np.abs(rest_angles_deg(P, closed, degenerate_tolerance(P)))
     out: list[Joint] = []
-    for j in range(joint_count(n, closed)):
+    for j, ang in enumerate(angles.tolist()):
         prev, nxt = joint_curves(j, n, closed)
         if prev is None or nxt is None:
             out.append(Joint("free"))
-            continue
-        ang = rest_angle_deg(P[prev], P[nxt], tol)
-        if ang is None:
+        elif ang != ang:                          # NaN: a degenerate tangent
             out.append(Joint("C0"))
-        elif abs(ang) < SMOOTH_DEG:
+        elif ang < SMOOTH_DEG:
             out.append(Joint(smooth))
-        elif abs(abs(ang) - 90.0) <= RIGHT_ANGLE_TOL_DEG:
+        elif abs(ang - 90.0) <= RIGHT_ANGLE_TOL_DEG:
             out.append(Joint("A"))
         else:
             out.append(Joint("C0"))

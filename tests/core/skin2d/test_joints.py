@@ -13,7 +13,7 @@ from splineskin.core.skin2d.joints import (
     infer_joints,
     joint_count,
     joint_curves,
-    rest_angle_deg,
+    rest_angles_deg,
     start_tangent_slot,
 )
 from tests.core.skin2d.solver_cases import circle_spline, open_wave, square_spline
@@ -66,7 +66,11 @@ def test_zero_length_handles_use_the_next_distinct_point():
     dot = np.zeros((4, 2))
     assert start_tangent_slot(dot, 1e-9) is None and end_tangent_slot(dot, 1e-9) is None
     # tangent of Q at its end is (10,0)-(5,5); of P at its start (5,5)-(0,0): 90° apart
-    assert rest_angle_deg(Q, P + [10, 0], 1e-9) == pytest.approx(90.0)
+    angles = rest_angles_deg(np.stack([Q, P + [10, 0]]), False, 1e-9)
+    assert np.isnan(angles[[0, 2]]).all() and angles[1] == pytest.approx(90.0)
+    # the two slot rules agree with the per-curve ones, and a closed spline wraps around
+    closed = rest_angles_deg(np.stack([Q, P + [10, 0]]), True, 1e-9)
+    assert closed[1] == pytest.approx(90.0) and np.isfinite(closed[0])
 
 
 def test_degenerate_curve_gives_c0():
