@@ -72,7 +72,7 @@ def measure_flexible(win, moves: int = 60, timeout_s: float = 600.0) -> dict:
     """Switch the document to the flexible solve ("auto": live on drag steps while recent
     flexible solves fit a frame, :data:`~splineskin.app.values.FRAME_MS`), wait for its operator
     and the flexible refinement of the current pose (the document's signals, through
-    :func:`wait_until`), then replay :func:`measure`'s drag. ``flexible_live_fraction`` is the
+    :func:`wait_for`), then replay :func:`measure`'s drag. ``flexible_live_fraction`` is the
     share of drag steps whose shown points came from the flexible solve itself (the
     document's ``live_flexible_steps``); ``flexible_solve_ms`` the median of those solves, or,
     when none ran live, the document's recent flexible solve time (the refinement's)."""

@@ -58,9 +58,7 @@ def flexible_request(deformer, transforms: np.ndarray, key: tuple | None) -> Req
     d, T = deformer, transforms.copy()
 
     def job(progress, cancelled):
-        prepare = getattr(getattr(d, "operator", None), "flexible_solver", None)
-        if prepare is not None:
-            prepare()
+        d.prepare_flexible()
         t0 = time.perf_counter()
         X = np.asarray(d.solve(T, mode="flexible"), dtype=np.float64)
         return X, (time.perf_counter() - t0) * 1e3

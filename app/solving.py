@@ -56,7 +56,7 @@ class SolveMixin:
         if not self._flexible_ms:
             # unmeasured: try it live once its structure is ready (built on a background
             # thread, see _prepare_flexible; a drag step must not wait for that build)
-            return bool(getattr(getattr(self.deformer, "operator", None), "flexible_ready", False))
+            return self.deformer.flexible_ready
         return min(self._flexible_ms) <= FRAME_MS
 
     def solve_flexible_now(self) -> bool:
@@ -299,6 +299,4 @@ def _prepare_flexible(deformer) -> None:
     """Build the flexible solve's structure and load its compiled kernels on a daemon thread
     (~0.35 s for 10k curves, more the first time the kernels compile), so neither the drag nor
     the precompute (whose end is the click-to-drag time) waits for it."""
-    op = getattr(deformer, "operator", None)
-    if op is not None and hasattr(op, "flexible_solver"):
-        threading.Thread(target=op.flexible_solver, name="prepare-flexible", daemon=True).start()
+    threading.Thread(target=deformer.prepare_flexible, name="prepare-flexible", daemon=True).start()

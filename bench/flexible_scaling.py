@@ -9,8 +9,8 @@ Shepard weights, 4 spread handles, G1 joints (flexible=True); the drag of
 as its own problem and drops converged chains, so its rounds shrink: "full steps" is its work
 in steps of the whole system (Σ over rounds of the moving unknowns / all unknowns). One full
 step: every chain's system assembled and solved at the regular solution, chain by chain as the
-solve does (``_chain_steps``); "assembly" the same without the factorisation, "factor+solve"
-the difference. All sets are built first and then timed in interleaved rounds (one of
+solve does (``_system(..., solve=True)``); "assembly" the same without the factorisation,
+"factor+solve" the difference. All sets are built first and then timed in interleaved rounds (one of
 each per round), medians over the rounds, so that a shared machine's load drifts over all
 sets alike.
 """
@@ -71,17 +71,12 @@ def one_round(c) -> dict:
     """One timing of the whole solve, of one full step (every chain's system made and solved,
     chain by chain, as the solve does) and of its assembly alone (ms)."""
     fs = c["fs"]
-    y, sigma, x, Xs, lam = c["args"]
-    cols, curves = fs.all_columns, fs.all_curves
-    parts = (curves, fs._starts(fs.curve_chain[curves]), cols, fs._starts(fs.chain_b[cols]),
-             np.zeros(len(cols), dtype=bool))
-    lam = np.full(len(cols), lam)
     t0 = time.perf_counter()
     c["op"].solve_flexible(c["T"])
     t1 = time.perf_counter()
-    fs._chain_steps(y, sigma, x, Xs, lam, *parts, solve=False)
+    fs._system(*c["args"])
     t2 = time.perf_counter()
-    fs._chain_steps(y, sigma, x, Xs, lam, *parts, solve=True)
+    fs._system(*c["args"], solve=True)
     t3 = time.perf_counter()
     return {"total_ms": (t1 - t0) * 1e3, "assemble_ms": (t2 - t1) * 1e3,
             "step_ms": (t3 - t2) * 1e3, "factor_solve_ms": (t3 - t2 - (t2 - t1)) * 1e3}

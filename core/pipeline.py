@@ -65,6 +65,16 @@ class Deformer:
             return self.operator.solve_flexible(T).points
         raise SolverError(f"mode must be 'regular' or 'flexible', got {mode!r}")
 
+    def prepare_flexible(self) -> None:
+        """Build the flexible solve's structure and load its kernels now (thread-safe; the
+        first flexible solve does it otherwise): :meth:`SkinningOperator.flexible_solver`."""
+        self.operator.flexible_solver()
+
+    @property
+    def flexible_ready(self) -> bool:
+        """True once the flexible structure is built (a flexible solve starts at once)."""
+        return self.operator.flexible_ready
+
     def curve_errors(self, X: np.ndarray, T: np.ndarray) -> np.ndarray:
         """(S,) max distance of each curve of ``X`` to its LBS target."""
         return self.operator.curve_errors(X, T)

@@ -10,7 +10,7 @@ straight into the band, where numpy needed a dense per-curve product, gathers an
 
 Storage: the normal matrix of the ``n`` real unknowns (banded order) is kept in LAPACK's upper
 band layout ``ab[band + i - j, j] = A[i, j]`` for ``j − band ≤ i ≤ j``, Fortran-ordered so that
-the banded Cholesky (:func:`cholesky_solve`, LAPACK's layout) factorises it in place, and the
+the banded Cholesky (:func:`_cholesky_range`, LAPACK's layout) factorises it in place, and the
 columns of some whole chains side by side are again such a matrix.
 
 Real unknowns of a complex variable ``u = a + i b``: ``∂x/∂a = c``, ``∂x/∂b = i c``, so with
@@ -68,13 +68,6 @@ def _coefficient(t_int, t_cx, p, y, sigma, rho):
     J = y[t_int[p, JVAR]] if t_int[p, JVAR] >= 0 else t_cx[p, JCONST]
     R = y[t_int[p, RVAR]] if t_int[p, RVAR] >= 0 else t_cx[p, RCONST]
     return rho[f] * (J - R)
-
-
-@njit(cache=True, nogil=True)
-def assemble(t_int, t_cx, term_start, curves, col, y, sigma, rho, x, Xs, gram, ab, g):
-    """:func:`_assemble_range` over all of ``curves``."""
-    _assemble_range(t_int, t_cx, term_start, curves, 0, len(curves), col, y, sigma, rho, x, Xs,
-                    gram, ab, g)
 
 
 @njit(cache=True, nogil=True)
@@ -152,10 +145,10 @@ def _assemble_range(t_int, t_cx, term_start, curves, c_lo, c_hi, col, y, sigma, 
 @njit(cache=True, nogil=True, fastmath=FAST)
 def chain_steps(t_int, t_cx, term_start, curves, curve_start, col, col_start, y, sigma, rho,
                 x, Xs, gram, lam, hold, ab, g, d, solve):
-    """Chain by chain: assemble the normal matrix and gradient (:func:`assemble`), damp it,
-    hold the length ratios at their bound that the gradient pushes down, and — with ``solve`` —
-    factorise it and write the Gauss–Newton step ``d`` = −N⁻¹ g. One chain's block is made and
-    solved while it is in cache, so the cost grows with the unknowns and nothing else.
+    """Chain by chain: assemble the normal matrix and gradient (:func:`_assemble_range`), damp
+    it, hold the length ratios at their bound that the gradient pushes down, and — with
+    ``solve`` — factorise it and write the Gauss–Newton step ``d`` = −N⁻¹ g. One chain's block
+    is made and solved while it is in cache, so the cost grows with the unknowns only.
 
     Chain q has the curves ``curves[curve_start[q]:curve_start[q+1]]`` and the columns
     ``col_start[q]:col_start[q+1]`` (``col`` maps banded unknowns to columns); ``lam`` (n,)
@@ -197,23 +190,16 @@ def chain_steps(t_int, t_cx, term_start, curves, curve_start, col, col_start, y,
 
 
 @njit(cache=True, nogil=True, fastmath=FAST)
-def cholesky_solve(ab, rhs):
-    """Solve ``A d = rhs`` in place: ``ab`` (upper band layout, Fortran order) becomes the
-    Cholesky factor ``U`` (A = Uᵀ U, LAPACK ``dpbtrf``'s layout), ``rhs`` the solution.
-    Returns 0, or 1 + the column whose pivot was not positive.
-
-    Right-looking, as LAPACK's unblocked ``dpbtf2``, but with the pivot row copied to a small
-    contiguous buffer, so that the rank-1 update of the trailing band window runs on contiguous
-    memory (SIMD): about 20 % faster than OpenBLAS's ``dpbsv`` for band 15.
-    """
-    return _cholesky_range(ab, rhs, 0, ab.shape[1], np.empty(ab.shape[0]))
-
-
-@njit(cache=True, nogil=True, fastmath=FAST)
 def _cholesky_range(ab, rhs, lo, hi, u):
-    """:func:`cholesky_solve` on the columns ``lo:hi`` of ``ab`` and ``rhs`` (a block that does
-    not couple to the others), ``u`` (band+1,) scratch; returns 0, or 1 + the failed column
-    counted from ``lo``."""
+    """Solve ``A d = rhs`` on the columns ``lo:hi`` (a block that does not couple to the
+    others) in place: there ``ab`` (upper band layout, Fortran order) becomes the Cholesky
+    factor ``U`` (A = Uᵀ U, LAPACK ``dpbtrf``'s layout), ``rhs`` the solution; ``u`` (band+1,)
+    scratch. Returns 0, or 1 + the column (from ``lo``) whose pivot was not positive.
+
+    Right-looking, as LAPACK's unblocked ``dpbtf2``, but with the pivot row copied to the small
+    contiguous buffer ``u``, so that the rank-1 update of the trailing band window runs on
+    contiguous memory (SIMD): about 20 % faster than OpenBLAS's ``dpbsv`` for band 15.
+    """
     b = ab.shape[0] - 1
     for j in range(lo, hi):
         ajj = ab[b, j]
@@ -295,18 +281,13 @@ def trial(curves, y, sigma, rho, var, const, e_of_slot, e_jvar, e_jconst, e_rvar
 
 def warm_up() -> None:
     """Compile (or load from the disk cache) every kernel on a tiny problem."""
-    ab = np.zeros((2, 2), order="F")
-    g = np.zeros(2)
     gram = np.eye(4)[None].copy()
     D = np.ones((1, 4), dtype=np.complex128)
     ints = np.zeros(1, dtype=np.int64)
     t_int = np.array([[0, 0, 1, 0, -1, -1, -1]], dtype=np.int64)
     t_cx = np.ones((1, 3), dtype=np.complex128)
     one = np.ones(1, dtype=np.complex128)
-    assemble(t_int, t_cx, np.array([0, 1]), ints, np.arange(2), one, np.ones(1), one, D, D * 0,
-             gram, ab, g)
     curve_energies(D, D * 0, gram, np.zeros(1))
-    cholesky_solve(np.ones((2, 2), order="F"), np.ones(2))
     two = np.array([0, 1])
     chain_steps(t_int, t_cx, two, ints, two, np.arange(2), np.array([0, 2]), one, np.ones(1),
                 one, D, D * 0, gram, np.zeros(2), np.zeros(2, dtype=np.bool_),

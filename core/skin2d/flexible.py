@@ -78,7 +78,7 @@ class _ActiveSets:
     """Index sets of the chains still moving (see :meth:`FlexibleSolver._active_sets`)."""
 
     __slots__ = ("curves", "cols", "re", "sig", "vars", "sigmas", "curve_ch", "col_ch", "var_ch",
-                 "sig_ch", "starts", "chains", "curve_start", "col_start")
+                 "sig_ch", "chains", "curve_start", "col_start")
 
 
 class FlexibleSolver:
@@ -100,8 +100,7 @@ class FlexibleSolver:
         self.n_real = 2 * p.n_vars + nf
         local_vars, terms, e_of_slot = self._slot_terms()
         self._order_unknowns(local_vars)
-        self._local_blocks(terms, e_of_slot)
-        self._band_structure()
+        self._band_structure(*self._local_blocks(terms, e_of_slot))
         self.var_slot = p.first_slot_of_var()
         self._chains()
         self.gram_inv = np.linalg.inv(op.gram)      # (S,4,4): per-curve unconstrained optimum
@@ -167,8 +166,10 @@ class FlexibleSolver:
                 terms.append((slot, 3, r))
         return local_vars, terms, e_of_slot
 
-    def _local_blocks(self, terms, e_of_slot) -> None:
-        """Each term's slot, kind and unknown, and how its coefficient is computed.
+    def _local_blocks(self, terms, e_of_slot) -> tuple:
+        """Each term's slot, kind and unknown, and how its coefficient is computed: sets the
+        complex table ``t_cx`` and returns the integer columns (slot, real index of the
+        unknown, kind, free ratio or −1, J and R variables of a ratio's term or −1), (T,) each.
 
         A curve's slots are ``x = C u`` with ``C`` (4 × its unknowns) complex: complex
         variables, and length ratios σ (real unknowns with a complex coefficient). Coefficient
@@ -176,10 +177,8 @@ class FlexibleSolver:
         point), 3 = ρ (J − R) (σ); only the terms where ``s_e = σ ρ`` is free change per step.
         """
         t = np.array(terms, dtype=np.int64).reshape(-1, 3)
-        t_slot, t_kind = t[:, 0], t[:, 1]
-        self.t_slot, self.t_real = t_slot, t[:, 2]
+        t_slot, t_kind, t_real = t[:, 0], t[:, 1], t[:, 2]
         e = e_of_slot[t_slot]
-        self.t_kind = t_kind
         fe = self.flex_of_e
         p = self.op.param
         # per eliminated slot, padded with one entry that terms without one (e = −1) pick
@@ -187,30 +186,29 @@ class FlexibleSolver:
             return np.concatenate([a, np.array([fill], dtype=a.dtype)])[e]
 
         k3 = t_kind == 3
-        self.t_flex = np.where(t_kind == 0, -1, of_e(fe, -1))
+        t_flex = np.where(t_kind == 0, -1, of_e(fe, -1))
         # constant coefficients (base variables, and the rest similarity of C1 joints)
         s_rest = of_e(p.e_s, 0j)
         coef0 = np.where(t_kind == 1, 1.0 + s_rest, np.where(t_kind == 2, -s_rest, 1.0 + 0j))
-        self.t_jvar = np.where(k3, of_e(p.e_jvar, -1), -1)
-        self.t_rvar = np.where(k3, of_e(p.e_rvar, -1), -1)
         self.t_cx = np.stack([coef0, np.where(k3, of_e(p.e_jconst, 0j), 0j),
                               np.where(k3, of_e(p.e_rconst, 0j), 0j)], axis=1)
+        return (t_slot, t_real, t_kind, t_flex, np.where(k3, of_e(p.e_jvar, -1), -1),
+                np.where(k3, of_e(p.e_rvar, -1), -1))
 
-    def _band_structure(self) -> None:
+    def _band_structure(self, t_slot, t_real, t_kind, t_flex, t_jvar, t_rvar) -> None:
         """Per-term data of the compiled assembly (:mod:`~splineskin.core.skin2d.banded`):
         banded indices of each term's unknown (real part or σ; imaginary part or −1), its slot
         within the curve, the curves' term ranges, and the band — the widest spread of banded
         indices one curve touches (structurally small: a curve touches the unknowns of its own
         chain position and the next one)."""
-        t_curve = self.t_slot // 4
-        self.t_a = self.perm[self.t_real]
-        self.t_b = np.where(self.t_kind == 3, -1, self.perm[np.minimum(self.t_real + 1, self.n_real - 1)])
+        t_curve = t_slot // 4
+        t_a = self.perm[t_real]
+        t_b = np.where(t_kind == 3, -1, self.perm[np.minimum(t_real + 1, self.n_real - 1)])
         self.t_int = np.ascontiguousarray(np.stack(
-            [self.t_slot % 4, self.t_a, self.t_b, self.t_kind, self.t_flex, self.t_jvar,
-             self.t_rvar], axis=1).astype(np.int64))
+            [t_slot % 4, t_a, t_b, t_kind, t_flex, t_jvar, t_rvar], axis=1).astype(np.int64))
         self.term_start = np.searchsorted(t_curve, np.arange(self.S + 1)).astype(np.int64)
-        both = np.concatenate([self.t_a, self.t_b[self.t_b >= 0]])
-        owner = np.concatenate([t_curve, t_curve[self.t_b >= 0]])
+        both = np.concatenate([t_a, t_b[t_b >= 0]])
+        owner = np.concatenate([t_curve, t_curve[t_b >= 0]])
         hi = np.full(self.S, -1, dtype=np.int64)
         lo = np.full(self.S, np.iinfo(np.int64).max, dtype=np.int64)
         np.maximum.at(hi, owner, both)
@@ -243,10 +241,12 @@ class FlexibleSolver:
         # a chain without a free length ratio is linear: its regular solution is its optimum
         self.chain_flexible = np.bincount(self.sigma_chain, minlength=self.n_chains) > 0
 
-    def _assemble(self, y, sigma, x, Xs, lam, curves=None, cols=None, hold=None):
-        """Normal matrix (LAPACK upper band layout, Fortran order) and gradient of E at (y, σ),
-        in banded order, Levenberg-damped by ``lam`` (a number, or one per column) — what
-        :meth:`_chain_steps` factorises, for tests and benchmarks.
+    def _system(self, y, sigma, x, Xs, lam, curves=None, cols=None, hold=None, solve=False):
+        """The damped normal matrix and gradient of E at (y, σ) in banded order, as the solve
+        makes them (:meth:`_chain_steps`), for tests and benchmarks: (ab in LAPACK's upper band
+        layout, Fortran order — with ``solve`` its Cholesky factor —, g, and with ``solve`` the
+        step d = −N⁻¹ g, else zeros). ``lam``: the Levenberg factor, a number or one per column.
+        ``ab`` is this thread's workspace: valid until the next call.
 
         ``curves``, ``cols``: the curves and the (sorted) banded unknowns of some whole chains,
         their columns side by side (chains share no unknown, so that is the same banded system
@@ -260,10 +260,13 @@ class FlexibleSolver:
         at_bound = np.zeros(self.n_real, dtype=bool)
         if hold is not None:
             at_bound[self.sigma_b[hold]] = True
-        ab, g, _, _ = self._chain_steps(y, sigma, x, Xs, np.broadcast_to(lam, len(cols)),
-                                        curves, self._starts(self.curve_chain[curves]), cols,
-                                        self._starts(self.chain_b[cols]), at_bound[cols], False)
-        return ab, g
+        ab, g, d, status = self._chain_steps(
+            y, sigma, x, Xs, np.broadcast_to(lam, len(cols)), curves,
+            self._starts(self.curve_chain[curves]), cols, self._starts(self.chain_b[cols]),
+            at_bound[cols], solve)
+        if status.any():
+            raise np.linalg.LinAlgError("normal matrix not positive definite")
+        return ab, g, d
 
     @staticmethod
     def _starts(chain_of) -> np.ndarray:
@@ -302,14 +305,6 @@ class FlexibleSolver:
             work.col = np.zeros(self.n_real, dtype=np.int64)
             work.ab = np.zeros((self.band + 1, self.n_real), order="F")
         return work
-
-    def _step(self, A, g):
-        """Gauss–Newton step ``−N⁻¹ g`` in banded order; factorises ``A`` in place."""
-        d = -g
-        info = self._kernels.cholesky_solve(A, d)
-        if info != 0:
-            raise np.linalg.LinAlgError(f"normal matrix not positive definite (column {info - 1})")
-        return d
 
     def solve(self, T, *, tol=1e-9, max_iter=30):
         """Flexible solve for transforms ``T`` (k,2,3), from the regular solution.
@@ -394,8 +389,8 @@ class FlexibleSolver:
             stuck = failed & (lam > 1e6)               # no descent direction left: stationary
             # the accepted chains take their trial point
             moved = np.zeros(self.n_chains)
-            moved[act.curve_ch[act.starts]] = np.maximum.reduceat(
-                np.abs(x_try[curves] - x[curves]).max(axis=1), act.starts)
+            moved[act.chains] = np.maximum.reduceat(
+                np.abs(x_try[curves] - x[curves]).max(axis=1), act.curve_start[:-1])
             take = curves[accepted[act.curve_ch]]
             x[take] = x_try[take]
             y[vi] = np.where(accepted[act.var_ch], y_try[vi], y[vi])
@@ -425,8 +420,9 @@ class FlexibleSolver:
         (work proportional to what is still active), and what each round needs of them: the
         step's entries ``re`` (a variable's real part; its imaginary part is the next column,
         see :meth:`_order_unknowns`) and ``sig``, the variables ``vars`` and length ratios
-        ``sigmas`` they move, the chain of each curve / column / variable / ratio, and where
-        each active chain's curves start (``starts``, for per-chain maxima)."""
+        ``sigmas`` they move, the chain of each curve / column / variable / ratio, the active
+        ``chains`` and where their runs of curves and columns start (``curve_start``,
+        ``col_start``: :meth:`_starts`)."""
         act = _ActiveSets()
         act.curves = curves[active[self.curve_chain[curves]]]
         act.cols = cols[active[self.chain_b[cols]]]
@@ -440,9 +436,8 @@ class FlexibleSolver:
         act.col_ch = self.chain_b[act.cols]
         act.var_ch = self.var_chain[act.vars]
         act.sig_ch = self.sigma_chain[act.sigmas]
-        act.starts = np.flatnonzero(np.diff(act.curve_ch, prepend=-1))
-        act.chains = act.curve_ch[act.starts]
-        act.curve_start = np.append(act.starts, len(act.curves))
+        act.curve_start = self._starts(act.curve_ch)
+        act.chains = act.curve_ch[act.curve_start[:-1]]
         act.col_start = self._starts(act.col_ch)
         return act
 

@@ -93,22 +93,30 @@ def start_tangent_slot(P: np.ndarray, tol: float) -> int | None:
     return None
 
 
-def rest_angles_deg(P: np.ndarray, closed: bool, tol: float) -> np.ndarray:
-    """(joints,) signed angle (degrees) at every joint of one spline, from the end tangent of the
-    curve ending there to the start tangent of the next (the tangents of
-    :func:`end_tangent_slot` / :func:`start_tangent_slot`, for all curves at once); NaN at an
-    open end or where a tangent is degenerate."""
-    n = len(P)
+def tangent_slots(P: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`end_tangent_slot` and :func:`start_tangent_slot` of every curve of ``P`` (n,4,2)
+    at once → two (n,) int arrays, −1 for ``None``."""
     d_end = np.hypot(*(P[:, 3:4] - P[:, :3]).transpose(2, 0, 1))      # (n,3): to P0, P1, P2
     d_start = np.hypot(*(P[:, 1:] - P[:, :1]).transpose(2, 0, 1))     # (n,3): to P1, P2, P3
     # the first differing point going back from P3 (2, 1, 0) and forward from P0 (1, 2, 3)
-    k = np.where(d_end[:, 2] > tol, 2, np.where(d_end[:, 1] > tol, 1, np.where(d_end[:, 0] > tol, 0, -1)))
-    m = np.where(d_start[:, 0] > tol, 1, np.where(d_start[:, 1] > tol, 2, np.where(d_start[:, 2] > tol, 3, -1)))
+    end = np.where(d_end[:, 2] > tol, 2,
+                   np.where(d_end[:, 1] > tol, 1, np.where(d_end[:, 0] > tol, 0, -1)))
+    start = np.where(d_start[:, 0] > tol, 1,
+                     np.where(d_start[:, 1] > tol, 2, np.where(d_start[:, 2] > tol, 3, -1)))
+    return end, start
+
+
+def rest_angles_deg(P: np.ndarray, closed: bool, tol: float) -> np.ndarray:
+    """(joints,) signed angle (degrees) at every joint of one spline, from the end tangent of the
+    curve ending there to the start tangent of the next (:func:`tangent_slots`); NaN at an open
+    end or where a tangent is degenerate."""
+    n = len(P)
+    k, m = tangent_slots(P, tol)
     j = np.arange(joint_count(n, closed))
-    prev = (j - 1) % n if closed else j - 1
+    prev = (j - 1) % n if closed else j - 1       # as joint_curves, −1 / n on open ends
     nxt = j if closed else np.minimum(j, n - 1)
     ok = (prev >= 0) & (closed | (j < n))
-    prev, nxt = np.maximum(prev, 0), nxt
+    prev = np.maximum(prev, 0)
     ok &= (k[prev] >= 0) & (m[nxt] >= 0)
     u = P[prev, 3] - P[prev, np.maximum(k[prev], 0)]
     v = P[nxt, np.maximum(m[nxt], 0)] - P[nxt, 0]

@@ -141,7 +141,7 @@ def test_normal_equations_match_a_dense_reference(art, joints_of):
     y = x[fs.var_slot]
     sigma = fs.sigma_rest * np.linspace(0.7, 1.4, fs.nf)      # away from the rest ratios
     x = op.param.slots(y, _similarities(fs, sigma))
-    ab, g = fs._assemble(y, sigma, x, Xs, 0.0)
+    ab, g, _ = fs._system(y, sigma, x, Xs, 0.0)
     N_ref, g_ref = _reference_normal(fs, y, sigma, Xs)
     N = _banded_to_dense(fs, ab)
     scale = np.abs(N_ref).max()
@@ -149,7 +149,7 @@ def test_normal_equations_match_a_dense_reference(art, joints_of):
     np.testing.assert_allclose(N, N_ref, rtol=0, atol=1e-12 * scale)
     np.testing.assert_allclose(g[fs.perm], g_ref, rtol=0, atol=1e-12 * np.abs(g_ref).max())
     # the banded step solves the reference system
-    d = fs._step(ab, g)[fs.perm]
+    d = fs._system(y, sigma, x, Xs, 0.0, solve=True)[2][fs.perm]
     assert np.abs(N_ref @ d + g_ref).max() <= 1e-9 * np.abs(g_ref).max()
 
 
@@ -188,14 +188,14 @@ def test_assembly_of_some_chains_is_the_full_system_restricted_to_them(art):
     """The solve assembles only the chains still moving, their columns side by side: the same
     matrix and gradient as the whole system's rows and columns of those chains."""
     fs, point = _assembly_point(art)
-    ab, g = fs._assemble(*point, 0.0)
+    ab, g, _ = fs._system(*point, 0.0)
     full = _without_regulariser(ab)
     scale = np.abs(full).max()
     for keep in ([True, False, True], [False, True, False], [False, False, True]):
         active = np.array(keep)
         curves = np.flatnonzero(active[fs.curve_chain])
         cols = np.flatnonzero(active[fs.chain_b])
-        ab_s, g_s = fs._assemble(*point, 0.0, curves, cols)
+        ab_s, g_s, _ = fs._system(*point, 0.0, curves, cols)
         np.testing.assert_allclose(_without_regulariser(ab_s), full[np.ix_(cols, cols)],
                                    rtol=0, atol=1e-12 * scale)
         np.testing.assert_allclose(g_s, g[cols], rtol=0, atol=1e-12 * np.abs(g).max())
@@ -205,13 +205,12 @@ def test_a_held_length_ratio_does_not_move(art):
     """A length ratio at its bound that the gradient pushes further down is held: its row and
     column are the identity's and its step is 0; the other unknowns solve the rest."""
     fs, point = _assembly_point(art)
-    ab, g = fs._assemble(*point, 0.0)
+    ab, g, _ = fs._system(*point, 0.0)
     N = _dense_banded(ab)
     down = np.flatnonzero(g[fs.sigma_b] > 0)          # ratios whose descent is downwards
     up = np.flatnonzero(g[fs.sigma_b] < 0)
     assert len(down) >= 2 and len(up) >= 1
-    ab_h, g_h = fs._assemble(*point, 0.0, hold=np.concatenate([down[:2], up[:1]]))
-    d = fs._step(ab_h, g_h)
+    _, _, d = fs._system(*point, 0.0, hold=np.concatenate([down[:2], up[:1]]), solve=True)
     held = fs.sigma_b[down[:2]]
     assert np.all(d[held] == 0.0)
     assert d[fs.sigma_b[up[0]]] != 0.0                 # pushed up: not held
@@ -237,3 +236,13 @@ def test_each_chain_is_solved_as_its_own_problem(art):
     alone._flex.scale = whole._flex.scale
     np.testing.assert_allclose(alone.solve_flexible(T).points, expected, rtol=0, atol=1e-9)
 
+
+def test_the_compiled_trial_point_is_the_parameterisation_s_slots(art):
+    """The line search's compiled slot values (banded.trial) follow the same rule as
+    Parameterization.slots, and its misfits sum to the chains' energies."""
+    fs, (y, sigma, x, Xs) = _assembly_point(art)
+    want = fs.op.param.slots(y, _similarities(fs, sigma)).reshape(-1, 4)
+    got, e_curve = np.zeros_like(want), np.empty(fs.S)
+    E = fs._trial(fs.all_curves, fs.curve_chain, y, sigma, Xs, got, e_curve)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max())
+    np.testing.assert_allclose(E, fs._chain_energies(want, Xs, np.empty(fs.S)), rtol=1e-12)

@@ -14,6 +14,7 @@ from splineskin.core.skin2d.joints import (
     joint_count,
     joint_curves,
     rest_angles_deg,
+    tangent_slots,
     start_tangent_slot,
 )
 from tests.core.skin2d.solver_cases import circle_spline, open_wave, square_spline
@@ -71,6 +72,26 @@ def test_zero_length_handles_use_the_next_distinct_point():
     # the two slot rules agree with the per-curve ones, and a closed spline wraps around
     closed = rest_angles_deg(np.stack([Q, P + [10, 0]]), True, 1e-9)
     assert closed[1] == pytest.approx(90.0) and np.isfinite(closed[0])
+
+
+def test_tangent_slots_of_all_curves_are_the_per_curve_ones():
+    """One rule, two forms: the vectorised slots (joint inference) equal the per-curve ones
+    (the constraint parameterisation) on curves with every pattern of coincident points."""
+    rng = np.random.default_rng(2)
+    base = rng.random((4, 2))
+    curves = []
+    for mask in range(16):                       # which of P0..P3 collapse onto P0 or P3
+        c = base.copy()
+        for i in range(4):
+            if mask >> i & 1:
+                c[i] = c[0] if i < 2 else c[3]
+        curves.append(c)
+    curves.append(np.zeros((4, 2)))              # all four coincide: no tangent
+    P = np.stack(curves)
+    end, start = tangent_slots(P, 1e-9)
+    for c, e, s in zip(P, end, start):
+        want_e, want_s = end_tangent_slot(c, 1e-9), start_tangent_slot(c, 1e-9)
+        assert (e if e >= 0 else None) == want_e and (s if s >= 0 else None) == want_s
 
 
 def test_degenerate_curve_gives_c0():
