@@ -24,14 +24,16 @@ from splineskin.core.skin2d import adaptive
 
 
 def precompute_request(source, handles: np.ndarray, settings: EditorSettings, overrides: dict,
-                       key: tuple, shape=None) -> Request:
+                       key: tuple, shape=None, previous=None) -> Request:
     """Build the skinning operator (:func:`splineskin.core.pipeline.build`) for one rest state.
 
     ``handles`` (k,2) rest positions (copied here), ``overrides`` the document's
     :data:`splineskin.core.rig.JointMap` (copied here), ``key`` the document's ``rest_key()`` for this state (the
     request's context). ``shape``: the drawing's shape region when already known (immutable; it
-    does not depend on the handles, so a new handle skips it). Cost of the job: the meshing,
-    weights and precompute, seconds.
+    does not depend on the handles, so a new handle skips it). ``previous``: the deformer in
+    use (of the last handle set): what does not depend on the handles is taken over and BBW
+    starts from its weights (``pipeline.build``'s ``previous``; the same result, sooner). Cost
+    of the job: the meshing, weights and precompute, seconds.
     """
     handles, overrides = handles.copy(), dict(overrides)
     s = settings
@@ -42,7 +44,7 @@ def precompute_request(source, handles: np.ndarray, settings: EditorSettings, ov
                               expand=float(s.expand),
                               joint_overrides=overrides, measure=s.measure,
                               flexible=s.flexible, shape=shape if s.region == "shape" else None,
-                              progress=progress, cancelled=cancelled)
+                              previous=previous, progress=progress, cancelled=cancelled)
 
     label = f"Computing {s.weights} weights for {len(handles)} handles"
     return Request("precompute", job, label, context=key)

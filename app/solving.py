@@ -195,7 +195,8 @@ class SolveMixin:
         self._make_preview()
         shape = self._regions.get((self._serial, float(key[3][-1])))
         self._submit(jobs.precompute_request(self.source, self.handles, self.settings,
-                                             dict(self.overrides), key, shape=shape))
+                                             dict(self.overrides), key, shape=shape,
+                                             previous=self.deformer))
 
     def _submit_flexible(self) -> None:
         self._submit(jobs.flexible_request(self.deformer, self.transforms, self.deformer_key))

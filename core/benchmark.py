@@ -153,9 +153,9 @@ def click_to_drag(doc, k: int, kind: str, *, vertex_budget: int = 3000, region: 
     times the preview operator of the k-th (:mod:`splineskin.core.skin2d.preview`) plus its
     first regular solve with the new handle moved (what the editor does before the first
     frame of the drag; painting not included, ``bench --gui`` includes it), and ``bbw_final_s``
-    the final operator of the k handles with the drawing's shape region reused, as the editor
-    does (named for BBW; it is the final weights of ``kind``). None where no preview applies
-    (harmonic weights).
+    the final operator of the k handles with the drawing's shape region and the k−1 handles'
+    deformer reused (``previous``), as the editor does (named for BBW; it is the final weights
+    of ``kind``). None where no preview applies (harmonic weights).
     """
     rest = doc.rest_points()
     handles = spread_handles(rest, k, kind)
@@ -177,7 +177,8 @@ def click_to_drag(doc, k: int, kind: str, *, vertex_budget: int = 3000, region: 
     shape = getattr(getattr(base, "field", None), "shape", None)
     t0 = time.perf_counter()
     pipeline.build(doc, handles, weights=kind, vertex_budget=vertex_budget, flexible=True,
-                   region=region, expand=expand, shape=None if shape is None else shape.region)
+                   region=region, expand=expand, shape=None if shape is None else shape.region,
+                   previous=base)
     out["bbw_final_s"] = time.perf_counter() - t0
     return out
 

@@ -35,7 +35,9 @@ class Deformer:
     Attributes: ``rest`` (S,4,2), ``offsets`` (nsplines+1,), ``closed`` (nsplines,) — as the
     loader decided (``Z``, or ends that coincide), ``joints`` (per spline lists of Joint, those
     in effect: the operator's), ``handles`` (k,2), ``field`` (WeightField), ``operator``
-    (SkinningOperator), ``timings`` (seconds per part).
+    (SkinningOperator), ``timings`` (seconds per part), ``inferred`` ((flexible, joints): the
+    inferred joints before overrides, which :func:`build` takes over from a ``previous``
+    deformer of the same curves).
     """
 
     rest: np.ndarray
@@ -48,6 +50,7 @@ class Deformer:
     weights: str = "bbw"
     measure: str = "length"
     timings: dict = dc_field(default_factory=dict)
+    inferred: tuple | None = None
 
     @property
     def n_curves(self) -> int:
@@ -101,7 +104,8 @@ def default_joints(rest, offsets, closed, *, flexible: bool = False) -> list[lis
 def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 3000,
           region: str = "shape", expand: float | None = None, mesh_density: float = 1.0,
           joint_overrides=(), measure: str = "length", flexible: bool = False, shape=None,
-          progress: Progress | None = None, cancelled: IsCancelled | None = None) -> Deformer:
+          previous: Deformer | None = None, progress: Progress | None = None,
+          cancelled: IsCancelled | None = None) -> Deformer:
     """Compute weights and the skinning operator for a drawing and rest handles.
 
     Parameters
@@ -121,6 +125,11 @@ def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 30
     shape : splineskin.core.weights.shape.ShapeRegion, optional
         The drawing's shape region, already computed for this drawing and ``expand`` (the
         editor reuses it across handle edits: it does not depend on the handles).
+    previous : Deformer, optional
+        This drawing's deformer before a handle edit. What does not depend on the handles is
+        taken over when it still holds (inferred joints, constraints, for the ``length``
+        measure the factorised normal matrix), and BBW starts from its weights: the result is
+        the same as without it (up to rounding), only sooner.
 
     Raises WeightsError, SolverError, RigError (bad overrides), Cancelled.
     Thread: any; slow (run it off the UI thread).
@@ -132,20 +141,34 @@ def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 30
     limits.check_vertex_budget(vertex_budget, "vertex budget")
     field = compute_weights(weights, handles, rest.reshape(-1, 2), vertex_budget=vertex_budget,
                             region=region, shape_source=doc_or_rest if shape is None else shape,
-                            density=mesh_density,
+                            density=mesh_density, warm=getattr(previous, "field", None),
                             **({} if expand is None else {"expand": float(expand)}),
                             progress=subrange(progress, 0.0, 0.5), cancelled=cancelled)
     t_weights = time.perf_counter() - t0
-    joints = apply_joint_overrides(default_joints(rest, offsets, closed, flexible=flexible),
-                                   dict(joint_overrides or {}))
+    t1 = time.perf_counter()
+    same = previous is not None and _same_curves(previous, rest, offsets, closed)
+    if same and previous.inferred is not None and previous.inferred[0] == bool(flexible):
+        inferred = previous.inferred[1]
+    else:
+        inferred = default_joints(rest, offsets, closed, flexible=flexible)
+    joints = apply_joint_overrides(inferred, dict(joint_overrides or {}))
+    t_joints = time.perf_counter() - t1
     op = precompute(rest, offsets, closed, joints, field, measure=measure,
+                    reuse=previous.operator if same else None,
                     progress=subrange(progress, 0.5, 1.0), cancelled=cancelled)
     timings = {f"weights_{k}": v for k, v in getattr(field, "timings", {}).items()}
     timings["weights"] = t_weights
+    timings["joints"] = t_joints
     timings.update({f"solver_{k}": v for k, v in op.timings.items()})
     timings["precompute"] = time.perf_counter() - t0
     return Deformer(rest=rest, offsets=offsets, closed=closed, joints=op.param.joints, handles=handles,
-                    field=field, operator=op, weights=weights, measure=measure, timings=timings)
+                    field=field, operator=op, weights=weights, measure=measure, timings=timings,
+                    inferred=(bool(flexible), inferred))
+
+
+def _same_curves(d: Deformer, rest, offsets, closed) -> bool:
+    return (d.rest.shape == rest.shape and np.array_equal(d.offsets, offsets)
+            and np.array_equal(d.closed, closed) and np.array_equal(d.rest, rest))
 
 
 def build_from_rig(doc, rig: Rig, *, progress=None, cancelled=None) -> Deformer:

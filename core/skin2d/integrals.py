@@ -75,16 +75,36 @@ def curve_integrals(rest: np.ndarray, field, *, measure: str = "length", diag: f
     else:
         mu = quad.w * np.maximum(quad.speed, 1e-6 * lengths[quad.curve])
         gram = quad.per_curve_sum(mu[:, None, None] * quad.basis[:, :, None] * quad.basis[:, None, :])
-    zq = quad.points[:, 0] + 1j * quad.points[:, 1]
-    muW = mu[:, None] * W                                  # (q,k)
-    R = np.empty((S, 4, 3 * k), dtype=np.complex128)
-    for i in range(4):  # four small reductions instead of one (q,4,3k) temporary
-        bi = quad.basis[:, i:i + 1] * muW                   # (q,k)
-        R[:, i, :k] = quad.per_curve_sum(bi * zq[:, None])
-        R[:, i, k:2 * k] = quad.per_curve_sum(bi * np.conj(zq)[:, None])
-        R[:, i, 2 * k:] = quad.per_curve_sum(bi)
+    R = _moments(quad, mu[:, None] * W)
     timings["integrals"] = time.perf_counter() - t1
     return CurveIntegrals(quad=quad, mu=mu, W=W, gram=gram, R=R)
+
+
+def _moments(quad: quadrature.Quadrature, muW: np.ndarray) -> np.ndarray:
+    """R (S,4,3k) complex of the module docstring from ``muW`` (q,k) = μ_q w_qj.
+
+    Real moments first: for each curve c, basis function i and factor f ∈ {x, y, 1} of the
+    node, Σ_q b_qi f_q μ_q w_qj — a (12 × n) by (n × k) product per curve of n nodes, batched
+    over the curves with the same n (a few panel counts) — then z = x + iy and z̄ = x − iy.
+    """
+    S, (q, k) = len(quad.starts), muW.shape
+    f = np.column_stack([quad.points, np.ones(q)])                    # (q,3)
+    G = (quad.basis[:, :, None] * f[:, None, :]).reshape(q, 12)        # (q,12), column 3i+f
+    n = np.diff(np.append(quad.starts, q))                             # nodes per curve (S,)
+    M = np.empty((S, 12, k))
+    for m in np.unique(n):
+        curves = np.flatnonzero(n == m)
+        nodes = quad.starts[curves][:, None] + np.arange(m)            # (s,m)
+        M[curves] = np.matmul(G[nodes].transpose(0, 2, 1), muW[nodes])
+    M = M.reshape(S, 4, 3, k)
+    R = np.empty((S, 4, 3 * k), dtype=np.complex128)
+    parts = R.view(np.float64).reshape(S, 4, 3, k, 2)    # [z | z̄ | 1] × (real, imaginary)
+    parts[:, :, 0, :, 0] = parts[:, :, 1, :, 0] = M[:, :, 0]
+    parts[:, :, 0, :, 1] = M[:, :, 1]
+    np.negative(M[:, :, 1], out=parts[:, :, 1, :, 1])
+    parts[:, :, 2, :, 0] = M[:, :, 2]
+    parts[:, :, 2, :, 1] = 0.0
+    return R
 
 
 def concat(parts: list[CurveIntegrals]) -> CurveIntegrals:

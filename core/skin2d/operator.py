@@ -86,6 +86,8 @@ class SkinningOperator:
     _flex: object = None
     _targets: dict = dc_field(default_factory=dict)
     _real: np.ndarray | None = None   # (6k+1,8S) real operator of solve_frames, made on first use
+    _system: object = None           # _System: what precompute(reuse=...) takes over
+    _requested: list | None = None   # the joints asked for (param.joints: those in effect)
 
     @property
     def n_curves(self) -> int:
@@ -230,7 +232,7 @@ def per_spline(X: np.ndarray, offsets: np.ndarray) -> list[np.ndarray]:
 
 def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str = "length",
                quad_density: float = 6.0, quad_order: int = 4, integrals=None,
-               progress: Progress | None = None,
+               reuse: SkinningOperator | None = None, progress: Progress | None = None,
                cancelled: IsCancelled | None = None) -> SkinningOperator:
     """Build the skinning operator for rest splines and a weight field.
 
@@ -251,6 +253,11 @@ def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str
     integrals : splineskin.core.skin2d.integrals.CurveIntegrals, optional
         Precomputed per-curve integrals for ``rest`` and ``field`` (adaptive refinement reuses
         those of unchanged curves).
+    reuse : SkinningOperator, optional
+        An operator of the same curves, joints and measure with other weights (the editor's,
+        before a handle edit): its constraint parameterisation and, for the ``length`` measure,
+        its factorised normal matrix do not depend on the weights and are taken over
+        (:func:`_reusable` checks; otherwise they are built).
     progress, cancelled : see :mod:`splineskin.core.progress`; raises ``Cancelled`` between
         stages.
 
@@ -276,13 +283,19 @@ def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str
 
     checkpoint(progress, cancelled, 0.5, "constraints", "precompute")
     t1 = time.perf_counter()
-    param = build_parameterization(rest, offsets, closed, joints)
-    B, x0 = slot_matrix(param, 4 * S)
+    reuse = reuse if _reusable(reuse, rest, offsets, closed, joints, measure) else None
+    if reuse is not None:
+        param, B, x0 = reuse.param, reuse._system.B, reuse._system.x0
+    else:
+        param = build_parameterization(rest, offsets, closed, joints)
+        B, x0 = slot_matrix(param, 4 * S)
     timings["constraints"] = time.perf_counter() - t1
 
     checkpoint(progress, cancelled, 0.6, "factorisation", "precompute")
     t1 = time.perf_counter()
-    system = _factorise(B, gram_matrix(integrals.gram), x0)
+    # K = Bᴴ H B: H is the Gram matrix of the measure, weight-free for "length"
+    system = (reuse._system if reuse is not None and measure == "length"
+              else _factorise(B, gram_matrix(integrals.gram), x0))
     timings["factorise"] = time.perf_counter() - t1
 
     checkpoint(progress, cancelled, 0.8, "operator", "precompute")
@@ -293,10 +306,19 @@ def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str
     op = SkinningOperator(rest=rest, offsets=offsets, closed=closed, k=k, measure=measure,
                           param=param, quad=integrals.quad, mu=integrals.mu, W=integrals.W,
                           gram=integrals.gram, R=R, B=B, x0=x0, lu=system.lu, G=G, z0=z0,
-                          field=field, timings=timings, integrals=integrals)
+                          field=field, timings=timings, integrals=integrals, _system=system,
+                          _requested=[list(js) for js in joints])
     op._Bh_H_x0 = system.Bh_H_x0
     checkpoint(progress, cancelled, 1.0, "done", "precompute")
     return op
+
+
+def _reusable(reuse, rest, offsets, closed, joints, measure: str) -> bool:
+    """True when ``reuse``'s parameterisation (and factorisation) holds for these inputs."""
+    return (reuse is not None and reuse._system is not None and reuse.measure == measure
+            and reuse.rest.shape == rest.shape and np.array_equal(reuse.offsets, offsets)
+            and np.array_equal(reuse.closed, closed) and np.array_equal(reuse.rest, rest)
+            and reuse._requested == [list(js) for js in joints])
 
 
 def _check_rest(rest, offsets, closed, measure: str):

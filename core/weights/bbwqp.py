@@ -82,7 +82,7 @@ def _factor(A: sp.spmatrix):
 
 
 def bbw(V: np.ndarray, F: np.ndarray, b: np.ndarray, *, max_iter: int = 300,
-        parallel: bool | None = None) -> np.ndarray:
+        parallel: bool | None = None, start: np.ndarray | None = None) -> np.ndarray:
     """Raw BBW (n,c) of the c handle vertices ``b`` (boundary values: the identity).
 
     Parameters
@@ -99,6 +99,12 @@ def bbw(V: np.ndarray, F: np.ndarray, b: np.ndarray, *, max_iter: int = 300,
         (:data:`PARALLEL_WORK`), there are two CPUs or more and the helper is already up (the
         first call of a session starts it in the background and solves here alone, so it is
         never slower than serial). True waits for the helper; False never uses it.
+    start : (n,c) float64 array, optional
+        A guess of the raw weights (the previous handle set's, looked up on this mesh; a NaN
+        column: no guess). Only where it is exactly 0 and exactly 1 is used: that handle's loop
+        starts with those vertices at their bounds instead of from the unconstrained weights
+        (:func:`_warm_starts`). The problem is strictly convex, so the optimum is the same
+        whatever the start; a good one saves most iterations and factorisations.
 
     Returns
     -------
@@ -113,7 +119,7 @@ def bbw(V: np.ndarray, F: np.ndarray, b: np.ndarray, *, max_iter: int = 300,
     V, F, b, _ = iglwrap.prepare(V, F, b, np.eye(len(np.asarray(b).reshape(-1))))
     n, c = len(V), len(b)
     Q = biharmonic_operator(V, F)
-    W = _unconstrained(Q, b, n)
+    W = _warm_starts(Q, b, n, start)
     here = _Handles(Q, b, max_iter)
     # This process takes handles from the front, the helper chunks from the back, a new chunk
     # whenever it has answered (the handles' costs differ several-fold: no fixed split fits).
@@ -141,18 +147,44 @@ def bbw(V: np.ndarray, F: np.ndarray, b: np.ndarray, *, max_iter: int = 300,
     return W
 
 
-def _unconstrained(Q: sp.csc_matrix, b: np.ndarray, n: int) -> np.ndarray:
-    """(n,c) biharmonic functions, the identity at ``b``: one factorisation, c right-hand sides."""
+def _unconstrained(Q: sp.csc_matrix, b: np.ndarray, n: int, cols=None) -> np.ndarray:
+    """(n,c') biharmonic functions of the handles ``cols`` (default: all c), the identity at
+    ``b``: one factorisation, c' right-hand sides."""
     c = len(b)
+    cols = np.arange(c) if cols is None else np.asarray(cols, np.int64)
     free = np.setdiff1d(np.arange(n), b)
-    W = np.zeros((n, c))
-    W[b] = np.eye(c)
-    if len(free):
+    W = np.zeros((n, len(cols)))
+    W[b] = np.eye(c)[:, cols]
+    if len(free) and len(cols):
         try:
             lu = _factor(Q[free][:, free])
         except RuntimeError as err:
             raise WeightsError(f"BBW: singular biharmonic system ({err})") from err
-        W[free] = lu.solve(-(Q[free][:, b].toarray()))
+        W[free] = lu.solve(-(Q[free][:, b[cols]].toarray()))
+    return W
+
+
+def _warm_starts(Q: sp.csc_matrix, b: np.ndarray, n: int, start: np.ndarray | None) -> np.ndarray:
+    """(n,c) start of every handle's loop (:func:`_active_set` binds what lies outside [0,1]).
+
+    A handle with a guess (a column of ``start`` without NaN) starts with the vertices where
+    the guess is exactly 0 at the lower bound and exactly 1 at the upper one, all others free
+    (the column written as -1 / 2 / ½); the others start from the unconstrained solution.
+    """
+    c = len(b)
+    if start is None:
+        return _unconstrained(Q, b, n)
+    start = np.asarray(start, dtype=np.float64)
+    if start.shape != (n, c):
+        raise WeightsError(f"BBW: the start has shape {start.shape}, expected {(n, c)}")
+    guessed = ~np.isnan(start).any(axis=0)
+    W = np.empty((n, c))
+    cold = np.flatnonzero(~guessed)
+    if len(cold):
+        W[:, cold] = _unconstrained(Q, b, n, cold)
+    g = start[:, guessed]
+    W[:, guessed] = np.where(g <= 0.0, -1.0, np.where(g >= 1.0, 2.0, 0.5))
+    W[b[:, None], np.flatnonzero(guessed)[None, :]] = np.eye(c)[:, guessed]
     return W
 
 

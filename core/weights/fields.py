@@ -233,6 +233,7 @@ def shape_region(source, *, expand: float = shapemod.DEFAULT_EXPAND) -> shapemod
 def compute_weights(kind: str, handles: np.ndarray, art_points: np.ndarray, *,
                     vertex_budget: int = 3000, region: str | None = None, shape_source=None,
                     expand: float = shapemod.DEFAULT_EXPAND, density: float = 1.0,
+                    warm: WeightField | None = None,
                     progress: Callable[[float, str], None] | None = None,
                     cancelled: Callable[[], bool] | None = None) -> WeightField:
     """Compute the weight field of ``handles`` for the drawing whose control points are ``art_points``.
@@ -256,6 +257,9 @@ def compute_weights(kind: str, handles: np.ndarray, art_points: np.ndarray, *,
         The shape region's margin, user units (never closes a gap of the art).
     density : float
         Multiplies the shape mesh's vertex count (the editor's mesh density), ≤ the budget.
+    warm : WeightField, optional
+        An earlier field of this drawing (before a handle edit): BBW on the shape region starts
+        its solver from it (:func:`core.weights.shapefield.solve`). Same weights, sooner.
     progress : callable(fraction, label), optional
     cancelled : callable() -> bool, optional
         Checked between stages; when it returns True, :class:`core.errors.Cancelled` is raised.
@@ -298,7 +302,8 @@ def compute_weights(kind: str, handles: np.ndarray, art_points: np.ndarray, *,
                            timings={"mesh": 0.0, "weights": 0.0})
     if kind == "bbw" and region == "shape":
         try:
-            return _shape_bbw(H, shape_source, vertex_budget, expand, density, stage)
+            return _shape_bbw(H, shape_source, vertex_budget, expand, density, stage,
+                              getattr(warm, "shape", None))
         except WeightsError as err:
             message = f"shape region unavailable ({err}); using the rectangle instead"
             field = _mesh_weights(kind, H, A, vertex_budget, stage)
@@ -307,11 +312,12 @@ def compute_weights(kind: str, handles: np.ndarray, art_points: np.ndarray, *,
     return _mesh_weights(kind, H, A, vertex_budget, stage)
 
 
-def _shape_bbw(H, source, vertex_budget, expand, density, stage) -> WeightField:
+def _shape_bbw(H, source, vertex_budget, expand, density, stage, warm) -> WeightField:
     t0 = time.perf_counter()
     reg = shape_region(source, expand=expand)
     t_region = time.perf_counter() - t0
-    sw = shapefield.solve(reg, H, vertex_budget=int(vertex_budget), density=density, stage=stage)
+    sw = shapefield.solve(reg, H, vertex_budget=int(vertex_budget), density=density, stage=stage,
+                          warm=warm)
     timings = {"region": t_region, "mesh": sw.timings["mesh"], "weights": sw.timings["weights"]}
     stage(1.0, "weights: done")
     # The solver sizes its quadrature with this: never finer than a rectangle mesh of the same

@@ -239,6 +239,20 @@ def _build_rectangle(handles: np.ndarray, bounds: np.ndarray, h: float, graded: 
     return mesh
 
 
+#: qhull's options for the meshes: scipy's defaults without ``Qc`` (which keeps the points
+#: qhull drops, at about a third of the time); :func:`triangulate` finds those itself.
+QHULL_OPTIONS = "Qbb Qz Q12 Qt"
+
+
+def triangulate(points: np.ndarray) -> tuple[Delaunay, np.ndarray]:
+    """Delaunay triangulation of ``points`` (n,2) and the indices (d,) of the points it left
+    out (duplicates, or a point on top of another within qhull's precision)."""
+    d = Delaunay(points, qhull_options=QHULL_OPTIONS)
+    used = np.zeros(len(points), bool)
+    used[d.simplices.ravel()] = True
+    return d, np.flatnonzero(~used)
+
+
 def _refine(points: np.ndarray, accept: Callable, size: Callable | None,
             keep: Callable | None, max_rounds: int = 40,
             conform: Callable | None = None) -> tuple[np.ndarray, Delaunay]:
@@ -252,9 +266,9 @@ def _refine(points: np.ndarray, accept: Callable, size: Callable | None,
     first and dropped when within R/2 of one already taken.
     """
     for _round in range(max_rounds):
-        d = Delaunay(points)
-        if len(d.coplanar):
-            raise WeightsError(f"region triangulation dropped {len(d.coplanar)} duplicate points")
+        d, dropped = triangulate(points)
+        if len(dropped):
+            raise WeightsError(f"region triangulation dropped {len(dropped)} duplicate points")
         if conform is not None:
             extra = conform(points, d)
             if extra is not None:

@@ -36,17 +36,20 @@ class ShapeWeights:
     """Weights on a shape region (see the module docstring). Immutable after :func:`solve`.
 
     Attributes: ``region`` (ShapeRegion), ``mesh`` (RegionMesh of the components with handles),
-    ``face_part`` (m,) component of each triangle, ``vertex_weights`` (n,k), ``meshed`` (P,)
-    bool, ``constant`` (P,k) weights of the components without handles, ``handles`` (k,2) where
-    each handle's vertex is, ``handle_part`` (k,), ``messages`` [str], ``timings`` {str: s}.
+    ``face_part`` (m,) component of each triangle, ``vertex_weights`` (n,k), ``raw_weights``
+    (n,k) the solver's weights before normalisation (warm starts of the next handle set),
+    ``meshed`` (P,) bool, ``constant`` (P,k) weights of the components without handles,
+    ``handles`` (k,2) where each handle's vertex is, ``handle_part`` (k,), ``messages`` [str],
+    ``timings`` {str: s}.
     """
 
     def __init__(self, region: ShapeRegion, mesh, face_part, vertex_weights, handles, handle_part,
-                 messages, timings, violation):
+                 messages, timings, violation, raw_weights=None):
         self.region = region
         self.mesh = mesh
         self.face_part = face_part
         self.vertex_weights = vertex_weights
+        self.raw_weights = vertex_weights if raw_weights is None else raw_weights
         self.handles = handles
         self.handle_part = handle_part
         self.messages = list(messages)
@@ -94,8 +97,37 @@ class ShapeWeights:
             out[rows] = self._clamped(P[rows], int(part))
         return out
 
-    def _clamped(self, P: np.ndarray, part: int) -> np.ndarray:
-        """Weights at the nearest point of component ``part``'s mesh boundary to each of P."""
+    def start_for(self, V: np.ndarray, part: int, handles: np.ndarray) -> np.ndarray:
+        """A guess of the raw weights (n,c) at vertices ``V`` (n,2) of a new mesh of component
+        ``part`` for its handles ``handles`` (c,2): this solve's raw weights of the same handle
+        (one placed at the same point), interpolated — clamped to the mesh boundary outside
+        it — and NaN columns for handles it did not have (:func:`bbwqp.bbw`'s ``start``)."""
+        out = np.full((len(V), len(handles)), np.nan)
+        if not self.meshed[part]:
+            return out
+        mine = np.flatnonzero(self.handle_part == part)
+        cols, olds = [], []
+        for i, h in enumerate(handles):
+            same = mine[np.all(self.handles[mine] == h, axis=1)]
+            if len(same):
+                cols.append(i)
+                olds.append(int(same[0]))
+        if not cols:
+            return out
+        raw = self.raw_weights[:, olds]
+        faces, bary = self.mesh.locate(V)
+        inside = faces >= 0
+        inside[inside] = self.face_part[faces[inside]] == part
+        guess = np.empty((len(V), len(olds)))
+        guess[inside] = _interpolate(self.mesh.F, raw, faces[inside], bary[inside])
+        if (~inside).any():
+            guess[~inside] = self._clamped(V[~inside], int(part), raw)
+        out[:, cols] = guess
+        return out
+
+    def _clamped(self, P: np.ndarray, part: int, values: np.ndarray | None = None) -> np.ndarray:
+        """Weights (or other ``values`` (n,·) per mesh vertex) at the nearest point of component
+        ``part``'s mesh boundary to each of P."""
         if part not in self._edge_trees:
             E = self._boundary[self._boundary[:, 2] == part, :2]
             V = self.mesh.V
@@ -104,7 +136,8 @@ class ShapeWeights:
         kk = min(8, len(E))
         _, cand = tree.query(P, k=kk)
         cand = cand.reshape(len(P), kk)
-        V, W = self.mesh.V, self.vertex_weights
+        V = self.mesh.V
+        W = self.vertex_weights if values is None else values
         a, b = V[E[cand, 0]], V[E[cand, 1]]                       # (q,kk,2)
         v = b - a
         t = np.clip(np.einsum("qkd,qkd->qk", P[:, None, :] - a, v)
@@ -196,8 +229,14 @@ def _inside_near(part, edge: np.ndarray, h: np.ndarray, clearance: float) -> np.
 # --- solve ------------------------------------------------------------------------------------
 
 def solve(region: ShapeRegion, H: np.ndarray, *, vertex_budget: int = 3000, density: float = 1.0,
-          stage=None) -> ShapeWeights:
-    """BBW of handles ``H`` (k,2) on ``region`` → :class:`ShapeWeights`. Raises WeightsError."""
+          stage=None, warm: ShapeWeights | None = None) -> ShapeWeights:
+    """BBW of handles ``H`` (k,2) on ``region`` → :class:`ShapeWeights`. Raises WeightsError.
+
+    ``warm``: the weights of an earlier handle set on the same region (the editor's, before a
+    handle was added, moved or removed); its solve of the handles both sets share starts the
+    solver (:meth:`ShapeWeights.start_for`). The weights are the same with or without it (the
+    solver's optimum is unique), only sooner.
+    """
     t0 = time.perf_counter()
     k = len(H)
     parts = region.parts
@@ -216,6 +255,8 @@ def solve(region: ShapeRegion, H: np.ndarray, *, vertex_budget: int = 3000, dens
                    f"{len(parts)} parts")
     t1 = time.perf_counter()
     W = np.zeros((len(mesh.V), k))
+    raw_all = np.zeros((len(mesh.V), k))
+    warm = warm if warm is not None and warm.region is region else None
     violation = 0.0
     for part in meshed:
         faces = face_part == part
@@ -224,13 +265,18 @@ def solve(region: ShapeRegion, H: np.ndarray, *, vertex_budget: int = 3000, dens
         local[verts] = np.arange(len(verts))
         hs = np.flatnonzero(hpart == part)
         if len(hs) == 1:
-            W[verts, hs[0]] = 1.0
+            W[verts, hs[0]] = raw_all[verts, hs[0]] = 1.0
             continue
-        raw = bbwqp.bbw(mesh.V[verts], local[mesh.F[faces]], local[mesh.handle_vertices[hs]])
+        start = None if warm is None else warm.start_for(mesh.V[verts], part, placed[hs])
+        raw = bbwqp.bbw(mesh.V[verts], local[mesh.F[faces]], local[mesh.handle_vertices[hs]],
+                        start=start)
         Wp, v = normalise_weights(raw, "BBW solver")
         W[np.ix_(verts, hs)] = Wp
+        raw_all[np.ix_(verts, hs)] = raw
         violation = max(violation, v)
     timings["weights"] = time.perf_counter() - t1
     W = np.ascontiguousarray(W)
     W.flags.writeable = False
-    return ShapeWeights(region, mesh, face_part, W, placed, hpart, messages, timings, violation)
+    raw_all.flags.writeable = False
+    return ShapeWeights(region, mesh, face_part, W, placed, hpart, messages, timings, violation,
+                        raw_all)

@@ -15,7 +15,11 @@ input (refinement targets 25°, as :mod:`core.weights.mesh`). Steps:
 3. an interior hexagonal lattice, then Delaunay refinement (batch Ruppert/Chew, as the
    rectangle mesher): a missing boundary piece or one whose diametral circle holds a new
    circumcentre is split at its middle; otherwise circumcentres of poor or oversized triangles
-   are inserted; triangles whose centroid lies outside every component are dropped.
+   are inserted; triangles whose centroid lies outside every component are dropped;
+4. with handles, step 3 runs twice: first without them, to convergence (remembered for the
+   parts and size), then from that state with the boundary and lattice made finer where the
+   handles ask for it (:func:`_patched`) — so a handle edit costs a few rounds around the
+   handles, and the mesh still depends on the parts, handles and size only.
 
 Example
 -------
@@ -32,11 +36,11 @@ from functools import lru_cache
 
 import numpy as np
 import shapely
-from scipy.spatial import Delaunay, cKDTree
+from scipy.spatial import cKDTree
 
 from splineskin.core.errors import WeightsError
 from splineskin.core.weights.mesh import (TARGET_MIN_ANGLE, RegionMesh, _circumcircles, _greedy_separated,
-                                          _make_mesh, triangle_min_angles)
+                                          _make_mesh, triangle_min_angles, triangulate)
 from splineskin.core.weights.shape import facing_distance, part_of_points, vertex_normals
 
 _SQRT3 = np.sqrt(3.0)
@@ -268,20 +272,74 @@ def _build(parts: list, handles: np.ndarray, h0: float) -> tuple[RegionMesh, np.
     # One polygon set for everything (boundary samples and the inside test): the simplified one.
     parts = list(_simplified(tuple(parts), 0.02 * h0))
     size = size_field(parts, handles, h0)
+    B, ring_id, pos, interior = _patched(parts, handles, h0, size)
+    if k and len(interior):
+        d, _ = cKDTree(handles).query(interior)
+        interior = interior[d > 0.5 * size(interior)]
+    mesh, face_part, _state = _refine(parts, handles, h0, size, B, ring_id, pos, interior)
+    return mesh, face_part
+
+
+@lru_cache(maxsize=4)
+def _base_state(parts: tuple, h0: float):
+    """Step 3 without handles, to convergence: the boundary samples, their rings and positions
+    and the interior points (read-only), and the size field without handles. Remembered: it
+    is the same for every handle set of these parts at this size, so a handle edit in the
+    editor only patches it (:func:`_patched`)."""
+    parts = list(parts)
+    none = np.zeros((0, 2))
+    size = size_field(parts, none, h0)
     B, ring_id, pos = _boundary(parts, size)
-    interior = _lattice(parts, h0, np.vstack([handles, B]), size)
-    if k:
-        d, _ = cKDTree(handles).query(interior) if len(interior) else (np.zeros(0), None)
-        interior = interior[d > 0.5 * size(interior)] if len(interior) else interior
+    interior = _lattice(parts, h0, B, size)
+    _mesh, _fp, state = _refine(parts, none, h0, size, B, ring_id, pos, interior)
+    for a in state:
+        a.flags.writeable = False
+    return state, size
+
+
+def _patched(parts: list, handles: np.ndarray, h0: float, size: SizeField):
+    """Where the refinement with handles starts: the converged state without handles
+    (:func:`_base_state`) with, where the handles' finer size applies, boundary pieces halved
+    down to it and the interior points replaced by the graded lattice there. The mesh is a
+    function of the parts, handles and h0 alone (not of what was meshed before); the
+    refinement then only works around the handles (4 rounds instead of 17 on the octopus)."""
+    (B, ring_id, pos, interior), size0 = _base_state(tuple(parts), h0)
+    if len(handles) == 0:
+        return B, ring_id, pos, interior
+    for _ in range(3):        # boundary pieces longer than the handles' size are halved
+        pieces = _pieces(ring_id)
+        a, b = B[pieces[:, 0]], B[pieces[:, 1]]
+        length = np.hypot(*(b - a).T)
+        split = length > size((a + b) / 2.0)
+        if not split.any():
+            break
+        B, ring_id, pos = _split_pieces(B, ring_id, pos, pieces, split)
+    # (a point is in a handle's zone where the handle makes the target size a quarter smaller,
+    # the threshold at which _lattice changes octave)
+    interior = interior[size(interior) >= 0.75 * size0(interior)]
+    L = _lattice(parts, h0, np.vstack([handles, B]), size)
+    L = L[size(L) < 0.75 * size0(L)]
+    if len(L) and len(interior):
+        dd, _ = cKDTree(interior).query(L)
+        L = L[dd > 0.6 * size(L)]
+    return B, ring_id, pos, np.vstack([interior, L])
+
+
+def _refine(parts: list, handles: np.ndarray, h0: float, size: SizeField, B, ring_id, pos,
+            interior):
+    """Step 3's refinement from boundary samples ``B`` (b,2) with their ``ring_id`` and
+    ``pos`` and ``interior`` points → (mesh, face_part, the converged (B, ring_id, pos,
+    interior))."""
+    k = len(handles)
     h_min = MIN_EDGE * h0
     for _round in range(MAX_ROUNDS):
         pieces = _pieces(ring_id)
         a, b = B[pieces[:, 0]], B[pieces[:, 1]]
         length = np.hypot(*(b - a).T)
         points = np.vstack([handles, B, interior])
-        d = Delaunay(points)
-        if len(d.coplanar):
-            interior, B = _separate_duplicates(d.coplanar[:, 0], k, B, interior, h_min)
+        d, dropped = triangulate(points)
+        if len(dropped):
+            interior, B = _separate_duplicates(dropped, k, B, interior, h_min)
             continue
         S = d.simplices
         face_part = part_of_points(parts, points[S].mean(axis=1))
@@ -315,7 +373,9 @@ def _build(parts: list, handles: np.ndarray, h0: float) -> tuple[RegionMesh, np.
     kept = (face_part >= 0) & (area2 > 1e-9 * h0 * h0)
     bounds = np.array(shapely.total_bounds(np.array(parts, dtype=object)), dtype=np.float64)
     mesh = _make_mesh(points, d, kept, k, bounds, h0)
-    return mesh, face_part[kept].astype(np.int64)
+    return mesh, face_part[kept].astype(np.int64), (B, ring_id, pos, interior)
+
+
 
 
 def _separate_duplicates(dup: np.ndarray, k: int, B: np.ndarray, interior: np.ndarray,
@@ -355,7 +415,7 @@ def _poor_triangles(points, S, face_part, size, h_min) -> tuple[np.ndarray, np.n
     return cc, 0.5 * r
 
 
-def _missing_pieces(d: Delaunay, pieces: np.ndarray, n: int) -> np.ndarray:
+def _missing_pieces(d, pieces: np.ndarray, n: int) -> np.ndarray:
     S = d.simplices.astype(np.int64)
     e = np.sort(np.vstack([S[:, [0, 1]], S[:, [1, 2]], S[:, [2, 0]]]), axis=1)
     codes = np.unique(e[:, 0] * n + e[:, 1])

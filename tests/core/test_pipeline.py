@@ -141,3 +141,24 @@ def test_lbs_target_of_the_clam_is_exactly_any_affine_image(paper_dir, kind):
     target = d.operator.lbs_target(np.tile(A, (len(pos), 1, 1)), samples=50)
     expect = affine.apply(A, bezier.evaluate(rest, np.linspace(0, 1, 50)))
     assert np.abs(target - expect).max() <= 1e-9 * np.abs(expect).max()
+
+
+def test_a_build_from_the_previous_deformer_is_the_same(sample_dir):
+    # the editor passes the deformer of the last handle set: inferred joints, constraints and
+    # the factorisation are taken over, BBW starts from its weights; the result must not change
+    doc = svgdoc.load(sample_dir / "legs.svg")
+    H = np.array([[192.0, 130.0], [142.0, 480.0], [242.0, 480.0]])
+    before = pipeline.build(doc, H[:2], weights="bbw", flexible=True)
+    warm = pipeline.build(doc, H, weights="bbw", flexible=True, previous=before,
+                          shape=before.field.shape.region)
+    cold = pipeline.build(doc, H, weights="bbw", flexible=True)
+    assert warm.operator.param is before.operator.param
+    assert warm.inferred[1] is before.inferred[1]
+    T = np.tile(np.eye(2, 3), (3, 1, 1))
+    T[2, :, 2] = [30.0, -10.0]
+    for mode in ("regular", "flexible"):
+        np.testing.assert_allclose(warm.solve(T, mode), cold.solve(T, mode), atol=1e-6)
+    # joints inferred for the regular solve (C1) are not taken for a flexible one (G1)
+    regular = pipeline.build(doc, H, weights="shepard", previous=warm)
+    assert regular.inferred[1] is not warm.inferred[1]
+    assert regular.operator.param is not warm.operator.param

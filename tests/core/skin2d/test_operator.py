@@ -246,3 +246,46 @@ def test_lbs_target_and_errors(art):
     T2 = random_transforms(4, seed=12, scale=0.8, shift=30)
     err = op.curve_errors(op.solve(T2), T2)
     assert err.shape == (len(rest),) and err.max() > 0
+
+
+@pytest.mark.parametrize("measure", ["length", "arclength"])
+def test_an_operator_reuses_the_weight_free_parts_of_another(art, measure):
+    rest, offsets, closed = art
+    joints = all_joints(offsets, closed, "G1")
+    first = skinning.precompute(rest, offsets, closed, joints, field_for("bbw", rest, k=3),
+                                measure=measure)
+    field = field_for("bbw", rest, k=4, seed=5)
+    fresh = skinning.precompute(rest, offsets, closed, joints, field, measure=measure)
+    reused = skinning.precompute(rest, offsets, closed, joints, field, measure=measure,
+                                 reuse=first)
+    assert reused.param is first.param
+    assert (reused.lu is first.lu) == (measure == "length")   # K holds no weights for "length"
+    T = random_transforms(4, seed=3)
+    np.testing.assert_allclose(reused.solve(T), fresh.solve(T), rtol=0, atol=1e-9)
+
+
+def test_an_operator_of_other_joints_or_curves_is_not_reused(art):
+    rest, offsets, closed = art
+    field = field_for("shepard", rest)
+    g1 = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "G1"), field)
+    c0 = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "C0"), field,
+                             reuse=g1)
+    assert c0.param is not g1.param
+    moved = rest + np.array([0.0, 1e-6])
+    other = skinning.precompute(moved, offsets, closed, all_joints(offsets, closed, "G1"),
+                                field, reuse=g1)
+    assert other.param is not g1.param
+
+
+def test_curve_integrals_match_a_sum_per_curve(art):
+    from splineskin.core.skin2d import integrals
+    rest = art[0]
+    ci = integrals.curve_integrals(rest, field_for("bbw", rest, k=3))
+    q = ci.quad
+    z = q.points[:, 0] + 1j * q.points[:, 1]
+    for c in range(len(rest)):
+        n = slice(q.starts[c], q.starts[c + 1] if c + 1 < len(rest) else q.size)
+        muW = ci.mu[n, None] * ci.W[n]
+        want = np.hstack([q.basis[n].T @ (muW * z[n, None]), q.basis[n].T @ (muW * np.conj(z[n, None])),
+                          q.basis[n].T @ muW])
+        np.testing.assert_allclose(ci.R[c], want, rtol=1e-12, atol=1e-12 * np.abs(want).max())

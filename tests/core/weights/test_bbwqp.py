@@ -99,3 +99,41 @@ def test_the_worker_reports_errors_instead_of_dying():
     pending = bbwworker.WORKER.submit("splineskin.core.weights.bbwqp:_solve_request", {"V": None})
     assert pending is not None and pending.result() is None
     assert bbwworker.WORKER.ready(wait=True)
+
+
+def _factorisations(monkeypatch) -> list:
+    count = []
+    orig = bbwqp._Base.__init__
+
+    def counting(self, *a, **kw):
+        count.append(1)
+        orig(self, *a, **kw)
+    monkeypatch.setattr(bbwqp._Base, "__init__", counting)
+    return count
+
+
+@pytest.mark.parametrize("guess", ["solution", "other rig", "partial"])
+def test_a_start_changes_the_iterations_not_the_optimum(guess, monkeypatch):
+    m = _mesh(5, 8)
+    cold = bbwqp.bbw(m.V, m.F, m.handle_vertices, parallel=False)
+    if guess == "solution":
+        start = cold.copy()
+    elif guess == "other rig":   # another handle set's weights on another mesh, nearest vertex
+        other = _mesh(5, 9)
+        W = bbwqp.bbw(other.V, other.F, other.handle_vertices, parallel=False)
+        start = W[np.argmin(np.linalg.norm(other.V[None] - m.V[:, None], axis=2), axis=1)]
+    else:                                # a new handle: no guess for it
+        start = cold.copy()
+        start[:, 2] = np.nan
+    count = _factorisations(monkeypatch)
+    warm = bbwqp.bbw(m.V, m.F, m.handle_vertices, parallel=False, start=start)
+    np.testing.assert_allclose(warm, cold, atol=1e-9)
+    if guess == "solution":
+        # the active sets are right from the start: one factorisation per handle, no update
+        assert len(count) == 5
+
+
+def test_a_start_of_the_wrong_shape_is_rejected():
+    m = _mesh(3, 10)
+    with pytest.raises(bbwqp.WeightsError, match="start has shape"):
+        bbwqp.bbw(m.V, m.F, m.handle_vertices, start=np.zeros((3, 3)), parallel=False)

@@ -185,3 +185,11 @@ def test_min_angles_golden():
     V = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(3) / 2], [0.0, 1.0]])
     F = np.array([[0, 1, 2], [0, 1, 3]])
     np.testing.assert_allclose(region.triangle_min_angles(V, F), [60.0, 45.0])
+
+
+def test_triangulate_reports_the_points_it_leaves_out():
+    from splineskin.core.weights.mesh import triangulate
+    P = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.5, 0.4]])
+    d, dropped = triangulate(P)
+    assert dropped.tolist() in ([1], [4])            # one of the two copies of (1, 0)
+    assert len(d.simplices) == 4 and set(d.simplices.ravel()) == set(range(6)) - set(dropped)

@@ -232,3 +232,52 @@ def test_part_of_points_by_one_tree_query():
     parts = [shapely.box(0, 0, 1, 1), shapely.box(2, 0, 3, 1), shapely.box(0, 2, 1, 3)]
     pts = np.array([[0.5, 0.5], [2.5, 0.5], [0.5, 2.5], [1.5, 0.5], [1.0, 0.5], [9, 9]])
     assert shapemod.part_of_points(parts, pts).tolist() == [0, 1, 2, -1, -1, -1]
+
+
+@pytest.mark.parametrize("edit", ["add", "move", "remove"])
+def test_weights_started_from_the_last_handle_set_are_the_same(legs, edit):
+    # The editor starts BBW from the weights before a handle edit; the optimum is unique, so
+    # the weights must not depend on it (nor on the meshes remembered in between).
+    region = shape.from_document(legs)
+    before = LEG_HANDLES
+    after = {"add": np.vstack([LEG_HANDLES, [[192.0, 250.0]]]),
+             "move": np.vstack([LEG_HANDLES[:2], [[250.0, 470.0]]]),
+             "remove": LEG_HANDLES[:2]}[edit]
+    from splineskin.core.weights import shapefield
+    old = shapefield.solve(region, before)
+    warm = shapefield.solve(region, after, warm=old)
+    shapemesh._base_state.cache_clear()
+    cold = shapefield.solve(region, after)
+    np.testing.assert_array_equal(warm.mesh.V, cold.mesh.V)
+    np.testing.assert_array_equal(warm.mesh.F, cold.mesh.F)
+    np.testing.assert_allclose(warm.vertex_weights, cold.vertex_weights, atol=1e-9)
+    np.testing.assert_allclose(warm.raw_weights, cold.raw_weights, atol=1e-9)
+    # the raw weights normalise to the weights
+    raw = warm.raw_weights
+    np.testing.assert_allclose(raw / raw.sum(axis=1, keepdims=True), warm.vertex_weights,
+                               atol=1e-12)
+
+
+def test_a_warm_start_looks_up_only_the_handles_both_sets_share(legs):
+    from splineskin.core.weights import shapefield
+    region = shape.from_document(legs)
+    old = shapefield.solve(region, LEG_HANDLES[:2])
+    V = old.mesh.V
+    guess = old.start_for(V, 0, np.vstack([LEG_HANDLES[1], [[250.0, 470.0]], LEG_HANDLES[0]]))
+    assert np.isnan(guess[:, 1]).all()                        # a new handle: no guess
+    np.testing.assert_allclose(guess[:, 0], old.raw_weights[:, 1], atol=1e-9)
+    np.testing.assert_allclose(guess[:, 2], old.raw_weights[:, 0], atol=1e-9)
+
+
+def test_the_mesh_depends_on_the_parts_and_handles_only(legs):
+    # the handle-free refinement is remembered per parts and size; a mesh made after others
+    # equals the one made from nothing
+    part = [shape.from_document(legs).parts[0]]
+    first, _ = shapemesh.shape_mesh(part, LEG_HANDLES)
+    shapemesh.shape_mesh(part, LEG_HANDLES[:2] + 7.0)
+    again, _ = shapemesh.shape_mesh(part, LEG_HANDLES)
+    shapemesh._base_state.cache_clear()
+    fresh, _ = shapemesh.shape_mesh(part, LEG_HANDLES)
+    for m in (again, fresh):
+        np.testing.assert_array_equal(m.V, first.V)
+        np.testing.assert_array_equal(m.F, first.F)
