@@ -248,14 +248,15 @@ def union(geoms):
 
 def painted_area(doc, step: float, min_width: float):
     """Union of what the document's visible elements paint → shapely (Multi)Polygon."""
+    # clip and mask shapes paint nothing themselves (they trim what their owner paints);
+    # clones and the boxes of text and images are painted
+    refs = [ref for ref in doc.elements
+            if not ref.hidden and getattr(ref, "role", "art") not in ("clip", "mask")]
+    splines = [doc.splines[ref.first_spline:ref.first_spline + len(ref.subpaths)] for ref in refs]
+    lines = iter(_polylines([s.points for group in splines for s in group], step))  # one pass
     areas = []
-    for ref in doc.elements:
-        # clip and mask shapes paint nothing themselves (they trim what their owner paints);
-        # clones and the boxes of text and images are painted
-        if ref.hidden or getattr(ref, "role", "art") in ("clip", "mask"):
-            continue
-        splines = doc.splines[ref.first_spline:ref.first_spline + len(ref.subpaths)]
-        chains = [(_clean(c), bool(s.closed)) for c, s in zip(_polylines([s.points for s in splines], step), splines)]
+    for ref, group in zip(refs, splines):
+        chains = [(_clean(next(lines)), bool(s.closed)) for s in group]
         chains = [(c[:-1] if closed and len(c) > 1 and np.allclose(c[0], c[-1]) else c, closed)
                   for c, closed in chains]
         det = abs(float(ref.ctm[0, 0] * ref.ctm[1, 1] - ref.ctm[0, 1] * ref.ctm[1, 0]))
@@ -280,21 +281,41 @@ def _rings(geom) -> list[tuple[np.ndarray, bool]]:
     return out
 
 
-def _resample(c: np.ndarray, spacing: float) -> np.ndarray:
-    """Closed ring ``c`` (r,2) with its edges split into pieces ≤ ``spacing``."""
-    seg = np.roll(c, -1, axis=0) - c
+def _ring_neighbours(lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Next and previous vertex (v,) of every vertex of rings of ``lengths`` (r,) laid end to
+    end (each ring closes on itself)."""
+    first = np.repeat(np.cumsum(lengths) - lengths, lengths)
+    local = np.arange(int(lengths.sum())) - first
+    size = np.repeat(lengths, lengths)
+    return first + (local + 1) % size, first + (local - 1) % size
+
+
+def _resample_rings(rings: list[np.ndarray], spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    """Closed rings [(r_i,2)] with their edges split into pieces ≤ ``spacing``, all at once →
+    (points (v,2) ring after ring, number of points of each ring (r,))."""
+    c = np.vstack(rings)
+    nxt, _ = _ring_neighbours(np.array([len(r) for r in rings], np.int64))
+    seg = c[nxt] - c
     n = np.maximum(1, np.ceil(np.hypot(*seg.T) / spacing).astype(np.int64))
-    t = np.concatenate([np.arange(m) / m for m in n])
+    t = (np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n, n)
     idx = np.repeat(np.arange(len(c)), n)
-    return c[idx] + t[:, None] * seg[idx]
+    ring_of_vertex = np.repeat(np.arange(len(rings)), [len(r) for r in rings])
+    return c[idx] + t[:, None] * seg[idx], np.bincount(ring_of_vertex, weights=n,
+                                                       minlength=len(rings)).astype(np.int64)
 
 
 def vertex_normals(c: np.ndarray) -> np.ndarray:
     """Outward unit normals (r,2) at the vertices of a ring with the material on its left."""
-    seg = np.roll(c, -1, axis=0) - c
+    return ring_normals(c, np.array([len(c)], np.int64))
+
+
+def ring_normals(c: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """:func:`vertex_normals` of rings of ``lengths`` (r,) laid end to end in ``c`` (v,2)."""
+    nxt, prv = _ring_neighbours(lengths)
+    seg = c[nxt] - c
     e = seg / np.maximum(np.hypot(*seg.T), 1e-300)[:, None]
     n_edge = np.column_stack([e[:, 1], -e[:, 0]])            # right side = outside
-    n = n_edge + np.roll(n_edge, 1, axis=0)
+    n = n_edge + n_edge[prv]
     return n / np.maximum(np.hypot(*n.T), 1e-300)[:, None]
 
 
@@ -303,26 +324,10 @@ def facing_distance(points: np.ndarray, normals: np.ndarray, radius: float, outw
     """Distance (b,) from each boundary sample to the nearest sample facing it within ``radius``.
 
     ``outward``: across empty space (a gap); otherwise across the material (a thickness).
-    ``inf`` where nothing faces a sample.
+    ``inf`` where nothing faces a sample. Compiled: :func:`core.weights.facing.facing_distance`.
     """
-    out = np.full(len(points), np.inf)
-    if len(points) < 2:
-        return out
-    pairs = cKDTree(points).query_pairs(radius, output_type="ndarray")
-    if len(pairs) == 0:
-        return out
-    i, j = pairs[:, 0], pairs[:, 1]
-    u = points[j] - points[i]
-    d = np.hypot(*u.T)
-    ok = d > 0
-    u = u[ok] / d[ok, None]
-    i, j, d = i[ok], j[ok], d[ok]
-    s = 1.0 if outward else -1.0
-    facing = (s * np.einsum("ij,ij->i", normals[i], u) > FACING_COS) & \
-             (s * np.einsum("ij,ij->i", normals[j], -u) > FACING_COS)
-    np.minimum.at(out, i[facing], d[facing])
-    np.minimum.at(out, j[facing], d[facing])
-    return out
+    from splineskin.core.weights import facing      # numba: loaded where a region is built
+    return facing.facing_distance(points, normals, radius, FACING_COS, outward)
 
 
 def grow(painted, expand: float):
@@ -333,25 +338,23 @@ def grow(painted, expand: float):
     """
     if expand <= 0 or painted.is_empty:
         return painted
-    rings = [(_resample(c, expand / 2.0), ext) for c, ext in _rings(painted)]
+    rings = _rings(painted)
     if not rings:
         return painted
-    pts = np.vstack([c for c, _ in rings])
-    nrm = np.vstack([vertex_normals(c) for c, _ in rings])
+    pts, lengths = _resample_rings([c for c, _ in rings], expand / 2.0)
+    nrm = ring_normals(pts, lengths)
     gap = facing_distance(pts, nrm, expand / GAP_FRACTION * 1.01)
     margin = np.minimum(expand, GAP_FRACTION * gap)
     moved = pts + margin[:, None] * nrm
-    shells, holes = [], []
-    start = 0
-    for c, ext in rings:
-        ring = moved[start:start + len(c)]
-        start += len(c)
-        (shells if ext else holes).append(shapely.make_valid(shapely.Polygon(ring)))
-    grown = union([q for g in shells for q in shapely.get_parts(g)])
-    if holes:
+    valid = shapely.make_valid(shapely.polygons(shapely.linearrings(
+        moved, indices=np.repeat(np.arange(len(rings)), lengths))))
+    ext = np.array([e for _, e in rings])
+    grown = union(list(shapely.get_parts(valid[ext])))
+    holes = valid[~ext]
+    if len(holes):
         # A hole shrinks: what is left of it is the moved ring's inside, minus the loops that
         # the move turned inside out (make_valid returns those as extra polygons).
-        grown = grown.difference(union([q for g in holes for q in shapely.get_parts(g)]))
+        grown = grown.difference(union(list(shapely.get_parts(holes))))
     return shapely.make_valid(union([*shapely.get_parts(grown), *shapely.get_parts(painted)]))
 
 
@@ -376,18 +379,24 @@ def part_of_points(parts: list, points: np.ndarray) -> np.ndarray:
 
 
 def _assign(parts: list, samples: np.ndarray, owner: np.ndarray, n_owners: int) -> np.ndarray:
-    """Component (n_owners,) holding most samples of each owner; nearest component otherwise."""
-    tree = shapely.STRtree(parts)
-    pts = shapely.points(samples)
+    """Component (n_owners,) holding most samples of each owner (the lowest index among equal
+    counts); nearest component otherwise."""
     where = part_of_points(parts, samples)
     inside = where >= 0
-    votes = np.zeros((n_owners, len(parts)))
-    np.add.at(votes, (owner[inside], where[inside]), 1.0)
-    result = np.argmax(votes, axis=1).astype(np.int64)
-    lost = votes.max(axis=1) == 0
+    # the votes of each (owner, part) pair that has any: counted sparsely (a dense owners ×
+    # parts table is 45 M entries on a 100k-curve page)
+    pairs, votes = np.unique(owner[inside] * len(parts) + where[inside], return_counts=True)
+    o, p = pairs // len(parts), pairs % len(parts)
+    order = np.lexsort((p, -votes, o))          # per owner: most votes first, then lowest part
+    first = order[np.r_[True, o[order][1:] != o[order][:-1]]] if len(order) else order
+    result = np.zeros(n_owners, np.int64)
+    result[o[first]] = p[first]
+    lost = np.ones(n_owners, bool)
+    lost[o[first]] = False
     if lost.any():
-        first = np.array([np.flatnonzero(owner == o)[0] for o in np.flatnonzero(lost)])
-        near = tree.query_nearest(pts[first], all_matches=False)
+        first_sample = np.array([np.flatnonzero(owner == k)[0] for k in np.flatnonzero(lost)])
+        near = shapely.STRtree(parts).query_nearest(shapely.points(samples[first_sample]),
+                                                    all_matches=False)
         result[np.flatnonzero(lost)[near[0]]] = near[1]
     return result
 
