@@ -23,7 +23,7 @@ from splineskin.core.errors import RigError, SolverError
 from splineskin.core.progress import IsCancelled, Progress, subrange
 from splineskin.core.rig import Rig, apply_joint_overrides, native_rig
 from splineskin.core.skin2d import baselines
-from splineskin.core.skin2d.joints import infer_joints
+from splineskin.core.skin2d.joints import infer_all_joints
 from splineskin.core.skin2d.operator import SkinningOperator, per_spline, precompute
 from splineskin.core.weights.fields import compute_weights
 
@@ -97,8 +97,7 @@ def _rest_of(doc_or_rest):
 
 def default_joints(rest, offsets, closed, *, flexible: bool = False) -> list[list]:
     """Inferred joints of every spline (:func:`splineskin.core.skin2d.joints.infer_joints`)."""
-    return [infer_joints(rest[offsets[i]:offsets[i + 1]], bool(closed[i]), flexible=flexible)
-            for i in range(len(offsets) - 1)]
+    return infer_all_joints(rest, offsets, closed, flexible=flexible)
 
 
 def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 3000,

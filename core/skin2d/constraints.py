@@ -34,10 +34,7 @@ from splineskin.core.skin2d.joints import (
     TANGENT_KINDS,
     Joint,
     degenerate_tolerance,
-    end_tangent_slot,
-    joint_count,
-    joint_curves,
-    start_tangent_slot,
+    tangent_slots,
 )
 
 
@@ -150,184 +147,190 @@ def build_parameterization(rest: np.ndarray, offsets: np.ndarray, closed: np.nda
 
     Steps: give every joint point and inner control point a variable (or a constant when
     pinned), tie zero-length handles next to tangent joints to their joint point, eliminate
-    one tangent slot per tangent joint, renumber the variables that are left.
-    Cost: one Python pass over the joints (precompute only).
+    one tangent slot per tangent joint, renumber the variables that are left. Variables are
+    numbered spline after spline: a spline's joints in order (one shared variable for a
+    coupled joint, one per side for a free one, none when pinned), then its inner control
+    points curve after curve. Every step is done for all joints at once (array operations;
+    ~0.3 s for 100k curves), the few warnings aside.
     """
     rest = np.asarray(rest, dtype=np.float64)
     offsets = np.asarray(offsets, dtype=np.int64)
     closed = np.asarray(closed, dtype=bool)
-    if len(joints) != len(offsets) - 1:
-        raise SolverError(f"expected joints for {len(offsets) - 1} splines, got {len(joints)}")
-    slots = _Slots.empty(rest, chain_positions(offsets, closed))
-    tol = degenerate_tolerance(rest)
-    effective: list[list[Joint]] = []
-    tangent: list[_TangentJoint] = []
-    for sp in range(len(offsets) - 1):
-        row, tj = _spline_slots(slots, rest, sp, int(offsets[sp]), int(offsets[sp + 1]),
-                                bool(closed[sp]), joints[sp], tol)
-        effective.append(row)
-        tangent += tj
-    involve, tied = _tie_degenerate_handles(slots, tangent)
-    eliminated = [e for e in (_eliminate(slots, t, involve, tied, effective) for t in tangent)
-                  if e is not None]
-    return _assemble(slots, eliminated, effective)
+    nsp = len(offsets) - 1
+    if len(joints) != nsp:
+        raise SolverError(f"expected joints for {nsp} splines, got {len(joints)}")
+    jt = _JointTable(rest, offsets, closed, joints)
+    z = (rest[..., 0] + 1j * rest[..., 1]).reshape(-1)
+    pos = chain_positions(offsets, closed)
+    var, const, owner = _variables(jt, z, pos)
+    t = _tangent_joints(jt, rest)
+    involve, tied = _tie_degenerate_handles(t, var, const, len(z))
+    e = _eliminate(t, involve, tied, var, const, z, jt)
+    effective = [list(row) for row in joints]
+    for i in np.flatnonzero(jt.kind != jt.requested):
+        row = effective[jt.spline[i]]
+        row[jt.local[i]] = replace(row[jt.local[i]], kind=JOINT_KINDS[jt.kind[i]])
+    return _assemble(var, const, owner, e, pos, effective)
 
 
-@dataclass
-class _Slots:
-    """Working state of :func:`build_parameterization`: the variable or constant of each slot."""
+class _JointTable:
+    """Every joint of every spline, flat (J,): ``spline``, ``local`` (index in its spline),
+    ``prev`` / ``nxt`` (global curve meeting there, −1 at an open end), ``requested`` and
+    ``kind`` (indices into JOINT_KINDS; ``kind`` as it will take effect), ``pinned``."""
 
-    z: np.ndarray            # (4S,) complex rest value of each slot
-    pos: np.ndarray          # (S,) chain position of each curve
-    var: np.ndarray          # (4S,) int64 variable of each slot, -1: constant
-    const: np.ndarray        # (4S,) complex constant of constant slots
-    owner: list              # chain position of the curve owning each variable
-
-    @classmethod
-    def empty(cls, rest: np.ndarray, pos: np.ndarray) -> "_Slots":
-        n = 4 * rest.shape[0]
-        return cls(z=(rest[..., 0] + 1j * rest[..., 1]).reshape(-1), pos=pos,
-                   var=np.full(n, -1, dtype=np.int64), const=np.zeros(n, dtype=np.complex128),
-                   owner=[])
-
-    def new_var(self, curve: int) -> int:
-        self.owner.append(int(self.pos[curve]))
-        return len(self.owner) - 1
-
-    def pin_or_share(self, sides: list[int], pinned: bool, shared: bool) -> None:
-        """Slots ``sides`` of one joint: pinned to rest, one shared variable, or one each."""
-        if pinned:
-            self.const[sides] = self.z[sides]
-        elif shared:
-            self.var[sides] = self.new_var(sides[-1] // 4)
-        else:
-            for slot in sides:
-                self.var[slot] = self.new_var(slot // 4)
-
-
-@dataclass(frozen=True)
-class _TangentJoint:
-    """A joint whose tangents are coupled: curves ``prev``/``nxt`` (global), tangent slots
-    ``k`` (of prev) and ``m`` (of nxt), ``flex`` for G1/A."""
-
-    spline: int
-    joint: int
-    prev: int
-    nxt: int
-    k: int
-    m: int
-    flex: bool
+    def __init__(self, rest, offsets, closed, joints):
+        counts = np.diff(offsets)
+        nj = np.where(closed, counts, counts + 1)
+        given = np.fromiter((len(r) for r in joints), np.int64, len(joints))
+        for sp in np.flatnonzero(given != nj)[:1]:
+            raise SolverError(f"spline {sp}: expected {nj[sp]} joints, got {given[sp]}")
+        flat = [j for row in joints for j in row]
+        index = {k: i for i, k in enumerate(JOINT_KINDS)}
+        kinds = [index.get(j.kind, -1) for j in flat]
+        self.spline = np.repeat(np.arange(len(joints)), nj)
+        first = np.cumsum(nj) - nj
+        self.local = np.arange(len(flat)) - first[self.spline]
+        for i in [i for i, k in enumerate(kinds) if k < 0][:1]:
+            raise SolverError(f"spline {self.spline[i]} joint {self.local[i]}: unknown kind "
+                              f"{flat[i].kind!r}")
+        self.requested = np.array(kinds, np.int64)
+        self.pinned = np.fromiter((j.pinned for j in flat), bool, len(flat))
+        n, cl, a = counts[self.spline], closed[self.spline], offsets[:-1][self.spline]
+        self.prev = np.where(cl, a + (self.local - 1) % np.maximum(n, 1),
+                             np.where(self.local > 0, a + self.local - 1, -1))
+        self.nxt = np.where(cl | (self.local < n), a + self.local, -1)
+        self.coupled = ((self.requested != JOINT_KINDS.index("free")) & (self.prev >= 0)
+                        & (self.nxt >= 0))
+        self.kind = np.where(self.coupled, self.requested, JOINT_KINDS.index("free"))
+        self.counts = counts
+        self.offsets = offsets
 
 
-@dataclass(frozen=True)
-class _Elimination:
-    """One eliminated slot ``x_e = J + s (J - x_ref)`` (variables -1 where constant)."""
-
-    slot: int
-    jvar: int
-    jconst: complex
-    rvar: int
-    rconst: complex
-    s: complex
-    flex: bool
-    spline: int
-    joint: int
-
-
-def _spline_slots(slots: _Slots, rest: np.ndarray, sp: int, a: int, b: int, closed: bool,
-                  row: list[Joint], tol: float) -> tuple[list[Joint], list[_TangentJoint]]:
-    """Variables of spline ``sp`` (curves ``a:b``): its joint points, then its inner control
-    points. Returns its effective joints and its tangent joints."""
-    n = b - a
-    nj = joint_count(n, closed)
-    if len(row) != nj:
-        raise SolverError(f"spline {sp}: expected {nj} joints, got {len(row)}")
-    effective, tangent = [], []
-    for j, jt in enumerate(row):
-        if jt.kind not in JOINT_KINDS:
-            raise SolverError(f"spline {sp} joint {j}: unknown kind {jt.kind!r}")
-        prev, nxt = joint_curves(j, n, closed)
-        prev = None if prev is None else a + prev
-        nxt = None if nxt is None else a + nxt
-        sides = ([4 * prev + 3] if prev is not None else []) + ([4 * nxt] if nxt is not None else [])
-        coupled = jt.kind != "free" and prev is not None and nxt is not None
-        slots.pin_or_share(sides, jt.pinned, shared=coupled)
-        kind = jt.kind if coupled else "free"
-        if coupled and kind in TANGENT_KINDS:
-            k = end_tangent_slot(rest[prev], tol)
-            m = start_tangent_slot(rest[nxt], tol)
-            if k is None or m is None:
-                warnings.warn(f"spline {sp} joint {j}: a curve there has no tangent "
-                              f"(all control points coincide); kept C0", SplineSkinWarning)
-                kind = "C0"
-            else:
-                tangent.append(_TangentJoint(sp, j, prev, nxt, k, m, kind in ("G1", "A")))
-        effective.append(jt if kind == jt.kind else replace(jt, kind=kind))
-    for c in range(a, b):  # inner control points start as free variables
-        for i in (1, 2):
-            slots.var[4 * c + i] = slots.new_var(c)
-    return effective, tangent
+def _variables(jt: _JointTable, z: np.ndarray, pos: np.ndarray):
+    """Slot variables (4S,) (−1: constant), constants (4S,) and each variable's owner (its
+    curve's chain position), numbered as :func:`build_parameterization` says."""
+    var = np.full(len(z), -1, np.int64)
+    const = np.zeros(len(z), np.complex128)
+    has_p, has_n = jt.prev >= 0, jt.nxt >= 0
+    p_slot, n_slot = 4 * jt.prev + 3, 4 * jt.nxt
+    nvar = np.where(jt.pinned, 0, np.where(jt.coupled, 1, has_p.astype(np.int64) + has_n))
+    nsp = len(jt.counts)
+    joint_vars = np.bincount(jt.spline, weights=nvar, minlength=nsp).astype(np.int64)
+    total = joint_vars + 2 * jt.counts
+    base = np.cumsum(total) - total                       # first variable of each spline
+    cj = np.cumsum(nvar) - nvar
+    first = base[jt.spline] + cj - (np.cumsum(joint_vars) - joint_vars)[jt.spline]
+    owner = np.empty(int(total.sum()), np.int64)
+    # pinned joints: their rest positions
+    for has, slot in ((has_p, p_slot), (has_n, n_slot)):
+        sel = jt.pinned & has
+        const[slot[sel]] = z[slot[sel]]
+    # coupled: one variable for both sides, owned by the next curve
+    sel = jt.coupled & ~jt.pinned
+    var[p_slot[sel]] = var[n_slot[sel]] = first[sel]
+    owner[first[sel]] = pos[jt.nxt[sel]]
+    # free: one per side, the previous curve's first
+    sel = ~jt.coupled & ~jt.pinned
+    side = sel & has_p
+    var[p_slot[side]] = first[side]
+    owner[first[side]] = pos[jt.prev[side]]
+    side = sel & has_n
+    nv = first[side] + has_p[side]
+    var[n_slot[side]] = nv
+    owner[nv] = pos[jt.nxt[side]]
+    # inner control points: two per curve after the spline's joint variables
+    curve_spline = np.repeat(np.arange(nsp), jt.counts)
+    c = np.arange(len(curve_spline))
+    v1 = base[curve_spline] + joint_vars[curve_spline] + 2 * (c - jt.offsets[:-1][curve_spline])
+    var[4 * c + 1], var[4 * c + 2] = v1, v1 + 1
+    owner[v1] = owner[v1 + 1] = pos[c]
+    return var, const, owner
 
 
-def _tie_degenerate_handles(slots: _Slots, tangent: list[_TangentJoint]):
+class _Tangents:
+    """The tangent joints (T,), in joint order: ``joint`` (into the joint table), ``prev`` /
+    ``nxt`` curves, tangent slots ``k`` (of prev) / ``m`` (of nxt), ``flex`` (G1/A)."""
+
+
+def _tangent_joints(jt: _JointTable, rest: np.ndarray) -> _Tangents:
+    k_all, m_all = tangent_slots(rest, degenerate_tolerance(rest))
+    tangent = np.isin(jt.kind, [JOINT_KINDS.index(k) for k in TANGENT_KINDS])
+    idx = np.flatnonzero(tangent)
+    k, m = k_all[jt.prev[idx]], m_all[jt.nxt[idx]]
+    for i in idx[(k < 0) | (m < 0)]:
+        warnings.warn(f"spline {jt.spline[i]} joint {jt.local[i]}: a curve there has no tangent "
+                      f"(all control points coincide); kept C0", SplineSkinWarning)
+    jt.kind[idx[(k < 0) | (m < 0)]] = JOINT_KINDS.index("C0")
+    ok = (k >= 0) & (m >= 0)
+    t = _Tangents()
+    t.joint, t.k, t.m = idx[ok], k[ok], m[ok]
+    t.prev, t.nxt = jt.prev[t.joint], jt.nxt[t.joint]
+    t.flex = np.isin(jt.kind[t.joint], [JOINT_KINDS.index("G1"), JOINT_KINDS.index("A")])
+    return t
+
+
+def _tie_degenerate_handles(t: _Tangents, var, const, n_slots: int):
     """Tie zero-length handles next to tangent joints to their joint point; count how many
     constraints touch each slot, so that eliminated slots take part in exactly one.
 
     Returns ``involve`` (4S,) int64 and ``tied`` (4S,) bool."""
-    involve = np.zeros(len(slots.var), dtype=np.int64)
-    tied = np.zeros(len(slots.var), dtype=bool)
-    for t in tangent:
-        involve[4 * t.prev + t.k] += 1
-        involve[4 * t.nxt + t.m] += 1
-        for slot, joint_slot in ([(4 * t.prev + i, 4 * t.prev + 3) for i in range(t.k + 1, 3)]
-                                 + [(4 * t.nxt + i, 4 * t.nxt) for i in range(1, t.m)]):
-            tied[slot] = True
-            involve[slot] += 1
-            slots.var[slot] = slots.var[joint_slot]
-            slots.const[slot] = slots.const[joint_slot]
+    involve = np.zeros(n_slots, dtype=np.int64)
+    np.add.at(involve, 4 * t.prev + t.k, 1)
+    np.add.at(involve, 4 * t.nxt + t.m, 1)
+    # the slots between a tangent slot and its joint point: prev's k+1..2, nxt's 1..m−1
+    slot, joint_slot, order = [], [], []
+    for i in (1, 2):
+        p = np.flatnonzero(t.k < i)             # prev's slot i lies between P[k] and P3
+        slot.append(4 * t.prev[p] + i)
+        joint_slot.append(4 * t.prev[p] + 3)
+        order.append(4 * p + i - 1)
+        q = np.flatnonzero(t.m > i)             # nxt's slot i lies between P0 and P[m]
+        slot.append(4 * t.nxt[q] + i)
+        joint_slot.append(4 * t.nxt[q])
+        order.append(4 * q + 1 + i)
+    slot, joint_slot, order = (np.concatenate(a) for a in (slot, joint_slot, order))
+    np.add.at(involve, slot, 1)
+    tied = np.zeros(n_slots, dtype=bool)
+    tied[slot] = True
+    # a slot tied twice (a curve degenerate at both ends) takes the later joint's point
+    srt = np.lexsort((order, slot))
+    last = srt[np.r_[slot[srt][1:] != slot[srt][:-1], True]] if len(srt) else srt
+    var[slot[last]] = var[joint_slot[last]]
+    const[slot[last]] = const[joint_slot[last]]
     return involve, tied
 
 
-def _eliminate(slots: _Slots, t: _TangentJoint, involve: np.ndarray, tied: np.ndarray,
-               effective: list[list[Joint]]) -> _Elimination | None:
-    """Eliminate one tangent slot of joint ``t`` (the next curve's if it can be); None (and
-    the joint kept C0, with a warning) when neither side's slot is free of other constraints."""
+def _eliminate(t: _Tangents, involve, tied, var, const, z, jt: _JointTable) -> dict:
+    """Eliminate one tangent slot per tangent joint (the next curve's if it can be): → the
+    columns of the eliminations; a joint where neither side's slot is free of other
+    constraints is kept C0 (a warning)."""
     q_slot, p_slot, J_slot = 4 * t.nxt + t.m, 4 * t.prev + t.k, 4 * t.nxt
 
     def eliminable(slot):
-        return slot % 4 in (1, 2) and involve[slot] == 1 and not tied[slot]
+        return (slot % 4 != 0) & (slot % 4 != 3) & (involve[slot] == 1) & ~tied[slot]
 
-    if eliminable(q_slot):
-        e, r = q_slot, p_slot
-    elif eliminable(p_slot):
-        e, r = p_slot, q_slot
-    else:
-        warnings.warn(f"spline {t.spline} joint {t.joint}: its tangent handles are shared with a "
-                      f"neighbouring joint (degenerate handles); kept C0", SplineSkinWarning)
-        row = effective[t.spline]
-        row[t.joint] = replace(row[t.joint], kind="C0")
-        return None
-    z, var, const = slots.z, slots.var, slots.const
-    out = _Elimination(e, int(var[J_slot]), const[J_slot], int(var[r]), const[r],
-                       (z[e] - z[J_slot]) / (z[J_slot] - z[r]), t.flex, t.spline, t.joint)
+    on_q, on_p = eliminable(q_slot), eliminable(p_slot)
+    for i in t.joint[~on_q & ~on_p]:
+        warnings.warn(f"spline {jt.spline[i]} joint {jt.local[i]}: its tangent handles are shared "
+                      f"with a neighbouring joint (degenerate handles); kept C0", SplineSkinWarning)
+    jt.kind[t.joint[~on_q & ~on_p]] = JOINT_KINDS.index("C0")
+    keep = on_q | on_p
+    e = np.where(on_q, q_slot, p_slot)[keep]
+    r = np.where(on_q, p_slot, q_slot)[keep]
+    J = J_slot[keep]
+    out = {"slot": e, "jvar": var[J].copy(), "jconst": const[J].copy(), "rvar": var[r].copy(),
+           "rconst": const[r].copy(), "s": (z[e] - z[J]) / (z[J] - z[r]), "flex": t.flex[keep],
+           "joint": np.column_stack([jt.spline[t.joint[keep]], jt.local[t.joint[keep]]])}
     var[e] = -1
     const[e] = 0.0
     return out
 
 
-def _assemble(slots: _Slots, eliminated: list[_Elimination],
-              effective: list[list[Joint]]) -> Parameterization:
+def _assemble(var, const, owner, e: dict, pos, effective: list[list[Joint]]) -> Parameterization:
     """Renumber the variables still in use (elimination orphans some) → Parameterization."""
-    E = len(eliminated)
-
-    def column(name, dtype):
-        return np.array([getattr(e, name) for e in eliminated], dtype=dtype)
-
-    e_slot, e_jvar, e_rvar = (column(n, np.int64) for n in ("slot", "jvar", "rvar"))
-    var = slots.var
-    used = np.unique(np.concatenate([var[var >= 0], e_jvar, e_rvar]))
+    used = np.unique(np.concatenate([var[var >= 0], e["jvar"], e["rvar"]]))
     used = used[used >= 0]
-    remap = np.full(len(slots.owner), -1, dtype=np.int64)
+    remap = np.full(len(owner), -1, dtype=np.int64)
     remap[used] = np.arange(len(used))
 
     def rm(a):
@@ -336,16 +339,16 @@ def _assemble(slots: _Slots, eliminated: list[_Elimination],
     return Parameterization(
         n_vars=len(used),
         var=rm(var),
-        const=slots.const,
-        e_slot=e_slot,
-        e_jvar=rm(e_jvar),
-        e_jconst=column("jconst", np.complex128),
-        e_rvar=rm(e_rvar),
-        e_rconst=column("rconst", np.complex128),
-        e_s=column("s", np.complex128),
-        e_flex=column("flex", bool),
-        e_joint=np.array([column("spline", np.int64), column("joint", np.int64)]).T.reshape(-1, 2),
-        var_pos=np.asarray(slots.owner, dtype=np.int64)[used],
-        e_pos=slots.pos[e_slot // 4] if E else np.zeros(0, dtype=np.int64),
+        const=const,
+        e_slot=e["slot"].astype(np.int64),
+        e_jvar=rm(e["jvar"]),
+        e_jconst=e["jconst"].astype(np.complex128),
+        e_rvar=rm(e["rvar"]),
+        e_rconst=e["rconst"].astype(np.complex128),
+        e_s=e["s"].astype(np.complex128),
+        e_flex=e["flex"].astype(bool),
+        e_joint=e["joint"].astype(np.int64).reshape(-1, 2),
+        var_pos=owner[used],
+        e_pos=pos[e["slot"] // 4] if len(e["slot"]) else np.zeros(0, dtype=np.int64),
         joints=effective,
     )

@@ -74,28 +74,12 @@ def degenerate_tolerance(points: np.ndarray) -> float:
     return 1e-9 * _scale(points)
 
 
-def end_tangent_slot(P: np.ndarray, tol: float) -> int | None:
-    """Index ``k`` of the first control point, going back from ``P[3]``, that differs from it.
-
-    The end tangent of the cubic is ``P[3] - P[k]``; ``None`` when all four points coincide.
-    """
-    for k in (2, 1, 0):
-        if np.linalg.norm(P[3] - P[k]) > tol:
-            return k
-    return None
-
-
-def start_tangent_slot(P: np.ndarray, tol: float) -> int | None:
-    """Index ``m`` of the first control point after ``P[0]`` that differs from it (or ``None``)."""
-    for m in (1, 2, 3):
-        if np.linalg.norm(P[m] - P[0]) > tol:
-            return m
-    return None
-
-
-def tangent_slots(P: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`end_tangent_slot` and :func:`start_tangent_slot` of every curve of ``P`` (n,4,2)
-    at once → two (n,) int arrays, −1 for ``None``."""
+def tangent_slots(P: np.ndarray, tol) -> tuple[np.ndarray, np.ndarray]:
+    """The tangent slots of every curve of ``P`` (n,4,2) → two (n,) int arrays: ``end``, the
+    first control point going back from ``P[3]`` that differs from it by more than ``tol``
+    (the end tangent is ``P[3] − P[end]``), and ``start``, the first after ``P[0]`` that
+    differs from it (the start tangent is ``P[start] − P[0]``); −1 when all four coincide.
+    ``tol``: a number or one per curve (n,)."""
     d_end = np.hypot(*(P[:, 3:4] - P[:, :3]).transpose(2, 0, 1))      # (n,3): to P0, P1, P2
     d_start = np.hypot(*(P[:, 1:] - P[:, :1]).transpose(2, 0, 1))     # (n,3): to P1, P2, P3
     # the first differing point going back from P3 (2, 1, 0) and forward from P0 (1, 2, 3)
@@ -110,18 +94,27 @@ def rest_angles_deg(P: np.ndarray, closed: bool, tol: float) -> np.ndarray:
     """(joints,) signed angle (degrees) at every joint of one spline, from the end tangent of the
     curve ending there to the start tangent of the next (:func:`tangent_slots`); NaN at an open
     end or where a tangent is degenerate."""
-    n = len(P)
-    k, m = tangent_slots(P, tol)
-    j = np.arange(joint_count(n, closed))
-    prev = (j - 1) % n if closed else j - 1       # as joint_curves, −1 / n on open ends
-    nxt = j if closed else np.minimum(j, n - 1)
-    ok = (prev >= 0) & (closed | (j < n))
-    prev = np.maximum(prev, 0)
-    ok &= (k[prev] >= 0) & (m[nxt] >= 0)
-    u = P[prev, 3] - P[prev, np.maximum(k[prev], 0)]
-    v = P[nxt, np.maximum(m[nxt], 0)] - P[nxt, 0]
+    return _joint_angles(P, np.array([0, len(P)]), np.array([closed]), np.full(len(P), tol))[0]
+
+
+def _joint_angles(rest, offsets, closed, tol) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`rest_angles_deg` of every spline at once, flat over the joints (J,) spline after
+    spline, with ``tol`` (S,) per curve → (angles (J,), open end (J,) bool)."""
+    counts = np.diff(offsets)
+    nj = np.where(closed, counts, counts + 1)
+    spline = np.repeat(np.arange(len(counts)), nj)
+    j = np.arange(int(nj.sum())) - (np.cumsum(nj) - nj)[spline]
+    n, cl, a = counts[spline], closed[spline], offsets[:-1][spline]
+    k, m = tangent_slots(rest, tol)
+    prev = np.where(cl, (j - 1) % np.maximum(n, 1), j - 1)    # as joint_curves, −1 / n on open ends
+    nxt = np.where(cl, j, np.minimum(j, n - 1))
+    open_end = ~cl & ((j == 0) | (j == n))
+    prev, nxt = a + np.maximum(prev, 0), a + nxt
+    ok = ~open_end & (k[prev] >= 0) & (m[nxt] >= 0)
+    u = rest[prev, 3] - rest[prev, np.maximum(k[prev], 0)]
+    v = rest[nxt, np.maximum(m[nxt], 0)] - rest[nxt, 0]
     ang = np.degrees(np.arctan2(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0], (u * v).sum(axis=1)))
-    return np.where(ok, ang, np.nan)
+    return np.where(ok, ang, np.nan), open_end
 
 
 def infer_joints(points: np.ndarray, closed: bool, *, flexible: bool = False) -> list[Joint]:
@@ -153,20 +146,31 @@ def infer_joints(points: np.ndarray, closed: bool, *, flexible: bool = False) ->
     P = np.asarray(points, dtype=np.float64)
     if P.ndim != 3 or P.shape[1:] != (4, 2):
         raise SolverError(f"points must be (s,4,2), got {P.shape}")
-    n = len(P)
-    smooth = "G1" if flexible else "C1"
-    angles = np.abs(rest_angles_deg(P, closed, degenerate_tolerance(P)))
-    out: list[Joint] = []
-    for j, ang in enumerate(angles.tolist()):
-        prev, nxt = joint_curves(j, n, closed)
-        if prev is None or nxt is None:
-            out.append(Joint("free"))
-        elif ang != ang:                          # NaN: a degenerate tangent
-            out.append(Joint("C0"))
-        elif ang < SMOOTH_DEG:
-            out.append(Joint(smooth))
-        elif abs(ang - 90.0) <= RIGHT_ANGLE_TOL_DEG:
-            out.append(Joint("A"))
-        else:
-            out.append(Joint("C0"))
-    return out
+    return infer_all_joints(P, np.array([0, len(P)]), np.array([bool(closed)]),
+                            flexible=flexible)[0]
+
+
+def infer_all_joints(rest: np.ndarray, offsets: np.ndarray, closed: np.ndarray, *,
+                     flexible: bool = False) -> list[list[Joint]]:
+    """:func:`infer_joints` of every spline (curves ``offsets[i]:offsets[i+1]`` of ``rest``
+    (S,4,2)) at once — each spline with its own degenerate tolerance — → per spline lists."""
+    rest = np.asarray(rest, dtype=np.float64)
+    offsets = np.asarray(offsets, dtype=np.int64)
+    closed = np.asarray(closed, dtype=bool)
+    counts = np.diff(offsets)
+    if (counts < 1).any():
+        raise SolverError(f"spline {int(np.argmax(counts < 1))} has no curves")
+    # degenerate_tolerance per spline: 1e-9 of the larger side of its control points' box
+    starts = offsets[:-1]
+    lo = np.minimum.reduceat(rest.min(axis=1), starts)
+    hi = np.maximum.reduceat(rest.max(axis=1), starts)
+    tol = 1e-9 * np.maximum((hi - lo).max(axis=1), 1.0)
+    ang, open_end = _joint_angles(rest, offsets, closed, np.repeat(tol, counts))
+    ang = np.abs(ang)
+    with np.errstate(invalid="ignore"):
+        code = np.where(open_end, 0, np.where(np.isnan(ang), 1, np.where(
+            ang < SMOOTH_DEG, 2, np.where(np.abs(ang - 90.0) <= RIGHT_ANGLE_TOL_DEG, 3, 1))))
+    kinds = (Joint("free"), Joint("C0"), Joint("G1" if flexible else "C1"), Joint("A"))
+    flat = [kinds[c] for c in code.tolist()]        # (Joint is frozen: shared instances)
+    nj = np.where(closed, counts, counts + 1)
+    return [flat[b - n:b] for b, n in zip(np.cumsum(nj).tolist(), nj.tolist())]

@@ -9,13 +9,12 @@ from splineskin.core.errors import SolverError
 from splineskin.core.geometry import bezier
 from splineskin.core.skin2d.joints import (
     Joint,
-    end_tangent_slot,
+    infer_all_joints,
     infer_joints,
     joint_count,
     joint_curves,
     rest_angles_deg,
     tangent_slots,
-    start_tangent_slot,
 )
 from tests.core.skin2d.solver_cases import circle_spline, open_wave, square_spline
 
@@ -61,11 +60,10 @@ def test_nearly_smooth_within_8_degrees_is_smooth_not_beyond():
 
 def test_zero_length_handles_use_the_next_distinct_point():
     P = np.array([[0, 0], [0, 0], [5, 5], [10, 0]], float)   # P1 == P0
-    assert start_tangent_slot(P, 1e-9) == 2
     Q = np.array([[0, 0], [5, 5], [10, 0], [10, 0]], float)  # P2 == P3
-    assert end_tangent_slot(Q, 1e-9) == 1
     dot = np.zeros((4, 2))
-    assert start_tangent_slot(dot, 1e-9) is None and end_tangent_slot(dot, 1e-9) is None
+    end, start = tangent_slots(np.stack([P, Q, dot]), 1e-9)
+    assert start.tolist() == [2, 1, -1] and end.tolist() == [2, 1, -1]
     # tangent of Q at its end is (10,0)-(5,5); of P at its start (5,5)-(0,0): 90° apart
     angles = rest_angles_deg(np.stack([Q, P + [10, 0]]), False, 1e-9)
     assert np.isnan(angles[[0, 2]]).all() and angles[1] == pytest.approx(90.0)
@@ -74,9 +72,8 @@ def test_zero_length_handles_use_the_next_distinct_point():
     assert closed[1] == pytest.approx(90.0) and np.isfinite(closed[0])
 
 
-def test_tangent_slots_of_all_curves_are_the_per_curve_ones():
-    """One rule, two forms: the vectorised slots (joint inference) equal the per-curve ones
-    (the constraint parameterisation) on curves with every pattern of coincident points."""
+def test_tangent_slots_take_the_next_distinct_point_for_every_pattern():
+    """Every pattern of coincident control points (and a per-curve tolerance)."""
     rng = np.random.default_rng(2)
     base = rng.random((4, 2))
     curves = []
@@ -88,10 +85,24 @@ def test_tangent_slots_of_all_curves_are_the_per_curve_ones():
         curves.append(c)
     curves.append(np.zeros((4, 2)))              # all four coincide: no tangent
     P = np.stack(curves)
-    end, start = tangent_slots(P, 1e-9)
+    end, start = tangent_slots(P, np.full(len(P), 1e-9))
     for c, e, s in zip(P, end, start):
-        want_e, want_s = end_tangent_slot(c, 1e-9), start_tangent_slot(c, 1e-9)
-        assert (e if e >= 0 else None) == want_e and (s if s >= 0 else None) == want_s
+        differ_back = [k for k in (2, 1, 0) if np.linalg.norm(c[3] - c[k]) > 1e-9]
+        differ_on = [m for m in (1, 2, 3) if np.linalg.norm(c[m] - c[0]) > 1e-9]
+        assert e == (differ_back[0] if differ_back else -1)
+        assert s == (differ_on[0] if differ_on else -1)
+
+
+def test_every_spline_is_inferred_with_its_own_tolerance():
+    # a spline a million units wide beside a tiny one whose handles are 1e-5 long: the tiny
+    # one's joint is smooth (its own tolerance, 1e-9), not degenerate (the big one's, 1e-3)
+    big = np.array([bezier.line_to_cubic((0, 0), (1e6, 0)), bezier.line_to_cubic((1e6, 0), (2e6, 0))])
+    tiny = np.array([[[0, 0], [0, 1e-5], [1, 1 - 1e-5], [1, 1]],
+                     [[1, 1], [1, 1 + 1e-5], [2, 2 - 1e-5], [2, 2]]], float) + [0, 5]
+    rest = np.concatenate([big, tiny])
+    both = infer_all_joints(rest, np.array([0, 2, 4]), np.array([False, False]))
+    assert [j.kind for j in both[1]] == ["free", "C1", "free"]
+    assert both == [infer_joints(big, False), infer_joints(tiny, False)]
 
 
 def test_degenerate_curve_gives_c0():
