@@ -109,10 +109,27 @@ def _polylines(splines: list[np.ndarray], step: float) -> list[np.ndarray]:
     return [np.vstack([sp[0, 0][None], pts[bounds[i]:bounds[i + 1]]]) for i, sp in enumerate(splines)]
 
 
-def _clean(pts: np.ndarray) -> np.ndarray:
-    keep = np.ones(len(pts), bool)
-    keep[1:] = np.any(np.abs(np.diff(pts, axis=0)) > 0, axis=1)
-    return pts[keep]
+def _closed_polylines(splines: list[np.ndarray], closed: list[bool], step: float) -> list[np.ndarray]:
+    """:func:`_polylines` of all ``splines`` at once without repeated consecutive points, and a
+    closed one without its last point when it comes back to its first (as
+    ``np.allclose`` judges: the ring closes itself)."""
+    lines = _polylines(splines, step)
+    if not lines:
+        return []
+    P = np.vstack(lines)
+    n = np.array([len(c) for c in lines])
+    first = np.cumsum(n) - n
+    keep = np.ones(len(P), bool)
+    keep[1:] = np.any(np.abs(np.diff(P, axis=0)) > 0, axis=1)
+    keep[first] = True
+    kept = np.add.reduceat(keep.astype(np.int64), first)
+    P = P[keep]
+    start = np.cumsum(kept) - kept
+    end = start + kept - 1
+    a, b = P[start], P[end]
+    back = (np.array(closed) & (kept > 1)
+            & np.all(np.abs(a - b) <= 1e-8 + 1e-5 * np.abs(b), axis=1))
+    return [P[i:j + 1 - int(d)] for i, j, d in zip(start.tolist(), end.tolist(), back.tolist())]
 
 
 # --- painting --------------------------------------------------------------------------------
@@ -238,11 +255,10 @@ def union(geoms):
                                     directed=False)
     order = np.argsort(label, kind="stable")
     cuts = np.flatnonzero(np.diff(label[order])) + 1
-    out = []
-    for group in np.split(order, cuts):
-        merged = arr[group[0]] if len(group) == 1 else shapely.union_all(arr[group])
-        out.extend(shapely.get_parts(merged))
-    out = [g for g in out if isinstance(g, shapely.Polygon) and not g.is_empty]
+    merged = [arr[group[0]] if len(group) == 1 else shapely.union_all(arr[group])
+              for group in np.split(order, cuts)]
+    out = [g for g in shapely.get_parts(np.array(merged, dtype=object))
+           if isinstance(g, shapely.Polygon) and not g.is_empty]
     return shapely.MultiPolygon(out) if len(out) > 1 else (out[0] if out else shapely.Polygon())
 
 
@@ -253,12 +269,11 @@ def painted_area(doc, step: float, min_width: float):
     refs = [ref for ref in doc.elements
             if not ref.hidden and getattr(ref, "role", "art") not in ("clip", "mask")]
     splines = [doc.splines[ref.first_spline:ref.first_spline + len(ref.subpaths)] for ref in refs]
-    lines = iter(_polylines([s.points for group in splines for s in group], step))  # one pass
+    lines = iter(_closed_polylines([s.points for group in splines for s in group],
+                                   [bool(s.closed) for group in splines for s in group], step))
     areas = []
     for ref, group in zip(refs, splines):
-        chains = [(_clean(next(lines)), bool(s.closed)) for s in group]
-        chains = [(c[:-1] if closed and len(c) > 1 and np.allclose(c[0], c[-1]) else c, closed)
-                  for c, closed in chains]
+        chains = [(next(lines), bool(s.closed)) for s in group]
         det = abs(float(ref.ctm[0, 0] * ref.ctm[1, 1] - ref.ctm[0, 1] * ref.ctm[1, 0]))
         areas.append(element_area(chains, ref.style, math.sqrt(det), step, min_width))
     return shapely.make_valid(union(areas)) if areas else shapely.Polygon()
@@ -461,11 +476,9 @@ def from_curves(rest: np.ndarray, offsets: np.ndarray, closed: np.ndarray, *,
     """Shape region of bare splines: closed ones filled (nonzero), open ones as 1-unit strokes."""
     diag, step = _step(rest)
     areas = []
-    for i in range(len(offsets) - 1):
-        P = rest[offsets[i]:offsets[i + 1]]
-        c = _clean(_polylines([P], step)[0])
-        if closed[i] and len(c) > 1 and np.allclose(c[0], c[-1]):
-            c = c[:-1]
+    lines = _closed_polylines([rest[offsets[i]:offsets[i + 1]] for i in range(len(offsets) - 1)],
+                              [bool(c) for c in closed], step)
+    for i, c in enumerate(lines):
         style = {"fill": "black" if closed[i] else "none", "stroke": "black", "stroke-width": "1"}
         areas.append(element_area([(c, bool(closed[i]))], style, 1.0, step, 1e-3 * diag))
     painted = shapely.make_valid(union(areas))
