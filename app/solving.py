@@ -194,9 +194,13 @@ class SolveMixin:
             return
         self._make_preview()
         shape = self._regions.get((self._serial, float(key[3][-1])))
+        # the last operator built for this drawing (the one in use is dropped when the handle
+        # count changes): what does not depend on the handles is taken over from it
+        previous = next((d for k, d in reversed(self._cache.items()) if k[0] == self._serial),
+                        None)
         self._submit(jobs.precompute_request(self.source, self.handles, self.settings,
                                              dict(self.overrides), key, shape=shape,
-                                             previous=self.deformer))
+                                             previous=previous))
 
     def _submit_flexible(self) -> None:
         self._submit(jobs.flexible_request(self.deformer, self.transforms, self.deformer_key))

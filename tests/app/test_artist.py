@@ -471,3 +471,24 @@ def test_a_rig_is_fitted_again_once_its_weights_arrive(make_window, paper_dir, q
     shown = cv.map_to_view(win.doc.points.reshape(-1, 2))
     cv.fit()                                    # what F would show: the same view
     np.testing.assert_allclose(cv.map_to_view(win.doc.points.reshape(-1, 2)), shown, atol=0.5)
+
+
+def test_a_new_handle_builds_on_the_operator_in_use(make_window, mouse_for):
+    """The precompute after a handle edit takes over what does not depend on the handles
+    (constraints) and starts BBW from the last weights — with the same result as from scratch."""
+    from splineskin.core import pipeline
+
+    win = make_window()
+    mouse = mouse_for(win.canvas)
+    add_three(win, mouse)
+    doc = win.doc
+    before = doc.deformer
+    mouse.click((200.0, 200.0))
+    assert doc.handle_count == 4 and doc.operator_ready, win.messages
+    after = doc.deformer
+    assert after is not before and after.operator.param is before.operator.param
+    fresh = pipeline.build(doc.source, doc.handles, weights=doc.settings.weights,
+                           vertex_budget=doc.settings.vertex_budget, flexible=doc.settings.flexible)
+    T = np.tile(np.eye(2, 3), (4, 1, 1))
+    T[3, :, 2] = [25.0, -15.0]
+    np.testing.assert_allclose(after.solve(T), fresh.solve(T), atol=1e-6)
