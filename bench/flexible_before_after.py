@@ -3,10 +3,11 @@
     python bench/flexible_before_after.py [COMMIT]   (default 00218f2: before the per-spline,
                                                     compiled solve)
 
-The earlier ``core/skin2d/flexible.py`` is taken from git (``git show COMMIT:...``) and imported
-beside the current one; both solve the drag of :func:`splineskin.core.benchmark.drag_transforms`
-(20 steps, every second one), interleaved, min of 3 per step, median over the steps. Prints a
-Markdown table with the summed energies. Needs the octopus from ../shared/paper.
+The earlier ``core/skin2d/flexible.py`` (and its compiled kernels, ``banded.py``, where that
+commit has them) is taken from git (``git show COMMIT:...``) and imported beside the current
+one; both solve the drag of :func:`splineskin.core.benchmark.drag_transforms` (20 steps, every
+second one), interleaved, min of 3 per step, median over the steps. Prints a Markdown table
+with the summed energies. Needs the octopus from ../shared/paper.
 """
 import importlib.util
 import subprocess
@@ -29,6 +30,15 @@ _tmp.write_text(_old_src)
 spec = importlib.util.spec_from_file_location("old_flexible", _tmp)
 old = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(old)
+# the compiled kernels the earlier solve called, where it had them (compiled afresh: ~5 s)
+_kernels = subprocess.run(["git", "-C", str(ROOT), "show", f"{COMMIT}:core/skin2d/banded.py"],
+                          capture_output=True, text=True)
+old_kernels = None
+if _kernels.returncode == 0:
+    (_tmp.parent / "old_banded.py").write_text(_kernels.stdout)
+    spec = importlib.util.spec_from_file_location("old_banded", _tmp.parent / "old_banded.py")
+    old_kernels = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(old_kernels)
 warnings.simplefilter("ignore")
 PAPER = ROOT.parent / "shared" / "paper"
 GLYPHS = ROOT / "bench" / "cache" / "glyphs10k.svg"
@@ -58,6 +68,8 @@ for label, path, kind, k, is_book in cases:
     drag = drag_transforms(H, diag, 20)
     sample = drag[::max(1, len(drag) // 10)]
     new, o = op.flexible_solver(), old.FlexibleSolver(op)
+    if old_kernels is not None:
+        o._kernels = old_kernels
     new.solve(sample[0])
     o.solve(sample[0])
     tn, to, en, eo, rn, fsn = [], [], [], [], [], []

@@ -253,30 +253,75 @@ def curve_energies(x, Xs, gram, out):
 
 
 @njit(cache=True, nogil=True)
-def trial(curves, y, sigma, rho, var, const, e_of_slot, e_jvar, e_jconst, e_rvar, e_rconst,
-          e_s, flex_of_e, Xs, gram, x, e_curve):
-    """Slot values (into ``x`` (S,4) complex) and misfits (into ``e_curve`` (S,)) of the
-    curves listed in ``curves``, for variables ``y`` and length ratios ``sigma``: the line
-    search's trial point, evaluated only where chains still move.
+def _trial_curve(c, y, sigma, rho, var, const, e_of_slot, e_jvar, e_jconst, e_rvar, e_rconst,
+                 e_s, flex_of_e, Xs, gram, x, e_curve):
+    """Curve c's slot values (into ``x``) and misfit (into ``e_curve``) at (y, σ): a slot is
+    its variable (``var ≥ 0``), its constant, or an eliminated tangent slot ``J + s (J − R)``
+    with ``s`` the rest similarity or, for a free length ratio, ``σ ρ`` (the rules of
+    :meth:`~splineskin.core.skin2d.constraints.Parameterization.slots`)."""
+    for k in range(4):
+        slot = 4 * c + k
+        e = e_of_slot[slot]
+        if e < 0:
+            v = var[slot]
+            x[c, k] = y[v] if v >= 0 else const[slot]
+        else:
+            J = y[e_jvar[e]] if e_jvar[e] >= 0 else e_jconst[e]
+            R = y[e_rvar[e]] if e_rvar[e] >= 0 else e_rconst[e]
+            f = flex_of_e[e]
+            s = sigma[f] * rho[f] if f >= 0 else e_s[e]
+            x[c, k] = J + s * (J - R)
+    e_curve[c] = _misfit(x, Xs, gram, c)
 
-    A slot is its variable (``var ≥ 0``), its constant, or an eliminated tangent slot
-    ``J + s (J − R)`` with ``s`` the rest similarity or, for a free length ratio, ``σ ρ``
-    (the rules of :meth:`~splineskin.core.skin2d.constraints.Parameterization.slots`).
-    """
-    for c in curves:
-        for k in range(4):
-            slot = 4 * c + k
-            e = e_of_slot[slot]
-            if e < 0:
-                v = var[slot]
-                x[c, k] = y[v] if v >= 0 else const[slot]
-            else:
-                J = y[e_jvar[e]] if e_jvar[e] >= 0 else e_jconst[e]
-                R = y[e_rvar[e]] if e_rvar[e] >= 0 else e_rconst[e]
-                f = flex_of_e[e]
-                s = sigma[f] * rho[f] if f >= 0 else e_s[e]
-                x[c, k] = J + s * (J - R)
-        e_curve[c] = _misfit(x, Xs, gram, c)
+
+@njit(cache=True, nogil=True)
+def line_search(q_lo, q_hi, chains, trying, curves, curve_start, vi, var_start, si, sig_start,
+                dy, ds, y, sigma, sigma_min, E, halvings, y_try, s_try, x_try, x, e_curve,
+                rho, var, const, e_of_slot, e_jvar, e_jconst, e_rvar, e_rconst, e_s, flex_of_e,
+                Xs, gram, E_try, alpha, accepted, moved):
+    """The line search of active chains ``q_lo:q_hi`` (chain ``chains[q]``, its curves
+    ``curves[curve_start[q]:curve_start[q+1]]``, its variables ``vi[var_start[q]:…]`` with
+    steps ``dy`` and length ratios ``si[sig_start[q]:…]`` with steps ``ds``): from α = 1,
+    halved at most ``halvings`` − 1 times until the chain's misfit at (y + α dy, max(σ + α ds,
+    σ_min)) is no more than ``E``. An accepted chain takes that point (``x``, ``y``, ``sigma``
+    updated) and reports its largest slot move; the others keep theirs. Per chain (indexed by
+    chain): ``E_try``, ``alpha``, ``accepted``, ``moved`` written; ``trying`` False: skipped.
+    Bitwise what the same steps in numpy gave (the misfit summed over the curves in order)."""
+    for q in range(q_lo, q_hi):
+        ch = chains[q]
+        if not trying[ch]:
+            continue
+        a = 1.0
+        for _ in range(halvings):
+            for t in range(var_start[q], var_start[q + 1]):
+                y_try[vi[t]] = y[vi[t]] + a * dy[t]
+            for t in range(sig_start[q], sig_start[q + 1]):
+                f = si[t]
+                s_try[f] = max(sigma[f] + a * ds[t], sigma_min[f])
+            e = 0.0
+            for i in range(curve_start[q], curve_start[q + 1]):
+                c = curves[i]
+                _trial_curve(c, y_try, s_try, rho, var, const, e_of_slot, e_jvar, e_jconst,
+                             e_rvar, e_rconst, e_s, flex_of_e, Xs, gram, x_try, e_curve)
+                e += e_curve[c]
+            E_try[ch] = e
+            if e <= E[ch]:
+                accepted[ch] = True
+                break
+            a *= 0.5
+        alpha[ch] = a
+        if accepted[ch]:
+            m = 0.0
+            for i in range(curve_start[q], curve_start[q + 1]):
+                c = curves[i]
+                for k in range(4):
+                    m = max(m, abs(x_try[c, k] - x[c, k]))
+                    x[c, k] = x_try[c, k]
+            moved[ch] = m
+            for t in range(var_start[q], var_start[q + 1]):
+                y[vi[t]] = y_try[vi[t]]
+            for t in range(sig_start[q], sig_start[q + 1]):
+                sigma[si[t]] = s_try[si[t]]
 
 
 def warm_up() -> None:
@@ -293,5 +338,9 @@ def warm_up() -> None:
                 one, D, D * 0, gram, np.zeros(2), np.zeros(2, dtype=np.bool_),
                 np.zeros((2, 2), order="F"), np.zeros(2), np.zeros(2), True)
     slot_ints = np.array([0, -1, -1, -1], dtype=np.int64)
-    trial(ints, one, np.ones(1), one, slot_ints, np.zeros(4, dtype=np.complex128), slot_ints,
-          ints, one, ints, one, one, ints, D * 0, gram, D.copy(), np.zeros(1))
+    flags = np.ones(1, dtype=np.bool_)
+    line_search(0, 1, ints, flags, ints, two, ints, two, ints, two, one, np.ones(1), one.copy(),
+                np.ones(1), np.zeros(1), np.ones(1), 1, one.copy(), np.ones(1), D.copy(), D.copy(),
+                np.zeros(1), one, slot_ints, np.zeros(4, dtype=np.complex128), slot_ints, ints,
+                one, ints, one, one, ints, D * 0, gram, np.zeros(1), np.zeros(1),
+                np.zeros(1, dtype=np.bool_), np.zeros(1))

@@ -24,8 +24,10 @@ with compiled loops (:mod:`~splineskin.core.skin2d.banded`): O(unknowns · band�
 """
 from __future__ import annotations
 
+import os
 import threading
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from splineskin.core.errors import SplineSkinWarning
@@ -38,6 +40,24 @@ STEP_TOL = 3e-6
 #: A chain whose full step moved at most this fraction of its previous full step converges
 #: fast enough that a move below STEP_TOL / FAST_RATE leaves less than STEP_TOL to go.
 FAST_RATE = 0.1
+#: Trial points of a line search at most (α = 1, ½, … 1/2048).
+HALVINGS = 12
+#: Columns from which a step's chains are shared between two threads (the compiled kernels
+#: release the GIL; chains share no unknown, so each thread writes its own columns). Below it
+#: the hand-off (~0.1 ms) costs more than it saves.
+SPLIT_COLUMNS = 4000
+_HELPER: list = []                 # the second thread, started on first use
+_HELPER_LOCK = threading.Lock()
+
+
+def _helper() -> ThreadPoolExecutor | None:
+    """The thread that takes half of a big step, or None on a one-core machine."""
+    if not _HELPER:
+        with _HELPER_LOCK:
+            if not _HELPER:
+                _HELPER.append(None if (os.cpu_count() or 1) < 2 else
+                               ThreadPoolExecutor(max_workers=1, thread_name_prefix="flexible-step"))
+    return _HELPER[0]
 
 
 class FlexibleResult:
@@ -78,7 +98,7 @@ class _ActiveSets:
     """Index sets of the chains still moving (see :meth:`FlexibleSolver._active_sets`)."""
 
     __slots__ = ("curves", "cols", "re", "sig", "vars", "sigmas", "curve_ch", "col_ch", "var_ch",
-                 "sig_ch", "chains", "curve_start", "col_start")
+                 "sig_ch", "chains", "curve_start", "col_start", "var_start", "sig_start")
 
 
 class FlexibleSolver:
@@ -286,11 +306,24 @@ class FlexibleSolver:
         col[cols] = np.arange(n)
         ab = work.ab[:, :n]
         g, d = np.empty(n), np.zeros(n)
-        status = self._kernels.chain_steps(
-            self.t_int, self.t_cx, self.term_start, curves, curve_start, col, col_start, y,
-            sigma, self.rho, x.reshape(self.S, 4), Xs, self.op.gram,
-            np.ascontiguousarray(lam, dtype=np.float64), np.ascontiguousarray(hold), ab, g, d, solve)
-        return ab, g, d, status
+        lam = np.ascontiguousarray(lam, dtype=np.float64)
+        hold = np.ascontiguousarray(hold)
+        xs = x.reshape(self.S, 4)
+
+        def run(lo, hi):            # chains lo:hi (their columns are theirs alone)
+            return self._kernels.chain_steps(
+                self.t_int, self.t_cx, self.term_start, curves, curve_start[lo:hi + 1], col,
+                col_start[lo:hi + 1], y, sigma, self.rho, xs, Xs, self.op.gram, lam, hold, ab, g,
+                d, solve)
+
+        nq = len(col_start) - 1
+        helper = _helper() if n >= SPLIT_COLUMNS and nq >= 2 else None
+        if helper is None:
+            return ab, g, d, run(0, nq)
+        half = int(np.clip(np.searchsorted(col_start, n // 2), 1, nq - 1))
+        other = helper.submit(run, half, nq)
+        first = run(0, half)
+        return ab, g, d, np.concatenate([first, other.result()])
 
     def warm_up(self) -> None:
         """Compile the kernels, or load them from the disk cache (first use ~4 s, then ~0.5 s)."""
@@ -355,7 +388,7 @@ class FlexibleSolver:
         for it in range(1, max_iter + 1):
             if not len(act.curves):
                 break
-            curves, vi, si = act.curves, act.vars, act.sigmas
+            curves, si = act.curves, act.sigmas
             work += len(act.cols)
             hold = np.zeros(len(act.cols), dtype=bool)          # ratios at their bound
             hold[act.sig] = sigma[si] <= sigma_min[si]
@@ -370,31 +403,15 @@ class FlexibleSolver:
             ds = d[act.sig]
             # per chain: the step, halved until the chain's energy does not grow; length ratios
             # projected onto their bound (a tangent shrinks to 1/1000 of its rest length at
-            # most, never flips)
-            alpha = np.where(active & ~broken, 1.0, 0.0)
+            # most, never flips); an accepted chain takes its trial point
             trying = active & ~broken
             accepted = np.zeros(self.n_chains, dtype=bool)
-            for _ in range(12):
-                y_try[vi] = y[vi] + alpha[act.var_ch] * dy
-                s_try[si] = np.maximum(sigma[si] + alpha[act.sig_ch] * ds, sigma_min[si])
-                E_try = self._trial(curves, act.curve_ch, y_try, s_try, Xs, x_try, e_curve)
-                ok = trying & (E_try <= E)
-                accepted |= ok
-                trying &= ~ok
-                if not trying.any():
-                    break
-                alpha[trying] *= 0.5
+            E_try, alpha, moved = (np.zeros(self.n_chains) for _ in range(3))
+            self._line_search(act, trying, dy, ds, y, sigma, sigma_min, E, y_try, s_try, x_try,
+                              x, e_curve, Xs, E_try, alpha, accepted, moved)
             failed = active & ~accepted                # no descent, or no step: damp harder
             lam[failed] = np.maximum(lam[failed] * 100.0, 1e-6)
             stuck = failed & (lam > 1e6)               # no descent direction left: stationary
-            # the accepted chains take their trial point
-            moved = np.zeros(self.n_chains)
-            moved[act.chains] = np.maximum.reduceat(
-                np.abs(x_try[curves] - x[curves]).max(axis=1), act.curve_start[:-1])
-            take = curves[accepted[act.curve_ch]]
-            x[take] = x_try[take]
-            y[vi] = np.where(accepted[act.var_ch], y_try[vi], y[vi])
-            sigma[si] = np.where(accepted[act.sig_ch], s_try[si], sigma[si])
             decrease = np.where(accepted, E - E_try, np.inf)
             E = np.where(accepted, E_try, E)
             # Levenberg–Marquardt: a full step trusts the model more, a shortened one less (the
@@ -439,17 +456,34 @@ class FlexibleSolver:
         act.curve_start = self._starts(act.curve_ch)
         act.chains = act.curve_ch[act.curve_start[:-1]]
         act.col_start = self._starts(act.col_ch)
+        # (variables and ratios in banded order are sorted by chain too; a chain may have none)
+        act.var_start = np.searchsorted(act.var_ch, np.append(act.chains, self.n_chains))
+        act.sig_start = np.searchsorted(act.sig_ch, np.append(act.chains, self.n_chains))
         return act
 
-    def _trial(self, curves, curve_chain, y, sigma, Xs, x, e_curve):
-        """(nchains,) chain misfits after writing the slots of ``curves`` for (y, σ) into ``x``
-        (S,4) and their misfits into ``e_curve`` (S,) (:func:`~splineskin.core.skin2d.banded.trial`);
-        ``curve_chain`` the chain of each listed curve; chains without a listed curve get 0."""
+    def _line_search(self, act, trying, dy, ds, y, sigma, sigma_min, E, y_try, s_try, x_try, x,
+                     e_curve, Xs, E_try, alpha, accepted, moved):
+        """The line search of every active chain (:func:`~splineskin.core.skin2d.banded.line_search`),
+        its chains shared between two threads when there are many curves."""
         p = self.op.param
-        self._kernels.trial(curves, y, sigma, self.rho, p.var, p.const, self.e_of_slot, p.e_jvar,
-                     p.e_jconst, p.e_rvar, p.e_rconst, p.e_s, self.flex_of_e, Xs, self.op.gram,
-                     x, e_curve)
-        return np.bincount(curve_chain, weights=e_curve[curves], minlength=self.n_chains)
+
+        def run(lo, hi):
+            self._kernels.line_search(
+                lo, hi, act.chains, trying, act.curves, act.curve_start, act.vars, act.var_start,
+                act.sigmas, act.sig_start, dy, ds, y, sigma, sigma_min, E, HALVINGS, y_try, s_try,
+                x_try, x, e_curve, self.rho, p.var, p.const, self.e_of_slot, p.e_jvar, p.e_jconst,
+                p.e_rvar, p.e_rconst, p.e_s, self.flex_of_e, Xs, self.op.gram, E_try, alpha,
+                accepted, moved)
+
+        nq = len(act.chains)
+        helper = _helper() if len(act.curves) >= SPLIT_COLUMNS and nq >= 2 else None
+        if helper is None:
+            run(0, nq)
+            return
+        half = int(np.clip(np.searchsorted(act.curve_start, len(act.curves) // 2), 1, nq - 1))
+        other = helper.submit(run, half, nq)
+        run(0, half)
+        other.result()
 
     def _chain_energies(self, x, Xs, out):
         """(nchains,) each chain's misfit Σ_c (X−X*)ᴴ Gram_c (X−X*) — the energy up to a

@@ -238,11 +238,22 @@ def test_each_chain_is_solved_as_its_own_problem(art):
 
 
 def test_the_compiled_trial_point_is_the_parameterisation_s_slots(art):
-    """The line search's compiled slot values (banded.trial) follow the same rule as
-    Parameterization.slots, and its misfits sum to the chains' energies."""
+    """The line search's compiled slot values (banded.line_search) follow the same rule as
+    Parameterization.slots, and its misfits sum to the chains' energies: a zero step from
+    (y, σ) with no bound on the energy is accepted at once, at that very point."""
     fs, (y, sigma, x, Xs) = _assembly_point(art)
     want = fs.op.param.slots(y, _similarities(fs, sigma)).reshape(-1, 4)
-    got, e_curve = np.zeros_like(want), np.empty(fs.S)
-    E = fs._trial(fs.all_curves, fs.curve_chain, y, sigma, Xs, got, e_curve)
-    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max())
-    np.testing.assert_allclose(E, fs._chain_energies(want, Xs, np.empty(fs.S)), rtol=1e-12)
+    active = fs.chain_flexible.copy()
+    act = fs._active_sets(active, fs.all_curves, fs.all_columns)
+    n = fs.n_chains
+    got, E_try, alpha, accepted, moved = (np.zeros_like(want), np.zeros(n), np.zeros(n),
+                                          np.zeros(n, bool), np.zeros(n))
+    fs._line_search(act, active, np.zeros(len(act.vars), complex), np.zeros(len(act.sigmas)),
+                    y.copy(), sigma.copy(), 1e-3 * fs.sigma_rest, np.full(n, np.inf), y.copy(),
+                    sigma.copy(), np.zeros_like(want), got, np.empty(fs.S), Xs, E_try, alpha,
+                    accepted, moved)
+    assert (accepted == active).all() and (alpha[active] == 1.0).all()
+    rows = np.isin(fs.curve_chain, np.flatnonzero(active))
+    np.testing.assert_allclose(got[rows], want[rows], rtol=0, atol=1e-12 * np.abs(want).max())
+    np.testing.assert_allclose(E_try[active], fs._chain_energies(want, Xs, np.empty(fs.S))[active],
+                               rtol=1e-12)
