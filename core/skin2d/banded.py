@@ -24,6 +24,8 @@ after); the editor loads them with an operator's flexible structure on a backgro
 """
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 from numba import njit
 
@@ -142,94 +144,127 @@ def _assemble_range(t_int, t_cx, term_start, curves, c_lo, c_hi, col, y, sigma, 
                         _add_pair(ab, band, bp, bq, z.real)
 
 
-@njit(cache=True, nogil=True, fastmath=FAST)
-def chain_steps(t_int, t_cx, term_start, curves, curve_start, col, col_start, y, sigma, rho,
-                x, Xs, gram, lam, hold, ab, g, d, solve):
-    """Chain by chain: assemble the normal matrix and gradient (:func:`_assemble_range`), damp
-    it, hold the length ratios at their bound that the gradient pushes down, and — with
-    ``solve`` — factorise it and write the Gauss–Newton step ``d`` = −N⁻¹ g. One chain's block
-    is made and solved while it is in cache, so the cost grows with the unknowns only.
+_BY_BAND: dict = {}
+_BY_BAND_LOCK = threading.Lock()
 
-    Chain q has the curves ``curves[curve_start[q]:curve_start[q+1]]`` and the columns
-    ``col_start[q]:col_start[q+1]`` (``col`` maps banded unknowns to columns); ``lam`` (n,)
-    the Levenberg factor of each column (diag += λ·diag + 1e-14·the chain's largest diagonal
-    entry, at least 1e-14); ``hold`` (n,) bool: a length ratio at its bound — held (row and
-    column the identity's, gradient 0) when its gradient is positive. ``ab`` (band+1, n),
-    ``g``, ``d`` (n,) are written. Returns (chains,) int: 0, or the failed pivot + 1.
-    """
-    band = ab.shape[0] - 1
-    nq = curve_start.shape[0] - 1
-    status = np.zeros(nq, dtype=np.int64)
-    u = np.empty(band + 1)
-    for q in range(nq):
-        k0, k1 = col_start[q], col_start[q + 1]
-        for k in range(k0, k1):
-            g[k] = 0.0
-            for r in range(band + 1):
-                ab[r, k] = 0.0
-        _assemble_range(t_int, t_cx, term_start, curves, curve_start[q], curve_start[q + 1], col,
-                        y, sigma, rho, x, Xs, gram, ab, g)
-        top = 1.0
-        for k in range(k0, k1):
-            top = max(top, ab[band, k])
-        for k in range(k0, k1):
-            ab[band, k] += lam[k] * ab[band, k] + 1e-14 * top
-        for k in range(k0, k1):
-            if hold[k] and g[k] > 0.0:
-                for m in range(1, min(band, k1 - 1 - k) + 1):   # row k, right of the diagonal
-                    ab[band - m, k + m] = 0.0
-                for r in range(band):                          # column k, above it
-                    ab[r, k] = 0.0
-                ab[band, k] = 1.0
-                g[k] = 0.0
-        if solve:
+
+def chain_steps_for(band: int):
+    """:func:`chain_steps` compiled for one band width (made once per width, then cached on
+    disk like the other kernels): with the band a constant, the Cholesky's loops have fixed
+    trip counts the compiler unrolls and vectorises — twice as fast as one kernel for any band,
+    the same arithmetic (bitwise the same factor; the solves' sums may round differently)."""
+    with _BY_BAND_LOCK:
+        if band not in _BY_BAND:
+            _BY_BAND[band] = _make_chain_steps(int(band))
+        return _BY_BAND[band]
+
+
+def _make_chain_steps(b: int):
+    @njit(cache=True, nogil=True, fastmath=FAST)
+    def cholesky(ab, rhs, lo, hi, u):
+        """Solve ``A d = rhs`` on the columns ``lo:hi`` (a block that does not couple to the
+        others) in place: there ``ab`` (upper band layout, Fortran order) becomes the Cholesky
+        factor ``U`` (A = Uᵀ U, LAPACK ``dpbtrf``'s layout), ``rhs`` the solution; ``u`` (b+1,)
+        scratch. Returns 0, or 1 + the column (from ``lo``) whose pivot was not positive.
+
+        Right-looking, as LAPACK's unblocked ``dpbtf2``, with the pivot row copied to the small
+        contiguous buffer ``u`` so that the rank-1 update of the trailing band window runs on
+        contiguous memory; a full window (all but the last b columns) has constant loop bounds.
+        """
+        for j in range(lo, hi):
+            ajj = ab[b, j]
+            if not ajj > 0.0:
+                return j - lo + 1
+            ajj = np.sqrt(ajj)
+            ab[b, j] = ajj
+            inv = 1.0 / ajj
+            if j + b < hi:
+                for m in range(1, b + 1):          # row j of U, right of the diagonal
+                    v = ab[b - m, j + m] * inv
+                    ab[b - m, j + m] = v
+                    u[m] = v
+                for m2 in range(1, b + 1):         # A[j+1.., j+m2] −= u uᵀ, column by column
+                    u2 = u[m2]
+                    for m1 in range(1, m2 + 1):
+                        ab[b - m2 + m1, j + m2] -= u[m1] * u2
+            else:
+                kn = hi - j - 1
+                for m in range(1, kn + 1):
+                    v = ab[b - m, j + m] * inv
+                    ab[b - m, j + m] = v
+                    u[m] = v
+                for m2 in range(1, kn + 1):
+                    u2 = u[m2]
+                    for m1 in range(1, m2 + 1):
+                        ab[b - m2 + m1, j + m2] -= u[m1] * u2
+        for j in range(lo, hi):                    # Uᵀ z = rhs
+            s = rhs[j]
+            if j - b >= lo:
+                for m in range(b):                 # k = j − b + m
+                    s -= ab[m, j] * rhs[j - b + m]
+            else:
+                for k in range(lo, j):
+                    s -= ab[b + k - j, j] * rhs[k]
+            rhs[j] = s / ab[b, j]
+        for j in range(hi - 1, lo - 1, -1):        # U d = z, by columns
+            rhs[j] /= ab[b, j]
+            dj = rhs[j]
+            if j - b >= lo:
+                for m in range(b):
+                    rhs[j - b + m] -= ab[m, j] * dj
+            else:
+                for k in range(lo, j):
+                    rhs[k] -= ab[b + k - j, j] * dj
+        return 0
+
+    @njit(cache=True, nogil=True, fastmath=FAST)
+    def chain_steps(t_int, t_cx, term_start, curves, curve_start, col, col_start, y, sigma, rho,
+                    x, Xs, gram, lam, hold, ab, g, d, solve):
+        """Chain by chain: assemble the normal matrix and gradient (:func:`_assemble_range`),
+        damp it, hold the length ratios at their bound that the gradient pushes down, and —
+        with ``solve`` — factorise it and write the Gauss–Newton step ``d`` = −N⁻¹ g. One
+        chain's block is made and solved while it is in cache, so the cost grows with the
+        unknowns only.
+
+        Chain q has the curves ``curves[curve_start[q]:curve_start[q+1]]`` and the columns
+        ``col_start[q]:col_start[q+1]`` (``col`` maps banded unknowns to columns); ``lam``
+        (n,) the Levenberg factor of each column (diag += λ·diag + 1e-14·the chain's largest
+        diagonal entry, at least 1e-14); ``hold`` (n,) bool: a length ratio at its bound —
+        held (row and column the identity's, gradient 0) when its gradient is positive.
+        ``ab`` (b+1, n), ``g``, ``d`` (n,) are written. Returns (chains,) int: 0, or the
+        failed pivot + 1.
+        """
+        nq = curve_start.shape[0] - 1
+        status = np.zeros(nq, dtype=np.int64)
+        u = np.empty(b + 1)
+        for q in range(nq):
+            k0, k1 = col_start[q], col_start[q + 1]
             for k in range(k0, k1):
-                d[k] = -g[k]
-            status[q] = _cholesky_range(ab, d, k0, k1, u)
-    return status
+                g[k] = 0.0
+                for r in range(b + 1):
+                    ab[r, k] = 0.0
+            _assemble_range(t_int, t_cx, term_start, curves, curve_start[q], curve_start[q + 1],
+                            col, y, sigma, rho, x, Xs, gram, ab, g)
+            top = 1.0
+            for k in range(k0, k1):
+                top = max(top, ab[b, k])
+            for k in range(k0, k1):
+                ab[b, k] += lam[k] * ab[b, k] + 1e-14 * top
+            for k in range(k0, k1):
+                if hold[k] and g[k] > 0.0:
+                    for m in range(1, min(b, k1 - 1 - k) + 1):   # row k, right of the diagonal
+                        ab[b - m, k + m] = 0.0
+                    for r in range(b):                          # column k, above it
+                        ab[r, k] = 0.0
+                    ab[b, k] = 1.0
+                    g[k] = 0.0
+            if solve:
+                for k in range(k0, k1):
+                    d[k] = -g[k]
+                status[q] = cholesky(ab, d, k0, k1, u)
+        return status
 
-
-@njit(cache=True, nogil=True, fastmath=FAST)
-def _cholesky_range(ab, rhs, lo, hi, u):
-    """Solve ``A d = rhs`` on the columns ``lo:hi`` (a block that does not couple to the
-    others) in place: there ``ab`` (upper band layout, Fortran order) becomes the Cholesky
-    factor ``U`` (A = Uᵀ U, LAPACK ``dpbtrf``'s layout), ``rhs`` the solution; ``u`` (band+1,)
-    scratch. Returns 0, or 1 + the column (from ``lo``) whose pivot was not positive.
-
-    Right-looking, as LAPACK's unblocked ``dpbtf2``, but with the pivot row copied to the small
-    contiguous buffer ``u``, so that the rank-1 update of the trailing band window runs on
-    contiguous memory (SIMD): about 20 % faster than OpenBLAS's ``dpbsv`` for band 15.
-    """
-    b = ab.shape[0] - 1
-    for j in range(lo, hi):
-        ajj = ab[b, j]
-        if not ajj > 0.0:
-            return j - lo + 1
-        ajj = np.sqrt(ajj)
-        ab[b, j] = ajj
-        kn = min(b, hi - j - 1)
-        inv = 1.0 / ajj
-        for m in range(1, kn + 1):             # row j of U, right of the diagonal
-            v = ab[b - m, j + m] * inv
-            ab[b - m, j + m] = v
-            u[m] = v
-        for m2 in range(1, kn + 1):            # A[j+1.., j+m2] −= u uᵀ, column by column
-            u2 = u[m2]
-            col = j + m2
-            off = b - m2
-            for m1 in range(1, m2 + 1):
-                ab[off + m1, col] -= u[m1] * u2
-    for j in range(lo, hi):                    # Uᵀ z = rhs
-        s = rhs[j]
-        for k in range(max(lo, j - b), j):
-            s -= ab[b + k - j, j] * rhs[k]
-        rhs[j] = s / ab[b, j]
-    for j in range(hi - 1, lo - 1, -1):        # U d = z, by columns
-        rhs[j] /= ab[b, j]
-        dj = rhs[j]
-        for k in range(max(lo, j - b), j):
-            rhs[k] -= ab[b + k - j, j] * dj
-    return 0
+    return chain_steps
 
 
 @njit(cache=True, nogil=True)
@@ -324,8 +359,9 @@ def line_search(q_lo, q_hi, chains, trying, curves, curve_start, vi, var_start, 
                 sigma[si[t]] = s_try[si[t]]
 
 
-def warm_up() -> None:
-    """Compile (or load from the disk cache) every kernel on a tiny problem."""
+def warm_up(band: int = 1) -> None:
+    """Compile (or load from the disk cache) every kernel, the step's for ``band``, on a tiny
+    problem."""
     gram = np.eye(4)[None].copy()
     D = np.ones((1, 4), dtype=np.complex128)
     ints = np.zeros(1, dtype=np.int64)
@@ -334,9 +370,10 @@ def warm_up() -> None:
     one = np.ones(1, dtype=np.complex128)
     curve_energies(D, D * 0, gram, np.zeros(1))
     two = np.array([0, 1])
-    chain_steps(t_int, t_cx, two, ints, two, np.arange(2), np.array([0, 2]), one, np.ones(1),
-                one, D, D * 0, gram, np.zeros(2), np.zeros(2, dtype=np.bool_),
-                np.zeros((2, 2), order="F"), np.zeros(2), np.zeros(2), True)
+    chain_steps_for(band)(t_int, t_cx, two, ints, two, np.arange(2), np.array([0, 2]), one,
+                          np.ones(1), one, D, D * 0, gram, np.zeros(2),
+                          np.zeros(2, dtype=np.bool_), np.zeros((band + 1, 2), order="F"),
+                          np.zeros(2), np.zeros(2), True)
     slot_ints = np.array([0, -1, -1, -1], dtype=np.int64)
     flags = np.ones(1, dtype=np.bool_)
     line_search(0, 1, ints, flags, ints, two, ints, two, ints, two, one, np.ones(1), one.copy(),

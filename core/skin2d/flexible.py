@@ -121,6 +121,7 @@ class FlexibleSolver:
         local_vars, terms, e_of_slot = self._slot_terms()
         self._order_unknowns(local_vars)
         self._band_structure(*self._local_blocks(terms, e_of_slot))
+        self._steps = self._kernels.chain_steps_for(self.band)   # compiled on first call
         self.var_slot = p.first_slot_of_var()
         self._chains()
         self.gram_inv = np.linalg.inv(op.gram)      # (S,4,4): per-curve unconstrained optimum
@@ -311,7 +312,7 @@ class FlexibleSolver:
         xs = x.reshape(self.S, 4)
 
         def run(lo, hi):            # chains lo:hi (their columns are theirs alone)
-            return self._kernels.chain_steps(
+            return self._steps(
                 self.t_int, self.t_cx, self.term_start, curves, curve_start[lo:hi + 1], col,
                 col_start[lo:hi + 1], y, sigma, self.rho, xs, Xs, self.op.gram, lam, hold, ab, g,
                 d, solve)
@@ -327,7 +328,7 @@ class FlexibleSolver:
 
     def warm_up(self) -> None:
         """Compile the kernels, or load them from the disk cache (first use ~4 s, then ~0.5 s)."""
-        self._kernels.warm_up()
+        self._kernels.warm_up(self.band)
 
     def _workspace(self):
         """This thread's scratch arrays (the editor may solve on two threads at once): the
