@@ -261,6 +261,8 @@ class FlexibleSolver:
         self.nv2 = 2 * p.n_vars
         # a chain without a free length ratio is linear: its regular solution is its optimum
         self.chain_flexible = np.bincount(self.sigma_chain, minlength=self.n_chains) > 0
+        self._chain_counts = tuple(np.bincount(of, minlength=self.n_chains) for of in (
+            self.curve_chain, self.chain_b, self.var_chain, self.sigma_chain))
 
     def _system(self, y, sigma, x, Xs, lam, curves=None, cols=None, hold=None, solve=False):
         """The damped normal matrix and gradient of E at (y, σ) in banded order, as the solve
@@ -439,8 +441,8 @@ class FlexibleSolver:
         step's entries ``re`` (a variable's real part; its imaginary part is the next column,
         see :meth:`_order_unknowns`) and ``sig``, the variables ``vars`` and length ratios
         ``sigmas`` they move, the chain of each curve / column / variable / ratio, the active
-        ``chains`` and where their runs of curves and columns start (``curve_start``,
-        ``col_start``: :meth:`_starts`)."""
+        ``chains`` and where their runs of curves, columns, variables and ratios start
+        (``curve_start``, ``col_start``, ``var_start``, ``sig_start``, as :meth:`_starts`)."""
         act = _ActiveSets()
         act.curves = curves[active[self.curve_chain[curves]]]
         act.cols = cols[active[self.chain_b[cols]]]
@@ -454,12 +456,11 @@ class FlexibleSolver:
         act.col_ch = self.chain_b[act.cols]
         act.var_ch = self.var_chain[act.vars]
         act.sig_ch = self.sigma_chain[act.sigmas]
-        act.curve_start = self._starts(act.curve_ch)
-        act.chains = act.curve_ch[act.curve_start[:-1]]
-        act.col_start = self._starts(act.col_ch)
-        # (variables and ratios in banded order are sorted by chain too; a chain may have none)
-        act.var_start = np.searchsorted(act.var_ch, np.append(act.chains, self.n_chains))
-        act.sig_start = np.searchsorted(act.sig_ch, np.append(act.chains, self.n_chains))
+        # every list is sorted by chain (banded order follows the chains), so each run's start
+        # is the running sum of the active chains' counts (a chain may have no variable)
+        act.chains = np.flatnonzero(active)
+        act.curve_start, act.col_start, act.var_start, act.sig_start = (
+            np.concatenate([[0], np.cumsum(n[act.chains])]) for n in self._chain_counts)
         return act
 
     def _line_search(self, act, trying, dy, ds, y, sigma, sigma_min, E, y_try, s_try, x_try, x,
