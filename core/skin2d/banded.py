@@ -153,6 +153,15 @@ def chain_steps_for(band: int):
     disk like the other kernels): with the band a constant, the Cholesky's loops have fixed
     trip counts the compiler unrolls and vectorises — twice as fast as one kernel for any band,
     the same arithmetic (bitwise the same factor; the solves' sums may round differently)."""
+    return _kernels_for(band)[0]
+
+
+def cholesky_for(band: int):
+    """The banded solve :func:`chain_steps_for` uses, alone (for tests)."""
+    return _kernels_for(band)[1]
+
+
+def _kernels_for(band: int):
     with _BY_BAND_LOCK:
         if band not in _BY_BAND:
             _BY_BAND[band] = _make_chain_steps(int(band))
@@ -264,7 +273,7 @@ def _make_chain_steps(b: int):
                 status[q] = cholesky(ab, d, k0, k1, u)
         return status
 
-    return chain_steps
+    return chain_steps, cholesky
 
 
 @njit(cache=True, nogil=True)

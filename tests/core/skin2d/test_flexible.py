@@ -257,3 +257,39 @@ def test_the_compiled_trial_point_is_the_parameterisation_s_slots(art):
     np.testing.assert_allclose(got[rows], want[rows], rtol=0, atol=1e-12 * np.abs(want).max())
     np.testing.assert_allclose(E_try[active], fs._chain_energies(want, Xs, np.empty(fs.S))[active],
                                rtol=1e-12)
+
+
+@pytest.mark.parametrize("band", [1, 2, 7, 15])
+def test_the_banded_solve_of_every_width_matches_a_dense_one(band):
+    """The Cholesky compiled per band width (constant loop bounds) solves like a dense solve, on
+    blocks shorter and longer than the band, and reports the first pivot that is not positive."""
+    from splineskin.core.skin2d import banded
+
+    rng = np.random.default_rng(band)
+    solve = banded.cholesky_for(band)
+    for n in (1, band, band + 1, 5 * band + 3):
+        ab = np.zeros((band + 1, n), order="F")
+        ab[:band] = rng.normal(size=(band, n)) * 0.3
+        ab[band] = 2.0 + band
+        for m in range(1, band + 1):          # entries outside the matrix stay zero
+            ab[band - m, :m] = 0.0
+        rhs = rng.normal(size=n)
+        A = np.zeros((n, n))
+        for j in range(n):                    # LAPACK's upper band layout: ab[b + i − j, j]
+            for i in range(max(0, j - band), j + 1):
+                A[i, j] = A[j, i] = ab[band + i - j, j]
+        want = np.linalg.solve(A, rhs)
+        got, work = rhs.copy(), ab.copy(order="F")
+        assert solve(work, got, 0, n, np.empty(band + 1)) == 0
+        np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-12)
+        # a block inside a bigger matrix: columns lo:hi only
+        big = np.zeros((band + 1, n + 4), order="F")
+        big[:, 2:n + 2] = ab
+        big[band, :2] = big[band, n + 2:] = 1.0
+        r = np.concatenate([[7.0, 7.0], rhs, [7.0, 7.0]])
+        assert solve(big, r, 2, n + 2, np.empty(band + 1)) == 0
+        np.testing.assert_allclose(r[2:n + 2], want, rtol=1e-10, atol=1e-12)
+        assert (r[:2] == 7.0).all() and (r[n + 2:] == 7.0).all()
+    bad = np.zeros((band + 1, 4), order="F")
+    bad[band] = [1.0, 1.0, -1.0, 1.0]
+    assert solve(bad, np.ones(4), 0, 4, np.empty(band + 1)) == 3
