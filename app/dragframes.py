@@ -18,7 +18,9 @@ from __future__ import annotations
 
 import numpy as np
 from PySide6.QtGui import QPainter, QTransform
+from PySide6.QtWidgets import QGraphicsItem
 
+from splineskin.app import dragsums
 from splineskin.app.items import PathBuilder
 
 #: During a drag an element may be drawn as its rest path under its best affine map when that
@@ -48,8 +50,9 @@ class ElementAffines:
     rest : (s,4,2) float array — rest control points (the topology of the deformed points)
     offsets, element_of_spline, n_elements : as :class:`PathBuilder`
 
-    Cost: ~6 ms per :meth:`fit` for 100k curves (seven sums over the 4s control points, in
-    numpy); UI thread.
+    Cost per :meth:`fit` at 100k curves: ~1.5 ms with the compiled sums of
+    :mod:`app.dragsums` (loaded on a thread when the fits are built), ~10 ms in numpy until
+    then; UI thread.
     """
 
     def __init__(self, rest, offsets, element_of_spline, n_elements: int):
@@ -88,6 +91,8 @@ class ElementAffines:
         M[~self.usable] = np.eye(3)
         self._Minv = np.linalg.inv(M)
         self._G = np.empty((7, len(pe)))
+        self._bounds = np.r_[self._runs, len(pe)].astype(np.int64)
+        dragsums.warm_up()    # the compiled sums, loaded off the UI thread
 
     def fit(self, points: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(A (e,2,3) maps rest → deformed in SVG matrix order [[a,c,e],[b,d,f]], ok (e,) bool:
@@ -96,12 +101,27 @@ class ElementAffines:
         X = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         if len(X) != self.n_points:
             raise ValueError(f"points must be ({self.n_points // 4},4,2), got {points.shape}")
-        A = np.zeros((self.n_elements, 2, 3))
-        ok = np.zeros(self.n_elements, dtype=bool)
         if len(X) == 0:
-            return A, ok, np.full(self.n_elements, np.inf)
+            return np.zeros((self.n_elements, 2, 3)), np.zeros(self.n_elements, dtype=bool), \
+                np.full(self.n_elements, np.inf)
         # deformed points relative to their element's rest centre too: smaller sums, less
         # rounding in the residual below
+        S = dragsums.element_sums(X, self._bounds, self._run_elem, self._qx, self._qy,
+                                  self.centre, self.n_elements)
+        fitted = dragsums.element_fits(S, self._Minv, self.centre) if S is not None else None
+        if fitted is not None:
+            A, sse = fitted
+            total = S[:, 6]
+        else:   # the compiled loops are not loaded yet: the same values in numpy
+            A, sse, total = self._fit_numpy(X)
+        # the subtraction in sse loses ~eps·Σ|x|²: added back so that the bound stays a bound
+        sse = np.maximum(sse, 0.0) + 16 * np.finfo(float).eps * total
+        miss = np.where(self.usable, np.sqrt(sse), np.inf)
+        ok = miss <= tol
+        return A, ok, miss
+
+    def _fit_numpy(self, X: np.ndarray):
+        """:meth:`fit`'s (A, sse, Σ|x|²) in numpy (~10 ms at 100k curves)."""
         x, y, G = X[:, 0] - self._cx, X[:, 1] - self._cy, self._G
         np.multiply(x, self._qx, out=G[0])
         np.multiply(x, self._qy, out=G[1])
@@ -114,16 +134,23 @@ class ElementAffines:
         sums = np.zeros((7, self.n_elements))
         np.add.at(sums.T, self._run_elem, np.add.reduceat(G, self._runs, axis=1).T)
         B = sums[:6].T.reshape(-1, 2, 3)                    # Σ x [q;1]ᵀ
-        Ac = np.einsum("eij,ejk->eik", B, self._Minv)        # x ≈ Ac [q;1]
+        Ac = B @ self._Minv                                 # x ≈ Ac [q;1]
         sse = sums[6] - np.einsum("eij,eij->e", Ac, B)      # Σ|Ac [q;1] − x|² (least squares)
-        # the subtraction loses ~eps·Σ|x|²: added back so that the bound stays a bound
-        sse = np.maximum(sse, 0.0) + 16 * np.finfo(float).eps * sums[6]
-        miss = np.where(self.usable, np.sqrt(sse), np.inf)
-        ok = miss <= tol
+        A = np.empty_like(Ac)
         L = Ac[:, :, :2]
         A[:, :, :2] = L               # in rest coordinates: q = p − centre, x = p' − centre
         A[:, :, 2] = Ac[:, :, 2] + self.centre - np.einsum("eij,ej->ei", L, self.centre)
-        return A, ok, miss
+        return A, sse, sums[6]
+
+
+def _spectral_norm(M: np.ndarray) -> np.ndarray:
+    """(e,) the largest singular value of each 2×2 matrix of ``M`` (e,2,2), in closed form
+    (how far the matrix moves a point at distance 1; at most the Frobenius norm)."""
+    a, c, b, d = M[:, 0, 0], M[:, 0, 1], M[:, 1, 0], M[:, 1, 1]
+    f = a * a + b * b + c * c + d * d
+    det = a * d - b * c
+    return np.sqrt(np.maximum(0.5 * (f + np.sqrt(np.maximum(f * f - 4 * det * det, 0.0))),
+                              0.0))
 
 
 class DragFramesMixin:
@@ -158,13 +185,17 @@ class DragFramesMixin:
             # from the dragged handles most elements barely move; each skip saves a
             # setTransform)
             fits, dA = self._affines, A - shown
-            lag = np.linalg.norm(dA[:, :, :2], axis=(1, 2)) * fits.radius + \
+            lag = _spectral_norm(dA[:, :, :2]) * fits.radius + \
                 np.hypot(*(np.einsum("eij,ej->ie", dA[:, :, :2], fits.centre) + dA[:, :, 2].T))
             stale = lag * self._px_per_unit + miss_px > DRAG_TOL_PX
             chosen = np.flatnonzero(new | (ok & stale))
+            # one QTransform refilled (setMatrix) costs half of constructing one per item
+            q = QTransform()
+            fill, put = q.setMatrix, QGraphicsItem.setTransform
             for e, (a, c, tx, b, d, ty) in zip(chosen.tolist(),
                                                A[chosen].reshape(-1, 6).tolist()):
-                art[e].setTransform(QTransform(a, b, c, d, tx, ty))
+                fill(a, b, 0.0, c, d, 0.0, tx, ty, 1.0)
+                put(art[e], q)
             shown[chosen] = A[chosen]
             mode[ok] = True
             self._set_exact_paths(builder, np.flatnonzero(~ok).tolist())

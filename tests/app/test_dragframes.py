@@ -41,3 +41,26 @@ def test_element_affines_never_map_a_straight_element():
     fits = ElementAffines(line, np.array([0, 2]), [0], 1)
     A, ok, miss = fits.fit(line * 2.0, tol=1.0)
     assert not ok[0] and not fits.usable[0]    # no unique map: drawn from its exact path
+
+
+def test_compiled_sums_give_the_numpy_fit():
+    from splineskin.app import dragsums
+    dragsums.warm_up(wait=True)
+    rng = np.random.default_rng(3)
+    parts = [_element_curves(rng, n, c) for n, c in ((5, (0, 0)), (1, (50, 9)), (7, (-9, 80)))]
+    rest = np.concatenate(parts)
+    # element 0 has two splines (contiguous), elements 1 and 2 one each
+    fits = ElementAffines(rest, np.array([0, 3, 5, 6, 13]), [0, 0, 1, 2], 3)
+    moved = rest + rng.normal(scale=0.3, size=rest.shape) + (4.0, -2.0)
+    A, ok, miss = fits.fit(moved, tol=0.5)
+    A0, sse0, total0 = fits._fit_numpy(moved.reshape(-1, 2))
+    np.testing.assert_allclose(A, A0, atol=1e-12)
+    sse0 = np.maximum(sse0, 0.0) + 16 * np.finfo(float).eps * total0
+    np.testing.assert_allclose(miss, np.sqrt(sse0), rtol=1e-9)
+    assert np.array_equal(ok, miss <= 0.5)
+
+
+def test_spectral_norm_is_the_largest_singular_value():
+    from splineskin.app.dragframes import _spectral_norm
+    M = np.random.default_rng(5).normal(size=(50, 2, 2))
+    np.testing.assert_allclose(_spectral_norm(M), np.linalg.norm(M, 2, axis=(1, 2)), rtol=1e-12)

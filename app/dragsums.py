@@ -1,0 +1,81 @@
+"""The per-element sums of a drag frame's affine fits, compiled (numba).
+
+:meth:`app.dragframes.ElementAffines.fit` needs, on every drag step, seven sums per element
+over its control points (``Σ x q̄ᵀ``, ``Σ y q̄ᵀ``, ``Σ |x|²`` with ``q̄ = [q; 1]``). In numpy
+that is a dozen passes over the 4s points (~10 ms at 100k curves, a sixth of a drag step); one
+compiled loop over the points does it in ~0.5 ms. Loaded on a daemon thread
+(:func:`warm_up`: ~0.5 s to import numba and load the cached kernel, a few seconds the first
+time it compiles); until it is loaded the fit uses the numpy sums, which give the same values
+up to rounding. No Qt here: plain numpy in, numpy out.
+"""
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+
+_kernel = None          # the compiled sums once loaded (None: use numpy)
+_solve = None
+_lock = threading.Lock()
+_started = False
+
+
+def element_sums(X: np.ndarray, bounds: np.ndarray, run_elem: np.ndarray, qx: np.ndarray,
+                 qy: np.ndarray, centre: np.ndarray, n_elements: int) -> np.ndarray | None:
+    """(7,e) sums per element of ``x qx, x qy, x, y qx, y qy, y, x²+y²`` with ``(x, y)`` the
+    points ``X`` (N,2) minus their element's ``centre`` (e,2); points
+    ``bounds[r]:bounds[r+1]`` ((r+1,) int64) belong to element ``run_elem[r]``, ``qx, qy``
+    (N,) are the centred rest points. None while the kernel is not loaded (the caller uses
+    numpy). Cost ~1–2 ns per point; any thread (releases the GIL)."""
+    k = _kernel
+    if k is None:
+        return None
+    out = np.zeros((n_elements, 7))
+    k(np.ascontiguousarray(X, dtype=np.float64), bounds, run_elem, qx, qy, centre, out)
+    return out
+
+
+def element_fits(S: np.ndarray, Minv: np.ndarray, centre: np.ndarray):
+    """(A (e,2,3), sse (e,)) from :func:`element_sums`' ``S`` (e,7): per element the least
+    squares map ``A`` of its rest points onto the points (``[x;y] ≈ A [p;1]``, rest
+    coordinates, from its moment inverse ``Minv`` (e,3,3) and rest ``centre`` (e,2)) and the
+    sum of its squared misses (before rounding is accounted for). Compiled; None while not
+    loaded."""
+    k = _solve
+    if k is None:
+        return None
+    A = np.empty((len(S), 2, 3))
+    sse = np.empty(len(S))
+    k(S, Minv, centre, A, sse)
+    return A, sse
+
+
+def warm_up(wait: bool = False) -> None:
+    """Load the compiled kernel on a daemon thread (once); ``wait``: in this thread instead."""
+    global _started
+    with _lock:
+        if _kernel is not None or (_started and not wait):
+            return
+        _started = True
+    if wait:
+        _load()
+    else:
+        threading.Thread(target=_load, name="dragsums-warm-up", daemon=True).start()
+
+
+def _load() -> None:
+    global _kernel
+    with _lock:
+        if _kernel is not None:
+            return
+        from splineskin.app.dragsums_kernel import solve, sums   # imports numba (~0.5 s)
+
+        X = np.zeros((4, 2))
+        q = np.zeros(4)
+        sums(X, np.array([0, 4]), np.zeros(1, dtype=np.int64), q, q, np.zeros((1, 2)),
+             np.zeros((1, 7)))
+        solve(np.zeros((1, 7)), np.zeros((1, 3, 3)), np.zeros((1, 2)), np.zeros((1, 2, 3)),
+              np.zeros(1))
+        global _solve
+        _solve = solve
+        _kernel = sums   # compiled (or loaded from the cache) by the calls above
