@@ -21,6 +21,7 @@ from PySide6.QtGui import QPainter, QTransform
 from PySide6.QtWidgets import QGraphicsItem
 
 from splineskin.app import dragsums
+from splineskin.app.draglayers import DragLayers
 from splineskin.app.items import PathBuilder
 
 #: During a drag an element may be drawn as its rest path under its best affine map when that
@@ -157,6 +158,10 @@ class DragFramesMixin:
     """The canvas's drag frames (module docstring)."""
 
     def _init_drag_frames(self) -> None:
+        old = getattr(self, "_layers", None)
+        if old is not None:
+            old.clear()
+        self._layers = DragLayers(self)   # still elements painted from images (draglayers)
         self._affines: ElementAffines | None = None
         self._rest_paths: list | None = None
         self._affine_mode: np.ndarray | None = None   # (e,) bool: item shows rest path + map
@@ -173,6 +178,7 @@ class DragFramesMixin:
         if self._drag is not None and self._aa_paint_ms > DRAG_AA_MS:
             self.setRenderHint(QPainter.Antialiasing, False)   # back on in end_drag_frames
         if affine is None:
+            self._layers.clear()
             self._set_exact_paths(builder, range(len(self._art)))
         else:
             A, ok, miss_px = affine
@@ -198,6 +204,9 @@ class DragFramesMixin:
                 put(art[e], q)
             shown[chosen] = A[chosen]
             mode[ok] = True
+            changed = ~ok
+            changed[chosen] = True
+            self._layers.step(changed)   # before the exact paths: their runs are dropped
             self._set_exact_paths(builder, np.flatnonzero(~ok).tolist())
 
     def _set_exact_paths(self, builder: PathBuilder, elements) -> None:
@@ -251,6 +260,7 @@ class DragFramesMixin:
         """A drag ended: antialiasing back on, and elements still drawn by an affine map get
         their exact paths (usually the release's own solve has done it already)."""
         self.setRenderHint(QPainter.Antialiasing, True)
+        self._layers.clear()
         mode = self._affine_mode
         if mode is not None and mode.any() and self._art:
             self._set_exact_paths(self._ensure_builder(), np.flatnonzero(mode).tolist())

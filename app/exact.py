@@ -91,6 +91,7 @@ class ExactViewMixin:
         self._exact.setTransform(QTransform.fromScale(vis.width() * dpr / w,
                                                       vis.height() * dpr / h))
         self._exact.setVisible(True)
+        self._layers.clear()   # the drag layers (app/draglayers.py) never show at rest
         for item in self._art:
             item.setVisible(False)
         if self._backdrop is not None:
@@ -106,7 +107,9 @@ class ExactViewMixin:
         self._settle.start()
 
     def _view_changed(self) -> None:
-        """Zoom, pan or resize: the exact render is redone for the new view once it settles."""
+        """Zoom, pan or resize: the exact render is redone for the new view once it settles;
+        the drag layers, painted for the old view, are dropped."""
+        self._layers.clear()
         if self._exact is not None and self._exact.isVisible():
             self._settle.start()
 
