@@ -6,8 +6,10 @@ with smooth weights a small element (a glyph) moves almost affinely. During a dr
 whose best affine map of its rest path draws it within :data:`DRAG_TOL_PX` screen pixels of its
 deformed curves keeps its rest path under that map (one ``setTransform``; none while the map it
 shows is still within the bound); the others get their exact path. The bound is a bound: see
-:class:`ElementAffines`. Heavy frames are painted without antialiasing while the mouse is down
-(as Illustrator and Inkscape do). On release every element gets its exact path back and
+:class:`ElementAffines`. Curves that are straight within :data:`LOD_PX` are drawn as lines
+then. Heavy frames are painted without antialiasing while the mouse is down (as Illustrator
+and Inkscape do); elements that stay still are painted from cached images
+(``app/draglayers.py``). On release every element gets its exact path back and
 antialiasing returns; the settled view is the export drawn by resvg (``app/exact.py``), as
 before.
 
@@ -28,6 +30,12 @@ from splineskin.app.items import PathBuilder
 #: draws it within this many screen pixels of its exact deformed curves (a quarter pixel is
 #: below what antialiasing shows); at rest every element is exact.
 DRAG_TOL_PX = 0.25
+#: Of that, a drag frame may spend this much (screen px) on its level of detail: a curve whose
+#: inner control points lie within it of its chord is drawn as the chord (the lines of an SVG
+#: are cubics here; as lines they rasterise faster: 100k glyph page, paint ~20 -> ~17 ms).
+#: Counted in each element's bound. Larger values straighten more curves but leave less of
+#: the tolerance to the maps, so more elements need a new map per step: 0.1 px was slower.
+LOD_PX = 0.01
 #: A drag draws the art without antialiasing once an antialiased drag frame took longer than
 #: this to paint (ms; heavy drawings, as Illustrator and Inkscape do); full quality on release.
 DRAG_AA_MS = 12.0
@@ -154,6 +162,14 @@ def _spectral_norm(M: np.ndarray) -> np.ndarray:
                               0.0))
 
 
+def _segment_distance(P: np.ndarray, A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """(s,) distance of each point of ``P`` (s,2) to the segment ``A``–``B`` (s,2 each)."""
+    d = B - A
+    L2 = (d * d).sum(axis=1)
+    t = np.clip(((P - A) * d).sum(axis=1) / np.where(L2 > 0, L2, 1.0), 0.0, 1.0)
+    return np.hypot(*(A + t[:, None] * d - P).T)
+
+
 class DragFramesMixin:
     """The canvas's drag frames (module docstring)."""
 
@@ -169,6 +185,10 @@ class DragFramesMixin:
         self._px_per_unit = 1.0
         self._shown = np.zeros((0, 2, 3))   # (e,2,3) the maps the items show
         self._aa_paint_ms = 0.0   # the last antialiased drag frame's paint (ms)
+        self._flatness: np.ndarray | None = None   # (s,) each rest curve's distance to chord
+        self._lod_paths: list | None = None   # rest paths with flat curves as chords
+        self._lod_px = 0.0                    # the px per unit they were made for
+        self._lod_units = np.zeros(0)         # (e,) what they miss the rest by, user units
 
     def _update_art_paths(self) -> None:
         """New points on the art items: exact paths, or during a drag affine maps where they
@@ -182,18 +202,27 @@ class DragFramesMixin:
             self._set_exact_paths(builder, range(len(self._art)))
         else:
             A, ok, miss_px = affine
-            art, rest, mode, shown = self._art, self._rest_paths, self._affine_mode, self._shown
+            art, mode, shown = self._art, self._affine_mode, self._shown
+            rest = self._lod_paths if self._lod_paths is not None else self._rest_paths
+            fits, dA = self._affines, A - shown
+            px = self._px_per_unit
+            dL = _spectral_norm(dA[:, :, :2])
+            lod = self._lod_units * px if self._lod_paths is not None else 0.0
+            if self._lod_paths is not None:   # the chords' miss, under the new map
+                ok &= miss_px + lod * _spectral_norm(A[:, :, :2]) <= DRAG_TOL_PX
             new = ok & ~mode
             for e in np.flatnonzero(new).tolist():
                 art[e].setPath(rest[e])
             # an item keeps the map it shows while that map still draws it within DRAG_TOL_PX:
             # its miss is at most the fit's plus how far the new map moves its points (far
             # from the dragged handles most elements barely move; each skip saves a
-            # setTransform)
-            fits, dA = self._affines, A - shown
-            lag = _spectral_norm(dA[:, :, :2]) * fits.radius + \
+            # setTransform), plus its chords' miss under the map it shows (|L − ΔL| ≤ |L| + |ΔL|)
+            lag = dL * fits.radius + \
                 np.hypot(*(np.einsum("eij,ej->ie", dA[:, :, :2], fits.centre) + dA[:, :, 2].T))
-            stale = lag * self._px_per_unit + miss_px > DRAG_TOL_PX
+            stale = lag * px + miss_px > DRAG_TOL_PX
+            if self._lod_paths is not None:
+                stale |= lag * px + miss_px + lod * (_spectral_norm(A[:, :, :2]) + dL) > \
+                    DRAG_TOL_PX
             chosen = np.flatnonzero(new | (ok & stale))
             # one QTransform refilled (setMatrix) costs half of constructing one per item
             q = QTransform()
@@ -239,6 +268,29 @@ class DragFramesMixin:
             self._rest_paths = builder.build(rest) if builder.curve_count == len(rest) else None
         self._affine_mode = np.zeros(len(self._art), dtype=bool)
         self._shown = np.zeros((len(self._art), 2, 3))   # the maps the items show
+        P0, P1, P2, P3 = (rest[:, i] for i in range(4))
+        self._flatness = np.maximum(_segment_distance(P1, P0, P3), _segment_distance(P2, P0, P3))
+        self._lod_paths, self._lod_px = None, 0.0
+
+    def _prepare_lod(self, px_per_unit: float) -> None:
+        """At a drag's first frame: rest paths with the curves that are flat within
+        :data:`LOD_PX` at this zoom drawn as chords (kept while the zoom stays within 10%)."""
+        if self._lod_paths is not None and abs(px_per_unit / self._lod_px - 1.0) <= 0.1:
+            return
+        builder, flat_d = self._ensure_builder(), self._flatness
+        if flat_d is None or builder.curve_count != len(flat_d):
+            self._lod_paths = None
+            return
+        flat = flat_d * px_per_unit <= LOD_PX
+        if not flat.any():
+            self._lod_paths = None
+            return
+        self._lod_paths = builder.coarsened(flat).build(self.doc.source.rest_points())
+        self._lod_px = px_per_unit
+        per_curve = np.repeat(np.asarray(self.doc.element_of_spline, dtype=np.int64),
+                              np.diff(self._rest_offsets))
+        self._lod_units = np.zeros(len(self._art))
+        np.maximum.at(self._lod_units, per_curve[flat], flat_d[flat])
 
     def _drag_affines(self):
         """(A (e,2,3), ok (e,), miss (e,) in screen px): :meth:`ElementAffines.fit` for the
@@ -253,6 +305,8 @@ class DragFramesMixin:
         px_per_unit = max(float(np.linalg.norm([[t.m11(), t.m12()], [t.m21(), t.m22()]], 2)),
                           1e-12)
         self._px_per_unit = px_per_unit
+        if not self._affine_mode.any():   # a drag's first frame
+            self._prepare_lod(px_per_unit)
         A, ok, miss = fits.fit(doc.points, DRAG_TOL_PX / px_per_unit)
         return A, ok, miss * px_per_unit
 

@@ -77,11 +77,43 @@ class PathBuilder:
         self.records["t"] = np.concatenate(types) if types else []
         starts[1:] = np.cumsum(counts)
         self.starts = starts
-        evenodd = np.asarray(evenodd, dtype=bool)
-        self._heads = [np.array([counts[e]], ">i4").tobytes() for e in range(self.n_elements)]
-        self._tails = [np.array([last_sub[e], 0 if evenodd[e] else 1], ">i4").tobytes()
-                       for e in range(self.n_elements)]
+        self._evenodd = np.asarray(evenodd, dtype=bool)
+        self._last_sub = last_sub
+        self._frame(counts)
         self.curve_count = int(o[-1])
+
+    def _frame(self, counts: np.ndarray) -> None:
+        """Each element's stream head (its record count) and tail (where its last sub-path
+        starts, its fill rule)."""
+        self._heads = [np.array([counts[e]], ">i4").tobytes() for e in range(self.n_elements)]
+        self._tails = [np.array([self._last_sub[e], 0 if self._evenodd[e] else 1],
+                                ">i4").tobytes() for e in range(self.n_elements)]
+
+    def coarsened(self, flat: np.ndarray) -> "PathBuilder":
+        """A builder of the same paths with each curve where ``flat`` (S,) bool is True drawn
+        as the line between its end points (a drag frame's level of detail: a curve whose
+        inner control points lie within d of that line lies within d of it)."""
+        flat = np.asarray(flat, dtype=bool)
+        if flat.shape != (self.curve_count,):
+            raise ValueError(f"flat must be ({self.curve_count},), got {flat.shape}")
+        t = self.records["t"]
+        curve_row = (t == CURVE) | (t == CURVE_DATA)
+        c = self.index // 4
+        on_flat = curve_row & flat[np.minimum(c, max(self.curve_count - 1, 0))] \
+            if self.curve_count else curve_row
+        last = self.index % 4 == 3
+        keep = ~on_flat | last
+        out = object.__new__(PathBuilder)
+        out.n_elements, out.curve_count = self.n_elements, self.curve_count
+        out.index = self.index[keep]
+        out.records = self.records[keep]
+        out.records["t"][(on_flat & last)[keep]] = LINE
+        kept = np.r_[0, np.cumsum(keep)]
+        out.starts = kept[self.starts]
+        out._evenodd = self._evenodd
+        out._last_sub = kept[self.starts[:-1] + self._last_sub] - out.starts[:-1]
+        out._frame(np.diff(out.starts))
+        return out
 
     def build(self, points: np.ndarray, elements=None) -> list[QPainterPath]:
         """Paths for all elements, or for the element indices ``elements`` (in that order);

@@ -364,6 +364,48 @@ def _path_points(path) -> np.ndarray:
                      for i in range(path.elementCount())]).reshape(-1, 2)
 
 
+def _polyline(path, n: int = 400) -> np.ndarray:
+    """(q,2,2) segments of a dense polyline through ``path`` (lines as they are, cubics
+    sampled at ``n`` steps: far finer than the tolerances compared)."""
+    from PySide6.QtGui import QPainterPath
+    E = QPainterPath.ElementType
+    segs, i, cur = [], 0, None
+    t = np.linspace(0.0, 1.0, n + 1)[:, None]
+    while i < path.elementCount():
+        e = path.elementAt(i)
+        p = np.array([e.x, e.y])
+        if e.type == E.MoveToElement:
+            cur, i = p, i + 1
+        elif e.type == E.LineToElement:
+            segs.append(np.stack([cur, p])[None])
+            cur, i = p, i + 1
+        else:
+            c1, c2 = (np.array([path.elementAt(i + k).x, path.elementAt(i + k).y])
+                      for k in (1, 2))
+            q = ((1 - t) ** 3 * cur + 3 * (1 - t) ** 2 * t * p + 3 * (1 - t) * t ** 2 * c1
+                 + t ** 3 * c2)
+            segs.append(np.stack([q[:-1], q[1:]], axis=1))
+            cur, i = c2, i + 3
+    return np.concatenate(segs) if segs else np.zeros((0, 2, 2))
+
+
+def _path_distance(a, b) -> float:
+    """How far the curves of path ``a`` reach from those of path ``b`` (one-sided Hausdorff
+    distance over dense samples of ``a``, to the segments of ``b``'s polyline)."""
+    A, B = _polyline(a, 64), _polyline(b)
+    if len(A) == 0 or len(B) == 0:
+        return 0.0 if len(A) == len(B) else np.inf
+    P = np.concatenate([A[:, 0], A[-1:, 1]])
+    s0, d = B[:, 0], B[:, 1] - B[:, 0]
+    L2 = np.maximum((d * d).sum(axis=1), 1e-300)
+    worst = 0.0
+    for chunk in np.array_split(P, max(1, len(P) // 256)):
+        t = np.clip(((chunk[:, None] - s0) * d).sum(axis=2) / L2, 0.0, 1.0)
+        dist = np.linalg.norm(s0 + t[..., None] * d - chunk[:, None], axis=2).min(axis=1)
+        worst = max(worst, float(dist.max()))
+    return worst
+
+
 def test_drag_frames_stay_within_the_tolerance_and_the_release_is_exact(make_window,
                                                                         mouse_for):
     from PySide6.QtGui import QPainter
@@ -378,14 +420,17 @@ def test_drag_frames_stay_within_the_tolerance_and_the_release_is_exact(make_win
     exact = canvas._ensure_builder().build(doc.points)
     t = canvas.user_to_view()
     px = float(np.linalg.norm([[t.m11(), t.m12()], [t.m21(), t.m22()]], 2))
-    mapped = 0
+    mapped = coarse = 0
     for item, want in zip(canvas._art, exact):
-        drawn = _path_points(item.transform().map(item.path()))
-        assert drawn.shape == _path_points(want).shape
-        # control points within the tolerance bound the curves (convex hull)
-        assert np.abs(drawn - _path_points(want)).max() * px <= DRAG_TOL_PX + 1e-9
+        drawn = item.transform().map(item.path())
+        # the drawn curves (some flat ones as chords: dragframes.LOD_PX) lie within the
+        # tolerance of the exact ones, both ways (dense polylines; 1e-3 px of sampling slack)
+        assert _path_distance(drawn, want) * px <= DRAG_TOL_PX + 1e-3
+        assert _path_distance(want, drawn) * px <= DRAG_TOL_PX + 1e-3
         mapped += not item.transform().isIdentity()
+        coarse += item.path().elementCount() < want.elementCount()
     assert mapped > 0, "some elements are drawn by their affine map during the drag"
+    assert coarse > 0, "the shell's straight edges are drawn as chords during the drag"
     mouse.release_px(start + (3.0, 1.5))
     exact = canvas._ensure_builder().build(doc.points)
     for item, want in zip(canvas._art, exact):

@@ -104,3 +104,33 @@ def test_static_backdrop_shows_text_but_hides_the_deformed_art(qapp, make_window
     plain = svgdoc.load(b'<svg xmlns="http://www.w3.org/2000/svg"><path d="M0 0 L3 0"/></svg>')
     assert static_backdrop_svg(plain) is None
 
+
+
+def test_coarsened_builder_draws_flat_curves_as_chords(qapp):
+    rng = np.random.default_rng(2)
+    P = rng.normal(size=(6, 4, 2)) * 10
+    # element 0: a closed spline of 3 curves and an open one of 1; element 1: 2 curves
+    builder = PathBuilder(np.array([0, 3, 4, 6]), np.array([True, False, False]), [0, 0, 1], 2,
+                          [False, True])
+    flat = np.array([False, True, True, False, True, False])
+    full, coarse = builder.build(P), builder.coarsened(flat).build(P)
+    want = []
+    for parts in (((0, 3, True), (3, 4, False)), ((4, 6, False),)):
+        path = QPainterPath()
+        for a, b, closed in parts:
+            path.moveTo(*P[a, 0])
+            for c in range(a, b):
+                if flat[c]:
+                    path.lineTo(*P[c, 3])
+                else:
+                    path.cubicTo(*P[c, 1], *P[c, 2], *P[c, 3])
+            if closed:
+                path.lineTo(*P[a, 0])
+        want.append(path)
+    for got, ref, whole in zip(coarse, want, full):
+        assert got.elementCount() == ref.elementCount() < whole.elementCount()
+        for i in range(ref.elementCount()):
+            g, r = got.elementAt(i), ref.elementAt(i)
+            assert (g.type, g.x, g.y) == (r.type, r.x, r.y)
+        assert got.fillRule() == whole.fillRule()
+    assert coarse[1].fillRule() != coarse[0].fillRule()   # even-odd vs non-zero kept
