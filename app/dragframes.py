@@ -6,8 +6,7 @@ with smooth weights a small element (a glyph) moves almost affinely. During a dr
 whose best affine map of its rest path draws it within :data:`DRAG_TOL_PX` screen pixels of its
 deformed curves keeps its rest path under that map (one ``setTransform``; none while the map it
 shows is still within the bound); the others get their exact path. The bound is a bound: see
-:class:`ElementAffines`. Curves that are straight within :data:`LOD_PX` are drawn as lines
-then. Heavy frames are painted without antialiasing while the mouse is down (as Illustrator
+:class:`ElementAffines`. Straight curves (:data:`STRAIGHT_REL`) are drawn as lines then. Heavy frames are painted without antialiasing while the mouse is down (as Illustrator
 and Inkscape do); elements that stay still are painted from cached images
 (``app/draglayers.py``). On release every element gets its exact path back and
 antialiasing returns; the settled view is the export drawn by resvg (``app/exact.py``), as
@@ -30,12 +29,13 @@ from splineskin.app.items import PathBuilder
 #: draws it within this many screen pixels of its exact deformed curves (a quarter pixel is
 #: below what antialiasing shows); at rest every element is exact.
 DRAG_TOL_PX = 0.25
-#: Of that, a drag frame may spend this much (screen px) on its level of detail: a curve whose
-#: inner control points lie within it of its chord is drawn as the chord (the lines of an SVG
-#: are cubics here; as lines they rasterise faster: 100k glyph page, paint ~20 -> ~17 ms).
-#: Counted in each element's bound. Larger values straighten more curves but leave less of
-#: the tolerance to the maps, so more elements need a new map per step: 0.1 px was slower.
-LOD_PX = 0.01
+#: While dragging, a curve whose inner control points lie within this fraction of the
+#: drawing's size of its chord is drawn as that chord: the lines of an SVG are cubics here,
+#: and as lines they rasterise faster (100k glyph page: paint ~20 -> ~17 ms). What a chord
+#: misses is counted in its element's bound. (Straightening curves that are only nearly
+#: straight, e.g. within 0.1 px, was slower: it leaves less of the tolerance to the maps, so
+#: more elements need a new map on each step.)
+STRAIGHT_REL = 1e-9
 #: A drag draws the art without antialiasing once an antialiased drag frame took longer than
 #: this to paint (ms; heavy drawings, as Illustrator and Inkscape do); full quality on release.
 DRAG_AA_MS = 12.0
@@ -185,9 +185,7 @@ class DragFramesMixin:
         self._px_per_unit = 1.0
         self._shown = np.zeros((0, 2, 3))   # (e,2,3) the maps the items show
         self._aa_paint_ms = 0.0   # the last antialiased drag frame's paint (ms)
-        self._flatness: np.ndarray | None = None   # (s,) each rest curve's distance to chord
-        self._lod_paths: list | None = None   # rest paths with flat curves as chords
-        self._lod_px = 0.0                    # the px per unit they were made for
+        self._lod_paths: list | None = None   # rest paths with straight curves as lines
         self._lod_units = np.zeros(0)         # (e,) what they miss the rest by, user units
 
     def _update_art_paths(self) -> None:
@@ -268,29 +266,27 @@ class DragFramesMixin:
             self._rest_paths = builder.build(rest) if builder.curve_count == len(rest) else None
         self._affine_mode = np.zeros(len(self._art), dtype=bool)
         self._shown = np.zeros((len(self._art), 2, 3))   # the maps the items show
-        P0, P1, P2, P3 = (rest[:, i] for i in range(4))
-        self._flatness = np.maximum(_segment_distance(P1, P0, P3), _segment_distance(P2, P0, P3))
-        self._lod_paths, self._lod_px = None, 0.0
+        self._prepare_lines(rest)
 
-    def _prepare_lod(self, px_per_unit: float) -> None:
-        """At a drag's first frame: rest paths with the curves that are flat within
-        :data:`LOD_PX` at this zoom drawn as chords (kept while the zoom stays within 10%)."""
-        if self._lod_paths is not None and abs(px_per_unit / self._lod_px - 1.0) <= 0.1:
+    def _prepare_lines(self, rest: np.ndarray) -> None:
+        """The rest paths with straight curves as lines (:data:`STRAIGHT_REL`), for drag
+        frames; built once with the fits (about as long as building the art's paths)."""
+        self._lod_paths = None
+        builder = self._ensure_builder()
+        if self._rest_paths is None or builder.curve_count != len(rest) or len(rest) == 0:
             return
-        builder, flat_d = self._ensure_builder(), self._flatness
-        if flat_d is None or builder.curve_count != len(flat_d):
-            self._lod_paths = None
+        P0, P1, P2, P3 = (rest[:, i] for i in range(4))
+        d = np.maximum(_segment_distance(P1, P0, P3), _segment_distance(P2, P0, P3))
+        flat_pts = rest.reshape(-1, 2)
+        size = float(np.ptp(flat_pts, axis=0).max()) if len(flat_pts) else 0.0
+        straight = d <= STRAIGHT_REL * max(size, 1e-300)
+        if not straight.any():
             return
-        flat = flat_d * px_per_unit <= LOD_PX
-        if not flat.any():
-            self._lod_paths = None
-            return
-        self._lod_paths = builder.coarsened(flat).build(self.doc.source.rest_points())
-        self._lod_px = px_per_unit
+        self._lod_paths = builder.coarsened(straight).build(rest)
         per_curve = np.repeat(np.asarray(self.doc.element_of_spline, dtype=np.int64),
                               np.diff(self._rest_offsets))
         self._lod_units = np.zeros(len(self._art))
-        np.maximum.at(self._lod_units, per_curve[flat], flat_d[flat])
+        np.maximum.at(self._lod_units, per_curve[straight], d[straight])
 
     def _drag_affines(self):
         """(A (e,2,3), ok (e,), miss (e,) in screen px): :meth:`ElementAffines.fit` for the
@@ -305,8 +301,6 @@ class DragFramesMixin:
         px_per_unit = max(float(np.linalg.norm([[t.m11(), t.m12()], [t.m21(), t.m22()]], 2)),
                           1e-12)
         self._px_per_unit = px_per_unit
-        if not self._affine_mode.any():   # a drag's first frame
-            self._prepare_lod(px_per_unit)
         A, ok, miss = fits.fit(doc.points, DRAG_TOL_PX / px_per_unit)
         return A, ok, miss * px_per_unit
 

@@ -423,7 +423,7 @@ def test_drag_frames_stay_within_the_tolerance_and_the_release_is_exact(make_win
     mapped = coarse = 0
     for item, want in zip(canvas._art, exact):
         drawn = item.transform().map(item.path())
-        # the drawn curves (some flat ones as chords: dragframes.LOD_PX) lie within the
+        # the drawn curves (straight ones as lines: dragframes.STRAIGHT_REL) lie within the
         # tolerance of the exact ones, both ways (dense polylines; 1e-3 px of sampling slack)
         assert _path_distance(drawn, want) * px <= DRAG_TOL_PX + 1e-3
         assert _path_distance(want, drawn) * px <= DRAG_TOL_PX + 1e-3
