@@ -6,8 +6,9 @@ with smooth weights a small element (a glyph) moves almost affinely. During a dr
 whose best affine map of its rest path draws it within :data:`DRAG_TOL_PX` screen pixels of its
 deformed curves keeps its rest path under that map (one ``setTransform``; none while the map it
 shows is still within the bound); the others get their exact path. The bound is a bound: see
-:class:`ElementAffines`. Heavy frames are painted without antialiasing while the mouse is down
-(as Illustrator and Inkscape do). On release every element gets its exact path back and
+:class:`ElementAffines`. Straight curves (:data:`STRAIGHT_REL`) are drawn as lines then. Heavy frames are painted without antialiasing while the mouse is down (as Illustrator
+and Inkscape do); elements that stay still are painted from cached images
+(``app/draglayers.py``). On release every element gets its exact path back and
 antialiasing returns; the settled view is the export drawn by resvg (``app/exact.py``), as
 before.
 
@@ -18,13 +19,23 @@ from __future__ import annotations
 
 import numpy as np
 from PySide6.QtGui import QPainter, QTransform
+from PySide6.QtWidgets import QGraphicsItem
 
+from splineskin.app import dragsums
+from splineskin.app.draglayers import DragLayers
 from splineskin.app.items import PathBuilder
 
 #: During a drag an element may be drawn as its rest path under its best affine map when that
 #: draws it within this many screen pixels of its exact deformed curves (a quarter pixel is
 #: below what antialiasing shows); at rest every element is exact.
 DRAG_TOL_PX = 0.25
+#: While dragging, a curve whose inner control points lie within this fraction of the
+#: drawing's size of its chord is drawn as that chord: the lines of an SVG are cubics here,
+#: and as lines they rasterise faster (100k glyph page: paint ~20 -> ~17 ms). What a chord
+#: misses is counted in its element's bound. (Straightening curves that are only nearly
+#: straight, e.g. within 0.1 px, was slower: it leaves less of the tolerance to the maps, so
+#: more elements need a new map on each step.)
+STRAIGHT_REL = 1e-9
 #: A drag draws the art without antialiasing once an antialiased drag frame took longer than
 #: this to paint (ms; heavy drawings, as Illustrator and Inkscape do); full quality on release.
 DRAG_AA_MS = 12.0
@@ -48,8 +59,9 @@ class ElementAffines:
     rest : (s,4,2) float array — rest control points (the topology of the deformed points)
     offsets, element_of_spline, n_elements : as :class:`PathBuilder`
 
-    Cost: ~6 ms per :meth:`fit` for 100k curves (seven sums over the 4s control points, in
-    numpy); UI thread.
+    Cost per :meth:`fit` at 100k curves: ~1.5 ms with the compiled sums of
+    :mod:`app.dragsums` (loaded on a thread when the fits are built), ~10 ms in numpy until
+    then; UI thread.
     """
 
     def __init__(self, rest, offsets, element_of_spline, n_elements: int):
@@ -88,6 +100,8 @@ class ElementAffines:
         M[~self.usable] = np.eye(3)
         self._Minv = np.linalg.inv(M)
         self._G = np.empty((7, len(pe)))
+        self._bounds = np.r_[self._runs, len(pe)].astype(np.int64)
+        dragsums.warm_up()    # the compiled sums, loaded off the UI thread
 
     def fit(self, points: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(A (e,2,3) maps rest → deformed in SVG matrix order [[a,c,e],[b,d,f]], ok (e,) bool:
@@ -96,12 +110,27 @@ class ElementAffines:
         X = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         if len(X) != self.n_points:
             raise ValueError(f"points must be ({self.n_points // 4},4,2), got {points.shape}")
-        A = np.zeros((self.n_elements, 2, 3))
-        ok = np.zeros(self.n_elements, dtype=bool)
         if len(X) == 0:
-            return A, ok, np.full(self.n_elements, np.inf)
+            return np.zeros((self.n_elements, 2, 3)), np.zeros(self.n_elements, dtype=bool), \
+                np.full(self.n_elements, np.inf)
         # deformed points relative to their element's rest centre too: smaller sums, less
         # rounding in the residual below
+        S = dragsums.element_sums(X, self._bounds, self._run_elem, self._qx, self._qy,
+                                  self.centre, self.n_elements)
+        fitted = dragsums.element_fits(S, self._Minv, self.centre) if S is not None else None
+        if fitted is not None:
+            A, sse = fitted
+            total = S[:, 6]
+        else:   # the compiled loops are not loaded yet: the same values in numpy
+            A, sse, total = self._fit_numpy(X)
+        # the subtraction in sse loses ~eps·Σ|x|²: added back so that the bound stays a bound
+        sse = np.maximum(sse, 0.0) + 16 * np.finfo(float).eps * total
+        miss = np.where(self.usable, np.sqrt(sse), np.inf)
+        ok = miss <= tol
+        return A, ok, miss
+
+    def _fit_numpy(self, X: np.ndarray):
+        """:meth:`fit`'s (A, sse, Σ|x|²) in numpy (~10 ms at 100k curves)."""
         x, y, G = X[:, 0] - self._cx, X[:, 1] - self._cy, self._G
         np.multiply(x, self._qx, out=G[0])
         np.multiply(x, self._qy, out=G[1])
@@ -114,22 +143,41 @@ class ElementAffines:
         sums = np.zeros((7, self.n_elements))
         np.add.at(sums.T, self._run_elem, np.add.reduceat(G, self._runs, axis=1).T)
         B = sums[:6].T.reshape(-1, 2, 3)                    # Σ x [q;1]ᵀ
-        Ac = np.einsum("eij,ejk->eik", B, self._Minv)        # x ≈ Ac [q;1]
+        Ac = B @ self._Minv                                 # x ≈ Ac [q;1]
         sse = sums[6] - np.einsum("eij,eij->e", Ac, B)      # Σ|Ac [q;1] − x|² (least squares)
-        # the subtraction loses ~eps·Σ|x|²: added back so that the bound stays a bound
-        sse = np.maximum(sse, 0.0) + 16 * np.finfo(float).eps * sums[6]
-        miss = np.where(self.usable, np.sqrt(sse), np.inf)
-        ok = miss <= tol
+        A = np.empty_like(Ac)
         L = Ac[:, :, :2]
         A[:, :, :2] = L               # in rest coordinates: q = p − centre, x = p' − centre
         A[:, :, 2] = Ac[:, :, 2] + self.centre - np.einsum("eij,ej->ei", L, self.centre)
-        return A, ok, miss
+        return A, sse, sums[6]
+
+
+def _spectral_norm(M: np.ndarray) -> np.ndarray:
+    """(e,) the largest singular value of each 2×2 matrix of ``M`` (e,2,2), in closed form
+    (how far the matrix moves a point at distance 1; at most the Frobenius norm)."""
+    a, c, b, d = M[:, 0, 0], M[:, 0, 1], M[:, 1, 0], M[:, 1, 1]
+    f = a * a + b * b + c * c + d * d
+    det = a * d - b * c
+    return np.sqrt(np.maximum(0.5 * (f + np.sqrt(np.maximum(f * f - 4 * det * det, 0.0))),
+                              0.0))
+
+
+def _segment_distance(P: np.ndarray, A: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """(s,) distance of each point of ``P`` (s,2) to the segment ``A``–``B`` (s,2 each)."""
+    d = B - A
+    L2 = (d * d).sum(axis=1)
+    t = np.clip(((P - A) * d).sum(axis=1) / np.where(L2 > 0, L2, 1.0), 0.0, 1.0)
+    return np.hypot(*(A + t[:, None] * d - P).T)
 
 
 class DragFramesMixin:
     """The canvas's drag frames (module docstring)."""
 
     def _init_drag_frames(self) -> None:
+        old = getattr(self, "_layers", None)
+        if old is not None:
+            old.clear()
+        self._layers = DragLayers(self)   # still elements painted from images (draglayers)
         self._affines: ElementAffines | None = None
         self._rest_paths: list | None = None
         self._affine_mode: np.ndarray | None = None   # (e,) bool: item shows rest path + map
@@ -137,6 +185,8 @@ class DragFramesMixin:
         self._px_per_unit = 1.0
         self._shown = np.zeros((0, 2, 3))   # (e,2,3) the maps the items show
         self._aa_paint_ms = 0.0   # the last antialiased drag frame's paint (ms)
+        self._lod_paths: list | None = None   # rest paths with straight curves as lines
+        self._lod_units = np.zeros(0)         # (e,) what they miss the rest by, user units
 
     def _update_art_paths(self) -> None:
         """New points on the art items: exact paths, or during a drag affine maps where they
@@ -146,27 +196,44 @@ class DragFramesMixin:
         if self._drag is not None and self._aa_paint_ms > DRAG_AA_MS:
             self.setRenderHint(QPainter.Antialiasing, False)   # back on in end_drag_frames
         if affine is None:
+            self._layers.clear()
             self._set_exact_paths(builder, range(len(self._art)))
         else:
             A, ok, miss_px = affine
-            art, rest, mode, shown = self._art, self._rest_paths, self._affine_mode, self._shown
+            art, mode, shown = self._art, self._affine_mode, self._shown
+            rest = self._lod_paths if self._lod_paths is not None else self._rest_paths
+            fits, dA = self._affines, A - shown
+            px = self._px_per_unit
+            dL = _spectral_norm(dA[:, :, :2])
+            lod = self._lod_units * px if self._lod_paths is not None else 0.0
+            if self._lod_paths is not None:   # the chords' miss, under the new map
+                ok &= miss_px + lod * _spectral_norm(A[:, :, :2]) <= DRAG_TOL_PX
             new = ok & ~mode
             for e in np.flatnonzero(new).tolist():
                 art[e].setPath(rest[e])
             # an item keeps the map it shows while that map still draws it within DRAG_TOL_PX:
             # its miss is at most the fit's plus how far the new map moves its points (far
             # from the dragged handles most elements barely move; each skip saves a
-            # setTransform)
-            fits, dA = self._affines, A - shown
-            lag = np.linalg.norm(dA[:, :, :2], axis=(1, 2)) * fits.radius + \
+            # setTransform), plus its chords' miss under the map it shows (|L − ΔL| ≤ |L| + |ΔL|)
+            lag = dL * fits.radius + \
                 np.hypot(*(np.einsum("eij,ej->ie", dA[:, :, :2], fits.centre) + dA[:, :, 2].T))
-            stale = lag * self._px_per_unit + miss_px > DRAG_TOL_PX
+            stale = lag * px + miss_px > DRAG_TOL_PX
+            if self._lod_paths is not None:
+                stale |= lag * px + miss_px + lod * (_spectral_norm(A[:, :, :2]) + dL) > \
+                    DRAG_TOL_PX
             chosen = np.flatnonzero(new | (ok & stale))
+            # one QTransform refilled (setMatrix) costs half of constructing one per item
+            q = QTransform()
+            fill, put = q.setMatrix, QGraphicsItem.setTransform
             for e, (a, c, tx, b, d, ty) in zip(chosen.tolist(),
                                                A[chosen].reshape(-1, 6).tolist()):
-                art[e].setTransform(QTransform(a, b, c, d, tx, ty))
+                fill(a, b, 0.0, c, d, 0.0, tx, ty, 1.0)
+                put(art[e], q)
             shown[chosen] = A[chosen]
             mode[ok] = True
+            changed = ~ok
+            changed[chosen] = True
+            self._layers.step(changed)   # before the exact paths: their runs are dropped
             self._set_exact_paths(builder, np.flatnonzero(~ok).tolist())
 
     def _set_exact_paths(self, builder: PathBuilder, elements) -> None:
@@ -199,6 +266,27 @@ class DragFramesMixin:
             self._rest_paths = builder.build(rest) if builder.curve_count == len(rest) else None
         self._affine_mode = np.zeros(len(self._art), dtype=bool)
         self._shown = np.zeros((len(self._art), 2, 3))   # the maps the items show
+        self._prepare_lines(rest)
+
+    def _prepare_lines(self, rest: np.ndarray) -> None:
+        """The rest paths with straight curves as lines (:data:`STRAIGHT_REL`), for drag
+        frames; built once with the fits (about as long as building the art's paths)."""
+        self._lod_paths = None
+        builder = self._ensure_builder()
+        if self._rest_paths is None or builder.curve_count != len(rest) or len(rest) == 0:
+            return
+        P0, P1, P2, P3 = (rest[:, i] for i in range(4))
+        d = np.maximum(_segment_distance(P1, P0, P3), _segment_distance(P2, P0, P3))
+        flat_pts = rest.reshape(-1, 2)
+        size = float(np.ptp(flat_pts, axis=0).max()) if len(flat_pts) else 0.0
+        straight = d <= STRAIGHT_REL * max(size, 1e-300)
+        if not straight.any():
+            return
+        self._lod_paths = builder.coarsened(straight).build(rest)
+        per_curve = np.repeat(np.asarray(self.doc.element_of_spline, dtype=np.int64),
+                              np.diff(self._rest_offsets))
+        self._lod_units = np.zeros(len(self._art))
+        np.maximum.at(self._lod_units, per_curve[straight], d[straight])
 
     def _drag_affines(self):
         """(A (e,2,3), ok (e,), miss (e,) in screen px): :meth:`ElementAffines.fit` for the
@@ -220,6 +308,7 @@ class DragFramesMixin:
         """A drag ended: antialiasing back on, and elements still drawn by an affine map get
         their exact paths (usually the release's own solve has done it already)."""
         self.setRenderHint(QPainter.Antialiasing, True)
+        self._layers.clear()
         mode = self._affine_mode
         if mode is not None and mode.any() and self._art:
             self._set_exact_paths(self._ensure_builder(), np.flatnonzero(mode).tolist())
