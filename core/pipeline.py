@@ -14,6 +14,7 @@ Example
 from __future__ import annotations
 
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field as dc_field
 
 import numpy as np
@@ -24,7 +25,7 @@ from splineskin.core.progress import IsCancelled, Progress, subrange
 from splineskin.core.rig import Rig, apply_joint_overrides, native_rig
 from splineskin.core.skin2d import baselines
 from splineskin.core.skin2d.joints import infer_all_joints
-from splineskin.core.skin2d.operator import SkinningOperator, per_spline, precompute
+from splineskin.core.skin2d.operator import SkinningOperator, per_spline, precompute, structure
 from splineskin.core.weights.fields import compute_weights
 
 
@@ -138,31 +139,54 @@ def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 30
     handles = np.asarray(handles, dtype=np.float64).reshape(-1, 2)
     limits.check_drawing(rest, len(handles))         # before any heavy work
     limits.check_vertex_budget(vertex_budget, "vertex budget")
-    field = compute_weights(weights, handles, rest.reshape(-1, 2), vertex_budget=vertex_budget,
+    # what does not depend on the weights (joints, constraints, the length measure's
+    # factorisation) is made on a second thread while the weights are computed
+    side = _SIDE.submit(_weight_free, rest, offsets, closed, flexible, joint_overrides, measure,
+                        previous)
+    try:
+        field = compute_weights(weights, handles, rest.reshape(-1, 2), vertex_budget=vertex_budget,
                             region=region, shape_source=doc_or_rest if shape is None else shape,
                             density=mesh_density, warm=getattr(previous, "field", None),
                             **({} if expand is None else {"expand": float(expand)}),
                             progress=subrange(progress, 0.0, 0.5), cancelled=cancelled)
+    except BaseException:
+        side.cancel()
+        raise
     t_weights = time.perf_counter() - t0
-    t1 = time.perf_counter()
+    inferred, joints, struct, t_joints, t_struct = side.result()
+    op = precompute(rest, offsets, closed, joints, field, measure=measure, reuse=struct,
+                    progress=subrange(progress, 0.5, 1.0), cancelled=cancelled)
+    timings = {f"weights_{k}": v for k, v in getattr(field, "timings", {}).items()}
+    timings["weights"] = t_weights
+    timings["joints"] = t_joints
+    timings["structure"] = t_struct
+    timings.update({f"solver_{k}": v for k, v in op.timings.items()})
+    timings["precompute"] = time.perf_counter() - t0
+    return Deformer(rest=rest, offsets=offsets, closed=closed, joints=op.param.joints, handles=handles,
+                    field=field, operator=op, weights=weights, measure=measure, timings=timings,
+                    inferred=(bool(flexible), inferred))
+
+
+#: The thread that builds the weight-free part of an operator beside the weights.
+_SIDE = ThreadPoolExecutor(max_workers=1, thread_name_prefix="precompute-structure")
+
+
+def _weight_free(rest, offsets, closed, flexible, joint_overrides, measure, previous):
+    """(inferred joints, joints in effect, Structure, seconds for the joints, for the rest):
+    taken over from ``previous`` where they hold (same curves, same flexible default, same
+    joints and measure), else made (:func:`splineskin.core.skin2d.operator.structure`)."""
+    t0 = time.perf_counter()
     same = previous is not None and _same_curves(previous, rest, offsets, closed)
     if same and previous.inferred is not None and previous.inferred[0] == bool(flexible):
         inferred = previous.inferred[1]
     else:
         inferred = default_joints(rest, offsets, closed, flexible=flexible)
     joints = apply_joint_overrides(inferred, dict(joint_overrides or {}))
-    t_joints = time.perf_counter() - t1
-    op = precompute(rest, offsets, closed, joints, field, measure=measure,
-                    reuse=previous.operator if same else None,
-                    progress=subrange(progress, 0.5, 1.0), cancelled=cancelled)
-    timings = {f"weights_{k}": v for k, v in getattr(field, "timings", {}).items()}
-    timings["weights"] = t_weights
-    timings["joints"] = t_joints
-    timings.update({f"solver_{k}": v for k, v in op.timings.items()})
-    timings["precompute"] = time.perf_counter() - t0
-    return Deformer(rest=rest, offsets=offsets, closed=closed, joints=op.param.joints, handles=handles,
-                    field=field, operator=op, weights=weights, measure=measure, timings=timings,
-                    inferred=(bool(flexible), inferred))
+    t1 = time.perf_counter()
+    struct = previous.operator._structure if same else None
+    if struct is None or not struct.fits(rest, offsets, closed, joints, measure):
+        struct = structure(rest, offsets, closed, joints, measure=measure)
+    return inferred, joints, struct, t1 - t0, time.perf_counter() - t1
 
 
 def _same_curves(d: Deformer, rest, offsets, closed) -> bool:

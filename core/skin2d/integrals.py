@@ -43,6 +43,20 @@ def drawing_scale(rest: np.ndarray) -> float:
     return float(np.hypot(*np.ptp(rest.reshape(-1, 2), axis=0))) or 1.0
 
 
+def _floored_lengths(rest: np.ndarray, diag: float) -> np.ndarray:
+    """(S,) arc lengths, at least 1e-6 of ``diag`` (a zero-length curve still weighs some)."""
+    return np.maximum(bezier.arc_lengths(rest), 1e-6 * diag)
+
+
+def length_gram(rest: np.ndarray, diag: float | None = None, lengths=None) -> np.ndarray:
+    """gram (S,4,4) of the ``length`` measure, ℓ_c · GRAM: no weights in it (the operator's
+    factorisation for this measure can be made before them). ``diag``: as
+    :func:`curve_integrals`'s."""
+    if lengths is None:
+        lengths = _floored_lengths(rest, drawing_scale(rest) if diag is None else diag)
+    return lengths[:, None, None] * bezier.GRAM[None]
+
+
 def curve_integrals(rest: np.ndarray, field, *, measure: str = "length", diag: float | None = None,
                     quad_density: float = 6.0, quad_order: int = 4,
                     timings: dict | None = None) -> CurveIntegrals:
@@ -57,7 +71,7 @@ def curve_integrals(rest: np.ndarray, field, *, measure: str = "length", diag: f
     k = len(field.handles)
     S = len(rest)
     diag = drawing_scale(rest) if diag is None else diag
-    lengths = np.maximum(bezier.arc_lengths(rest), 1e-6 * diag)
+    lengths = _floored_lengths(rest, diag)
     edge = getattr(field, "mesh_edge_length", None) or diag / 64.0
     panels = limits.cap_panels(quadrature.panel_counts(lengths, edge, density=quad_density),
                                quad_order)
@@ -71,7 +85,7 @@ def curve_integrals(rest: np.ndarray, field, *, measure: str = "length", diag: f
     t1 = time.perf_counter()
     if measure == "length":
         mu = lengths[quad.curve] * quad.w
-        gram = lengths[:, None, None] * bezier.GRAM[None]
+        gram = length_gram(rest, diag, lengths)
     else:
         mu = quad.w * np.maximum(quad.speed, 1e-6 * lengths[quad.curve])
         gram = quad.per_curve_sum(mu[:, None, None] * quad.basis[:, :, None] * quad.basis[:, None, :])

@@ -32,7 +32,7 @@ import scipy.sparse.linalg as spla
 from splineskin.core.geometry import bezier
 from splineskin.core.geometry.affine import complex_coefficients
 from splineskin.core.skin2d import quadrature
-from splineskin.core.skin2d.integrals import curve_integrals
+from splineskin.core.skin2d.integrals import curve_integrals, length_gram
 from splineskin.core.skin2d.constraints import Parameterization, build_parameterization
 from splineskin.core.skin2d.flexible import FlexibleResult, FlexibleSolver
 from splineskin.core.errors import SolverError
@@ -86,8 +86,7 @@ class SkinningOperator:
     _flex: object = None
     _targets: dict = dc_field(default_factory=dict)
     _real: np.ndarray | None = None   # (6k+1,8S) real operator of solve_frames, made on first use
-    _system: object = None           # _System: what precompute(reuse=...) takes over
-    _requested: list | None = None   # the joints asked for (param.joints: those in effect)
+    _structure: object = None        # Structure: what precompute(reuse=...) takes over
 
     @property
     def n_curves(self) -> int:
@@ -230,9 +229,52 @@ def per_spline(X: np.ndarray, offsets: np.ndarray) -> list[np.ndarray]:
     return [X[offsets[i]:offsets[i + 1]] for i in range(len(offsets) - 1)]
 
 
+@dataclass(frozen=True)
+class Structure:
+    """What an operator needs that does not depend on the weights, for curves ``rest``
+    (S,4,2) with ``offsets``, ``closed``, the joints asked for (``requested``) and ``measure``:
+    the constraint parameterisation ``param`` with its slot matrix ``B`` and constant ``x0``,
+    and — for the ``length`` measure, whose Gram matrix ``gram`` (S,4,4) holds no weights —
+    the factorised normal matrix ``system`` (None for ``arclength``)."""
+
+    rest: np.ndarray
+    offsets: np.ndarray
+    closed: np.ndarray
+    requested: list
+    measure: str
+    param: Parameterization
+    B: sp.csr_matrix
+    x0: np.ndarray
+    gram: np.ndarray | None = None
+    system: object = None
+
+    def fits(self, rest, offsets, closed, joints, measure: str) -> bool:
+        """True when this structure holds for these inputs."""
+        return (self.measure == measure and self.rest.shape == np.shape(rest)
+                and np.array_equal(self.offsets, offsets) and np.array_equal(self.closed, closed)
+                and np.array_equal(self.rest, rest)
+                and self.requested == [list(js) for js in joints])
+
+
+def structure(rest: np.ndarray, offsets, closed, joints, *, measure: str = "length") -> Structure:
+    """The weight-free part of :func:`precompute` (the constraints and, for ``length``, the
+    factorisation), on its own: the pipeline builds it while the weights are computed.
+    Thread: any."""
+    rest, offsets, closed = _check_rest(rest, offsets, closed, measure)
+    param = build_parameterization(rest, offsets, closed, joints)
+    B, x0 = slot_matrix(param, 4 * len(rest))
+    gram = system = None
+    if measure == "length":
+        gram = length_gram(rest)
+        system = _factorise(B, gram_matrix(gram), x0)
+    return Structure(rest=rest, offsets=offsets, closed=closed,
+                     requested=[list(js) for js in joints], measure=measure, param=param, B=B,
+                     x0=x0, gram=gram, system=system)
+
+
 def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str = "length",
                quad_density: float = 6.0, quad_order: int = 4, integrals=None,
-               reuse: SkinningOperator | None = None, progress: Progress | None = None,
+               reuse=None, progress: Progress | None = None,
                cancelled: IsCancelled | None = None) -> SkinningOperator:
     """Build the skinning operator for rest splines and a weight field.
 
@@ -253,11 +295,11 @@ def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str
     integrals : splineskin.core.skin2d.integrals.CurveIntegrals, optional
         Precomputed per-curve integrals for ``rest`` and ``field`` (adaptive refinement reuses
         those of unchanged curves).
-    reuse : SkinningOperator, optional
-        An operator of the same curves, joints and measure with other weights (the editor's,
-        before a handle edit): its constraint parameterisation and, for the ``length`` measure,
-        its factorised normal matrix do not depend on the weights and are taken over
-        (:func:`_reusable` checks; otherwise they are built).
+    reuse : Structure or SkinningOperator, optional
+        The weight-free part (:func:`structure`), or an operator of the same curves, joints and
+        measure with other weights (the editor's, before a handle edit): its constraint
+        parameterisation and, for the ``length`` measure, its factorised normal matrix are
+        taken over when they hold (:meth:`Structure.fits`; otherwise they are built).
     progress, cancelled : see :mod:`splineskin.core.progress`; raises ``Cancelled`` between
         stages.
 
@@ -283,19 +325,23 @@ def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str
 
     checkpoint(progress, cancelled, 0.5, "constraints", "precompute")
     t1 = time.perf_counter()
-    reuse = reuse if _reusable(reuse, rest, offsets, closed, joints, measure) else None
-    if reuse is not None:
-        param, B, x0 = reuse.param, reuse._system.B, reuse._system.x0
-    else:
+    reuse = reuse._structure if isinstance(reuse, SkinningOperator) else reuse
+    if reuse is None or not reuse.fits(rest, offsets, closed, joints, measure):
         param = build_parameterization(rest, offsets, closed, joints)
         B, x0 = slot_matrix(param, 4 * S)
+        reuse = None
+    else:
+        param, B, x0 = reuse.param, reuse.B, reuse.x0
     timings["constraints"] = time.perf_counter() - t1
 
     checkpoint(progress, cancelled, 0.6, "factorisation", "precompute")
     t1 = time.perf_counter()
     # K = Bᴴ H B: H is the Gram matrix of the measure, weight-free for "length"
-    system = (reuse._system if reuse is not None and measure == "length"
-              else _factorise(B, gram_matrix(integrals.gram), x0))
+    if (reuse is not None and reuse.system is not None
+            and np.array_equal(reuse.gram, integrals.gram)):
+        system = reuse.system
+    else:
+        system = _factorise(B, gram_matrix(integrals.gram), x0)
     timings["factorise"] = time.perf_counter() - t1
 
     checkpoint(progress, cancelled, 0.8, "operator", "precompute")
@@ -306,19 +352,14 @@ def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str
     op = SkinningOperator(rest=rest, offsets=offsets, closed=closed, k=k, measure=measure,
                           param=param, quad=integrals.quad, mu=integrals.mu, W=integrals.W,
                           gram=integrals.gram, R=R, B=B, x0=x0, lu=system.lu, G=G, z0=z0,
-                          field=field, timings=timings, integrals=integrals, _system=system,
-                          _requested=[list(js) for js in joints])
+                          field=field, timings=timings, integrals=integrals,
+                          _structure=Structure(
+                              rest=rest, offsets=offsets, closed=closed,
+                              requested=[list(js) for js in joints], measure=measure,
+                              param=param, B=B, x0=x0, gram=integrals.gram, system=system))
     op._Bh_H_x0 = system.Bh_H_x0
     checkpoint(progress, cancelled, 1.0, "done", "precompute")
     return op
-
-
-def _reusable(reuse, rest, offsets, closed, joints, measure: str) -> bool:
-    """True when ``reuse``'s parameterisation (and factorisation) holds for these inputs."""
-    return (reuse is not None and reuse._system is not None and reuse.measure == measure
-            and reuse.rest.shape == rest.shape and np.array_equal(reuse.offsets, offsets)
-            and np.array_equal(reuse.closed, closed) and np.array_equal(reuse.rest, rest)
-            and reuse._requested == [list(js) for js in joints])
 
 
 def _check_rest(rest, offsets, closed, measure: str):

@@ -419,14 +419,20 @@ def _assign(parts: list, samples: np.ndarray, owner: np.ndarray, n_owners: int) 
 def _drop_specks(geom, min_area: float):
     """``geom`` without parts and holes thinner than :data:`MIN_VISIBLE` or smaller than
     ``min_area``: slivers left between abutting fills are not gaps of the art."""
-    polys = []
-    for p in shapely.get_parts(shapely.make_valid(geom)):
-        if not isinstance(p, shapely.Polygon) or p.area <= min_area:
-            continue
-        keep = [h for h in p.interiors
-                if (a := shapely.Polygon(h).area) > min_area and 2 * a / h.length > MIN_VISIBLE]
-        polys.append(shapely.Polygon(p.exterior, keep))
-    return union(polys)
+    parts = shapely.get_parts(shapely.make_valid(geom))
+    polys = parts[shapely.get_type_id(parts) == 3]                  # the Polygons
+    polys = polys[shapely.area(polys) > min_area]
+    holes = shapely.get_num_interior_rings(polys)
+    if holes.sum():
+        # every hole at once: its area and its mean width 2 · area / perimeter
+        owner = np.repeat(np.arange(len(polys)), holes)
+        rings = shapely.get_interior_ring(
+            polys[owner], np.arange(int(holes.sum())) - np.repeat(np.cumsum(holes) - holes, holes))
+        area = shapely.area(shapely.polygons(rings))
+        keep = (area > min_area) & (2 * area / shapely.length(rings) > MIN_VISIBLE)
+        for i in np.unique(owner[~keep]).tolist():   # only those that lose a hole change
+            polys[i] = shapely.Polygon(polys[i].exterior, list(rings[(owner == i) & keep]))
+    return union(list(polys))
 
 
 def build(painted, splines_points: list[np.ndarray], diag: float, expand: float, step: float,

@@ -154,8 +154,11 @@ class ShapeWeights:
             return
         parts = np.array(self.region.parts, dtype=object)
         meshed = np.flatnonzero(self.meshed)
-        dist = shapely.distance(parts[loose][:, None], parts[meshed][None, :])
-        nearest = meshed[np.argmin(dist, axis=1)]
+        # (an R-tree of the meshed parts: exact distances only where the boxes are near)
+        which, near = shapely.STRtree(parts[meshed]).query_nearest(parts[loose],
+                                                                    all_matches=False)
+        nearest = np.empty(len(loose), np.int64)
+        nearest[which] = meshed[near]
         lines = shapely.shortest_line(parts[loose], parts[nearest])
         ends = shapely.get_coordinates(shapely.get_point(lines, 1))
         for part in np.unique(nearest):

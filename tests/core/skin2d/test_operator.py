@@ -259,7 +259,10 @@ def test_an_operator_reuses_the_weight_free_parts_of_another(art, measure):
     reused = skinning.precompute(rest, offsets, closed, joints, field, measure=measure,
                                  reuse=first)
     assert reused.param is first.param
-    assert (reused.lu is first.lu) == (measure == "length")   # K holds no weights for "length"
+    # K = Bᴴ H B holds no weights for "length"; for "arclength" H is the quadrature's Gram
+    # matrix, taken over only where it is the same
+    assert (reused.lu is first.lu) == (measure == "length"
+                                       or np.array_equal(first.gram, fresh.gram))
     T = random_transforms(4, seed=3)
     np.testing.assert_allclose(reused.solve(T), fresh.solve(T), rtol=0, atol=1e-9)
 
@@ -289,3 +292,19 @@ def test_curve_integrals_match_a_sum_per_curve(art):
         want = np.hstack([q.basis[n].T @ (muW * z[n, None]), q.basis[n].T @ (muW * np.conj(z[n, None])),
                           q.basis[n].T @ muW])
         np.testing.assert_allclose(ci.R[c], want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
+
+
+def test_the_weight_free_structure_made_apart_is_taken_over(art):
+    # the pipeline makes it on a second thread while the weights are computed
+    rest, offsets, closed = art
+    joints = all_joints(offsets, closed, "A")
+    made = skinning.structure(rest, offsets, closed, joints)
+    field = field_for("bbw", rest, k=3)
+    op = skinning.precompute(rest, offsets, closed, joints, field, reuse=made)
+    fresh = skinning.precompute(rest, offsets, closed, joints, field)
+    assert op.param is made.param and op.lu is made.system.lu
+    T = random_transforms(3, seed=9)
+    np.testing.assert_allclose(op.solve(T), fresh.solve(T), rtol=0, atol=1e-9)
+    other = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "C0"), field,
+                                reuse=made)
+    assert other.param is not made.param
