@@ -144,11 +144,12 @@ def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 30
     side = _SIDE.submit(_weight_free, rest, offsets, closed, flexible, joint_overrides, measure,
                         previous)
     try:
-        field = compute_weights(weights, handles, rest.reshape(-1, 2), vertex_budget=vertex_budget,
-                            region=region, shape_source=doc_or_rest if shape is None else shape,
-                            density=mesh_density, warm=getattr(previous, "field", None),
-                            **({} if expand is None else {"expand": float(expand)}),
-                            progress=subrange(progress, 0.0, 0.5), cancelled=cancelled)
+        field = compute_weights(
+            weights, handles, rest.reshape(-1, 2), vertex_budget=vertex_budget, region=region,
+            shape_source=doc_or_rest if shape is None else shape, density=mesh_density,
+            warm=getattr(previous, "field", None),
+            **({} if expand is None else {"expand": float(expand)}),
+            progress=subrange(progress, 0.0, 0.5), cancelled=cancelled)
     except BaseException:
         side.cancel()
         raise

@@ -229,7 +229,7 @@ def per_spline(X: np.ndarray, offsets: np.ndarray) -> list[np.ndarray]:
     return [X[offsets[i]:offsets[i + 1]] for i in range(len(offsets) - 1)]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Structure:
     """What an operator needs that does not depend on the weights, for curves ``rest``
     (S,4,2) with ``offsets``, ``closed``, the joints asked for (``requested``) and ``measure``:
