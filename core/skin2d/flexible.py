@@ -24,13 +24,12 @@ with compiled loops (:mod:`~splineskin.core.skin2d.banded`): O(unknowns Â· bandÂ
 """
 from __future__ import annotations
 
-import os
 import threading
 import warnings
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from splineskin.core.errors import SplineSkinWarning
+from splineskin.core.parallel import second_thread
 from splineskin.core.geometry.affine import complex_coefficients
 from splineskin.core.skin2d.constraints import chain_positions
 
@@ -46,18 +45,6 @@ HALVINGS = 12
 #: release the GIL; chains share no unknown, so each thread writes its own columns). Below it
 #: the hand-off (~0.1 ms) costs more than it saves.
 SPLIT_COLUMNS = 4000
-_HELPER: list = []                 # the second thread, started on first use
-_HELPER_LOCK = threading.Lock()
-
-
-def _helper() -> ThreadPoolExecutor | None:
-    """The thread that takes half of a big step, or None on a one-core machine."""
-    if not _HELPER:
-        with _HELPER_LOCK:
-            if not _HELPER:
-                _HELPER.append(None if (os.cpu_count() or 1) < 2 else
-                               ThreadPoolExecutor(max_workers=1, thread_name_prefix="flexible-step"))
-    return _HELPER[0]
 
 
 class FlexibleResult:
@@ -320,7 +307,7 @@ class FlexibleSolver:
                 d, solve)
 
         nq = len(col_start) - 1
-        helper = _helper() if n >= SPLIT_COLUMNS and nq >= 2 else None
+        helper = second_thread() if n >= SPLIT_COLUMNS and nq >= 2 else None
         if helper is None:
             return ab, g, d, run(0, nq)
         half = int(np.clip(np.searchsorted(col_start, n // 2), 1, nq - 1))
@@ -478,7 +465,7 @@ class FlexibleSolver:
                 accepted, moved)
 
         nq = len(act.chains)
-        helper = _helper() if len(act.curves) >= SPLIT_COLUMNS and nq >= 2 else None
+        helper = second_thread() if len(act.curves) >= SPLIT_COLUMNS and nq >= 2 else None
         if helper is None:
             run(0, nq)
             return

@@ -36,11 +36,15 @@ from splineskin.core.skin2d.integrals import curve_integrals, length_gram
 from splineskin.core.skin2d.constraints import Parameterization, build_parameterization
 from splineskin.core.skin2d.flexible import FlexibleResult, FlexibleSolver
 from splineskin.core.errors import SolverError
+from splineskin.core.parallel import second_thread
 from splineskin.core.progress import IsCancelled, Progress, checkpoint
 
 MEASURES = ("length", "arclength")
 #: Dense operator size (bytes) above which ``solve`` back-substitutes instead.
 DENSE_LIMIT_BYTES = 256 * 2**20
+#: Entries of the dense operator from which the regular solve's product is split between two
+#: threads (about 40k curves with 4 handles; below it the hand-off costs more than it saves).
+SPLIT_ENTRIES = 2_000_000
 
 
 def _check_transforms(T, k: int) -> np.ndarray:
@@ -96,7 +100,22 @@ class SkinningOperator:
         """Regular solution as complex slots (4S,)."""
         c = complex_coefficients(_check_transforms(T, self.k))
         if self.G is not None:
-            return self.G @ c + self.z0
+            helper = second_thread() if self.G.size >= SPLIT_ENTRIES else None
+            if helper is None:
+                return self.G @ c + self.z0
+            # a large operator: half of the rows on the helper thread (memory-bound: two cores
+            # stream it ~1.6× faster), the same sums row by row
+            out = np.empty(len(self.z0), dtype=np.complex128)
+
+            def rows(a, b):
+                np.matmul(self.G[a:b], c, out=out[a:b])
+                out[a:b] += self.z0[a:b]
+
+            half = len(out) // 2
+            other = helper.submit(rows, half, len(out))
+            rows(0, half)
+            other.result()
+            return out
         y = self.lu.solve(self.B.conj().T @ (self.R @ c) - self._Bh_H_x0)
         return self.B @ y + self.x0
 

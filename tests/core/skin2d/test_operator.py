@@ -308,3 +308,13 @@ def test_the_weight_free_structure_made_apart_is_taken_over(art):
     other = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "C0"), field,
                                 reuse=made)
     assert other.param is not made.param
+
+
+def test_a_regular_solve_split_between_two_threads_is_the_same(art, monkeypatch):
+    rest, offsets, closed = art
+    op = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "C1"),
+                             field_for("shepard", rest))
+    T = random_transforms(len(op.field.handles), seed=4)
+    one = op.solve(T)
+    monkeypatch.setattr(skinning, "SPLIT_ENTRIES", 0)          # every operator is "large"
+    np.testing.assert_array_equal(op.solve(T), one)
