@@ -24,6 +24,7 @@ from PySide6.QtWidgets import QGraphicsItem
 from splineskin.app import dragsums
 from splineskin.app.draglayers import DragLayers
 from splineskin.app.items import PathBuilder
+from splineskin.core.geometry.affine import max_scales
 
 #: During a drag an element may be drawn as its rest path under its best affine map when that
 #: draws it within this many screen pixels of its exact deformed curves (a quarter pixel is
@@ -68,6 +69,7 @@ class ElementAffines:
         R = np.asarray(rest, dtype=np.float64).reshape(-1, 2)
         o = np.asarray(offsets, dtype=np.int64)
         curve_elem = np.repeat(np.asarray(element_of_spline, dtype=np.int64), np.diff(o))
+        self.curve_element = curve_elem                     # (S,) element of each curve
         pe = np.repeat(curve_elem, 4)                       # element of each control point
         self.n_points, self.n_elements = len(pe), int(n_elements)
         cnt = np.bincount(pe, minlength=self.n_elements).astype(np.float64)
@@ -152,16 +154,6 @@ class ElementAffines:
         return A, sse, sums[6]
 
 
-def _spectral_norm(M: np.ndarray) -> np.ndarray:
-    """(e,) the largest singular value of each 2×2 matrix of ``M`` (e,2,2), in closed form
-    (how far the matrix moves a point at distance 1; at most the Frobenius norm)."""
-    a, c, b, d = M[:, 0, 0], M[:, 0, 1], M[:, 1, 0], M[:, 1, 1]
-    f = a * a + b * b + c * c + d * d
-    det = a * d - b * c
-    return np.sqrt(np.maximum(0.5 * (f + np.sqrt(np.maximum(f * f - 4 * det * det, 0.0))),
-                              0.0))
-
-
 def _segment_distance(P: np.ndarray, A: np.ndarray, B: np.ndarray) -> np.ndarray:
     """(s,) distance of each point of ``P`` (s,2) to the segment ``A``–``B`` (s,2 each)."""
     d = B - A
@@ -204,10 +196,9 @@ class DragFramesMixin:
             rest = self._lod_paths if self._lod_paths is not None else self._rest_paths
             fits, dA = self._affines, A - shown
             px = self._px_per_unit
-            dL = _spectral_norm(dA[:, :, :2])
-            lod = self._lod_units * px if self._lod_paths is not None else 0.0
-            if self._lod_paths is not None:   # the chords' miss, under the new map
-                ok &= miss_px + lod * _spectral_norm(A[:, :, :2]) <= DRAG_TOL_PX
+            dL, sA = max_scales(dA[:, :, :2]), max_scales(A[:, :, :2])
+            lod = self._lod_units * px          # (e,) the chords' miss at rest (0: none)
+            ok &= miss_px + lod * sA <= DRAG_TOL_PX     # ... under the new map
             new = ok & ~mode
             for e in np.flatnonzero(new).tolist():
                 art[e].setPath(rest[e])
@@ -217,10 +208,7 @@ class DragFramesMixin:
             # setTransform), plus its chords' miss under the map it shows (|L − ΔL| ≤ |L| + |ΔL|)
             lag = dL * fits.radius + \
                 np.hypot(*(np.einsum("eij,ej->ie", dA[:, :, :2], fits.centre) + dA[:, :, 2].T))
-            stale = lag * px + miss_px > DRAG_TOL_PX
-            if self._lod_paths is not None:
-                stale |= lag * px + miss_px + lod * (_spectral_norm(A[:, :, :2]) + dL) > \
-                    DRAG_TOL_PX
+            stale = lag * px + miss_px + lod * (sA + dL) > DRAG_TOL_PX
             chosen = np.flatnonzero(new | (ok & stale))
             # one QTransform refilled (setMatrix) costs half of constructing one per item
             q = QTransform()
@@ -272,6 +260,7 @@ class DragFramesMixin:
         """The rest paths with straight curves as lines (:data:`STRAIGHT_REL`), for drag
         frames; built once with the fits (about as long as building the art's paths)."""
         self._lod_paths = None
+        self._lod_units = np.zeros(len(self._art))
         builder = self._ensure_builder()
         if self._rest_paths is None or builder.curve_count != len(rest) or len(rest) == 0:
             return
@@ -283,10 +272,7 @@ class DragFramesMixin:
         if not straight.any():
             return
         self._lod_paths = builder.coarsened(straight).build(rest)
-        per_curve = np.repeat(np.asarray(self.doc.element_of_spline, dtype=np.int64),
-                              np.diff(self._rest_offsets))
-        self._lod_units = np.zeros(len(self._art))
-        np.maximum.at(self._lod_units, per_curve[straight], d[straight])
+        np.maximum.at(self._lod_units, self._affines.curve_element[straight], d[straight])
 
     def _drag_affines(self):
         """(A (e,2,3), ok (e,), miss (e,) in screen px): :meth:`ElementAffines.fit` for the

@@ -1,10 +1,13 @@
-"""The process's one helper thread for splitting a compute step in two (Qt-free).
+"""The process's two helper threads (Qt-free).
 
-Numpy's products and the compiled kernels release the GIL, so on a machine with two cores or
-more a big step can run half on the calling thread and half on this one: the regular solve's
-matrix-vector product of a large drawing, a flexible round's chains. Work is handed over only
-when it is big enough to pay for the hand-off (~0.1 ms); several callers share the thread and
-queue (nothing deadlocks: a task never waits for another task).
+* :func:`second_thread` takes half of a big compute step: numpy's products and the compiled
+  kernels release the GIL, so on two cores or more the regular solve's matrix-vector product of
+  a large drawing, or a flexible round's chains, run half here and half on the calling thread.
+  Work is handed over only when it is big enough to pay for the hand-off (~0.1 ms); callers
+  share the thread and queue (a task never waits for another task: nothing deadlocks).
+* :func:`side_thread` builds the weight-free part of an operator while the caller computes the
+  weights (:func:`splineskin.core.pipeline.build`; seconds on a big drawing) — apart from the
+  first, so that a drag's half-steps never queue behind it.
 """
 from __future__ import annotations
 
@@ -12,15 +15,42 @@ import os
 import threading
 from concurrent.futures import ThreadPoolExecutor
 
-_HELPER: list = []                 # started on first use
+import numpy as np
+
+_POOLS: dict = {}                  # started on first use
 _LOCK = threading.Lock()
 
 
+def _pool(name: str, need_cores: bool) -> ThreadPoolExecutor | None:
+    with _LOCK:
+        if name not in _POOLS:
+            _POOLS[name] = None if need_cores and (os.cpu_count() or 1) < 2 else \
+                ThreadPoolExecutor(max_workers=1, thread_name_prefix=f"splineskin-{name}")
+        return _POOLS[name]
+
+
 def second_thread() -> ThreadPoolExecutor | None:
-    """The helper thread, or None on a one-core machine."""
-    if not _HELPER:
-        with _LOCK:
-            if not _HELPER:
-                _HELPER.append(None if (os.cpu_count() or 1) < 2 else
-                               ThreadPoolExecutor(max_workers=1, thread_name_prefix="splineskin-half"))
-    return _HELPER[0]
+    """The thread for half of a step, or None on a one-core machine."""
+    return _POOLS["half"] if "half" in _POOLS else _pool("half", need_cores=True)
+
+
+def side_thread() -> ThreadPoolExecutor:
+    """The thread for work beside the caller's (on any machine: it overlaps, it is not split)."""
+    return _POOLS["side"] if "side" in _POOLS else _pool("side", need_cores=False)
+
+
+def in_halves(run, bounds: np.ndarray, min_work: int) -> list:
+    """``run(lo, hi)`` over pieces ``0:n`` of some work, piece i covering units
+    ``bounds[i]:bounds[i+1]`` ((n+1,) ascending) → its results in order: one call, or — with
+    ``bounds[-1]`` ≥ ``min_work`` units, two pieces or more and a second core — two, split at
+    the piece boundary nearest half the units, the second half on :func:`second_thread`.
+    ``run`` must write only what its own pieces own."""
+    n = len(bounds) - 1
+    total = int(bounds[-1]) if n >= 0 else 0
+    helper = second_thread() if total >= min_work and n >= 2 else None
+    if helper is None:
+        return [run(0, n)]
+    half = int(np.clip(np.searchsorted(bounds, total // 2), 1, n - 1))
+    other = helper.submit(run, half, n)
+    first = run(0, half)
+    return [first, other.result()]

@@ -14,18 +14,18 @@ Example
 from __future__ import annotations
 
 import time
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field as dc_field
 
 import numpy as np
 
-from splineskin.core import limits
+from splineskin.core import limits, parallel
 from splineskin.core.errors import RigError, SolverError
 from splineskin.core.progress import IsCancelled, Progress, subrange
 from splineskin.core.rig import Rig, apply_joint_overrides, native_rig
 from splineskin.core.skin2d import baselines
 from splineskin.core.skin2d.joints import infer_all_joints
-from splineskin.core.skin2d.operator import SkinningOperator, per_spline, precompute, structure
+from splineskin.core.skin2d.operator import (SkinningOperator, per_spline, precompute,
+                                             same_curves, structure)
 from splineskin.core.weights.fields import compute_weights
 
 
@@ -141,8 +141,8 @@ def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 30
     limits.check_vertex_budget(vertex_budget, "vertex budget")
     # what does not depend on the weights (joints, constraints, the length measure's
     # factorisation) is made on a second thread while the weights are computed
-    side = _SIDE.submit(_weight_free, rest, offsets, closed, flexible, joint_overrides, measure,
-                        previous)
+    side = parallel.side_thread().submit(_weight_free, rest, offsets, closed, flexible,
+                                         joint_overrides, measure, previous)
     try:
         field = compute_weights(
             weights, handles, rest.reshape(-1, 2), vertex_budget=vertex_budget, region=region,
@@ -168,16 +168,13 @@ def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 30
                     inferred=(bool(flexible), inferred))
 
 
-#: The thread that builds the weight-free part of an operator beside the weights.
-_SIDE = ThreadPoolExecutor(max_workers=1, thread_name_prefix="precompute-structure")
-
-
 def _weight_free(rest, offsets, closed, flexible, joint_overrides, measure, previous):
     """(inferred joints, joints in effect, Structure, seconds for the joints, for the rest):
     taken over from ``previous`` where they hold (same curves, same flexible default, same
     joints and measure), else made (:func:`splineskin.core.skin2d.operator.structure`)."""
     t0 = time.perf_counter()
-    same = previous is not None and _same_curves(previous, rest, offsets, closed)
+    same = previous is not None and same_curves(
+        (previous.rest, previous.offsets, previous.closed), (rest, offsets, closed))
     if same and previous.inferred is not None and previous.inferred[0] == bool(flexible):
         inferred = previous.inferred[1]
     else:
@@ -188,11 +185,6 @@ def _weight_free(rest, offsets, closed, flexible, joint_overrides, measure, prev
     if struct is None or not struct.fits(rest, offsets, closed, joints, measure):
         struct = structure(rest, offsets, closed, joints, measure=measure)
     return inferred, joints, struct, t1 - t0, time.perf_counter() - t1
-
-
-def _same_curves(d: Deformer, rest, offsets, closed) -> bool:
-    return (d.rest.shape == rest.shape and np.array_equal(d.offsets, offsets)
-            and np.array_equal(d.closed, closed) and np.array_equal(d.rest, rest))
 
 
 def build_from_rig(doc, rig: Rig, *, progress=None, cancelled=None) -> Deformer:

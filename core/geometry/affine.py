@@ -137,13 +137,18 @@ def linear_from_parts(theta, sx, sy, kappa) -> np.ndarray:
 
 
 def max_scale(T: np.ndarray) -> float:
-    """Largest singular value of the linear part of ``T`` (how much it can stretch a length):
-    of a 2×2 matrix in closed form, √((s + √(s² − 4 det²)) / 2) with s the sum of the squared
-    entries (an SVD per element cost 0.1 ms, a second on a 100k-curve page)."""
-    (a, c), (b, d) = np.asarray(T, dtype=np.float64)[:, :2].tolist()
+    """Largest singular value of the linear part of ``T`` (how much it can stretch a length)."""
+    return float(max_scales(np.asarray(T, dtype=np.float64)[None, :, :2])[0])
+
+
+def max_scales(L: np.ndarray) -> np.ndarray:
+    """(e,) the largest singular value of each 2×2 matrix of ``L`` (e,2,2) in closed form,
+    √((s + √(s² − 4 det²)) / 2) with s the sum of the squared entries (at most the Frobenius
+    norm; an SVD per matrix costs 0.1 ms)."""
+    a, c, b, d = L[:, 0, 0], L[:, 0, 1], L[:, 1, 0], L[:, 1, 1]
     s = a * a + b * b + c * c + d * d
     det = a * d - b * c
-    return math.sqrt((s + math.sqrt(max(s * s - 4.0 * det * det, 0.0))) / 2.0)
+    return np.sqrt(np.maximum(0.5 * (s + np.sqrt(np.maximum(s * s - 4.0 * det * det, 0.0))), 0.0))
 
 
 def mean_scale(T: np.ndarray) -> float:

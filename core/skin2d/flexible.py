@@ -29,7 +29,7 @@ import warnings
 
 import numpy as np
 from splineskin.core.errors import SplineSkinWarning
-from splineskin.core.parallel import second_thread
+from splineskin.core.parallel import in_halves
 from splineskin.core.geometry.affine import complex_coefficients
 from splineskin.core.skin2d.constraints import chain_positions
 
@@ -41,7 +41,7 @@ STEP_TOL = 3e-6
 FAST_RATE = 0.1
 #: Trial points of a line search at most (α = 1, ½, … 1/2048).
 HALVINGS = 12
-#: Columns from which a step's chains are shared between two threads (the compiled kernels
+#: Columns (curves, for the line search) from which a round's chains are shared between two threads (the compiled kernels
 #: release the GIL; chains share no unknown, so each thread writes its own columns). Below it
 #: the hand-off (~0.1 ms) costs more than it saves.
 SPLIT_COLUMNS = 4000
@@ -306,14 +306,7 @@ class FlexibleSolver:
                 col_start[lo:hi + 1], y, sigma, self.rho, xs, Xs, self.op.gram, lam, hold, ab, g,
                 d, solve)
 
-        nq = len(col_start) - 1
-        helper = second_thread() if n >= SPLIT_COLUMNS and nq >= 2 else None
-        if helper is None:
-            return ab, g, d, run(0, nq)
-        half = int(np.clip(np.searchsorted(col_start, n // 2), 1, nq - 1))
-        other = helper.submit(run, half, nq)
-        first = run(0, half)
-        return ab, g, d, np.concatenate([first, other.result()])
+        return ab, g, d, np.concatenate(in_halves(run, col_start, SPLIT_COLUMNS))
 
     def warm_up(self) -> None:
         """Compile the kernels, or load them from the disk cache (first use ~4 s, then ~0.5 s)."""
@@ -464,15 +457,7 @@ class FlexibleSolver:
                 p.e_rvar, p.e_rconst, p.e_s, self.flex_of_e, Xs, self.op.gram, E_try, alpha,
                 accepted, moved)
 
-        nq = len(act.chains)
-        helper = second_thread() if len(act.curves) >= SPLIT_COLUMNS and nq >= 2 else None
-        if helper is None:
-            run(0, nq)
-            return
-        half = int(np.clip(np.searchsorted(act.curve_start, len(act.curves) // 2), 1, nq - 1))
-        other = helper.submit(run, half, nq)
-        run(0, half)
-        other.result()
+        in_halves(run, act.curve_start, SPLIT_COLUMNS)
 
     def _chain_energies(self, x, Xs, out):
         """(nchains,) each chain's misfit Σ_c (X−X*)ᴴ Gram_c (X−X*) — the energy up to a

@@ -36,7 +36,7 @@ from splineskin.core.skin2d.integrals import curve_integrals, length_gram
 from splineskin.core.skin2d.constraints import Parameterization, build_parameterization
 from splineskin.core.skin2d.flexible import FlexibleResult, FlexibleSolver
 from splineskin.core.errors import SolverError
-from splineskin.core.parallel import second_thread
+from splineskin.core.parallel import in_halves
 from splineskin.core.progress import IsCancelled, Progress, checkpoint
 
 MEASURES = ("length", "arclength")
@@ -100,21 +100,19 @@ class SkinningOperator:
         """Regular solution as complex slots (4S,)."""
         c = complex_coefficients(_check_transforms(T, self.k))
         if self.G is not None:
-            helper = second_thread() if self.G.size >= SPLIT_ENTRIES else None
-            if helper is None:
+            if self.G.size < SPLIT_ENTRIES:
                 return self.G @ c + self.z0
             # a large operator: half of the rows on the helper thread (memory-bound: two cores
             # stream it ~1.6× faster), the same sums row by row
             out = np.empty(len(self.z0), dtype=np.complex128)
+            rows = np.array([0, len(out) // 2, len(out)])
 
-            def rows(a, b):
+            def part(lo, hi):
+                a, b = rows[lo], rows[hi]
                 np.matmul(self.G[a:b], c, out=out[a:b])
                 out[a:b] += self.z0[a:b]
 
-            half = len(out) // 2
-            other = helper.submit(rows, half, len(out))
-            rows(0, half)
-            other.result()
+            in_halves(part, rows * self.G.shape[1], 0)
             return out
         y = self.lu.solve(self.B.conj().T @ (self.R @ c) - self._Bh_H_x0)
         return self.B @ y + self.x0
@@ -269,10 +267,15 @@ class Structure:
 
     def fits(self, rest, offsets, closed, joints, measure: str) -> bool:
         """True when this structure holds for these inputs."""
-        return (self.measure == measure and self.rest.shape == np.shape(rest)
-                and np.array_equal(self.offsets, offsets) and np.array_equal(self.closed, closed)
-                and np.array_equal(self.rest, rest)
+        return (self.measure == measure
+                and same_curves((self.rest, self.offsets, self.closed), (rest, offsets, closed))
                 and self.requested == [list(js) for js in joints])
+
+
+def same_curves(a: tuple, b: tuple) -> bool:
+    """Whether two (rest (S,4,2), offsets, closed) describe the same splines."""
+    return (np.shape(a[0]) == np.shape(b[0]) and np.array_equal(a[1], b[1])
+            and np.array_equal(a[2], b[2]) and np.array_equal(a[0], b[0]))
 
 
 def structure(rest: np.ndarray, offsets, closed, joints, *, measure: str = "length") -> Structure:

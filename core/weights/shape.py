@@ -305,7 +305,7 @@ def _ring_neighbours(lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return first + (local + 1) % size, first + (local - 1) % size
 
 
-def _resample_rings(rings: list[np.ndarray], spacing: float) -> tuple[np.ndarray, np.ndarray]:
+def resample_rings(rings: list[np.ndarray], spacing: float) -> tuple[np.ndarray, np.ndarray]:
     """Closed rings [(r_i,2)] with their edges split into pieces ≤ ``spacing``, all at once →
     (points (v,2) ring after ring, number of points of each ring (r,))."""
     c = np.vstack(rings)
@@ -319,13 +319,9 @@ def _resample_rings(rings: list[np.ndarray], spacing: float) -> tuple[np.ndarray
                                                        minlength=len(rings)).astype(np.int64)
 
 
-def vertex_normals(c: np.ndarray) -> np.ndarray:
-    """Outward unit normals (r,2) at the vertices of a ring with the material on its left."""
-    return ring_normals(c, np.array([len(c)], np.int64))
-
-
 def ring_normals(c: np.ndarray, lengths: np.ndarray) -> np.ndarray:
-    """:func:`vertex_normals` of rings of ``lengths`` (r,) laid end to end in ``c`` (v,2)."""
+    """Outward unit normals (v,2) at the vertices of rings of ``lengths`` (r,) laid end to end
+    in ``c`` (v,2), each with the material on its left."""
     nxt, prv = _ring_neighbours(lengths)
     seg = c[nxt] - c
     e = seg / np.maximum(np.hypot(*seg.T), 1e-300)[:, None]
@@ -356,7 +352,7 @@ def grow(painted, expand: float):
     rings = _rings(painted)
     if not rings:
         return painted
-    pts, lengths = _resample_rings([c for c, _ in rings], expand / 2.0)
+    pts, lengths = resample_rings([c for c, _ in rings], expand / 2.0)
     nrm = ring_normals(pts, lengths)
     gap = facing_distance(pts, nrm, expand / GAP_FRACTION * 1.01)
     margin = np.minimum(expand, GAP_FRACTION * gap)

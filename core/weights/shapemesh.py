@@ -41,7 +41,8 @@ from scipy.spatial import cKDTree
 from splineskin.core.errors import WeightsError
 from splineskin.core.weights.mesh import (TARGET_MIN_ANGLE, RegionMesh, _circumcircles, _greedy_separated,
                                           _make_mesh, triangle_min_angles, triangulate)
-from splineskin.core.weights.shape import facing_distance, part_of_points, vertex_normals
+from splineskin.core.weights.shape import (resample_rings, facing_distance, part_of_points,
+                                           ring_normals)
 
 _SQRT3 = np.sqrt(3.0)
 #: Growth of the target edge length away from handles and narrow parts (per unit distance).
@@ -93,12 +94,8 @@ def thickness(parts: list, spacing: float, reach: float) -> tuple[np.ndarray, np
     """Boundary samples (b,2) ``spacing`` apart and the local thickness (b,) of the material
     there (distance to the sample facing it across the parts, or 3 × the gap it faces across
     empty space when that is less; inf beyond ``reach``)."""
-    pts, nrm = [], []
-    for c in _rings_of(parts):
-        s = _split(c, spacing)
-        pts.append(s)
-        nrm.append(vertex_normals(s))
-    pts, nrm = np.vstack(pts), np.vstack(nrm)
+    pts, lengths = resample_rings(_rings_of(parts), spacing)
+    nrm = ring_normals(pts, lengths)
     # Across a narrow gap the boundary pieces must be short too, or the two sides' Delaunay
     # edges would bridge the gap: pieces there are no longer than the gap is wide.
     gap = facing_distance(pts, nrm, reach, outward=True)
@@ -139,11 +136,12 @@ def _rings_of(parts: list) -> list[np.ndarray]:
     return out
 
 
-def _split(c: np.ndarray, h) -> np.ndarray:
-    """Closed ring (r,2) with edges split into pieces ≤ h (a number or a callable size)."""
+def _split(c: np.ndarray, size) -> np.ndarray:
+    """Closed ring (r,2) with each edge split into pieces ≤ ``size`` at its middle (a callable
+    of points; a fixed spacing is :func:`~splineskin.core.weights.shape.resample_rings`)."""
     seg = np.roll(c, -1, axis=0) - c
     length = np.hypot(*seg.T)
-    target = h((c + np.roll(c, -1, axis=0)) / 2.0) if callable(h) else np.full(len(c), h)
+    target = size((c + np.roll(c, -1, axis=0)) / 2.0)
     n = np.maximum(1, np.ceil(length / target).astype(np.int64))
     t = np.concatenate([np.arange(m) / m for m in n])
     idx = np.repeat(np.arange(len(c)), n)

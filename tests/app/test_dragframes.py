@@ -60,7 +60,8 @@ def test_compiled_sums_give_the_numpy_fit():
     assert np.array_equal(ok, miss <= 0.5)
 
 
-def test_spectral_norm_is_the_largest_singular_value():
-    from splineskin.app.dragframes import _spectral_norm
+def test_the_map_stretch_bound_is_the_largest_singular_value():
+    from splineskin.core.geometry.affine import max_scale, max_scales
     M = np.random.default_rng(5).normal(size=(50, 2, 2))
-    np.testing.assert_allclose(_spectral_norm(M), np.linalg.norm(M, 2, axis=(1, 2)), rtol=1e-12)
+    np.testing.assert_allclose(max_scales(M), np.linalg.norm(M, 2, axis=(1, 2)), rtol=1e-12)
+    assert max_scale(np.c_[M[0], [3.0, 4.0]]) == max_scales(M[:1])[0]
