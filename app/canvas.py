@@ -173,9 +173,7 @@ class Canvas(GestureMixin, DragFramesMixin, ExactViewMixin, QGraphicsView):
     def rebuild_art(self) -> None:
         """New drawing: one styled path item per element, page rectangle, viewBox transform."""
         doc = self.doc
-        for item in self._art:
-            self.scene().removeItem(item)
-        self._art, self._builder = [], None
+        self._art, self._builder = [], None   # (removed with their cluster items)
         self._init_drag_frames()
         if self._exact is not None:
             self._exact.setVisible(False)
@@ -186,6 +184,7 @@ class Canvas(GestureMixin, DragFramesMixin, ExactViewMixin, QGraphicsView):
         self.page.setRect(QRectF(0, 0, src.width, src.height))
         gradients = GradientResolver(getattr(src, "root", None))
         self._paints = []
+        parents = self._prepare_clusters(len(src.elements), 1e-6)
         for i, ref in enumerate(src.elements):
             try:
                 paint = make_paint(src.element_style(i), ref.ctm, gradients)
@@ -194,8 +193,8 @@ class Canvas(GestureMixin, DragFramesMixin, ExactViewMixin, QGraphicsView):
                 paint = make_paint({}, ref.ctm, None)
             if getattr(ref, "hidden", False) or ref.role in ("clip", "mask", "proxy"):
                 paint.opacity = 0.0  # companions lend their shape to other paint: not drawn
-            item = make_art_item(paint, self.root)
-            item.setZValue(i * 1e-6)  # document order
+            item = make_art_item(paint, parents[i])
+            item.setZValue(i * 1e-6)  # document order (inside its cluster: dragclusters)
             self._paints.append(paint)
             self._art.append(item)
         self._rebuild_backdrop(src)

@@ -22,6 +22,7 @@ from PySide6.QtGui import QPainter, QTransform
 from PySide6.QtWidgets import QGraphicsItem
 
 from splineskin.app import dragsums
+from splineskin.app.dragclusters import IDENTITY, Clusters, moved, partition
 from splineskin.app.draglayers import DragLayers
 from splineskin.app.items import PathBuilder
 from splineskin.core.geometry.affine import max_scales
@@ -89,10 +90,18 @@ class ElementAffines:
         self.radius = np.zeros(self.n_elements)
         if len(pe):
             np.maximum.at(self.radius, pe, np.hypot(q[:, 0], q[:, 1]))
+        #: (e,2) each element's rest box (lo > hi for an element without points)
+        self.box_lo = np.full((self.n_elements, 2), np.inf)
+        self.box_hi = np.full((self.n_elements, 2), -np.inf)
+        if len(pe):
+            np.minimum.at(self.box_lo, pe, R)
+            np.maximum.at(self.box_hi, pe, R)
         M = np.zeros((self.n_elements, 3, 3))               # Σ [q;1][q;1]ᵀ per element
         for i, a in enumerate((self._qx, self._qy, np.ones(len(pe)))):
             for j, b in enumerate((self._qx, self._qy, np.ones(len(pe)))):
                 M[:, i, j] = np.bincount(pe, a * b, self.n_elements)
+        self._M = M.copy()   # (e,3,3) the moments themselves (maps other than the fit)
+        self._sums: np.ndarray | None = None   # (e,7) the last fit's sums (fit)
         cov = M[:, :2, :2]
         tr = cov[:, 0, 0] + cov[:, 1, 1]
         det = cov[:, 0, 0] * cov[:, 1, 1] - cov[:, 0, 1] ** 2
@@ -113,6 +122,7 @@ class ElementAffines:
         if len(X) != self.n_points:
             raise ValueError(f"points must be ({self.n_points // 4},4,2), got {points.shape}")
         if len(X) == 0:
+            self._sums = np.zeros((self.n_elements, 7))
             return np.zeros((self.n_elements, 2, 3)), np.zeros(self.n_elements, dtype=bool), \
                 np.full(self.n_elements, np.inf)
         # deformed points relative to their element's rest centre too: smaller sums, less
@@ -122,9 +132,10 @@ class ElementAffines:
         fitted = dragsums.element_fits(S, self._Minv, self.centre) if S is not None else None
         if fitted is not None:
             A, sse = fitted
-            total = S[:, 6]
         else:   # the compiled loops are not loaded yet: the same values in numpy
-            A, sse, total = self._fit_numpy(X)
+            A, sse, S = self._fit_numpy(X)
+        self._sums = S
+        total = S[:, 6]
         # the subtraction in sse loses ~eps·Σ|x|²: added back so that the bound stays a bound
         sse = np.maximum(sse, 0.0) + 16 * np.finfo(float).eps * total
         miss = np.where(self.usable, np.sqrt(sse), np.inf)
@@ -151,7 +162,90 @@ class ElementAffines:
         L = Ac[:, :, :2]
         A[:, :, :2] = L               # in rest coordinates: q = p − centre, x = p' − centre
         A[:, :, 2] = Ac[:, :, 2] + self.centre - np.einsum("eij,ej->ei", L, self.centre)
-        return A, sse, sums[6]
+        return A, sse, np.ascontiguousarray(sums.T)
+
+    def sse_under(self, maps: np.ndarray) -> np.ndarray:
+        """(e,) for the points of the last :meth:`fit`: each element's sum of squared misses
+        ``Σ|D p − x|²`` when its rest points ``p`` are drawn under its map ``D`` of ``maps``
+        (e,2,3) (rest → drawn, SVG matrix order) instead of its fit; rounding accounted for,
+        so its square root bounds the largest control-point miss (as in :meth:`fit`).
+        Element-wise arithmetic on (e,) columns (einsum over (e,3,3) was ~1 ms at 5k
+        elements)."""
+        S, M, cx, cy = self._sums, self._M, self.centre[:, 0], self.centre[:, 1]
+        done = dragsums.sse_under(S, M, self.centre, maps)
+        if done is not None:
+            sse, quad = done
+            return np.maximum(sse, 0.0) + 32 * np.finfo(float).eps * (S[:, 6] + quad)
+        m00, m01, m02 = M[:, 0, 0], M[:, 0, 1], M[:, 0, 2]
+        m11, m12, m22 = M[:, 1, 1], M[:, 1, 2], M[:, 2, 2]
+        dot = quad = 0.0
+        for i, c in ((0, cx), (1, cy)):
+            # row i of the map in the element's centred coordinates: [L_i | L_i c + t_i − c_i]
+            r0, r1 = maps[:, i, 0], maps[:, i, 1]
+            r2 = r0 * cx + r1 * cy + maps[:, i, 2] - c
+            dot = dot + r0 * S[:, 3 * i] + r1 * S[:, 3 * i + 1] + r2 * S[:, 3 * i + 2]
+            quad = quad + m00 * r0 * r0 + m11 * r1 * r1 + m22 * r2 * r2 + \
+                2.0 * (m01 * r0 * r1 + m02 * r0 * r2 + m12 * r1 * r2)
+        sse = S[:, 6] - 2.0 * dot + quad          # Σ|x|² − 2 Σ x·C[q;1] + Σ|C[q;1]|²
+        return np.maximum(sse, 0.0) + 32 * np.finfo(float).eps * (S[:, 6] + np.abs(quad))
+
+    def group_fits(self, starts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(C (k,2,3), usable (k,) bool) for the points of the last :meth:`fit`: the least
+        squares map of the rest points of each run ``starts[i]:starts[i+1]`` of elements
+        (``starts`` (k+1,), runs not empty) onto their points, from the elements' sums (no
+        pass over the points). A run whose rest points lie on a line is not usable (its C is
+        the identity)."""
+        S, M = self._sums, self._M
+        starts = np.asarray(starts, dtype=np.int64)
+        k = len(starts) - 1
+        C = np.tile(IDENTITY, (k, 1, 1))
+        if k == 0 or self.n_elements == 0:
+            return C, np.zeros(k, dtype=bool)
+        done = dragsums.group_fits(S, M, self.centre, starts)
+        if done is not None:
+            return done
+        Q, m, XQ, x, nk, ck = self._group_sums(starts)
+        # least squares in closed form (Schur complement of the count): L = Bc cov⁻¹
+        w = 1.0 / np.maximum(nk, 1.0)
+        cov = Q - m[:, :, None] * m[:, None, :] * w[:, None, None]
+        Bc = XQ - x[:, :, None] * m[:, None, :] * w[:, None, None]
+        tr = cov[:, 0, 0] + cov[:, 1, 1]
+        det = cov[:, 0, 0] * cov[:, 1, 1] - cov[:, 0, 1] * cov[:, 1, 0]
+        usable = (nk >= 3) & (tr > 0) & (det > 1e-6 * tr ** 2)
+        det = np.where(usable, det, 1.0)
+        inv = np.stack([np.stack([cov[:, 1, 1], -cov[:, 0, 1]], 1),
+                        np.stack([-cov[:, 1, 0], cov[:, 0, 0]], 1)], 1) / det[:, None, None]
+        L = Bc @ inv
+        tc = (x - np.einsum("kij,kj->ki", L, m)) * w[:, None]     # about the group's centre
+        t = tc + ck - np.einsum("kij,kj->ki", L, ck)
+        C[usable, :, :2] = L[usable]
+        C[usable, :, 2] = t[usable]
+        return C, usable
+
+    def _group_sums(self, starts: np.ndarray):
+        """:meth:`group_fits`' moments in numpy (:func:`app.dragsums.group_sums`)."""
+        S, M = self._sums, self._M
+        k = len(starts) - 1
+        heads = starts[:-1]
+        group = np.repeat(np.arange(k), np.diff(starts))
+        n = M[:, 2, 2]
+        nk = np.add.reduceat(n, heads)
+        ck = np.add.reduceat(n[:, None] * self.centre, heads) / np.maximum(nk, 1.0)[:, None]
+        d = self.centre - ck[group]                          # element centre − group centre
+        s = M[:, :2, 2]                                      # Σ q (0 up to rounding)
+        nd = n[:, None] * d
+        X = S[:, [2, 5]]                                     # Σ x (centred on the element)
+        # moments and sums about the group's centre (q → q + d, x → x + d), summed per group:
+        # Σ (q+d)(q+d)ᵀ, Σ (q+d), Σ (x+d)(q+d)ᵀ, Σ (x+d)
+        sd = s[:, :, None] * d[:, None, :]
+        Q = np.add.reduceat(M[:, :2, :2] + sd + np.swapaxes(sd, 1, 2) +
+                            nd[:, :, None] * d[:, None, :], heads)
+        m = np.add.reduceat(s + nd, heads)
+        B = S[:, [0, 1, 3, 4]].reshape(-1, 2, 2)
+        XQ = np.add.reduceat(B + X[:, :, None] * d[:, None, :] + d[:, :, None] * s[:, None, :]
+                             + nd[:, :, None] * d[:, None, :], heads)
+        x = np.add.reduceat(X + nd, heads)
+        return Q, m, XQ, x, nk, ck
 
 
 def _segment_distance(P: np.ndarray, A: np.ndarray, B: np.ndarray) -> np.ndarray:
@@ -170,7 +264,11 @@ class DragFramesMixin:
         if old is not None:
             old.clear()
         self._layers = DragLayers(self)   # still elements painted from images (draglayers)
+        old = getattr(self, "_clusters", None)
+        if old is not None:
+            old.remove()
         self._affines: ElementAffines | None = None
+        self._clusters: Clusters | None = None   # cluster items of the art (dragclusters)
         self._rest_paths: list | None = None
         self._affine_mode: np.ndarray | None = None   # (e,) bool: item shows rest path + map
         self._rest_offsets: np.ndarray | None = None
@@ -191,44 +289,83 @@ class DragFramesMixin:
             self._layers.clear()
             self._set_exact_paths(builder, range(len(self._art)))
         else:
-            A, ok, miss_px = affine
-            art, mode, shown = self._art, self._affine_mode, self._shown
-            rest = self._lod_paths if self._lod_paths is not None else self._rest_paths
-            fits, dA = self._affines, A - shown
-            px = self._px_per_unit
-            dL, sA = max_scales(dA[:, :, :2]), max_scales(A[:, :, :2])
-            lod = self._lod_units * px          # (e,) the chords' miss at rest (0: none)
-            ok &= miss_px + lod * sA <= DRAG_TOL_PX     # ... under the new map
-            new = ok & ~mode
-            for e in np.flatnonzero(new).tolist():
-                art[e].setPath(rest[e])
-            # an item keeps the map it shows while that map still draws it within DRAG_TOL_PX:
-            # its miss is at most the fit's plus how far the new map moves its points (far
-            # from the dragged handles most elements barely move; each skip saves a
-            # setTransform), plus its chords' miss under the map it shows (|L − ΔL| ≤ |L| + |ΔL|)
-            lag = dL * fits.radius + \
-                np.hypot(*(np.einsum("eij,ej->ie", dA[:, :, :2], fits.centre) + dA[:, :, 2].T))
-            stale = lag * px + miss_px + lod * (sA + dL) > DRAG_TOL_PX
-            chosen = np.flatnonzero(new | (ok & stale))
-            # one QTransform refilled (setMatrix) costs half of constructing one per item
-            q = QTransform()
-            fill, put = q.setMatrix, QGraphicsItem.setTransform
-            for e, (a, c, tx, b, d, ty) in zip(chosen.tolist(),
-                                               A[chosen].reshape(-1, 6).tolist()):
-                fill(a, b, 0.0, c, d, 0.0, tx, ty, 1.0)
-                put(art[e], q)
-            shown[chosen] = A[chosen]
-            mode[ok] = True
-            changed = ~ok
-            changed[chosen] = True
-            self._layers.step(changed)   # before the exact paths: their runs are dropped
-            self._set_exact_paths(builder, np.flatnonzero(~ok).tolist())
+            self._show_maps(builder, *affine)
+
+    def _show_maps(self, builder: PathBuilder, A: np.ndarray, ok: np.ndarray,
+                   miss_px: np.ndarray) -> None:
+        """A drag step's maps (:meth:`_drag_affines`: the elements' fits ``A`` (e,2,3),
+        ``ok`` (e,), ``miss_px`` (e,)) onto the items: a cluster that one map draws within
+        :data:`DRAG_TOL_PX` gets it on its cluster item (``app/dragclusters.py``); in the
+        others each element gets its own map, or its exact path where no map is close."""
+        art, mode, shown, cl = self._art, self._affine_mode, self._shown, self._clusters
+        rest = self._lod_paths if self._lod_paths is not None else self._rest_paths
+        fits, px, tol = self._affines, self._px_per_unit, DRAG_TOL_PX
+        lod = self._lod_units * px          # (e,) the chords' miss at rest (0: none)
+        heads = cl.starts[:-1]
+
+        def miss_under(D):   # (e,) px: bound on an element's miss drawn as rest under D
+            return np.sqrt(fits.sse_under(D)) * px + lod * max_scales(D[:, :, :2])
+
+        # a whole cluster keeps the map it shows while that map draws each of its elements
+        # within the tolerance (far from the dragged handle most clusters barely move); else
+        # its own fit, when that draws them all within it
+        whole_was = cl.whole
+        keep = whole_was & (np.maximum.reduceat(miss_under(cl.shown[cl.of]), heads) <= tol)
+        C, usable = fits.group_fits(cl.starts)
+        fine = usable & (np.maximum.reduceat(miss_under(C[cl.of]), heads) <= tol)
+        whole = keep | fine
+        refit = np.flatnonzero(whole & ~keep)
+        cl.show_maps(refit, C[refit])
+        left = np.flatnonzero(whole_was & ~whole)
+        cl.reset(left)
+        cl.whole = whole
+        in_whole = whole[cl.of]
+        # elements of a cluster that just became whole: rest path at the identity
+        enter = in_whole & ~whole_was[cl.of]
+        for e in np.flatnonzero(enter & ~mode).tolist():
+            art[e].setPath(rest[e])
+        eye = QTransform()
+        for e in np.flatnonzero(enter & mode & moved(shown)).tolist():
+            art[e].setTransform(eye)
+        shown[enter] = IDENTITY
+        mode[enter] = True
+        # elements of the other clusters (their cluster item at the identity): own maps
+        loose = ~in_whole
+        ok = ok & loose & (miss_px + lod * max_scales(A[:, :, :2]) <= tol)
+        new = ok & ~mode
+        for e in np.flatnonzero(new).tolist():
+            art[e].setPath(rest[e])
+        # an item keeps the map it shows while that map still draws it within the tolerance
+        stale = miss_under(shown) > tol
+        chosen = np.flatnonzero(new | (ok & stale))
+        # one QTransform refilled (setMatrix) costs half of constructing one per item
+        q = QTransform()
+        fill, put = q.setMatrix, QGraphicsItem.setTransform
+        for e, (a, c, tx, b, d, ty) in zip(chosen.tolist(), A[chosen].reshape(-1, 6).tolist()):
+            fill(a, b, 0.0, c, d, 0.0, tx, ty, 1.0)
+            put(art[e], q)
+        shown[chosen] = A[chosen]
+        mode[ok] = True
+        exact = loose & ~ok
+        changed = exact | enter
+        changed[chosen] = True
+        changed |= np.isin(cl.of, np.r_[refit, left])
+        self._layers.step(changed)   # before the exact paths: their runs are dropped
+        self._set_exact_paths(builder, np.flatnonzero(exact).tolist())
 
     def _set_exact_paths(self, builder: PathBuilder, elements) -> None:
-        """The exact deformed paths of ``elements`` (indices), without an affine map."""
+        """The exact deformed paths of ``elements`` (indices), without an affine map (the
+        elements of a whole cluster all get theirs, and their cluster item the identity)."""
         if len(elements) == 0:
             return
-        mode = self._affine_mode
+        mode, cl = self._affine_mode, self._clusters
+        if cl is not None and cl.whole.any():
+            hit = np.unique(cl.of[np.asarray(elements, dtype=np.int64)])
+            hit = hit[cl.whole[hit]]
+            if len(hit):
+                members = np.flatnonzero(np.isin(cl.of, hit))
+                elements = np.union1d(np.asarray(elements, dtype=np.int64), members).tolist()
+                cl.reset(hit)
         paths = builder.build(self.doc.points, None if len(elements) == len(self._art)
                               else elements)
         for e, path in zip(elements, paths):
@@ -239,14 +376,29 @@ class DragFramesMixin:
         if mode is not None:
             mode[np.asarray(elements, dtype=np.int64)] = False
 
-    def _prepare_affines(self) -> None:
-        """After the art is built: the rest paths and affine fits that drag frames use (the
-        items' own paths when they show the rest; else one more build)."""
+    def _prepare_clusters(self, n_elements: int, z_step: float) -> list:
+        """Before the art is built: the affine fits of the rest drawing and its cluster items
+        (children of ``root``); returns each element's parent item (n_elements,)."""
         src = self.doc.source
         rest, offsets = src.rest_points(), src.spline_offsets()
-        self._affines = ElementAffines(rest, offsets, self.doc.element_of_spline,
-                                       len(self._art))
+        self._affines = fits = ElementAffines(rest, offsets, self.doc.element_of_spline,
+                                              n_elements)
         self._rest_offsets = offsets
+        self._clusters = cl = Clusters(partition(fits.box_lo, fits.box_hi), self.root, z_step)
+        return [cl.items[k] for k in cl.of.tolist()]
+
+    def art_transform(self, e: int) -> QTransform:
+        """Element ``e``'s item → user coordinates (its own map after its cluster's)."""
+        item = self._art[e]
+        cl = self._clusters
+        parent = cl.items[int(cl.of[e])].transform() if cl is not None else QTransform()
+        return item.transform() * parent
+
+    def _prepare_affines(self) -> None:
+        """After the art is built: the rest paths that drag frames use (the items' own paths
+        when they show the rest; else one more build)."""
+        src = self.doc.source
+        rest = src.rest_points()
         builder = self._ensure_builder()
         if self.doc.points.shape == rest.shape and np.array_equal(self.doc.points, rest):
             self._rest_paths = [item.path() for item in self._art]

@@ -8,9 +8,10 @@ they get no new map). As Illustrator and Inkscape do, such elements are painted 
 image and the image is drawn instead of them on the following steps:
 
 * a *run* is a range ``[a, b)`` of consecutive elements in paint order (document order, the
-  items' z), each unchanged for :data:`STILL_STEPS` steps; it is painted into an image in
-  device pixels (the same painter calls as ``QGraphicsPathItem.paint``: pen, brush, opacity,
-  the item's map), its items are hidden and a :class:`LayerItem` at the run's z draws the
+  items' z) made of whole drag clusters (``app/dragclusters.py``), each element unchanged for
+  :data:`STILL_STEPS` steps; it is painted into an image in device pixels (the same painter
+  calls as ``QGraphicsPathItem.paint``: pen, brush, opacity, the item's map after its
+  cluster's), its cluster items are hidden and a :class:`LayerItem` at the run's z draws the
   image. Paint order is kept exactly: elements above or below the run still paint above or
   below it, and compositing a run's image ("source over", premultiplied) equals painting its
   elements there one after the other.
@@ -70,13 +71,14 @@ class LayerItem(QGraphicsItem):
 
 
 def paint_items(painter: QPainter, items, base: QTransform) -> None:
-    """Paint path ``items`` (children of the item whose device transform is ``base``) as
-    ``QGraphicsPathItem.paint`` does, skipping hidden and fully transparent ones."""
+    """Paint path ``items`` (children of cluster items that are children of the item whose
+    device transform is ``base``) as ``QGraphicsPathItem.paint`` does, skipping fully
+    transparent ones."""
     for item in items:
         op = item.opacity()
         if op <= 0.0:
             continue
-        painter.setWorldTransform(item.transform() * base)
+        painter.setWorldTransform(item.transform() * item.parentItem().transform() * base)
         painter.setOpacity(op)
         painter.setPen(item.pen())
         painter.setBrush(item.brush())
@@ -92,7 +94,8 @@ def _same(a: QTransform, b: QTransform) -> bool:
 
 class DragLayers:
     """The runs of one canvas (module docstring). ``canvas`` is the QGraphicsView with
-    ``_art`` (path items in paint order, children of ``root``) and ``root``."""
+    ``_art`` (path items in paint order, children of the cluster items of its ``_clusters``,
+    which are children of ``root``) and ``root``."""
 
     def __init__(self, canvas):
         self.canvas = canvas
@@ -138,9 +141,15 @@ class DragLayers:
         scene = item.scene()
         if scene is not None:
             scene.removeItem(item)
-        for it in item.items:
-            it.setVisible(True)
+        for parent in self._parents(a, b):
+            parent.setVisible(True)   # (items hidden on their own, e.g. by the exact view, stay)
         self.layer_of[a:b] = -1
+
+    def _parents(self, a: int, b: int) -> list:
+        """The cluster items of elements [a, b) (a run is made of whole clusters)."""
+        cl = self.canvas._clusters
+        ka, kb = int(cl.of[a]), int(cl.of[b - 1]) + 1
+        return cl.items[ka:kb]
 
     def _root_to_view(self) -> QTransform:
         c = self.canvas
@@ -150,17 +159,28 @@ class DragLayers:
         ready = (self.still >= STILL_STEPS) & (self.layer_of < 0)
         if np.count_nonzero(ready) < MIN_RUN:
             return
-        edges = np.diff(np.r_[0, ready.astype(np.int8), 0])
-        starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
-        keep = ends - starts >= MIN_RUN
+        # runs are made of whole clusters (app/dragclusters.py): a cluster is ready when all
+        # its elements are
+        bounds = self.canvas._clusters.starts
+        if len(bounds) < 2:
+            return
+        ready_k = np.minimum.reduceat(ready.astype(np.int8), bounds[:-1]).astype(bool)
+        edges = np.diff(np.r_[0, ready_k.astype(np.int8), 0])
+        first, last = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
         budget = FORM_BUDGET
-        for a, b in zip(starts[keep].tolist(), ends[keep].tolist()):
-            for lo in range(a, b, MAX_RUN):
-                hi = min(b, lo + MAX_RUN)
-                if hi - lo < MIN_RUN or budget <= 0:
-                    break
-                self._make(lo, hi, key)
-                budget -= hi - lo
+        for ka, kb in zip(first.tolist(), last.tolist()):
+            # split the clusters ka..kb-1 into runs of at most MAX_RUN elements (a cluster
+            # larger than that is a run of its own)
+            lo = ka
+            while lo < kb and budget > 0:
+                hi = lo + 1
+                while hi < kb and bounds[hi + 1] - bounds[lo] <= MAX_RUN:
+                    hi += 1
+                a, b = int(bounds[lo]), int(bounds[hi])
+                if b - a >= MIN_RUN:
+                    self._make(a, b, key)
+                    budget -= b - a
+                lo = hi
             if budget <= 0:
                 return
 
@@ -173,7 +193,7 @@ class DragLayers:
         self.layer_of[a:b] = rid
         rect = QRectF()
         for it in items:
-            rect |= it.transform().mapRect(it.boundingRect())
+            rect |= (it.transform() * it.parentItem().transform()).mapRect(it.boundingRect())
         vp = QRectF(c.viewport().rect())
         dev = key.mapRect(rect).adjusted(-2, -2, 2, 2).intersected(vp)
         x0, y0 = np.floor(dev.left()), np.floor(dev.top())
@@ -193,6 +213,6 @@ class DragLayers:
             image.fill(0)
         layer = LayerItem(c.root, image, QPointF(x0, y0), rect, key, items)
         layer.setZValue((a - 0.5) * 1e-6)   # the art's z is its index · 1e-6 (canvas)
-        for it in items:
-            it.setVisible(False)
+        for parent in self._parents(a, b):
+            parent.setVisible(False)
         self.runs[rid] = (a, b, layer)

@@ -6,7 +6,9 @@ that is a dozen passes over the 4s points (~10 ms at 100k curves, a sixth of a d
 compiled loop over the points does it in ~0.5 ms. Loaded on a daemon thread
 (:func:`warm_up`: ~0.5 s to import numba and load the cached kernel, a few seconds the first
 time it compiles); until it is loaded the fit uses the numpy sums, which give the same values
-up to rounding. No Qt here: plain numpy in, numpy out.
+up to rounding. The drag clusters' checks (``ElementAffines.sse_under`` and ``group_fits``:
+a few dozen numpy passes over the elements, ~4 ms a step at 5k elements) are compiled here too,
+with the same numpy fallback. No Qt here: plain numpy in, numpy out.
 """
 from __future__ import annotations
 
@@ -16,6 +18,8 @@ import numpy as np
 
 _kernel = None          # the compiled sums once loaded (None: use numpy)
 _solve = None
+_sse = None
+_groups = None
 _lock = threading.Lock()
 _started = False
 
@@ -50,6 +54,30 @@ def element_fits(S: np.ndarray, Minv: np.ndarray, centre: np.ndarray):
     return A, sse
 
 
+def sse_under(S: np.ndarray, M: np.ndarray, centre: np.ndarray, maps: np.ndarray):
+    """(sse (e,), |quad| (e,)) of ``ElementAffines.sse_under`` before its rounding slack, from
+    the element sums ``S`` (e,7), moments ``M`` (e,3,3), rest ``centre`` (e,2) and ``maps``
+    (e,2,3); compiled, None while not loaded."""
+    k = _sse
+    if k is None:
+        return None
+    out = np.empty((len(S), 2))
+    k(S, M, centre, np.ascontiguousarray(maps, dtype=np.float64), out)
+    return out[:, 0], out[:, 1]
+
+
+def group_fits(S: np.ndarray, M: np.ndarray, centre: np.ndarray, starts: np.ndarray):
+    """(C (k,2,3), usable (k,) bool) of ``ElementAffines.group_fits`` for the runs
+    ``starts`` (k+1,) of elements; compiled, None while not loaded."""
+    k = _groups
+    if k is None:
+        return None
+    g = len(starts) - 1
+    C, usable = np.empty((g, 2, 3)), np.empty(g, dtype=np.bool_)
+    k(S, M, centre, np.ascontiguousarray(starts, dtype=np.int64), C, usable)
+    return C, usable
+
+
 def warm_up(wait: bool = False) -> None:
     """Load the compiled kernel on a daemon thread (once); ``wait``: in this thread instead."""
     global _started
@@ -68,7 +96,8 @@ def _load() -> None:
     with _lock:
         if _kernel is not None:
             return
-        from splineskin.app.dragsums_kernel import solve, sums   # imports numba (~0.5 s)
+        from splineskin.app.dragsums_kernel import (group_fits, solve,   # imports numba
+                                                    sse_under, sums)
 
         X = np.zeros((4, 2))
         q = np.zeros(4)
@@ -76,6 +105,10 @@ def _load() -> None:
              np.zeros((1, 7)))
         solve(np.zeros((1, 7)), np.zeros((1, 3, 3)), np.zeros((1, 2)), np.zeros((1, 2, 3)),
               np.zeros(1))
-        global _solve
-        _solve = solve
+        M, c = np.zeros((1, 3, 3)), np.zeros((1, 2))
+        sse_under(np.zeros((1, 7)), M, c, np.zeros((1, 2, 3)), np.zeros((1, 2)))
+        group_fits(np.zeros((1, 7)), M, c, np.array([0, 1]), np.zeros((1, 2, 3)),
+                   np.zeros(1, dtype=np.bool_))
+        global _solve, _sse, _groups
+        _solve, _sse, _groups = solve, sse_under, group_fits
         _kernel = sums   # compiled (or loaded from the cache) by the calls above

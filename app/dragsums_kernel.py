@@ -56,3 +56,95 @@ def solve(S, Minv, centre, A, sse):   # pragma: no cover - compiled
             A[e, i, 1] = a1
             A[e, i, 2] = a2 + (cx if i == 0 else cy) - a0 * cx - a1 * cy
         sse[e] = S[e, 6] - r
+
+
+@njit(cache=True, nogil=True)
+def sse_under(S, M, centre, maps, out):   # pragma: no cover - compiled
+    """Per element the sum of squared misses of its rest points drawn under ``maps[e]``
+    (see ``ElementAffines.sse_under``; rounding slack added there)."""
+    for e in range(S.shape[0]):
+        cx = centre[e, 0]
+        cy = centre[e, 1]
+        dot = 0.0
+        quad = 0.0
+        for i in range(2):
+            r0 = maps[e, i, 0]
+            r1 = maps[e, i, 1]
+            r2 = r0 * cx + r1 * cy + maps[e, i, 2] - (cx if i == 0 else cy)
+            dot += r0 * S[e, 3 * i] + r1 * S[e, 3 * i + 1] + r2 * S[e, 3 * i + 2]
+            quad += M[e, 0, 0] * r0 * r0 + M[e, 1, 1] * r1 * r1 + M[e, 2, 2] * r2 * r2 + \
+                2.0 * (M[e, 0, 1] * r0 * r1 + M[e, 0, 2] * r0 * r2 + M[e, 1, 2] * r1 * r2)
+        out[e, 0] = S[e, 6] - 2.0 * dot + quad
+        out[e, 1] = abs(quad)
+
+
+@njit(cache=True, nogil=True)
+def group_fits(S, M, centre, starts, C, usable):   # pragma: no cover - compiled
+    """Per run ``starts[k]:starts[k+1]`` of elements the least squares map ``C`` (k,2,3) of
+    its rest points onto its points and whether it is ``usable`` (see
+    ``ElementAffines.group_fits``: the same moments about the run's centre, the same closed
+    form)."""
+    for k in range(starts.shape[0] - 1):
+        nk = 0.0
+        sx = 0.0
+        sy = 0.0
+        for e in range(starts[k], starts[k + 1]):
+            w = M[e, 2, 2]
+            nk += w
+            sx += w * centre[e, 0]
+            sy += w * centre[e, 1]
+        inv = 1.0 / max(nk, 1.0)
+        gx = sx * inv
+        gy = sy * inv
+        q00 = q01 = q11 = m0 = m1 = 0.0
+        b00 = b01 = b10 = b11 = x0 = x1 = 0.0
+        for e in range(starts[k], starts[k + 1]):
+            w = M[e, 2, 2]
+            d0 = centre[e, 0] - gx
+            d1 = centre[e, 1] - gy
+            s0 = M[e, 0, 2]
+            s1 = M[e, 1, 2]
+            X0 = S[e, 2]
+            X1 = S[e, 5]
+            q00 += M[e, 0, 0] + 2.0 * s0 * d0 + w * d0 * d0
+            q01 += M[e, 0, 1] + s0 * d1 + d0 * s1 + w * d0 * d1
+            q11 += M[e, 1, 1] + 2.0 * s1 * d1 + w * d1 * d1
+            m0 += s0 + w * d0
+            m1 += s1 + w * d1
+            b00 += S[e, 0] + X0 * d0 + d0 * s0 + w * d0 * d0
+            b01 += S[e, 1] + X0 * d1 + d0 * s1 + w * d0 * d1
+            b10 += S[e, 3] + X1 * d0 + d1 * s0 + w * d1 * d0
+            b11 += S[e, 4] + X1 * d1 + d1 * s1 + w * d1 * d1
+            x0 += X0 + w * d0
+            x1 += X1 + w * d1
+        c00 = q00 - m0 * m0 * inv
+        c01 = q01 - m0 * m1 * inv
+        c11 = q11 - m1 * m1 * inv
+        tr = c00 + c11
+        det = c00 * c11 - c01 * c01
+        ok = nk >= 3 and tr > 0 and det > 1e-6 * tr * tr
+        usable[k] = ok
+        if not ok:
+            C[k, 0, 0] = 1.0
+            C[k, 0, 1] = 0.0
+            C[k, 0, 2] = 0.0
+            C[k, 1, 0] = 0.0
+            C[k, 1, 1] = 1.0
+            C[k, 1, 2] = 0.0
+            continue
+        e00 = b00 - x0 * m0 * inv
+        e01 = b01 - x0 * m1 * inv
+        e10 = b10 - x1 * m0 * inv
+        e11 = b11 - x1 * m1 * inv
+        l00 = (e00 * c11 - e01 * c01) / det
+        l01 = (e01 * c00 - e00 * c01) / det
+        l10 = (e10 * c11 - e11 * c01) / det
+        l11 = (e11 * c00 - e10 * c01) / det
+        t0 = (x0 - l00 * m0 - l01 * m1) * inv
+        t1 = (x1 - l10 * m0 - l11 * m1) * inv
+        C[k, 0, 0] = l00
+        C[k, 0, 1] = l01
+        C[k, 0, 2] = t0 + gx - l00 * gx - l01 * gy
+        C[k, 1, 0] = l10
+        C[k, 1, 1] = l11
+        C[k, 1, 2] = t1 + gy - l10 * gx - l11 * gy

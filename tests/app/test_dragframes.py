@@ -53,9 +53,11 @@ def test_compiled_sums_give_the_numpy_fit():
     fits = ElementAffines(rest, np.array([0, 3, 5, 6, 13]), [0, 0, 1, 2], 3)
     moved = rest + rng.normal(scale=0.3, size=rest.shape) + (4.0, -2.0)
     A, ok, miss = fits.fit(moved, tol=0.5)
-    A0, sse0, total0 = fits._fit_numpy(moved.reshape(-1, 2))
+    sums = fits._sums.copy()
+    A0, sse0, sums0 = fits._fit_numpy(moved.reshape(-1, 2))
     np.testing.assert_allclose(A, A0, atol=1e-12)
-    sse0 = np.maximum(sse0, 0.0) + 16 * np.finfo(float).eps * total0
+    np.testing.assert_allclose(sums, sums0, rtol=1e-12, atol=1e-9)
+    sse0 = np.maximum(sse0, 0.0) + 16 * np.finfo(float).eps * sums0[:, 6]
     np.testing.assert_allclose(miss, np.sqrt(sse0), rtol=1e-9)
     assert np.array_equal(ok, miss <= 0.5)
 

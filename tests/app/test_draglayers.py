@@ -3,8 +3,9 @@ never at rest."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
-from splineskin.app import draglayers
+from splineskin.app import dragclusters, draglayers
 
 
 def _blob(cx: float, cy: float, r: float) -> str:
@@ -37,10 +38,13 @@ def _image_array(canvas) -> np.ndarray:
     return np.frombuffer(img.constBits(), np.uint8).reshape(img.height(), img.width(), 4).copy()
 
 
+@pytest.mark.parametrize("extent", [None, 0.2])
 def test_still_elements_paint_from_runs_like_their_items(make_window, mouse_for, tmp_path,
-                                                         monkeypatch):
+                                                         monkeypatch, extent):
     page = tmp_path / "cells.svg"
     _page(page)
+    if extent is not None:   # clusters of several cells (app/dragclusters.py)
+        monkeypatch.setattr(dragclusters, "EXTENT_REL", extent)
     win = make_window(page)
     canvas, doc = win.canvas, win.doc
     doc.add_handles(np.array([[20.0, 100.0], [500.0, 20.0], [500.0, 180.0]]))
@@ -54,9 +58,13 @@ def test_still_elements_paint_from_runs_like_their_items(make_window, mouse_for,
     hidden = [i for i, it in enumerate(canvas._art) if not it.isVisible()]
     assert set(hidden) <= set(np.flatnonzero(layers.layer_of >= 0).tolist())
     # each run is a range of consecutive elements drawn at its place in paint order
+    starts = set(canvas._clusters.starts.tolist())
+    if extent is not None:
+        assert len(starts) < len(canvas._art)
     for a, b, item in layers.runs.values():
         assert (layers.layer_of[a:b] == layers.layer_of[a]).all()
         assert (a - 1) * 1e-6 < item.zValue() < a * 1e-6
+        assert a in starts and b in starts   # made of whole clusters
     live = []
     monkeypatch.setattr(draglayers, "paint_items",
                         lambda *args: live.append(args) or None)
@@ -74,8 +82,8 @@ def test_still_elements_paint_from_runs_like_their_items(make_window, mouse_for,
     # at rest: no run, every element exact and live (then the exact view replaces them)
     assert not layers.runs and all(it.isVisible() for it in canvas._art)
     exact = canvas._ensure_builder().build(doc.points)
-    for item, want in zip(canvas._art, exact):
-        assert item.transform().isIdentity() and item.path() == want
+    for e, (item, want) in enumerate(zip(canvas._art, exact)):
+        assert canvas.art_transform(e).isIdentity() and item.path() == want
 
 
 def test_a_view_change_drops_the_runs(make_window, mouse_for, tmp_path):

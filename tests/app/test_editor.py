@@ -421,19 +421,19 @@ def test_drag_frames_stay_within_the_tolerance_and_the_release_is_exact(make_win
     t = canvas.user_to_view()
     px = float(np.linalg.norm([[t.m11(), t.m12()], [t.m21(), t.m22()]], 2))
     mapped = coarse = 0
-    for item, want in zip(canvas._art, exact):
-        drawn = item.transform().map(item.path())
+    for e, (item, want) in enumerate(zip(canvas._art, exact)):
+        drawn = canvas.art_transform(e).map(item.path())
         # the drawn curves (straight ones as lines: dragframes.STRAIGHT_REL) lie within the
         # tolerance of the exact ones, both ways (dense polylines; 1e-3 px of sampling slack)
         assert _path_distance(drawn, want) * px <= DRAG_TOL_PX + 1e-3
         assert _path_distance(want, drawn) * px <= DRAG_TOL_PX + 1e-3
-        mapped += not item.transform().isIdentity()
-        coarse += item.path().elementCount() < want.elementCount()
+        mapped += not canvas.art_transform(e).isIdentity()
+        coarse += drawn.elementCount() < want.elementCount()
     assert mapped > 0, "some elements are drawn by their affine map during the drag"
     assert coarse > 0, "the shell's straight edges are drawn as chords during the drag"
     mouse.release_px(start + (3.0, 1.5))
     exact = canvas._ensure_builder().build(doc.points)
-    for item, want in zip(canvas._art, exact):
-        assert item.transform().isIdentity()
+    for e, (item, want) in enumerate(zip(canvas._art, exact)):
+        assert canvas.art_transform(e).isIdentity()
         np.testing.assert_allclose(_path_points(item.path()), _path_points(want), atol=1e-9)
     assert canvas.renderHints() & QPainter.Antialiasing

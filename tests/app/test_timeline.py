@@ -188,7 +188,8 @@ def test_onion_skin_toggle(make_window, mouse_for):
     before, after = win.onion.items
     assert before.isVisible() and after.isVisible()
     assert before.zValue() < win.canvas.root.zValue()       # under the art
-    assert before.parentItem() is None and win.canvas._art[0].parentItem() is win.canvas.root
+    assert before.parentItem() is None and \
+        win.canvas._art[0].parentItem().parentItem() is win.canvas.root   # (its drag cluster)
     T4 = d.animation.poses_at([4], d.handles)[0]
     X4 = solve_frames(d.deformer, T4[None])[0]
     first = before.path().elementAt(0)
