@@ -67,3 +67,24 @@ def test_the_map_stretch_bound_is_the_largest_singular_value():
     M = np.random.default_rng(5).normal(size=(50, 2, 2))
     np.testing.assert_allclose(max_scales(M), np.linalg.norm(M, 2, axis=(1, 2)), rtol=1e-12)
     assert max_scale(np.c_[M[0], [3.0, 4.0]]) == max_scales(M[:1])[0]
+
+
+def test_the_compiled_sums_split_between_two_threads_give_the_same_sums(monkeypatch):
+    from splineskin.app import dragsums
+    dragsums.warm_up(wait=True)
+    rng = np.random.default_rng(8)
+    rest = rng.normal(scale=20.0, size=(300, 4, 2))
+    fits = ElementAffines(rest, np.arange(0, 301, 3), np.arange(100), 100)
+    moved = rest + rng.normal(scale=0.3, size=rest.shape)
+    A1, ok1, miss1 = fits.fit(moved, 0.5)
+    one = fits._sums.copy()
+    monkeypatch.setattr(dragsums, "SPLIT_POINTS", 10)     # 1,200 points: split in two
+    calls = []
+    real = dragsums.in_halves
+    monkeypatch.setattr(dragsums, "in_halves",
+                        lambda *a: calls.append(len(r := real(*a))) or r)
+    A2, ok2, miss2 = fits.fit(moved, 0.5)
+    assert calls == [2]
+    np.testing.assert_array_equal(fits._sums, one)
+    np.testing.assert_array_equal(A1, A2)
+    np.testing.assert_array_equal(miss1, miss2)
