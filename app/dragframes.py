@@ -5,7 +5,9 @@ editor's slowest part on big drawings (100k curves: ~150 ms of the ~220 ms a ste
 with smooth weights a small element (a glyph) moves almost affinely. During a drag, an element
 whose best affine map of its rest path draws it within :data:`DRAG_TOL_PX` screen pixels of its
 deformed curves keeps its rest path under that map (one ``setTransform``; none while the map it
-shows is still within the bound); the others get their exact path. The bound is a bound: see
+shows is still within the bound), and where one map draws a whole cluster of neighbouring
+elements that well it goes on the cluster's parent item instead (``app/dragclusters.py``); the
+others get their exact path. The bound is a bound: see
 :class:`ElementAffines`. Straight curves (:data:`STRAIGHT_REL`) are drawn as lines then. Heavy frames are painted without antialiasing while the mouse is down (as Illustrator
 and Inkscape do); elements that stay still are painted from cached images
 (``app/draglayers.py``). On release every element gets its exact path back and
@@ -86,10 +88,6 @@ class ElementAffines:
             np.zeros(0, dtype=np.int64)
         self._run_elem = pe[self._runs] if len(pe) else self._runs
         self.centre = centre   # (e,2)
-        #: (e,) how far an element's rest control points reach from its centre
-        self.radius = np.zeros(self.n_elements)
-        if len(pe):
-            np.maximum.at(self.radius, pe, np.hypot(q[:, 0], q[:, 1]))
         #: (e,2) each element's rest box (lo > hi for an element without points)
         self.box_lo = np.full((self.n_elements, 2), np.inf)
         self.box_hi = np.full((self.n_elements, 2), -np.inf)
@@ -169,8 +167,7 @@ class ElementAffines:
         ``Σ|D p − x|²`` when its rest points ``p`` are drawn under its map ``D`` of ``maps``
         (e,2,3) (rest → drawn, SVG matrix order) instead of its fit; rounding accounted for,
         so its square root bounds the largest control-point miss (as in :meth:`fit`).
-        Element-wise arithmetic on (e,) columns (einsum over (e,3,3) was ~1 ms at 5k
-        elements)."""
+        Compiled (:func:`app.dragsums.sse_under`), with this numpy twin until it is loaded."""
         S, M, cx, cy = self._sums, self._M, self.centre[:, 0], self.centre[:, 1]
         done = dragsums.sse_under(S, M, self.centre, maps)
         if done is not None:
@@ -223,7 +220,8 @@ class ElementAffines:
         return C, usable
 
     def _group_sums(self, starts: np.ndarray):
-        """:meth:`group_fits`' moments in numpy (:func:`app.dragsums.group_sums`)."""
+        """:meth:`group_fits`' moments in numpy (what runs until the compiled
+        :func:`app.dragsums.group_fits` is loaded)."""
         S, M = self._sums, self._M
         k = len(starts) - 1
         heads = starts[:-1]
