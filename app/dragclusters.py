@@ -2,7 +2,8 @@
 
 During a drag most elements of a big drawing are drawn as their rest path under an affine map
 (``app/dragframes.py``), and on a glyph page thousands of them get a new map on every step
-(100k curves: ~3,400 ``setTransform`` calls, a third of a drag step in Python and Qt). Yet
+(100k curves: ~3,400 ``setTransform`` calls, a third of a drag step in Python and Qt; ~600
+with the clusters, the step's work before painting 16.7–22.9 → 12.8–17.5 ms). Yet
 neighbouring glyphs move almost as one: a run of consecutive elements (a word) is drawn well
 by *one* affine map. So each element's item is the child of a *cluster* item — a run of at
 most :data:`MAX_MEMBERS` consecutive elements (paint order: document order) whose rest
