@@ -30,9 +30,9 @@ from splineskin.app.values import decompose
 from splineskin.app.dragframes import DragFramesMixin
 from splineskin.app.exact import ExactViewMixin
 from splineskin.app.gestures import NEAR_PX, ROTATE_RAD_PER_PX, SCALE_LOG_PER_PX, GestureMixin
-from splineskin.app.items import (HANDLE_RADIUS, KNOB_RADIUS, ControlPolygonItem, CurveErrorItem,
-                       HandleItem, JointBadgesItem, MeshFieldItem, PathBuilder, RingItem,
-                       cosmetic_pen, make_art_item, polyline_path, static_backdrop_svg)
+from splineskin.app.items import (ART_Z_STEP, HANDLE_RADIUS, KNOB_RADIUS, ControlPolygonItem,
+                       CurveErrorItem, HandleItem, JointBadgesItem, MeshFieldItem, PathBuilder,
+                       RingItem, cosmetic_pen, make_art_item, polyline_path, static_backdrop_svg)
 from splineskin.app.paint import make_paint, qtransform
 from splineskin.core.svg.paint import GradientResolver, resolve_paint
 from splineskin.core.errors import SplineSkinError
@@ -184,7 +184,7 @@ class Canvas(GestureMixin, DragFramesMixin, ExactViewMixin, QGraphicsView):
         self.page.setRect(QRectF(0, 0, src.width, src.height))
         gradients = GradientResolver(getattr(src, "root", None))
         self._paints = []
-        parents = self._prepare_clusters(len(src.elements), 1e-6)
+        parents = self._prepare_clusters(len(src.elements))
         for i, ref in enumerate(src.elements):
             try:
                 paint = make_paint(src.element_style(i), ref.ctm, gradients)
@@ -194,7 +194,7 @@ class Canvas(GestureMixin, DragFramesMixin, ExactViewMixin, QGraphicsView):
             if getattr(ref, "hidden", False) or ref.role in ("clip", "mask", "proxy"):
                 paint.opacity = 0.0  # companions lend their shape to other paint: not drawn
             item = make_art_item(paint, parents[i])
-            item.setZValue(i * 1e-6)  # document order (inside its cluster: dragclusters)
+            item.setZValue(i * ART_Z_STEP)  # document order (inside its cluster: dragclusters)
             self._paints.append(paint)
             self._art.append(item)
         self._rebuild_backdrop(src)

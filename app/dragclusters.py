@@ -24,6 +24,8 @@ from PySide6.QtCore import Qt
 from PySide6.QtGui import QPainterPath, QTransform
 from PySide6.QtWidgets import QGraphicsItem, QGraphicsPathItem
 
+from splineskin.app.items import ART_Z_STEP
+
 #: The identity map in SVG matrix order [[a, c, e], [b, d, f]].
 IDENTITY = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 #: Most elements under one cluster item (more: one bad element sends more to their own maps).
@@ -82,16 +84,16 @@ class Clusters:
     """The cluster items of one drawing (module docstring).
 
     ``starts`` (k+1,) from :func:`partition`; ``of`` (e,) the cluster of each element;
-    ``items`` the k :class:`ClusterItem` (children of ``parent``, z = first element · ``z_step``);
+    ``items`` the k :class:`ClusterItem` (children of ``parent``, at their first element's z);
     ``shown`` (k,2,3) the map each cluster item shows (SVG matrix order, identity at rest);
     ``whole`` (k,) bool: the cluster item carries a map and all its elements show their rest
     path at the identity under it."""
 
-    def __init__(self, starts: np.ndarray, parent: QGraphicsItem, z_step: float):
+    def __init__(self, starts: np.ndarray, parent: QGraphicsItem):
         self.starts = np.asarray(starts, dtype=np.int64)
         k = len(self.starts) - 1
         self.of = np.repeat(np.arange(k), np.diff(self.starts))
-        self.items = [ClusterItem(parent, float(a) * z_step) for a in self.starts[:-1].tolist()]
+        self.items = [ClusterItem(parent, a * ART_Z_STEP) for a in self.starts[:-1].tolist()]
         self.shown = np.tile(IDENTITY, (k, 1, 1))
         self.whole = np.zeros(k, dtype=bool)
 
@@ -107,23 +109,27 @@ class Clusters:
         self.items = []
 
     def show_maps(self, clusters: np.ndarray, maps: np.ndarray) -> None:
-        """Put ``maps`` (c,2,3) on the items of ``clusters`` (c,) (one refilled QTransform)."""
-        q = QTransform()
-        fill, put, items = q.setMatrix, QGraphicsItem.setTransform, self.items
-        for k, (a, c, tx, b, d, ty) in zip(clusters.tolist(), maps.reshape(-1, 6).tolist()):
-            fill(a, b, 0.0, c, d, 0.0, tx, ty, 1.0)
-            put(items[k], q)
+        """Put ``maps`` (c,2,3) on the items of ``clusters`` (c,)."""
+        set_maps(self.items, clusters, maps)
         self.shown[clusters] = maps
 
-    def reset(self, clusters: np.ndarray | None = None) -> None:
-        """Cluster items ``clusters`` (default all that carry a map) back to the identity."""
-        if clusters is None:
-            clusters = np.flatnonzero(self.whole | moved(self.shown))
+    def reset(self, clusters: np.ndarray) -> None:
+        """Cluster items ``clusters`` back to the identity."""
         clusters = np.asarray(clusters, dtype=np.int64)
         for k in clusters.tolist():
             self.items[k].setTransform(QTransform())
         self.shown[clusters] = IDENTITY
         self.whole[clusters] = False
+
+
+def set_maps(items: list, which: np.ndarray, maps: np.ndarray) -> None:
+    """Put ``maps`` (c,2,3, SVG matrix order) on ``items[which]`` (c,): the drag step's hot
+    loop, one refilled QTransform (setMatrix costs half of constructing one per item)."""
+    q = QTransform()
+    fill, put = q.setMatrix, QGraphicsItem.setTransform
+    for i, (a, c, tx, b, d, ty) in zip(which.tolist(), maps.reshape(-1, 6).tolist()):
+        fill(a, b, 0.0, c, d, 0.0, tx, ty, 1.0)
+        put(items[i], q)
 
 
 def moved(maps: np.ndarray) -> np.ndarray:

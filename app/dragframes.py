@@ -7,9 +7,10 @@ whose best affine map of its rest path draws it within :data:`DRAG_TOL_PX` scree
 deformed curves keeps its rest path under that map (one ``setTransform``; none while the map it
 shows is still within the bound), and where one map draws a whole cluster of neighbouring
 elements that well it goes on the cluster's parent item instead (``app/dragclusters.py``); the
-others get their exact path. The bound is a bound: see
-:class:`ElementAffines`. Straight curves (:data:`STRAIGHT_REL`) are drawn as lines then. Heavy frames are painted without antialiasing while the mouse is down (as Illustrator
-and Inkscape do); elements that stay still are painted from cached images
+others get their exact path. The bound is a bound: see :class:`ElementAffines`. Straight
+curves (:data:`STRAIGHT_REL`) are drawn as lines then. Heavy frames are painted without
+antialiasing while the mouse is down (as Illustrator and Inkscape do); elements that stay
+still are painted from cached images
 (``app/draglayers.py``). On release every element gets its exact path back and
 antialiasing returns; the settled view is the export drawn by resvg (``app/exact.py``), as
 before.
@@ -21,10 +22,9 @@ from __future__ import annotations
 
 import numpy as np
 from PySide6.QtGui import QPainter, QTransform
-from PySide6.QtWidgets import QGraphicsItem
 
 from splineskin.app import dragsums
-from splineskin.app.dragclusters import IDENTITY, Clusters, moved, partition
+from splineskin.app.dragclusters import IDENTITY, Clusters, moved, partition, set_maps
 from splineskin.app.draglayers import DragLayers
 from splineskin.app.items import PathBuilder
 from splineskin.core.geometry.affine import max_scales
@@ -100,12 +100,9 @@ class ElementAffines:
                 M[:, i, j] = np.bincount(pe, a * b, self.n_elements)
         self._M = M.copy()   # (e,3,3) the moments themselves (maps other than the fit)
         self._sums: np.ndarray | None = None   # (e,7) the last fit's sums (fit)
-        cov = M[:, :2, :2]
-        tr = cov[:, 0, 0] + cov[:, 1, 1]
-        det = cov[:, 0, 0] * cov[:, 1, 1] - cov[:, 0, 1] ** 2
         # an element whose rest points (nearly) lie on a line has no unique affine map (a
         # degenerate one would draw its stroke with zero width): always drawn exactly
-        self.usable = (cnt >= 3) & (det > 1e-6 * tr ** 2) & (tr > 0)
+        self.usable = _spread(cnt, M[:, :2, :2])
         M[~self.usable] = np.eye(3)
         self._Minv = np.linalg.inv(M)
         self._G = np.empty((7, len(pe)))
@@ -168,11 +165,14 @@ class ElementAffines:
         (e,2,3) (rest → drawn, SVG matrix order) instead of its fit; rounding accounted for,
         so its square root bounds the largest control-point miss (as in :meth:`fit`).
         Compiled (:func:`app.dragsums.sse_under`), with this numpy twin until it is loaded."""
-        S, M, cx, cy = self._sums, self._M, self.centre[:, 0], self.centre[:, 1]
+        S, M = self._sums, self._M
         done = dragsums.sse_under(S, M, self.centre, maps)
-        if done is not None:
-            sse, quad = done
-            return np.maximum(sse, 0.0) + 32 * np.finfo(float).eps * (S[:, 6] + quad)
+        sse, quad = done if done is not None else self._sse_numpy(maps)
+        return np.maximum(sse, 0.0) + 32 * np.finfo(float).eps * (S[:, 6] + quad)
+
+    def _sse_numpy(self, maps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`sse_under`'s (sse, |quad|) before the rounding slack, in numpy."""
+        S, M, cx, cy = self._sums, self._M, self.centre[:, 0], self.centre[:, 1]
         m00, m01, m02 = M[:, 0, 0], M[:, 0, 1], M[:, 0, 2]
         m11, m12, m22 = M[:, 1, 1], M[:, 1, 2], M[:, 2, 2]
         dot = quad = 0.0
@@ -183,8 +183,8 @@ class ElementAffines:
             dot = dot + r0 * S[:, 3 * i] + r1 * S[:, 3 * i + 1] + r2 * S[:, 3 * i + 2]
             quad = quad + m00 * r0 * r0 + m11 * r1 * r1 + m22 * r2 * r2 + \
                 2.0 * (m01 * r0 * r1 + m02 * r0 * r2 + m12 * r1 * r2)
-        sse = S[:, 6] - 2.0 * dot + quad          # Σ|x|² − 2 Σ x·C[q;1] + Σ|C[q;1]|²
-        return np.maximum(sse, 0.0) + 32 * np.finfo(float).eps * (S[:, 6] + np.abs(quad))
+        # Σ|x|² − 2 Σ x·C[q;1] + Σ|C[q;1]|²
+        return S[:, 6] - 2.0 * dot + quad, np.abs(quad)
 
     def group_fits(self, starts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(C (k,2,3), usable (k,) bool) for the points of the last :meth:`fit`: the least
@@ -206,10 +206,8 @@ class ElementAffines:
         w = 1.0 / np.maximum(nk, 1.0)
         cov = Q - m[:, :, None] * m[:, None, :] * w[:, None, None]
         Bc = XQ - x[:, :, None] * m[:, None, :] * w[:, None, None]
-        tr = cov[:, 0, 0] + cov[:, 1, 1]
-        det = cov[:, 0, 0] * cov[:, 1, 1] - cov[:, 0, 1] * cov[:, 1, 0]
-        usable = (nk >= 3) & (tr > 0) & (det > 1e-6 * tr ** 2)
-        det = np.where(usable, det, 1.0)
+        usable = _spread(nk, cov)
+        det = np.where(usable, cov[:, 0, 0] * cov[:, 1, 1] - cov[:, 0, 1] * cov[:, 1, 0], 1.0)
         inv = np.stack([np.stack([cov[:, 1, 1], -cov[:, 0, 1]], 1),
                         np.stack([-cov[:, 1, 0], cov[:, 0, 0]], 1)], 1) / det[:, None, None]
         L = Bc @ inv
@@ -244,6 +242,15 @@ class ElementAffines:
                              + nd[:, :, None] * d[:, None, :], heads)
         x = np.add.reduceat(X + nd, heads)
         return Q, m, XQ, x, nk, ck
+
+
+def _spread(count: np.ndarray, cov: np.ndarray) -> np.ndarray:
+    """(n,) bool: point sets of ``count`` (n,) points with centred second moments ``cov``
+    (n,2,2) that span the plane well enough for a unique affine map (not (nearly) on a line;
+    the compiled group fits of app/dragsums_kernel apply the same test)."""
+    tr = cov[:, 0, 0] + cov[:, 1, 1]
+    det = cov[:, 0, 0] * cov[:, 1, 1] - cov[:, 0, 1] * cov[:, 1, 0]
+    return (count >= 3) & (tr > 0) & (det > 1e-6 * tr ** 2)
 
 
 def _segment_distance(P: np.ndarray, A: np.ndarray, B: np.ndarray) -> np.ndarray:
@@ -312,10 +319,9 @@ class DragFramesMixin:
         C, usable = fits.group_fits(cl.starts)
         fine = usable & (np.maximum.reduceat(miss_under(C[cl.of]), heads) <= tol)
         whole = keep | fine
-        refit = np.flatnonzero(whole & ~keep)
-        cl.show_maps(refit, C[refit])
-        left = np.flatnonzero(whole_was & ~whole)
-        cl.reset(left)
+        refit, left = whole & ~keep, whole_was & ~whole     # (k,) bool
+        cl.show_maps(np.flatnonzero(refit), C[refit])
+        cl.reset(np.flatnonzero(left))
         cl.whole = whole
         in_whole = whole[cl.of]
         # elements of a cluster that just became whole: rest path at the identity
@@ -336,18 +342,13 @@ class DragFramesMixin:
         # an item keeps the map it shows while that map still draws it within the tolerance
         stale = miss_under(shown) > tol
         chosen = np.flatnonzero(new | (ok & stale))
-        # one QTransform refilled (setMatrix) costs half of constructing one per item
-        q = QTransform()
-        fill, put = q.setMatrix, QGraphicsItem.setTransform
-        for e, (a, c, tx, b, d, ty) in zip(chosen.tolist(), A[chosen].reshape(-1, 6).tolist()):
-            fill(a, b, 0.0, c, d, 0.0, tx, ty, 1.0)
-            put(art[e], q)
+        set_maps(art, chosen, A[chosen])
         shown[chosen] = A[chosen]
         mode[ok] = True
         exact = loose & ~ok
         changed = exact | enter
         changed[chosen] = True
-        changed |= np.isin(cl.of, np.r_[refit, left])
+        changed |= (refit | left)[cl.of]   # a cluster item's new map moves all its elements
         self._layers.step(changed)   # before the exact paths: their runs are dropped
         self._set_exact_paths(builder, np.flatnonzero(exact).tolist())
 
@@ -374,7 +375,7 @@ class DragFramesMixin:
         if mode is not None:
             mode[np.asarray(elements, dtype=np.int64)] = False
 
-    def _prepare_clusters(self, n_elements: int, z_step: float) -> list:
+    def _prepare_clusters(self, n_elements: int) -> list:
         """Before the art is built: the affine fits of the rest drawing and its cluster items
         (children of ``root``); returns each element's parent item (n_elements,)."""
         src = self.doc.source
@@ -382,7 +383,7 @@ class DragFramesMixin:
         self._affines = fits = ElementAffines(rest, offsets, self.doc.element_of_spline,
                                               n_elements)
         self._rest_offsets = offsets
-        self._clusters = cl = Clusters(partition(fits.box_lo, fits.box_hi), self.root, z_step)
+        self._clusters = cl = Clusters(partition(fits.box_lo, fits.box_hi), self.root)
         return [cl.items[k] for k in cl.of.tolist()]
 
     def art_transform(self, e: int) -> QTransform:
@@ -434,8 +435,8 @@ class DragFramesMixin:
                 not np.array_equal(doc.offsets, self._rest_offsets):
             return None
         t = self.user_to_view()
-        px_per_unit = max(float(np.linalg.norm([[t.m11(), t.m12()], [t.m21(), t.m22()]], 2)),
-                          1e-12)
+        px_per_unit = max(float(max_scales(np.array([[[t.m11(), t.m21()],
+                                                     [t.m12(), t.m22()]]]))[0]), 1e-12)
         self._px_per_unit = px_per_unit
         A, ok, miss = fits.fit(doc.points, DRAG_TOL_PX / px_per_unit)
         return A, ok, miss * px_per_unit

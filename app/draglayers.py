@@ -32,6 +32,8 @@ from PySide6.QtCore import QPointF, QRectF, Qt
 from PySide6.QtGui import QImage, QPainter, QTransform
 from PySide6.QtWidgets import QGraphicsItem
 
+from splineskin.app.items import ART_Z_STEP
+
 #: Steps an element must show the same thing before it may join a run.
 STILL_STEPS = 3
 #: Fewest elements in a run (smaller ones are not worth an image).
@@ -212,7 +214,7 @@ class DragLayers:
             image = QImage(1, 1, QImage.Format_ARGB32_Premultiplied)
             image.fill(0)
         layer = LayerItem(c.root, image, QPointF(x0, y0), rect, key, items)
-        layer.setZValue((a - 0.5) * 1e-6)   # the art's z is its index · 1e-6 (canvas)
+        layer.setZValue((a - 0.5) * ART_Z_STEP)   # just below element a (items.ART_Z_STEP)
         for parent in self._parents(a, b):
             parent.setVisible(False)
         self.runs[rid] = (a, b, layer)

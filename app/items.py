@@ -149,6 +149,11 @@ class PathBuilder:
         return out
 
 
+#: z of element i's item is ``i · ART_Z_STEP`` (document order; its drag cluster item and a drag
+#: layer standing in for a run from element a sit at ``a`` and ``a − ½`` steps).
+ART_Z_STEP = 1e-6
+
+
 def make_art_item(paint, parent: QGraphicsItem) -> QGraphicsPathItem:
     """A path item styled by an :class:`app.style.Paint`."""
     item = QGraphicsPathItem(parent)
