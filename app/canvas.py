@@ -139,6 +139,7 @@ class Canvas(GestureMixin, DragFramesMixin, ExactViewMixin, QGraphicsView):
         doc.handlesChanged.connect(self.rebuild_handles)
         doc.transformsChanged.connect(self.update_handles)
         doc.deformerChanged.connect(self.refresh_overlays)
+        doc.operatorReady.connect(self._prepare_moments)   # drag steps from the transforms
         doc.jointsChanged.connect(self.update_badges)
         doc.handlesPermuted.connect(self._on_handles_permuted)
 
@@ -201,6 +202,7 @@ class Canvas(GestureMixin, DragFramesMixin, ExactViewMixin, QGraphicsView):
         self._update_scene_rect()
         self.update_paths()
         self._prepare_affines()
+        self._prepare_moments()
 
     def _rebuild_backdrop(self, src) -> None:
         """Text, images, <use>: not deformed, drawn as they render, behind the art."""

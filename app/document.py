@@ -42,6 +42,7 @@ requests are built in ``app/jobs.py``.
 """
 from __future__ import annotations
 
+import time
 import warnings
 from collections import OrderedDict, deque
 from dataclasses import replace
@@ -127,6 +128,7 @@ class EditorDocument(AnimationMixin, SolveMixin, QObject):
         self.settings = EditorSettings()
         self.deformer = None
         self.deformer_key: tuple | None = None
+        self._deferred: tuple | None = None   # (deformer, T): a drag step's solve, not run yet
         self.points = np.zeros((0, 4, 2))
         self.offsets = np.zeros(1, dtype=np.int64)
         self.closed = np.zeros(0, dtype=bool)
@@ -159,9 +161,40 @@ class EditorDocument(AnimationMixin, SolveMixin, QObject):
         return int(self.handles.shape[0])
 
     @property
+    def points(self) -> np.ndarray:
+        """The deformed control points (S,4,2). A drag step's regular solve is run on the first
+        read (``solve_regular(defer=True)``): the drag frames of a big drawing draw most of a
+        step from the transforms alone (``app/dragframes.py``) and read only a few curves
+        through :meth:`deferred`; whatever reads the points gets them exact."""
+        if self._deferred is not None:
+            d, T = self._deferred
+            t0 = time.perf_counter()
+            self._points = np.asarray(d.solve(T), dtype=np.float64)
+            self._deferred = None
+            self.add_solve_ms((time.perf_counter() - t0) * 1e3)
+        return self._points
+
+    @points.setter
+    def points(self, X: np.ndarray) -> None:
+        self._deferred = None
+        self._points = X
+
+    def deferred(self):
+        """(deformer, T (k,2,3)) of the drag step whose regular solve has not run yet (the
+        points are that solve of T), or None."""
+        return self._deferred
+
+    def add_solve_ms(self, ms: float) -> None:
+        """Count ``ms`` more towards this step's solve (:attr:`last_solve_ms`): a deferred step
+        is solved piecewise by whoever reads it."""
+        self.last_solve_ms = ms if not np.isfinite(self.last_solve_ms) else self.last_solve_ms + ms
+
+    @property
     def curve_count(self) -> int:
         """Curves the solver fits: the art and its companions (clip, mask, clone, text boxes)."""
-        return int(self.points.shape[0])
+        if self._deferred is not None:
+            return int(self._deferred[0].n_curves)
+        return int(self._points.shape[0])
 
     @property
     def art_curve_count(self) -> int:
@@ -598,7 +631,7 @@ class EditorDocument(AnimationMixin, SolveMixin, QObject):
         if self.live_flexible() and self.solve_flexible_now():
             self.live_flexible_steps += 1
         else:
-            self.solve_regular()
+            self.solve_regular(defer=True)
 
     def set_transform(self, index: int, T) -> None:
         """Set a transform as a finished edit (undo/redo, typed values): solve and refine."""

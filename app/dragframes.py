@@ -20,6 +20,9 @@ before.
 """
 from __future__ import annotations
 
+import time
+from concurrent.futures import ThreadPoolExecutor
+
 import numpy as np
 from PySide6.QtGui import QPainter, QTransform
 
@@ -27,7 +30,9 @@ from splineskin.app import dragsums
 from splineskin.app.dragclusters import IDENTITY, Clusters, moved, partition, set_maps
 from splineskin.app.draglayers import DragLayers
 from splineskin.app.items import PathBuilder
+from splineskin.core.errors import SolverError
 from splineskin.core.geometry.affine import max_scales
+from splineskin.core.skin2d.moments import GroupMoments
 
 #: During a drag an element may be drawn as its rest path under its best affine map when that
 #: draws it within this many screen pixels of its exact deformed curves (a quarter pixel is
@@ -107,7 +112,20 @@ class ElementAffines:
         self._Minv = np.linalg.inv(M)
         self._G = np.empty((7, len(pe)))
         self._bounds = np.r_[self._runs, len(pe)].astype(np.int64)
+        # each element's curves, as a range when the elements' curves come in element order
+        self._curve_start = np.searchsorted(curve_elem, np.arange(self.n_elements + 1)) \
+            if np.all(np.diff(curve_elem) >= 0) else None
         dragsums.warm_up()    # the compiled sums, loaded off the UI thread
+
+    def curves_of(self, elements) -> np.ndarray:
+        """(n,) int64: the curves of ``elements`` (indices), element by element."""
+        elements = np.asarray(elements, dtype=np.int64).reshape(-1)
+        st = self._curve_start
+        if st is None:
+            return np.flatnonzero(np.isin(self.curve_element, elements))
+        lo, hi = st[elements], st[elements + 1]
+        n = hi - lo
+        return np.repeat(lo - np.cumsum(n) + n, n) + np.arange(int(n.sum()))
 
     def fit(self, points: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(A (e,2,3) maps rest → deformed in SVG matrix order [[a,c,e],[b,d,f]], ok (e,) bool:
@@ -124,11 +142,17 @@ class ElementAffines:
         # rounding in the residual below
         S = dragsums.element_sums(X, self._bounds, self._run_elem, self._qx, self._qy,
                                   self.centre, self.n_elements)
-        fitted = dragsums.element_fits(S, self._Minv, self.centre) if S is not None else None
-        if fitted is not None:
-            A, sse = fitted
-        else:   # the compiled loops are not loaded yet: the same values in numpy
-            A, sse, S = self._fit_numpy(X)
+        if S is None:   # the compiled loops are not loaded yet: the same values in numpy
+            S = self._sums_numpy(X)
+        return self.fit_sums(S, tol)
+
+    def fit_sums(self, S: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`fit` from the element sums ``S`` (e,7) of the deformed points (what
+        :func:`app.dragsums.element_sums` computes from them, or
+        :class:`splineskin.core.skin2d.moments.GroupMoments` from the transforms, with
+        ``Σ|x|²`` as an upper bound)."""
+        fitted = dragsums.element_fits(S, self._Minv, self.centre)
+        A, sse = fitted if fitted is not None else self._fits_numpy(S)
         self._sums = S
         total = S[:, 6]
         # the subtraction in sse loses ~eps·Σ|x|²: added back so that the bound stays a bound
@@ -137,8 +161,8 @@ class ElementAffines:
         ok = miss <= tol
         return A, ok, miss
 
-    def _fit_numpy(self, X: np.ndarray):
-        """:meth:`fit`'s (A, sse, Σ|x|²) in numpy (~10 ms at 100k curves)."""
+    def _sums_numpy(self, X: np.ndarray) -> np.ndarray:
+        """:func:`app.dragsums.element_sums` in numpy (e,7) (~10 ms at 100k curves)."""
         x, y, G = X[:, 0] - self._cx, X[:, 1] - self._cy, self._G
         np.multiply(x, self._qx, out=G[0])
         np.multiply(x, self._qy, out=G[1])
@@ -150,14 +174,18 @@ class ElementAffines:
         G[6] += y * y
         sums = np.zeros((7, self.n_elements))
         np.add.at(sums.T, self._run_elem, np.add.reduceat(G, self._runs, axis=1).T)
-        B = sums[:6].T.reshape(-1, 2, 3)                    # Σ x [q;1]ᵀ
+        return np.ascontiguousarray(sums.T)
+
+    def _fits_numpy(self, S: np.ndarray):
+        """:func:`app.dragsums.element_fits` in numpy: (A (e,2,3), sse (e,))."""
+        B = S[:, :6].reshape(-1, 2, 3)                      # Σ x [q;1]ᵀ
         Ac = B @ self._Minv                                 # x ≈ Ac [q;1]
-        sse = sums[6] - np.einsum("eij,eij->e", Ac, B)      # Σ|Ac [q;1] − x|² (least squares)
+        sse = S[:, 6] - np.einsum("eij,eij->e", Ac, B)      # Σ|Ac [q;1] − x|² (least squares)
         A = np.empty_like(Ac)
         L = Ac[:, :, :2]
         A[:, :, :2] = L               # in rest coordinates: q = p − centre, x = p' − centre
         A[:, :, 2] = Ac[:, :, 2] + self.centre - np.einsum("eij,ej->ei", L, self.centre)
-        return A, sse, np.ascontiguousarray(sums.T)
+        return A, sse
 
     def sse_under(self, maps: np.ndarray) -> np.ndarray:
         """(e,) for the points of the last :meth:`fit`: each element's sum of squared misses
@@ -282,6 +310,8 @@ class DragFramesMixin:
         self._aa_paint_ms = 0.0   # the last antialiased drag frame's paint (ms)
         self._lod_paths: list | None = None   # rest paths with straight curves as lines
         self._lod_units = np.zeros(0)         # (e,) what they miss the rest by, user units
+        # (operator, fits, Future[GroupMoments]): the elements' moments of the final operator
+        self._moments: tuple | None = None
 
     def _update_art_paths(self) -> None:
         """New points on the art items: exact paths, or during a drag affine maps where they
@@ -365,8 +395,9 @@ class DragFramesMixin:
                 members = np.flatnonzero(np.isin(cl.of, hit))
                 elements = np.union1d(np.asarray(elements, dtype=np.int64), members).tolist()
                 cl.reset(hit)
-        paths = builder.build(self.doc.points, None if len(elements) == len(self._art)
-                              else elements)
+        every = len(elements) == len(self._art)
+        paths = builder.build(self.doc.points if every else self._points_of(elements),
+                              None if every else elements)
         for e, path in zip(elements, paths):
             item = self._art[e]
             item.setPath(path)
@@ -431,15 +462,69 @@ class DragFramesMixin:
         are not the rest drawing's (an adaptive refinement split them)."""
         doc, fits = self.doc, self._affines
         if fits is None or self._rest_paths is None or \
-                doc.points.shape[0] * 4 != fits.n_points or \
+                doc.curve_count * 4 != fits.n_points or \
                 not np.array_equal(doc.offsets, self._rest_offsets):
             return None
         t = self.user_to_view()
         px_per_unit = max(float(max_scales(np.array([[[t.m11(), t.m21()],
                                                      [t.m12(), t.m22()]]]))[0]), 1e-12)
         self._px_per_unit = px_per_unit
-        A, ok, miss = fits.fit(doc.points, DRAG_TOL_PX / px_per_unit)
+        tol = DRAG_TOL_PX / px_per_unit
+        step = self._step_moments()
+        if step is None:
+            A, ok, miss = fits.fit(doc.points, tol)
+        else:   # the step's solve is deferred: its sums straight from the transforms
+            t0 = time.perf_counter()
+            S = dragsums.moment_sums(*step)
+            doc.add_solve_ms((time.perf_counter() - t0) * 1e3)
+            A, ok, miss = fits.fit_sums(S, tol)
         return A, ok, miss * px_per_unit
+
+    # -- drag steps from the transforms (core/skin2d/moments.py) -----------------------
+    def _prepare_moments(self) -> None:
+        """The final operator is in use: build its elements' moments on a background thread
+        where a drag step from them is cheaper than the regular solve and a pass over the
+        points (:meth:`GroupMoments.worthwhile`: big drawings, a few handles)."""
+        doc, fits = self.doc, self._affines
+        op = getattr(doc.deformer, "operator", None) if doc.operator_ready else None
+        if fits is None or getattr(op, "G", None) is None or op.n_curves * 4 != fits.n_points:
+            return
+        if self._moments is not None and self._moments[0] is op and self._moments[1] is fits:
+            return
+        self._moments = None
+        if GroupMoments.worthwhile(op.n_curves, fits.n_elements, op.k):
+            job = _moments_thread().submit(GroupMoments, op.G, op.z0, op.rest,
+                                           fits.curve_element, fits.centre)
+            self._moments = (op, fits, job)
+
+    def _step_moments(self):
+        """(GroupMoments, T (k,2,3)) when this drag step's solve is deferred and the moments
+        of its operator are built, else None (the step reads the points)."""
+        deferred, m = self.doc.deferred(), self._moments
+        if deferred is None or m is None or getattr(deferred[0], "operator", None) is not m[0] \
+                or m[1] is not self._affines or not m[2].done():
+            return None
+        try:
+            return m[2].result(), deferred[1]
+        except (SolverError, MemoryError):   # not for this drawing: drag from the points
+            self._moments = None
+            return None
+
+    def _points_of(self, elements) -> np.ndarray:
+        """(S,4,2) points for building the paths of ``elements``: the document's, or while a
+        drag step's solve is deferred an array whose rows of those elements' curves alone
+        hold it (solved for them only; the other rows are not set)."""
+        deferred, fits = self.doc.deferred(), self._affines
+        if deferred is None or fits is None or not hasattr(deferred[0], "solve_curves") or \
+                deferred[0].n_curves * 4 != fits.n_points:
+            return self.doc.points
+        d, T = deferred
+        t0 = time.perf_counter()
+        curves = fits.curves_of(elements)
+        P = np.empty((d.n_curves, 4, 2))
+        P[curves] = d.solve_curves(T, curves)
+        self.doc.add_solve_ms((time.perf_counter() - t0) * 1e3)
+        return P
 
     def end_drag_frames(self) -> None:
         """A drag ended: antialiasing back on, and elements still drawn by an affine map get
@@ -455,3 +540,15 @@ class DragFramesMixin:
         (the next drag steps drop antialiasing when it was slow)."""
         if self._drag is not None and self.renderHints() & QPainter.Antialiasing:
             self._aa_paint_ms = ms
+
+
+_MOMENTS_POOL: list = []
+
+
+def _moments_thread() -> ThreadPoolExecutor:
+    """The thread that builds element moments (its own: a precompute's side thread and a
+    drag's half-steps never wait behind a build)."""
+    if not _MOMENTS_POOL:
+        _MOMENTS_POOL.append(ThreadPoolExecutor(max_workers=1,
+                                                thread_name_prefix="splineskin-moments"))
+    return _MOMENTS_POOL[0]

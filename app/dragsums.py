@@ -25,6 +25,7 @@ _kernel = None          # the compiled sums once loaded (None: use numpy)
 _solve = None
 _sse = None
 _groups = None
+_moments = None
 _lock = threading.Lock()
 _started = False
 
@@ -90,6 +91,25 @@ def group_fits(S: np.ndarray, M: np.ndarray, centre: np.ndarray, starts: np.ndar
     return C, usable
 
 
+def moment_sums(moments, T: np.ndarray) -> np.ndarray:
+    """``moments.sums(T)`` (:class:`splineskin.core.skin2d.moments.GroupMoments`, (g,7)) with
+    its per-group products compiled and, on a big drawing, shared by two threads (100k
+    curves, 4 handles: ~4 ms in numpy, well under 1 ms compiled); numpy until loaded."""
+    k = _moments
+    u = moments.local_coefficients(T)
+    if k is None:
+        return moments.assemble(*moments.parts(u))
+    g = moments.n_groups
+    Z = np.empty((g, 3), dtype=np.complex128)
+    quad, size = np.empty(g), np.empty(g)
+
+    def run(lo: int, hi: int) -> None:
+        k(moments.upper, moments.H, moments.root_diag, u, lo, hi, Z, quad, size)
+
+    in_halves(run, np.arange(g + 1) * moments.upper.shape[1], SPLIT_POINTS)
+    return moments.assemble(Z, quad, size)
+
+
 def warm_up(wait: bool = False) -> None:
     """Load the compiled kernel on a daemon thread (once); ``wait``: in this thread instead."""
     global _started
@@ -108,8 +128,8 @@ def _load() -> None:
     with _lock:
         if _kernel is not None:
             return
-        from splineskin.app.dragsums_kernel import (group_fits, solve,   # imports numba
-                                                    sse_under, sums)
+        from splineskin.app.dragsums_kernel import (group_fits,   # imports numba
+                                                    moment_parts, solve, sse_under, sums)
 
         X = np.zeros((4, 2))
         q = np.zeros(4)
@@ -121,6 +141,10 @@ def _load() -> None:
         sse_under(np.zeros((1, 7)), M, c, np.zeros((1, 2, 3)), np.zeros((1, 2)))
         group_fits(np.zeros((1, 7)), M, c, np.array([0, 1]), np.zeros((1, 2, 3)),
                    np.zeros(1, dtype=np.bool_))
-        global _solve, _sse, _groups
-        _solve, _sse, _groups = solve, sse_under, group_fits
+        c1 = np.zeros((1, 1), dtype=np.complex128)
+        moment_parts(np.zeros((1, 1), dtype=np.complex128), np.zeros((1, 3, 1), np.complex128),
+                     np.zeros((1, 1)), c1, 0, 1, np.zeros((1, 3), np.complex128), np.zeros(1),
+                     np.zeros(1))
+        global _solve, _sse, _groups, _moments
+        _solve, _sse, _groups, _moments = solve, sse_under, group_fits, moment_parts
         _kernel = sums   # compiled (or loaded from the cache) by the calls above

@@ -2,6 +2,7 @@
 :func:`app.dragsums.warm_up`, never on the UI thread)."""
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 
@@ -148,3 +149,45 @@ def group_fits(S, M, centre, starts, C, usable):   # pragma: no cover - compiled
         C[k, 1, 0] = l10
         C[k, 1, 1] = l11
         C[k, 1, 2] = t1 + gy - l10 * gx - l11 * gy
+
+
+@njit(cache=True, nogil=True)
+def moment_parts(upper, H, root_diag, u, lo, hi, Z, quad, size):   # pragma: no cover - compiled
+    """Groups ``lo:hi`` of ``GroupMoments.parts``: ``Z = H u``, ``quad = Re uᴴ K u`` from
+    the upper triangle of the Hermitian ``K`` (row by row) and ``size = Σ_a |u_a| √K_aa`` per
+    group (``core/skin2d/moments.py``); real arithmetic written out (numba's complex product
+    checks for infinities: 2× slower)."""
+    m = u.shape[1]
+    for g in range(lo, hi):
+        q = 0.0
+        s = 0.0
+        i = 0
+        for a in range(m):
+            ar = 0.0     # Σ_{b ≥ a} K_ab u_b, the diagonal term halved
+            ai = 0.0
+            for b in range(a, m):
+                kr = upper[g, i].real
+                ki = upper[g, i].imag
+                i += 1
+                ur = u[g, b].real
+                ui = u[g, b].imag
+                w = 0.5 if b == a else 1.0
+                ar += w * (kr * ur - ki * ui)
+                ai += w * (kr * ui + ki * ur)
+            ur = u[g, a].real
+            ui = u[g, a].imag
+            q += 2.0 * (ur * ar + ui * ai)
+            s += np.sqrt(ur * ur + ui * ui) * root_diag[g, a]
+        quad[g] = q
+        size[g] = s
+        for f in range(3):
+            ar = 0.0
+            ai = 0.0
+            for a in range(m):
+                hr = H[g, f, a].real
+                hi_ = H[g, f, a].imag
+                ur = u[g, a].real
+                ui = u[g, a].imag
+                ar += hr * ur - hi_ * ui
+                ai += hr * ui + hi_ * ur
+            Z[g, f] = complex(ar, ai)

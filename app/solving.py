@@ -138,20 +138,28 @@ class SolveMixin:
             raise SolverError("the final weights are still being computed; export again when "
                               "the status bar no longer says 'weights pending'")
 
-    def solve_regular(self) -> bool:
-        """Regular solve for the current transforms; updates points. False if no operator."""
+    def solve_regular(self, defer: bool = False) -> bool:
+        """Regular solve for the current transforms; updates points. False if no operator.
+        ``defer`` (a drag step): the solve runs when the points are first read
+        (:attr:`points`), or piecewise by the drag frames (:meth:`deferred`)."""
         d = self._usable()
         if d is None:
             return False
-        t0 = time.perf_counter()
-        X = d.solve(self.transforms)
-        self.last_solve_ms = (time.perf_counter() - t0) * 1e3
         self._flexible_T = None
         if self.is_identity() and d.n_curves == len(self.source.rest_points()):
             X, o = self.source.rest_points(), self.source.spline_offsets()   # the rest, exactly
+            self.last_solve_ms = 0.0
+            self.points = np.array(X, dtype=np.float64)
+        elif defer:
+            o = d.offsets
+            self.last_solve_ms = 0.0
+            self._deferred = (d, self.transforms.copy())
         else:
             o = d.offsets
-        self.points = np.array(X, dtype=np.float64)
+            t0 = time.perf_counter()
+            # the solve's result is a new array: kept without a copy (6 MB at 100k curves)
+            self.points = np.asarray(d.solve(self.transforms), dtype=np.float64)
+            self.last_solve_ms = (time.perf_counter() - t0) * 1e3
         self.offsets = np.asarray(o, dtype=np.int64)
         self.pointsChanged.emit()
         return True

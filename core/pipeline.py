@@ -69,6 +69,11 @@ class Deformer:
             return self.operator.solve_flexible(T).points
         raise SolverError(f"mode must be 'regular' or 'flexible', got {mode!r}")
 
+    def solve_curves(self, T: np.ndarray, curves) -> np.ndarray:
+        """The regular solve's control points (n,4,2) of the curves ``curves`` (n,) only
+        (:meth:`SkinningOperator.solve_curves`)."""
+        return self.operator.solve_curves(T, curves)
+
     def prepare_flexible(self) -> None:
         """Build the flexible solve's structure and load its kernels now (thread-safe; the
         first flexible solve does it otherwise): :meth:`SkinningOperator.flexible_solver`."""

@@ -125,6 +125,17 @@ class SkinningOperator:
         """
         return self.slots_complex(T).view(np.float64).reshape(-1, 4, 2)
 
+    def solve_curves(self, T: np.ndarray, curves) -> np.ndarray:
+        """Regular solve of the curves ``curves`` (n,) (indices) only: their control points
+        (n,4,2), equal to ``solve(T)[curves]`` — the operator's rows of those curves, not all
+        of it (a drag frame that draws most curves by affine maps needs the rest only)."""
+        curves = np.asarray(curves, dtype=np.int64).reshape(-1)
+        if self.G is None:
+            return self.solve(T)[curves]
+        c = complex_coefficients(_check_transforms(T, self.k))
+        rows = (curves[:, None] * 4 + np.arange(4)).reshape(-1)
+        return (self.G[rows] @ c + self.z0[rows]).view(np.float64).reshape(-1, 4, 2)
+
     def solve_frames(self, Ts: np.ndarray) -> np.ndarray:
         """Regular solve of F poses at once: control points (F,S,4,2) for ``Ts`` (F,k,2,3).
 

@@ -153,23 +153,30 @@ def _nested_fill(rings, polys, rule):
         for j in range(i + 1, len(lines)):
             if lines[i].intersects(lines[j]):
                 return None
-    orient = np.array([1 if shapely.is_ccw(p.exterior) else -1 for p in polys])
+    n = len(rings)
+    orient = np.where(shapely.is_ccw([p.exterior for p in polys]), 1, -1)
+    # i inside j: the rings do not cross or touch, so one vertex of ring i tells, and for a
+    # valid (simple) ring a non-zero winding number is its inside — one GEOS call for all pairs
+    I, J = np.nonzero(~np.eye(n, dtype=bool))
     probe = np.array([r[0] for r in rings])
-    inside = np.array([[j != i and _winding(probe[i:i + 1], rings[j])[0] != 0
-                        for j in range(len(rings))] for i in range(len(rings))])  # i inside j
+    inside = np.zeros((n, n), dtype=bool)
+    inside[I, J] = shapely.contains_xy(np.array(polys, dtype=object)[J], probe[I, 0], probe[I, 1])
     depth_wind = orient + (inside * orient[None, :]).sum(axis=1)       # winding just inside i
     parity = 1 + inside.sum(axis=1)
     filled = (parity % 2 == 1) if rule == "evenodd" else (depth_wind != 0)
+    # direct children of i: rings inside i and inside nothing else that is inside i
+    direct = inside & ~((inside.astype(np.int64) @ inside.astype(np.int64)) > 0)
     pieces = []
-    for i in range(len(rings)):
-        if not filled[i]:
-            continue
-        # direct children: rings inside i and inside nothing else that is inside i
-        kids = [j for j in range(len(rings)) if inside[j, i]
-                and not any(inside[j, m] and inside[m, i] for m in range(len(rings)))]
-        pieces.append(polys[i].difference(shapely.union_all([polys[j] for j in kids]))
-                      if kids else polys[i])
-    return shapely.union_all(pieces) if pieces else shapely.Polygon()
+    for i in np.flatnonzero(filled).tolist():
+        kids = np.flatnonzero(direct[:, i]).tolist()
+        if not kids:
+            pieces.append(polys[i])
+        else:
+            cut = polys[kids[0]] if len(kids) == 1 else shapely.union_all([polys[j] for j in kids])
+            pieces.append(polys[i].difference(cut))
+    if not pieces:
+        return shapely.Polygon()
+    return pieces[0] if len(pieces) == 1 else shapely.union_all(pieces)
 
 
 def fill_area(rings: list[np.ndarray], rule: str):
@@ -281,10 +288,11 @@ def painted_area(doc, step: float, min_width: float):
 
 # --- the gap-aware margin ----------------------------------------------------------------------
 
-def _rings(geom) -> list[tuple[np.ndarray, bool]]:
-    """Rings of polygonal ``geom`` as (vertices (r,2) without repeat, is_exterior), exterior
-    rings counter-clockwise and holes clockwise (the material is on the left)."""
-    out = []
+def _rings(geom) -> tuple[list, list[tuple[np.ndarray, bool, int]]]:
+    """(polygons, rings) of polygonal ``geom``: its non-empty polygons, exterior rings
+    counter-clockwise and holes clockwise (the material on the left), and their rings as
+    (vertices (r,2) without repeat, is_exterior, index of its polygon)."""
+    out, polys = [], []
     geom = shapely.orient_polygons(geom, exterior_cw=False)
     for poly in shapely.get_parts(geom):
         if not isinstance(poly, shapely.Polygon) or poly.is_empty:
@@ -292,8 +300,9 @@ def _rings(geom) -> list[tuple[np.ndarray, bool]]:
         for i, ring in enumerate([poly.exterior, *poly.interiors]):
             c = np.asarray(ring.coords)[:-1]
             if len(c) >= 3:
-                out.append((c, i == 0))
-    return out
+                out.append((c, i == 0, len(polys)))
+        polys.append(poly)
+    return polys, out
 
 
 def _ring_neighbours(lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -349,24 +358,35 @@ def grow(painted, expand: float):
     """
     if expand <= 0 or painted.is_empty:
         return painted
-    rings = _rings(painted)
+    polys, rings = _rings(painted)
     if not rings:
         return painted
-    pts, lengths = resample_rings([c for c, _ in rings], expand / 2.0)
+    pts, lengths = resample_rings([c for c, _, _ in rings], expand / 2.0)
     nrm = ring_normals(pts, lengths)
     gap = facing_distance(pts, nrm, expand / GAP_FRACTION * 1.01)
     margin = np.minimum(expand, GAP_FRACTION * gap)
     moved = pts + margin[:, None] * nrm
     valid = shapely.make_valid(shapely.polygons(shapely.linearrings(
         moved, indices=np.repeat(np.arange(len(rings)), lengths))))
-    ext = np.array([e for _, e in rings])
-    grown = union(list(shapely.get_parts(valid[ext])))
-    holes = valid[~ext]
-    if len(holes):
-        # A hole shrinks: what is left of it is the moved ring's inside, minus the loops that
-        # the move turned inside out (make_valid returns those as extra polygons).
-        grown = grown.difference(union(list(shapely.get_parts(holes))))
-    return shapely.make_valid(union([*shapely.get_parts(grown), *shapely.get_parts(painted)]))
+    ext = np.array([e for _, e, _ in rings])
+    owner = np.array([o for _, _, o in rings])
+    # polygon by polygon (vectorised: thousands of glyphs cost one GEOS call per step, not a
+    # union of the whole page): its moved exterior, minus its moved holes — a hole shrinks,
+    # what is left of it is the moved ring's inside, less the loops the move turned inside
+    # out (make_valid returns those as extra polygons) — and its painted self
+    grown = np.array(polys, dtype=object)
+    grown[owner[ext]] = valid[ext]
+    hole_owner = owner[~ext]
+    if len(hole_owner):
+        order = np.argsort(hole_owner, kind="stable")
+        heads = np.flatnonzero(np.r_[True, np.diff(hole_owner[order]) != 0])
+        holes = valid[~ext][order]
+        cut = [holes[a] if b - a == 1 else shapely.union_all(holes[a:b])
+               for a, b in zip(heads, np.r_[heads[1:], len(order)])]
+        with_holes = hole_owner[order][heads]
+        grown[with_holes] = shapely.difference(grown[with_holes], np.array(cut, dtype=object))
+    grown = shapely.union(grown, np.array(polys, dtype=object))
+    return shapely.make_valid(union([g for g in shapely.get_parts(grown)]))
 
 
 # --- components --------------------------------------------------------------------------------

@@ -7,6 +7,7 @@ import pytest
 
 from splineskin.app import dragclusters, dragsums
 from splineskin.app.dragframes import DRAG_TOL_PX, ElementAffines
+from splineskin.core.skin2d.moments import GroupMoments
 from tests.app.test_draglayers import _page
 from tests.app.test_editor import _path_distance
 
@@ -77,13 +78,17 @@ def test_group_fits_and_misses_under_any_map_match_their_definitions(compiled, m
     assert not usable[0] and np.array_equal(C[0], dragclusters.IDENTITY)
 
 
+@pytest.mark.parametrize("sums", ["points", "moments"])
 def test_a_drag_moves_whole_clusters_within_the_tolerance_and_rests_exact(make_window,
                                                                          mouse_for, tmp_path,
-                                                                         monkeypatch):
+                                                                         monkeypatch, sums):
     page = tmp_path / "cells.svg"
     _page(page)
     # (this small page's cells are a twentieth of its size: allow clusters of a few cells)
     monkeypatch.setattr(dragclusters, "EXTENT_REL", 0.2)
+    # "points": the steps fit the solved points; "moments": the elements' sums come straight
+    # from the transforms (core/skin2d/moments.py) and only the exact elements are solved
+    monkeypatch.setattr(GroupMoments, "worthwhile", staticmethod(lambda *a: sums == "moments"))
     win = make_window(page)
     canvas, doc = win.canvas, win.doc
     cl = canvas._clusters
@@ -95,10 +100,16 @@ def test_a_drag_moves_whole_clusters_within_the_tolerance_and_rests_exact(make_w
         assert all(canvas._art[e].parentItem() is item for e in range(a, b))
     doc.add_handles(np.array([[20.0, 100.0], [500.0, 20.0], [500.0, 180.0]]))
     assert doc.operator_ready, win.messages
+    if sums == "moments":
+        canvas._moments[2].result()            # built on its thread once the operator is final
+    else:
+        assert canvas._moments is None
     mouse = mouse_for(canvas)
     start = mouse.press((20.0, 100.0))
     for k in range(1, 6):
         mouse.move_px(start + (1.5 * k, 0.7 * k))
+        # with the moments nothing read all the points: the step's full solve never ran
+        assert (doc.deferred() is not None) == (sums == "moments")
     assert cl.whole.any(), "some clusters follow the drag under one map"
     assert (dragclusters.moved(cl.shown) & cl.whole).any()
     t = canvas.user_to_view()

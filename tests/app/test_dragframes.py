@@ -54,7 +54,8 @@ def test_compiled_sums_give_the_numpy_fit():
     moved = rest + rng.normal(scale=0.3, size=rest.shape) + (4.0, -2.0)
     A, ok, miss = fits.fit(moved, tol=0.5)
     sums = fits._sums.copy()
-    A0, sse0, sums0 = fits._fit_numpy(moved.reshape(-1, 2))
+    sums0 = fits._sums_numpy(moved.reshape(-1, 2))
+    A0, sse0 = fits._fits_numpy(sums0)
     np.testing.assert_allclose(A, A0, atol=1e-12)
     np.testing.assert_allclose(sums, sums0, rtol=1e-12, atol=1e-9)
     sse0 = np.maximum(sse0, 0.0) + 16 * np.finfo(float).eps * sums0[:, 6]
@@ -88,3 +89,44 @@ def test_the_compiled_sums_split_between_two_threads_give_the_same_sums(monkeypa
     np.testing.assert_array_equal(fits._sums, one)
     np.testing.assert_array_equal(A1, A2)
     np.testing.assert_array_equal(miss1, miss2)
+
+
+def test_compiled_moment_sums_equal_numpys_whole_or_in_halves(monkeypatch):
+    from splineskin.app import dragsums
+    from splineskin.core.skin2d import operator as skinning
+    from splineskin.core.skin2d.moments import GroupMoments
+    from tests.core.skin2d.solver_cases import (all_joints, drawing, field_for,
+                                                random_transforms)
+    dragsums.warm_up(wait=True)
+    rest, offsets, closed = drawing()
+    op = skinning.precompute(rest, offsets, closed, all_joints(offsets, closed, "C1"),
+                             field_for("bbw", rest))
+    fits = ElementAffines(rest, offsets, np.arange(len(offsets) - 1), len(offsets) - 1)
+    gm = GroupMoments(op.G, op.z0, rest, fits.curve_element, fits.centre)
+    T = random_transforms(op.k, seed=5)
+    want = gm.sums(T)
+    np.testing.assert_allclose(dragsums.moment_sums(gm, T), want, rtol=1e-12,
+                               atol=1e-9 * np.abs(want).max())
+    monkeypatch.setattr(dragsums, "SPLIT_POINTS", 1)     # three elements: split in two
+    calls = []
+    real = dragsums.in_halves
+    monkeypatch.setattr(dragsums, "in_halves", lambda *a: calls.append(len(r := real(*a))) or r)
+    np.testing.assert_allclose(dragsums.moment_sums(gm, T), want, rtol=1e-12,
+                               atol=1e-9 * np.abs(want).max())
+    assert calls == [2]
+    # the fit from these sums is the fit from the solved points, to rounding
+    A1, ok1, miss1 = fits.fit_sums(dragsums.moment_sums(gm, T), 0.5)
+    A2, ok2, miss2 = fits.fit(op.solve(T), 0.5)
+    np.testing.assert_allclose(A1, A2, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(miss1, miss2, rtol=1e-6, atol=1e-9)
+    assert np.all(miss1 >= miss2 * (1 - 1e-9))           # the bound stays a bound
+
+
+def test_curves_of_lists_each_elements_curves_in_order():
+    rest = np.zeros((10, 4, 2))
+    fits = ElementAffines(rest, np.array([0, 2, 3, 7, 10]), [0, 0, 1, 2], 3)
+    assert fits.curves_of([2, 0]).tolist() == [7, 8, 9, 0, 1, 2]
+    assert fits.curves_of([]).tolist() == []
+    # elements whose curves are not in element order: found by membership
+    odd = ElementAffines(rest, np.array([0, 2, 3, 7, 10]), [1, 0, 1, 2], 3)
+    assert odd.curves_of([1]).tolist() == [0, 1, 3, 4, 5, 6]
