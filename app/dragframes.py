@@ -15,6 +15,14 @@ still are painted from cached images
 antialiasing returns; the settled view is the export drawn by resvg (``app/exact.py``), as
 before.
 
+On a big drawing with few handles a step does not even solve all of it: the document defers
+a drag step's regular solve to the first read of its points (``EditorDocument.points``), the
+elements' fit sums come straight from the transforms (the final operator's
+:class:`~splineskin.core.skin2d.moments.GroupMoments`, built on a thread of their own once it
+is in use; 100k curves, 4 handles: ~5 → ~3 ms a step with the fits' pass over the points
+gone too) and only the elements drawn exactly have their curves solved
+(``Deformer.solve_curves``). Whatever reads the points still gets them exact.
+
 :class:`DragFramesMixin` is mixed into the Canvas (a QGraphicsView with ``doc``, ``_art``,
 ``_drag``, ``_ensure_builder``, ``user_to_view``). Thread: UI thread.
 """

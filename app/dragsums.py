@@ -145,6 +145,11 @@ def _load() -> None:
         moment_parts(np.zeros((1, 1), dtype=np.complex128), np.zeros((1, 3, 1), np.complex128),
                      np.zeros((1, 1)), c1, 0, 1, np.zeros((1, 3), np.complex128), np.zeros(1),
                      np.zeros(1))
+        # the moments' build kernel too (core), so that its first build, beside an edit,
+        # does not load numba's cache then
+        from splineskin.core.skin2d.moments import GroupMoments
+        GroupMoments(np.zeros((4, 3), np.complex128), np.zeros(4, np.complex128),
+                     np.zeros((1, 4, 2)), np.zeros(1, dtype=np.int64), np.zeros((1, 2)))
         global _solve, _sse, _groups, _moments
         _solve, _sse, _groups, _moments = solve, sse_under, group_fits, moment_parts
         _kernel = sums   # compiled (or loaded from the cache) by the calls above

@@ -30,6 +30,13 @@ import numpy as np
 from splineskin.core.errors import SolverError
 from splineskin.core.geometry.affine import complex_coefficients
 
+#: Fewest entries of the dense operator (4S · 3k) for which drag steps from the moments pay:
+#: below it a step's whole solve takes well under a millisecond and the moments' fixed costs
+#: (~0.3 ms) do not pay (octopus, 1.7k curves: 0.25 → 0.9 ms; the 10k glyph page: even; the
+#: 100k page: ~5 → ~3 ms).
+MIN_SOLVE_ENTRIES = 1_000_000
+
+
 class GroupMoments:
     """The seven moment sums of every group of curves as functions of the transforms.
 
@@ -77,11 +84,14 @@ class GroupMoments:
 
     @staticmethod
     def worthwhile(n_curves: int, n_groups: int, k: int) -> bool:
-        """True when a step from the moments of ``n_groups`` groups costs at most a quarter of
-        the regular solve's product for ``n_curves`` curves and ``k`` handles (the fit's pass
-        over the points not even counted): few handles (memory and work grow as k²)."""
+        """True when the regular solve is big (:data:`MIN_SOLVE_ENTRIES`) and a step from the
+        moments of ``n_groups`` groups costs at most a quarter of its product for ``n_curves``
+        curves and ``k`` handles (the fit's pass over the points not even counted): few
+        handles (memory and work grow as k²)."""
         m = 3 * k + 1
-        return 4 * n_groups * (m * (m + 1) // 2 + 3 * m) <= 4 * n_curves * 3 * k
+        solve = 4 * n_curves * 3 * k
+        return solve >= MIN_SOLVE_ENTRIES and \
+            4 * n_groups * (m * (m + 1) // 2 + 3 * m) <= solve
 
     @property
     def nbytes(self) -> int:

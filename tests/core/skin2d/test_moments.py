@@ -105,6 +105,7 @@ def test_worthwhile_for_few_handles_on_many_curves_only():
     assert GroupMoments.worthwhile(100_000, 5_600, 4)
     assert not GroupMoments.worthwhile(100_000, 5_600, 18)
     assert not GroupMoments.worthwhile(100, 100, 4)     # one group per curve: no saving
+    assert not GroupMoments.worthwhile(10_000, 50, 4)   # a small solve: nothing to save
 
 
 def test_bad_transforms_and_operators_are_refused(case):
