@@ -148,8 +148,7 @@ class SolveMixin:
         self._flexible_T = None
         if self.is_identity() and d.n_curves == len(self.source.rest_points()):
             X, o = self.source.rest_points(), self.source.spline_offsets()   # the rest, exactly
-            self.last_solve_ms = 0.0
-            self.points = np.array(X, dtype=np.float64)
+            self.points = np.array(X, dtype=np.float64)   # (no solve: last_solve_ms stays)
         elif defer:
             o = d.offsets
             self.last_solve_ms = 0.0

@@ -9,7 +9,7 @@ curves) and a pass over the 4S points. But the regular solve is linear in the tr
 complex coefficients ``c`` (:func:`splineskin.core.geometry.affine.complex_coefficients`):
 ``z = G c + z0`` per slot. So the six cross sums are linear and ``Σ |x|²`` is a Hermitian
 quadratic form in ``c``, with per-element matrices made once per operator: a drag step then
-costs ``e · (3k+1)²`` complex products, not ``4S · 3k``.
+costs about ``e · (3k+1)² / 2`` complex products (e elements), not ``4S · 3k``.
 
 Conditioning. Written in the element's own frame the sums do not cancel: handle ``j``'s
 target ``α_j z + β_j z̄ + γ_j`` is ``α_j (z − c) + β_j (z̄ − c̄) + (α_j c + β_j c̄ + γ_j)``, so
@@ -45,7 +45,7 @@ class GroupMoments:
     G : (4S,3k) complex — the operator's dense regular solve (``slots = G c + z0``)
     z0 : (4S,) complex
     rest : (S,4,2) float — rest control points
-    curve_group : (S,) int — the group (element) of each curve; a group's curves contiguous
+    curve_group : (S,) int — the group (element) of each curve
     centre : (g,2) float — each group's rest centre (the mean of its control points)
 
     Memory: about ``g · (3k+1)²/2`` complex numbers (100k curves in 5.6k elements, 4 handles:
