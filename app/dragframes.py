@@ -28,9 +28,6 @@ gone too) and only the elements drawn exactly have their curves solved
 """
 from __future__ import annotations
 
-import os
-import sys
-import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 
@@ -558,18 +555,10 @@ _MOMENTS_POOL: list = []
 
 def _moments_thread() -> ThreadPoolExecutor:
     """The thread that builds element moments (its own: a precompute's side thread and a
-    drag's half-steps never wait behind a build), at the lowest CPU priority: a build that
-    overlaps a click or the next precompute takes only what they leave idle."""
+    drag's half-steps never wait behind a build). At normal priority: a build is short
+    (~0.1 s at 100k curves, without the GIL), and at a low one it starved while a drag kept
+    both cores busy (its steps then all ran on the full solve)."""
     if not _MOMENTS_POOL:
-        _MOMENTS_POOL.append(ThreadPoolExecutor(max_workers=1, initializer=_idle_priority,
+        _MOMENTS_POOL.append(ThreadPoolExecutor(max_workers=1,
                                                 thread_name_prefix="splineskin-moments"))
     return _MOMENTS_POOL[0]
-
-
-def _idle_priority() -> None:
-    """This thread at nice 19 where threads have their own priority (Linux); else as is."""
-    if sys.platform.startswith("linux"):
-        try:
-            os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), 19)
-        except OSError:
-            pass
