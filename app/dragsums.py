@@ -94,7 +94,7 @@ def group_fits(S: np.ndarray, M: np.ndarray, centre: np.ndarray, starts: np.ndar
 def moment_sums(moments, T: np.ndarray) -> np.ndarray:
     """``moments.sums(T)`` (:class:`splineskin.core.skin2d.moments.GroupMoments`, (g,7)) with
     its per-group products compiled and, on a big drawing, shared by two threads (100k
-    curves, 4 handles: ~4 ms in numpy, well under 1 ms compiled); numpy until loaded."""
+    curves, 4 handles: ~7 ms in numpy, ~1 ms compiled); numpy until loaded."""
     k = _moments
     u = moments.local_coefficients(T)
     if k is None:
