@@ -167,11 +167,9 @@ class EditorDocument(AnimationMixin, SolveMixin, QObject):
         step from the transforms alone (``app/dragframes.py``) and read only a few curves
         through :meth:`deferred`; whatever reads the points gets them exact."""
         if self._deferred is not None:
-            d, T = self._deferred
-            t0 = time.perf_counter()
-            self._points = np.asarray(d.solve(T), dtype=np.float64)
+            self._points = np.asarray(self.solve_deferred(lambda d, T: d.solve(T)),
+                                      dtype=np.float64)
             self._deferred = None
-            self.add_solve_ms((time.perf_counter() - t0) * 1e3)
         return self._points
 
     @points.setter
@@ -184,10 +182,15 @@ class EditorDocument(AnimationMixin, SolveMixin, QObject):
         points are that solve of T), or None."""
         return self._deferred
 
-    def add_solve_ms(self, ms: float) -> None:
-        """Count ``ms`` more towards this step's solve (:attr:`last_solve_ms`): a deferred step
-        is solved piecewise by whoever reads it."""
+    def solve_deferred(self, part):
+        """``part(deformer, T)`` for the deferred drag step (:meth:`deferred`), its time added
+        to the step's :attr:`last_solve_ms` (a deferred step is solved piecewise: the points
+        of a few curves, the drag frames' sums, or all of it on a read of :attr:`points`)."""
+        t0 = time.perf_counter()
+        out = part(*self._deferred)
+        ms = (time.perf_counter() - t0) * 1e3
         self.last_solve_ms = ms if not np.isfinite(self.last_solve_ms) else self.last_solve_ms + ms
+        return out
 
     @property
     def curve_count(self) -> int:

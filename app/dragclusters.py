@@ -116,8 +116,7 @@ class Clusters:
     def reset(self, clusters: np.ndarray) -> None:
         """Cluster items ``clusters`` back to the identity."""
         clusters = np.asarray(clusters, dtype=np.int64)
-        for k in clusters.tolist():
-            self.items[k].setTransform(QTransform())
+        set_maps(self.items, clusters, np.broadcast_to(IDENTITY, (len(clusters), 2, 3)))
         self.shown[clusters] = IDENTITY
         self.whole[clusters] = False
 

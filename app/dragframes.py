@@ -28,9 +28,6 @@ gone too) and only the elements drawn exactly have their curves solved
 """
 from __future__ import annotations
 
-import time
-from concurrent.futures import ThreadPoolExecutor
-
 import numpy as np
 from PySide6.QtGui import QPainter, QTransform
 
@@ -38,6 +35,7 @@ from splineskin.app import dragsums
 from splineskin.app.dragclusters import IDENTITY, Clusters, moved, partition, set_maps
 from splineskin.app.draglayers import DragLayers
 from splineskin.app.items import PathBuilder
+from splineskin.core import parallel
 from splineskin.core.errors import SolverError
 from splineskin.core.geometry.affine import max_scales
 from splineskin.core.skin2d.moments import GroupMoments
@@ -478,14 +476,12 @@ class DragFramesMixin:
                                                      [t.m12(), t.m22()]]]))[0]), 1e-12)
         self._px_per_unit = px_per_unit
         tol = DRAG_TOL_PX / px_per_unit
-        step = self._step_moments()
-        if step is None:
+        gm = self._step_moments()
+        if gm is None:
             A, ok, miss = fits.fit(doc.points, tol)
         else:   # the step's solve is deferred: its sums straight from the transforms
-            t0 = time.perf_counter()
-            S = dragsums.moment_sums(*step)
-            doc.add_solve_ms((time.perf_counter() - t0) * 1e3)
-            A, ok, miss = fits.fit_sums(S, tol)
+            A, ok, miss = fits.fit_sums(doc.solve_deferred(
+                lambda _d, T: dragsums.moment_sums(gm, T)), tol)
         return A, ok, miss * px_per_unit
 
     # -- drag steps from the transforms (core/skin2d/moments.py) -----------------------
@@ -501,19 +497,19 @@ class DragFramesMixin:
             return
         self._moments = None
         if GroupMoments.worthwhile(op.n_curves, fits.n_elements, op.k):
-            job = _moments_thread().submit(GroupMoments, op.G, op.z0, op.rest,
-                                           fits.curve_element, fits.centre)
+            job = parallel.build_thread().submit(GroupMoments, op.G, op.z0, op.rest,
+                                                 fits.curve_element, fits.centre)
             self._moments = (op, fits, job)
 
     def _step_moments(self):
-        """(GroupMoments, T (k,2,3)) when this drag step's solve is deferred and the moments
-        of its operator are built, else None (the step reads the points)."""
+        """The GroupMoments of this drag step's operator when its solve is deferred and they
+        are built, else None (the step reads the points)."""
         deferred, m = self.doc.deferred(), self._moments
         if deferred is None or m is None or getattr(deferred[0], "operator", None) is not m[0] \
                 or m[1] is not self._affines or not m[2].done():
             return None
         try:
-            return m[2].result(), deferred[1]
+            return m[2].result()
         except (SolverError, MemoryError):   # not for this drawing: drag from the points
             self._moments = None
             return None
@@ -526,12 +522,9 @@ class DragFramesMixin:
         if deferred is None or fits is None or not hasattr(deferred[0], "solve_curves") or \
                 deferred[0].n_curves * 4 != fits.n_points:
             return self.doc.points
-        d, T = deferred
-        t0 = time.perf_counter()
         curves = fits.curves_of(elements)
-        P = np.empty((d.n_curves, 4, 2))
-        P[curves] = d.solve_curves(T, curves)
-        self.doc.add_solve_ms((time.perf_counter() - t0) * 1e3)
+        P = np.empty((deferred[0].n_curves, 4, 2))
+        P[curves] = self.doc.solve_deferred(lambda d, T: d.solve_curves(T, curves))
         return P
 
     def end_drag_frames(self) -> None:
@@ -549,16 +542,3 @@ class DragFramesMixin:
         if self._drag is not None and self.renderHints() & QPainter.Antialiasing:
             self._aa_paint_ms = ms
 
-
-_MOMENTS_POOL: list = []
-
-
-def _moments_thread() -> ThreadPoolExecutor:
-    """The thread that builds element moments (its own: a precompute's side thread and a
-    drag's half-steps never wait behind a build). At normal priority: a build is short
-    (~0.1 s at 100k curves, without the GIL), and at a low one it starved while a drag kept
-    both cores busy (its steps then all ran on the full solve)."""
-    if not _MOMENTS_POOL:
-        _MOMENTS_POOL.append(ThreadPoolExecutor(max_workers=1,
-                                                thread_name_prefix="splineskin-moments"))
-    return _MOMENTS_POOL[0]

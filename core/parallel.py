@@ -1,4 +1,4 @@
-"""The process's two helper threads (Qt-free).
+"""The process's helper threads (Qt-free).
 
 * :func:`second_thread` takes half of a big compute step: numpy's products and the compiled
   kernels release the GIL, so on two cores or more the regular solve's matrix-vector product of
@@ -8,6 +8,9 @@
 * :func:`side_thread` builds the weight-free part of an operator while the caller computes the
   weights (:func:`splineskin.core.pipeline.build`; seconds on a big drawing) — apart from the
   first, so that a drag's half-steps never queue behind it.
+* :func:`build_thread` builds what a drag will use once ready (the editor's element moments,
+  :mod:`splineskin.core.skin2d.moments`) — apart from both, so that neither a precompute's
+  side work nor a drag's half-steps wait behind a build.
 """
 from __future__ import annotations
 
@@ -32,6 +35,11 @@ def _pool(name: str, need_cores: bool) -> ThreadPoolExecutor | None:
 def second_thread() -> ThreadPoolExecutor | None:
     """The thread for half of a step, or None on a one-core machine."""
     return _POOLS["half"] if "half" in _POOLS else _pool("half", need_cores=True)
+
+
+def build_thread() -> ThreadPoolExecutor:
+    """The thread for builds whose result is picked up when done (module docstring)."""
+    return _POOLS["build"] if "build" in _POOLS else _pool("build", need_cores=False)
 
 
 def side_thread() -> ThreadPoolExecutor:
