@@ -562,6 +562,7 @@ class Canvas(GestureMixin, DragFramesMixin, ExactViewMixin, QGraphicsView):
 
     def paintEvent(self, event) -> None:
         t0 = time.perf_counter()
+        self._sprites.check_view()   # (a view change not seen by _view_changed)
         super().paintEvent(event)
         now = time.perf_counter()
         self._painted_drag_frame((now - t0) * 1e3)

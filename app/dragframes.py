@@ -11,7 +11,8 @@ others get their exact path. The bound is a bound: see :class:`ElementAffines`. 
 curves (:data:`STRAIGHT_REL`) are drawn as lines then. Heavy frames are painted without
 antialiasing while the mouse is down (as Illustrator and Inkscape do); elements that stay
 still are painted from cached images
-(``app/draglayers.py``). On release every element gets its exact path back and
+(``app/draglayers.py``), and on heavy frames clusters that move under one map from an image
+of their rest art (``app/dragsprites.py``). On release every element gets its exact path back and
 antialiasing returns; the settled view is the export drawn by resvg (``app/exact.py``), as
 before.
 
@@ -34,6 +35,7 @@ from PySide6.QtGui import QPainter, QTransform
 from splineskin.app import dragsums
 from splineskin.app.dragclusters import IDENTITY, Clusters, moved, partition, set_maps
 from splineskin.app.draglayers import DragLayers
+from splineskin.app.dragsprites import Sprites
 from splineskin.app.items import PathBuilder
 from splineskin.core import parallel
 from splineskin.core.errors import SolverError
@@ -303,6 +305,10 @@ class DragFramesMixin:
         if old is not None:
             old.clear()
         self._layers = DragLayers(self)   # still elements painted from images (draglayers)
+        old = getattr(self, "_sprites", None)
+        if old is not None:
+            old.clear()
+        self._sprites = Sprites(self)     # whole clusters of heavy drags drawn from images
         old = getattr(self, "_clusters", None)
         if old is not None:
             old.remove()
@@ -324,13 +330,16 @@ class DragFramesMixin:
         draw within :data:`DRAG_TOL_PX`."""
         builder = self._ensure_builder()
         affine = self._drag_affines() if self._drag is not None else None
-        if self._drag is not None and self._aa_paint_ms > DRAG_AA_MS:
+        heavy = self._drag is not None and self._aa_paint_ms > DRAG_AA_MS
+        if heavy:
             self.setRenderHint(QPainter.Antialiasing, False)   # back on in end_drag_frames
         if affine is None:
             self._layers.clear()
+            self._sprites.off()
             self._set_exact_paths(builder, range(len(self._art)))
         else:
             self._show_maps(builder, *affine)
+            self._sprites.step(heavy)   # after the exact paths: their clusters paint live
 
     def _show_maps(self, builder: PathBuilder, A: np.ndarray, ok: np.ndarray,
                    miss_px: np.ndarray) -> None:
@@ -532,6 +541,7 @@ class DragFramesMixin:
         their exact paths (usually the release's own solve has done it already)."""
         self.setRenderHint(QPainter.Antialiasing, True)
         self._layers.clear()
+        self._sprites.off()
         mode = self._affine_mode
         if mode is not None and mode.any() and self._art:
             self._set_exact_paths(self._ensure_builder(), np.flatnonzero(mode).tolist())

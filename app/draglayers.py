@@ -63,7 +63,7 @@ class LayerItem(QGraphicsItem):
 
     def paint(self, painter: QPainter, option, widget=None) -> None:
         world = painter.worldTransform()
-        if not _same(world, self.key):
+        if not same_transform(world, self.key):
             paint_items(painter, self.items, world)   # pragma: no cover - view changed
             painter.setWorldTransform(world)
             return
@@ -88,10 +88,17 @@ def paint_items(painter: QPainter, items, base: QTransform) -> None:
     painter.setOpacity(1.0)
 
 
-def _same(a: QTransform, b: QTransform) -> bool:
+def same_transform(a: QTransform, b: QTransform) -> bool:
+    """Whether two transforms are equal up to rounding."""
     return all(abs(x - y) <= 1e-9 * max(1.0, abs(y)) for x, y in
                zip((a.m11(), a.m12(), a.m21(), a.m22(), a.dx(), a.dy(), a.m13(), a.m23()),
                    (b.m11(), b.m12(), b.m21(), b.m22(), b.dx(), b.dy(), b.m13(), b.m23())))
+
+
+def root_to_view(canvas) -> QTransform:
+    """The canvas's map from its root item's coordinates to viewport pixels (what drag
+    layers and sprites are painted under)."""
+    return canvas.root.sceneTransform() * canvas.viewportTransform()
 
 
 class DragLayers:
@@ -120,8 +127,8 @@ class DragLayers:
             self.clear()
             self.layer_of = np.full(n, -1, dtype=np.int64)
             self.still = np.zeros(n, dtype=np.int64)
-        key = self._root_to_view()
-        if self._key is not None and not _same(key, self._key):
+        key = root_to_view(self.canvas)
+        if self._key is not None and not same_transform(key, self._key):
             self.clear()
         self._key = key
         self.still += 1
@@ -152,10 +159,6 @@ class DragLayers:
         cl = self.canvas._clusters
         ka, kb = int(cl.of[a]), int(cl.of[b - 1]) + 1
         return cl.items[ka:kb]
-
-    def _root_to_view(self) -> QTransform:
-        c = self.canvas
-        return c.root.sceneTransform() * c.viewportTransform()
 
     def _form(self, key: QTransform) -> None:
         ready = (self.still >= STILL_STEPS) & (self.layer_of < 0)

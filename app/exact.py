@@ -108,8 +108,9 @@ class ExactViewMixin:
 
     def _view_changed(self) -> None:
         """Zoom, pan or resize: the exact render is redone for the new view once it settles;
-        the drag layers, painted for the old view, are dropped."""
+        the drag layers and sprites, painted for the old view, are dropped."""
         self._layers.clear()
+        self._sprites.clear()
         if self._exact is not None and self._exact.isVisible():
             self._settle.start()
 
