@@ -348,7 +348,7 @@ class DragFramesMixin:
         :data:`DRAG_TOL_PX` gets it on its cluster item (``app/dragclusters.py``); in the
         others each element gets its own map, or its exact path where no map is close."""
         art, mode, shown, cl = self._art, self._affine_mode, self._shown, self._clusters
-        rest = self._lod_paths if self._lod_paths is not None else self._rest_paths
+        rest = self.drag_rest_paths()
         fits, px, tol = self._affines, self._px_per_unit, DRAG_TOL_PX
         lod = self._lod_units * px          # (e,) the chords' miss at rest (0: none)
         heads = cl.starts[:-1]
@@ -396,6 +396,12 @@ class DragFramesMixin:
         changed |= (refit | left)[cl.of]   # a cluster item's new map moves all its elements
         self._layers.step(changed)   # before the exact paths: their runs are dropped
         self._set_exact_paths(builder, np.flatnonzero(exact).tolist())
+
+    def drag_rest_paths(self) -> list | None:
+        """The rest paths that elements drawn by an affine map show during a drag (with
+        straight curves as lines where there are some), one per element; None before the art
+        is built."""
+        return self._lod_paths if self._lod_paths is not None else self._rest_paths
 
     def _set_exact_paths(self, builder: PathBuilder, elements) -> None:
         """The exact deformed paths of ``elements`` (indices), without an affine map (the

@@ -64,6 +64,7 @@ class Sprites:
         self.sprite: dict[int, QGraphicsPixmapItem] = {}   # cluster → its sprite (this view)
         self.none = np.zeros(0, dtype=bool)   # (k,) no sprite in this view (too big, unseen)
         self.on = np.zeros(0, dtype=bool)     # (k,) the cluster draws from its sprite now
+        self._art: dict[int, tuple] = {}      # cluster → what its sprite shows (_art_of)
         self._key: QTransform | None = None
 
     @property
@@ -132,9 +133,9 @@ class Sprites:
     def _build(self, clusters: np.ndarray, key: QTransform) -> None:
         """Sprites for ``clusters`` that have none yet, within :data:`BUILD_BUDGET`."""
         c = self.canvas
-        cl = c._clusters
+        cl, rest = c._clusters, c.drag_rest_paths()
         inv, invertible = key.inverted()
-        if not invertible:
+        if not invertible or rest is None:
             return
         view = QRectF(c.viewport().rect())
         dpr = max(1.0, c.devicePixelRatioF())
@@ -146,12 +147,8 @@ class Sprites:
                 continue
             a, b = int(cl.starts[k]), int(cl.starts[k + 1])
             budget -= b - a
-            # a whole cluster's elements show their rest paths at the identity
-            members = [it for it in c._art[a:b] if it.isVisible() and it.opacity() > 0.0]
-            rect = QRectF()
-            for it in members:
-                rect |= it.boundingRect()
-            dev = key.mapRect(rect).adjusted(-2, -2, 2, 2)
+            rect, pad, members = self._art_of(k, a, b, rest)
+            dev = key.mapRect(rect).adjusted(-2 - pad, -2 - pad, 2 + pad, 2 + pad)
             if not members or not dev.intersects(view) or \
                     dev.width() * dev.height() > MAX_SPRITE_PX:
                 self.none[k] = True
@@ -164,16 +161,45 @@ class Sprites:
             p = QPainter(pixmap)
             p.setRenderHint(QPainter.Antialiasing, True)
             p.setWorldTransform(key * QTransform.fromTranslate(-x0, -y0))
-            for it in members:
-                p.setOpacity(it.opacity())
-                p.setPen(it.pen())
-                p.setBrush(it.brush())
-                p.drawPath(it.path())
+            for opacity, pen, brush, path in members:
+                p.setOpacity(opacity)
+                p.setPen(pen)
+                p.setBrush(brush)
+                p.drawPath(path)
             p.end()
-            sprite = QGraphicsPixmapItem(pixmap, cl.items[k])
+            # made hidden and set up before it joins the scene (half the cost of the reverse)
+            sprite = QGraphicsPixmapItem(pixmap)
+            sprite.setVisible(False)
             sprite.setFlag(QGraphicsItem.ItemIgnoresParentOpacity, True)
             sprite.setTransformationMode(Qt.SmoothTransformation)
             sprite.setAcceptedMouseButtons(Qt.NoButton)
             sprite.setTransform(QTransform.fromTranslate(x0, y0) * inv)   # image px → root
-            sprite.setVisible(False)
+            sprite.setParentItem(cl.items[k])
             self.sprite[k] = sprite
+
+    def _art_of(self, k: int, a: int, b: int, rest: list) -> tuple:
+        """(rest bounds in root coordinates, extra device pixels of cosmetic strokes, [(opacity,
+        pen, brush, rest path)] of the painted elements) of cluster ``k`` = elements [a, b):
+        what its sprite shows in any view, from the paints its items were made with
+        (``canvas._paints``, fixed for the drawing: ``app.items.make_art_item``), once."""
+        got = self._art.get(k)
+        if got is None:
+            rect, pad, members = QRectF(), 0.0, []
+            for paint, path in zip(self.canvas._paints[a:b], rest[a:b]):
+                if paint.opacity <= 0.0:
+                    continue
+                pen = paint.pen if paint.pen is not None else Qt.NoPen
+                r = path.boundingRect()
+                if paint.pen is not None and pen.style() != Qt.NoPen:
+                    # the stroke's reach past the path (miter joins reach the farthest)
+                    m = 0.5 * pen.widthF() * (max(pen.miterLimit(), 1.0)
+                                              if pen.joinStyle() == Qt.MiterJoin else 1.0)
+                    if pen.isCosmetic():
+                        pad = max(pad, m)
+                    else:
+                        r.adjust(-m, -m, m, m)
+                rect |= r
+                members.append((paint.opacity, pen,
+                                paint.brush if paint.brush is not None else Qt.NoBrush, path))
+            self._art[k] = got = (rect, pad, members)
+        return got

@@ -5,16 +5,18 @@ While the deformed points change, the canvas draws the art fast (one path item p
 with the same paint options) is drawn by resvg for the part of the page in view
 (:mod:`splineskin.app.render`) and replaces the fast items — clip paths, masks, patterns,
 filters, opacity, text and paint order exactly as the exported file renders. Zoom, pan and
-resize redraw it once they settle. UI thread; tens of ms per settle.
+resize redraw it once they settle. The writing and rendering run on the export thread
+(seconds on a big drawing); the UI thread only shows the result.
 """
 from __future__ import annotations
 
-from PySide6.QtCore import QTimer, Qt
-from PySide6.QtGui import QTransform
+from PySide6.QtCore import QObject, QTimer, Qt, Signal
+from PySide6.QtGui import QPixmap, QTransform
 from PySide6.QtWidgets import QGraphicsPixmapItem
 
-from splineskin.app.render import render_pixmap
-from splineskin.core.errors import SplineSkinError
+from splineskin.app.render import generic_families, render_image
+from splineskin.core import parallel
+from splineskin.core.errors import Cancelled, SplineSkinError
 from splineskin.core.geometry import affine
 from splineskin.core.svg import writer as svgwriter
 
@@ -23,12 +25,31 @@ from splineskin.core.svg import writer as svgwriter
 SETTLE_MS = 80
 
 
+class _Relay(QObject):
+    """Lives on the UI thread; ``done`` emitted from the export thread is queued to it."""
+
+    done = Signal(int, object)
+
+
+def _deliver(relay: _Relay, token: int, future) -> None:
+    """The export thread's done callback: hand the result to the UI thread (nothing when the
+    canvas is gone)."""
+    try:
+        relay.done.emit(token, future)
+    except RuntimeError:   # pragma: no cover - the window closed while it rendered
+        pass
+
+
 class ExactViewMixin:
     """Mixed into the Canvas (a QGraphicsView with ``doc``, ``page``, ``_art``, ``_backdrop``);
     signal ``exactShown`` is the Canvas's. ``export_options`` are the writer's paint options."""
 
     def _init_exact_view(self) -> None:
         self._exact, self._exact_data = None, None
+        self._exact_latest = [0]       # the newest render's token (read by the export thread)
+        self._exact_pending = None     # (token, view rect, w, h, dpr) of the render running
+        self._exact_relay = _Relay()   # brings the export thread's results to the UI thread
+        self._exact_relay.done.connect(self._exact_done)
         self.export_options = {"scale_strokes": True, "expand_clones": True}
         self._settle = QTimer(self)
         self._settle.setSingleShot(True)
@@ -38,6 +59,7 @@ class ExactViewMixin:
     def _points_changed_exact(self) -> None:
         """The deformed points changed: fast view now, exact view once they settle."""
         self._exact_data = None
+        self._stale_exact()
         self._show_fast()
         self._settle.start()
 
@@ -54,8 +76,15 @@ class ExactViewMixin:
         """Draw the visible page exactly as the export renders: ``writer.save``'s bytes drawn
         by resvg (a standards renderer; QtSvg drops attributes inherited through gradient
         ``href`` chains, which Inkscape writes for every gradient) for the part of the page in
-        view, at screen resolution. False (the fast view stays) when the export cannot be
-        written or rendered. UI thread, once per settle or view change: tens of ms."""
+        view, at screen resolution.
+
+        The export is written and rendered on :func:`core.parallel.export_thread` (seconds on
+        a big drawing: 100k curves ~0.5 s of resvg alone), so the editor stays responsive:
+        the fast view shows meanwhile and the exact one replaces it when ready
+        (``exactShown``), unless the points or the view changed in between — then the job
+        stops at its next element and the result is dropped. True when a render was started;
+        False when there is nothing to draw. The written bytes are kept for the next view
+        change of the same pose."""
         src = self.doc.source
         if src is None or not self._art:
             return False
@@ -66,20 +95,55 @@ class ExactViewMixin:
         w, h = int(round(vis.width() * zoom * dpr)), int(round(vis.height() * zoom * dpr))
         if vis.isEmpty() or w < 1 or h < 1:
             return False
+        inv = affine.invert(src.viewbox_transform)
+        (ux0, uy0), (ux1, uy1) = affine.apply(inv, [[vis.left(), vis.top()],
+                                                    [vis.right(), vis.bottom()]])
+        box = (ux0, uy0, ux1 - ux0, uy1 - uy0)
+        token = self._stale_exact()
+        latest, written, families = self._exact_latest, self._exact_data, generic_families()
+        per = None if written is not None else [P.copy() for P in self.doc.per_spline()]
+        options = dict(self.export_options)
+
+        def job():   # on the export thread: no Qt object but the QImage it makes
+            cancelled = lambda: latest[0] != token   # noqa: E731 - superseded meanwhile
+            if cancelled():
+                return None
+            data = written if written is not None else \
+                svgwriter.save(src, per, cancelled=cancelled, **options)
+            image = render_image(svgwriter.with_viewport(data, box, w, h), w, h, families)
+            return data, image
+
+        relay = self._exact_relay
+        future = parallel.export_thread().submit(job)
+        future.add_done_callback(lambda f: _deliver(relay, token, f))
+        self._exact_pending = (token, vis, w, h, dpr)
+        return True
+
+    def _stale_exact(self) -> int:
+        """What the exact view shows (or is being rendered) is out of date: a new token;
+        a render still running for an older one stops at its next element."""
+        self._exact_latest[0] += 1
+        return self._exact_latest[0]
+
+    def _exact_done(self, token: int, future) -> None:
+        """A render finished (UI thread, through the relay): show it if it is still the
+        latest; a refused export keeps the fast view, with the reason in the status."""
+        pending = self._exact_pending
+        if pending is None or pending[0] != token or self._exact_latest[0] != token:
+            return
+        self._exact_pending = None
+        _token, vis, w, h, dpr = pending
         try:
-            if self._exact_data is None:
-                self._exact_data = svgwriter.save(src, self.doc.per_spline(),
-                                                  **self.export_options)
-            inv = affine.invert(src.viewbox_transform)
-            (ux0, uy0), (ux1, uy1) = affine.apply(inv, [[vis.left(), vis.top()],
-                                                        [vis.right(), vis.bottom()]])
-            data = svgwriter.with_viewport(self._exact_data, (ux0, uy0, ux1 - ux0, uy1 - uy0),
-                                           w, h)
-        except SplineSkinError:
-            return False
-        pixmap = render_pixmap(data, w, h)
-        if pixmap is None:
-            return False
+            result = future.result()
+        except Cancelled:
+            return
+        except SplineSkinError as err:
+            self.errorRaised.emit(f"exact view: {str(err).splitlines()[0]}")
+            return
+        if result is None or result[1] is None:
+            return
+        self._exact_data, image = result
+        pixmap = QPixmap.fromImage(image)
         pixmap.setDevicePixelRatio(dpr)
         if self._exact is None:
             self._exact = QGraphicsPixmapItem()
@@ -97,13 +161,13 @@ class ExactViewMixin:
         if self._backdrop is not None:
             self._backdrop.setVisible(False)
         self.exactShown.emit()
-        return True
 
     def set_export_options(self, **options) -> None:
         """Paint options of the export (``scale_strokes``, ``expand_clones``): the exact view
         is redrawn with them."""
         self.export_options.update(options)
         self._exact_data = None
+        self._stale_exact()
         self._settle.start()
 
     def _view_changed(self) -> None:
@@ -111,7 +175,9 @@ class ExactViewMixin:
         the drag layers and sprites, painted for the old view, are dropped."""
         self._layers.clear()
         self._sprites.clear()
-        if self._exact is not None and self._exact.isVisible():
+        pending = self._exact_pending is not None
+        self._stale_exact()
+        if pending or (self._exact is not None and self._exact.isVisible()):
             self._settle.start()
 
     def scrollContentsBy(self, dx: int, dy: int) -> None:

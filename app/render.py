@@ -1,4 +1,4 @@
-"""Exact drawing of SVG bytes for the window: resvg (through ``resvg-py``) into a QPixmap.
+"""Exact drawing of SVG bytes for the window: resvg (through ``resvg-py``) into a QImage.
 
 resvg is a standards renderer (it draws gradient ``href`` chains, clip paths, masks, patterns
 and filters as browsers do, where QtSvg drops some); the canvas shows the settled drawing with
@@ -12,7 +12,7 @@ from __future__ import annotations
 from functools import lru_cache
 
 import resvg_py
-from PySide6.QtGui import QFont, QFontInfo, QPixmap
+from PySide6.QtGui import QFont, QFontInfo, QImage
 
 
 @lru_cache(maxsize=1)
@@ -32,12 +32,14 @@ def generic_families() -> dict[str, str]:
     return out
 
 
-def render_pixmap(data: bytes, width: int, height: int) -> QPixmap | None:
-    """SVG bytes drawn at ``width`` × ``height`` device pixels; None when resvg refuses them."""
+def render_image(data: bytes, width: int, height: int, families: dict[str, str]) -> QImage | None:
+    """SVG bytes drawn at ``width`` × ``height`` device pixels; None when resvg refuses them.
+    ``families``: :func:`generic_families` (read on the UI thread). Any thread: a QImage, not
+    a QPixmap, so that the exact view can render off the UI thread."""
     try:
         png = bytes(resvg_py.svg_to_bytes(svg_string=data.decode("utf-8"), width=width,
-                                          height=height, dpi=96, **generic_families()))
+                                          height=height, dpi=96, **families))
     except (ValueError, UnicodeDecodeError):
         return None
-    pixmap = QPixmap()
-    return pixmap if pixmap.loadFromData(png, "PNG") else None
+    image = QImage()
+    return image if image.loadFromData(png, "PNG") else None

@@ -11,6 +11,9 @@
 * :func:`build_thread` builds what a drag will use once ready (the editor's element moments,
   :mod:`splineskin.core.skin2d.moments`) — apart from both, so that neither a precompute's
   side work nor a drag's half-steps wait behind a build.
+* :func:`export_thread` writes and renders the editor's exact view of a settled drawing
+  (:func:`splineskin.core.svg.writer.save`, then resvg; seconds on a big drawing) — apart from
+  the others, so that no drag or build waits behind an export.
 """
 from __future__ import annotations
 
@@ -40,6 +43,11 @@ def second_thread() -> ThreadPoolExecutor | None:
 def build_thread() -> ThreadPoolExecutor:
     """The thread for builds whose result is picked up when done (module docstring)."""
     return _POOLS["build"] if "build" in _POOLS else _pool("build", need_cores=False)
+
+
+def export_thread() -> ThreadPoolExecutor:
+    """The thread for exports rendered while the caller goes on (module docstring)."""
+    return _POOLS["export"] if "export" in _POOLS else _pool("export", need_cores=False)
 
 
 def side_thread() -> ThreadPoolExecutor:

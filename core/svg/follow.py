@@ -160,6 +160,16 @@ class PaintFollower:
                     self._servers.setdefault(nid, node)
         self._copies: dict[tuple, str] = {}
 
+    def follows(self, style: dict[str, str]) -> bool:
+        """Whether an element with computed ``style`` has paint that follows its local map
+        (:meth:`edit` can change something): a paint server or filter, or a stroke that
+        scales; or the follower is stable. Else the map need not be fitted at all."""
+        if self.stable:
+            return True
+        if any("url(" in (style.get(prop, "") or "") for prop in ("fill", "stroke", "filter")):
+            return True
+        return self.scale_strokes and style.get("stroke", "none") != "none"
+
     def edit(self, style: dict[str, str], L: np.ndarray, rest_bbox: np.ndarray,
              element: int = -1) -> FollowEdit:
         """The edit of one element with computed ``style``, local map ``L`` (2,3) and rest

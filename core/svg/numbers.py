@@ -28,6 +28,8 @@ from __future__ import annotations
 import math
 import re
 
+import numpy as np
+
 #: The SVG number token as a regular expression source (no groups).
 NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
 NUMBER_RE = re.compile(NUMBER)
@@ -92,6 +94,27 @@ def parse_length(text: str | None, *, percent_of: float | None = None) -> float 
     if unit == "%":
         return None if percent_of is None else value * percent_of / 100.0
     return value * UNITS[unit]
+
+
+def format_numbers(values, digits: int = 10) -> list[str]:
+    """:func:`format_number` of each of ``values`` (any shape, read flat), in one pass: path
+    data of a big drawing has millions of numbers (100k curves: 800k, 1.5 s one by one).
+    ``%g`` already writes what :func:`format_number` keeps for all but exponents and ``-0``,
+    which go through it. ``ValueError`` for NaN or infinity, as there."""
+    v = np.asarray(values, dtype=np.float64).reshape(-1)
+    if not np.isfinite(v).all():
+        bad = v[~np.isfinite(v)][0]
+        raise ValueError(f"cannot write a non-finite number, got {bad!r}")
+    vals = v.tolist()
+    if not vals:
+        return []
+    # one %-formatting of all of them (a C loop), split at the spaces it put between them
+    text = " ".join([f"%.{digits}g"] * len(vals)) % tuple(vals)
+    out = text.split(" ")
+    if "e" in text or "-0" in out:
+        out = [s if "e" not in s and s != "-0" else format_number(x, digits)
+               for s, x in zip(out, vals)]
+    return out
 
 
 def format_number(v: float, digits: int = 10) -> str:

@@ -73,7 +73,7 @@ import numpy as np
 from splineskin.core.geometry import bezier
 from splineskin.core.errors import SvgError
 from splineskin.core.svg.numbers import (COMMA_WSP, COMMA_WSP_RE, NUMBER, NUMBER_RE,
-                                         format_number)
+                                         format_numbers)
 
 #: Default largest distance (local units) between an arc and its cubic approximation.
 ARC_TOLERANCE = 1e-4
@@ -665,16 +665,20 @@ def format_path(subpaths, digits: int = 10) -> str:
             raise ValueError(f"sub-path points must be (s,4,2) with s >= 1, got {P.shape}")
         if not np.isfinite(P).all():
             raise ValueError("sub-path points must be finite, got NaN or infinity")
-        f = [format_number(float(v), digits) for v in P.reshape(-1)]
+        f = format_numbers(P, digits)
         parts = [f"M{f[0]},{f[1]}"]
         # A curve that does not start where the previous one ended (free joints can let the
         # solver open a gap) is bridged by a line so that fills stay one region.
         gap = np.abs(P[1:, 0] - P[:-1, 3]).max(axis=-1) > 1e-9 * max(1.0, float(np.abs(P).max()))
-        for i in range(len(P)):
-            j = 8 * i
-            if i > 0 and gap[i - 1]:
-                parts.append(f"L{f[j]},{f[j + 1]}")
-            parts.append(f"C{f[j + 2]},{f[j + 3]} {f[j + 4]},{f[j + 5]} {f[j + 6]},{f[j + 7]}")
+        if not gap.any():
+            parts.extend(["C%s,%s %s,%s %s,%s" % tuple(f[j + 2:j + 8])
+                          for j in range(0, 8 * len(P), 8)])
+        else:
+            for i in range(len(P)):
+                j = 8 * i
+                if i > 0 and gap[i - 1]:
+                    parts.append(f"L{f[j]},{f[j + 1]}")
+                parts.append("C%s,%s %s,%s %s,%s" % tuple(f[j + 2:j + 8]))
         if closepath:
             parts.append("Z")
         out.append(" ".join(parts))

@@ -28,6 +28,7 @@ import numpy as np
 from splineskin.core.errors import SvgError
 from splineskin.core.fileio import refuse_overwrite, write_atomic
 from splineskin.core.geometry import affine, bezier
+from splineskin.core.progress import IsCancelled, checkpoint
 from splineskin.core.svg import follow, numbers, pathdata, transform
 from splineskin.core.svg.xmltree import SVG_NS, tag_end
 from splineskin.core.svg.document import Document, ElementRef
@@ -167,7 +168,8 @@ def unescape_attribute(text: str) -> str:
 
 
 def save(document: Document, control_points, *, scale_strokes: bool = True,
-         expand_clones: bool = True, fit_page: bool = False) -> bytes:
+         expand_clones: bool = True, fit_page: bool = False,
+         cancelled: IsCancelled | None = None) -> bytes:
     """The SVG bytes of ``document`` with its splines replaced by ``control_points``.
 
     Parameters
@@ -184,6 +186,9 @@ def save(document: Document, control_points, *, scale_strokes: bool = True,
         with False it stays a ``<use>``, placed by the clone's local map.
     fit_page : bool
         Grow the page (``viewBox``, ``width``, ``height``) to hold the deformed drawing.
+    cancelled : callable, optional
+        Asked before each element; when it returns True the write stops with ``Cancelled``
+        (the editor's exact view of a pose that has changed meanwhile).
 
     Returns
     -------
@@ -199,7 +204,7 @@ def save(document: Document, control_points, *, scale_strokes: bool = True,
         Wrong shapes or non-finite values, or a changed element has a singular CTM.
     """
     edits = plan_edits(document, control_points, scale_strokes=scale_strokes,
-                       expand_clones=expand_clones, fit_page=fit_page)
+                       expand_clones=expand_clones, fit_page=fit_page, cancelled=cancelled)
     if not edits:
         return document.source
     return splice(document.source, edits)
@@ -207,7 +212,8 @@ def save(document: Document, control_points, *, scale_strokes: bool = True,
 
 def plan_edits(document: Document, control_points, *, scale_strokes: bool = True,
                expand_clones: bool = True, fit_page: bool = False, stable: bool = False,
-               page_box=None) -> list[tuple[int, int, bytes]]:
+               page_box=None, cancelled: IsCancelled | None = None
+               ) -> list[tuple[int, int, bytes]]:
     """The byte edits (start, end, text) of :func:`save`, sorted.
 
     ``stable``: every element with geometry is written (unchanged ones too) and every paint
@@ -215,6 +221,7 @@ def plan_edits(document: Document, control_points, *, scale_strokes: bool = True
     elements with other attribute values — the frames of an animation
     (:mod:`splineskin.core.anim.svganim`). ``page_box`` (x0, y0, x1, y1): with ``fit_page``,
     the box the page must hold (an animation's, over all frames) instead of this pose's.
+    ``cancelled``: as :func:`save`'s.
     """
     per = split_points(document, control_points)
     writer = _Writer(document, per, follow.PaintFollower(document.root, scale_strokes=scale_strokes,
@@ -224,8 +231,10 @@ def plan_edits(document: Document, control_points, *, scale_strokes: bool = True
     if fit_page:
         writer.fit_page(page_box)
     for owner in document.owners:
+        checkpoint(None, cancelled, 0.0, "a companion", "export")
         writer.owner(owner)
     for ref in document.elements:
+        checkpoint(None, cancelled, 0.0, ref.label, "export")
         if ref.role == "art" and writer.changed(ref):
             writer.art(ref)
     writer.restyle_owners()
@@ -253,6 +262,7 @@ class _Writer:
         self.tag_attrs: dict[int, dict[str, str]] = {}   # owner start → attributes to set
         self.rewritten: set[int] = set()
         self.stable = False
+        self._inverses: dict[bytes, np.ndarray | None] = {}   # ctm bytes → inverse (_inverse)
 
     def changed(self, ref: ElementRef) -> bool:
         if self.stable:
@@ -264,14 +274,18 @@ class _Writer:
     def geometry(self, ref: ElementRef, *, drop_id: bool = False) -> list[tuple[int, int, bytes]]:
         """Edits writing ``ref``'s new points (its local coordinates), its paint following."""
         doc = self.doc
-        if affine.is_singular(ref.ctm):
+        inv = self._inverse(ref.ctm)
+        if inv is None:
             raise SvgError(f"cannot write {ref.label} of {doc.name}: its transform is "
                            f"singular (det={affine.determinant(ref.ctm):g}), so deformed "
                            "points have no local coordinates")
         idx = range(ref.first_spline, ref.first_spline + len(ref.subpaths))
         rest = [doc.splines[i].points for i in idx]
-        L = follow.local_map(rest, [self.per[i] for i in idx], ref.ctm)
-        if self._frame_follows(ref):
+        frame = self._frame_follows(ref)
+        # the local map (a fit over samples of every curve) only where paint follows it
+        L = follow.local_map(rest, [self.per[i] for i in idx], ref.ctm) \
+            if frame or self.follower.follows(ref.style) else None
+        if frame:
             # A stroke in a non-uniformly scaled frame: one width cannot follow the map, so the
             # element's own transform takes L (stroke, paint and filters follow it exactly, as
             # for an affine map) and the path keeps only the rest of the deformation.
@@ -283,16 +297,26 @@ class _Writer:
                                     drop_id=drop_id,
                                     set_attrs={"transform":
                                                follow.matrix_text(affine.compose(own, L))})
-        inv = affine.invert(ref.ctm)
         d = pathdata.format_path([(affine.apply(inv, self.per[i]), doc.splines[i].closepath)
                                  for i in idx])
-        box = bezier.tight_bbox(affine.apply(inv, np.concatenate(rest)))
-        paint = self.follower.edit(ref.style, L, box, ref._start)
+        if L is None:
+            paint = follow.FollowEdit()
+        else:
+            box = bezier.tight_bbox(affine.apply(inv, np.concatenate(rest)))
+            paint = self.follower.edit(ref.style, L, box, ref._start)
         style = {**paint.style, **self.tag_style.pop(ref._start, {})}
         edits = _rewrite_element(doc, ref, d, style, drop_id=drop_id)
         if paint.inserts:
             edits.append((ref._start, ref._start, b"".join(paint.inserts)))
         return edits
+
+    def _inverse(self, ctm: np.ndarray) -> np.ndarray | None:
+        """The inverse of ``ctm`` (2,3), or None when it is singular; kept per matrix (the
+        elements of a page share a few)."""
+        key = np.asarray(ctm, dtype=np.float64).tobytes()
+        if key not in self._inverses:
+            self._inverses[key] = None if affine.is_singular(ctm) else affine.invert(ctm)
+        return self._inverses[key]
 
     def _frame_follows(self, ref: ElementRef) -> bool:
         """Whether ``ref`` takes its local map in its transform rather than in its paint: a

@@ -230,18 +230,25 @@ def parse_lenient(data: bytes, label: str) -> tuple[TreeParser, ET.Element, list
 
 
 def tag_end(src: bytes, start: int) -> int:
-    """Offset just past the '>' of the start tag beginning at ``start`` (quote-aware)."""
-    quote = None
+    """Offset just past the '>' of the start tag beginning at ``start`` (quote-aware).
+
+    Jumps from quote to quote with the C searches of ``re`` and ``bytes.find``: a start tag
+    holds its path data (a glyph's: a kilobyte), which a loop over its bytes took ~0.2 ms
+    to walk — a second of a 100k-curve export."""
     i = start
-    n = len(src)
-    while i < n:
-        c = src[i]
-        if quote is not None:
-            if c == quote:
-                quote = None
-        elif c in (0x22, 0x27):
-            quote = c
-        elif c == 0x3E:
-            return i + 1
-        i += 1
+    while True:
+        m = _TAG_STOP_RE.search(src, i)
+        if m is None:
+            break
+        at = m.start()
+        if src[at] == 0x3E:
+            return at + 1
+        close = src.find(src[at:at + 1], at + 1)   # the closing quote
+        if close < 0:
+            break
+        i = close + 1
     raise SvgError("cannot locate an element's start tag in the source")
+
+
+#: What ends a start tag or opens a quoted attribute value in it.
+_TAG_STOP_RE = re.compile(rb"[\"'>]")

@@ -88,3 +88,35 @@ def test_export_can_grow_the_page_to_hold_the_art(make_window, qtbot, tmp_path):
     grown = tmp_path / "grown.svg"
     assert win.export_svg(grown), win.messages
     assert b'viewBox="0 0 ' in grown.read_bytes() and b'viewBox="0 0 200 200"' not in grown.read_bytes()
+
+
+def test_the_exact_view_is_rendered_off_the_ui_thread_and_never_shows_a_stale_pose(
+        make_window, qtbot, monkeypatch):
+    import threading
+
+    win = make_window(SAMPLE_DIR / "paint" / "linear-user.svg")
+    canvas, doc = win.canvas, win.doc
+    box = doc.source.bbox()
+    doc.add_handles([[box[0], box[1]], [box[2], box[3]]])
+    qtbot.waitUntil(lambda: doc.operator_ready, timeout=60_000)
+    writers = []
+    real_save = svgwriter.save
+    monkeypatch.setattr(svgwriter, "save", lambda *a, **k: writers.append(
+        threading.current_thread()) or real_save(*a, **k))
+    shown = []
+    canvas.exactShown.connect(lambda: shown.append(doc.points.copy()))
+    T = np.repeat(np.eye(2, 3)[None], 2, axis=0)
+    T[0] = affine.translate(12, -5)
+    doc.set_transforms(T)
+    canvas._settle.stop()
+    assert canvas.show_exact()            # pose 1's render starts on the export thread …
+    T[1] = affine.rotate(15, box[2], box[3])
+    doc.set_transforms(T)                 # … and the pose changes before it is shown
+    with qtbot.waitSignal(canvas.exactShown, timeout=20_000):
+        pass                              # (the settle timer renders pose 2)
+    assert writers and all(t is not threading.main_thread() for t in writers)
+    assert len(shown) == 1 and np.array_equal(shown[0], doc.points)
+    assert canvas._exact_data == real_save(doc.source, doc.per_spline(),
+                                           **canvas.export_options)   # pose 2's bytes
+    assert agreement_with_export(win) >= 0.98
+    assert not any(item.isVisible() for item in canvas._art)   # the exact view replaced them

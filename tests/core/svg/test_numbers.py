@@ -83,3 +83,20 @@ def test_format_number_keeps_ten_significant_digits(value, text):
 def test_format_number_refuses_non_finite():
     with pytest.raises(ValueError, match="non-finite"):
         format_number(math.nan)
+
+
+def test_format_numbers_writes_each_number_as_format_number_does():
+    import numpy as np
+    rng = np.random.default_rng(5)
+    values = np.concatenate([
+        rng.normal(size=5000) * 10.0 ** rng.integers(-15, 25, size=5000),
+        [0.0, -0.0, 1e-5, -1e-5, 9999999999.5, 99999.99999, 1e10, 1e-4, -1e-300, 5e-324,
+         123456789012.0, 0.1 + 0.2]])
+    for digits in (3, 10, 17):
+        assert numbers.format_numbers(values, digits) == \
+            [format_number(float(v), digits) for v in values]
+    assert numbers.format_numbers(values[:16].reshape(2, 4, 2)) == \
+        [format_number(float(v)) for v in values[:16]]          # any shape, read flat
+    assert numbers.format_numbers([]) == []
+    with pytest.raises(ValueError, match="non-finite"):
+        numbers.format_numbers([1.0, math.inf])

@@ -161,3 +161,37 @@ def test_rewritten_style_keeps_its_entities_escaped():
     again = svgdoc.load(out)
     assert again.elements[0].style["font-family"] == '"A&B"'
     assert again.elements[0].style["stroke-width"] == "4"
+
+
+def test_a_cancelled_export_stops_and_an_uncancelled_one_is_the_same():
+    from splineskin.core.errors import Cancelled
+    doc = svgdoc.load(svg('<path d="M0 0 C1 0 2 1 3 3"/><path d="M5 5 L9 9"/>'))
+    moved = doc.rest_points() + 0.5
+    want = svgwriter.save(doc, moved)
+    assert svgwriter.save(doc, moved, cancelled=lambda: False) == want
+    asked = []
+    with pytest.raises(Cancelled, match="export cancelled"):
+        svgwriter.save(doc, moved, cancelled=lambda: asked.append(1) or len(asked) > 1)
+    assert len(asked) == 2          # asked before each element: stopped at the second
+
+
+def test_only_elements_whose_paint_follows_fit_a_local_map(monkeypatch):
+    from splineskin.core.svg import follow
+    doc = svgdoc.load(svg(
+        '<defs><linearGradient id="g"><stop offset="0"/><stop offset="1" stop-color="red"/>'
+        '</linearGradient></defs>'
+        '<path id="plain" fill="#123" d="M0 0 L4 0 L4 4 Z"/>'
+        '<path id="grad" fill="url(#g)" d="M10 0 L14 0 L14 4 Z"/>'
+        '<path id="line" fill="none" stroke="#000" stroke-width="2" d="M20 0 L24 4"/>'))
+    fitted = []
+    real = follow.local_map
+    monkeypatch.setattr(follow, "local_map",
+                        lambda rest, new, ctm: fitted.append(len(rest)) or real(rest, new, ctm))
+    T = affine.compose(affine.rotate(10), affine.scale(1.5))
+    out = svgwriter.save(doc, affine.apply(T, doc.rest_points().reshape(-1, 2)).reshape(-1, 4, 2))
+    assert len(fitted) == 2          # the gradient's and the stroke's, not the plain fill's
+    assert b"gradientTransform" in out and b'style="fill:url(#g' in out   # its own copy
+    assert b"stroke-width:3" in out   # 2 × √det(1.5² ·R) = 3
+    fitted.clear()
+    out_no_scale = svgwriter.save(doc, doc.rest_points() + 1.0, scale_strokes=False)
+    assert len(fitted) == 1 and b"gradientTransform" in out_no_scale   # strokes stay put

@@ -48,3 +48,14 @@ def test_an_undeclared_prefix_is_declared_and_said():
     assert svgdoc.load(out).warnings == []       # the export declares them: well-formed XML
     with pytest.raises(SvgError, match="not a well-formed XML file"):
         svgdoc.load(b'<svg xmlns="http://www.w3.org/2000/svg"><path d="M0 0 L1 1"></svg>')
+
+
+def test_tag_end_skips_quoted_angle_brackets_and_refuses_an_open_tag():
+    from splineskin.core.svg.xmltree import tag_end
+    src = b'<g><path d="M0 0>1 1" id=\'a>b\' data-x="\'" >text</path></g>'
+    at = src.index(b"<path")
+    assert src[at:tag_end(src, at)] == b'<path d="M0 0>1 1" id=\'a>b\' data-x="\'" >'
+    assert tag_end(src, 0) == 3
+    for broken in (b'<path d="M0 0', b"<path d='x'", b'<path d="x" '):
+        with pytest.raises(SvgError, match="start tag"):
+            tag_end(broken, 0)
