@@ -11,7 +11,7 @@ image and the image is drawn instead of them on the following steps:
   items' z) made of whole drag clusters (``app/dragclusters.py``), each element unchanged for
   :data:`STILL_STEPS` steps; it is painted into an image in device pixels (the same painter
   calls as ``QGraphicsPathItem.paint``: pen, brush, opacity, the item's map after its
-  cluster's), its cluster items are hidden and a :class:`LayerItem` at the run's z draws the
+  cluster's; antialiased even on the heavy frames whose live paths are not), its cluster items are hidden and a :class:`LayerItem` at the run's z draws the
   image. Paint order is kept exactly: elements above or below the run still paint above or
   below it, and compositing a run's image ("source over", premultiplied) equals painting its
   elements there one after the other.
@@ -210,7 +210,9 @@ class DragLayers:
             image.setDevicePixelRatio(dpr)
             image.fill(0)
             p = QPainter(image)
-            p.setRenderHints(c.renderHints())
+            # antialiased even on heavy frames (whose live paths are not): painted once, the
+            # run then looks as at rest (measured: no cost per step on the 100k page)
+            p.setRenderHints(c.renderHints() | QPainter.Antialiasing)
             paint_items(p, items, key * QTransform.fromTranslate(-x0, -y0))
             p.end()
         else:   # nothing of the run is in view

@@ -100,3 +100,27 @@ def test_a_view_change_drops_the_runs(make_window, mouse_for, tmp_path):
     canvas.zoom(1.25)       # (a wheel turn during the drag): the images are for the old view
     assert not canvas._layers.runs and all(it.isVisible() for it in canvas._art)
     mouse.release_px(start + (12.0, 5.6))
+
+
+def test_runs_are_antialiased_even_on_heavy_frames(make_window, mouse_for, tmp_path):
+    from PySide6.QtGui import QImage, QPainter
+    page = tmp_path / "cells.svg"
+    _page(page)
+    win = make_window(page)
+    canvas, doc = win.canvas, win.doc
+    doc.add_handles(np.array([[20.0, 100.0], [500.0, 20.0], [500.0, 180.0]]))
+    mouse = mouse_for(canvas)
+    start = mouse.press((20.0, 100.0))
+    for k in range(1, 9):
+        canvas._aa_paint_ms = 1e9       # every frame counts as slow: live paths lose antialiasing
+        mouse.move_px(start + (1.5 * k, 0.7 * k))
+    assert not canvas.renderHints() & QPainter.Antialiasing
+    assert canvas._layers.runs
+    for _a, _b, item in canvas._layers.runs.values():
+        img = item.image.convertToFormat(QImage.Format_RGBA8888)
+        if img.width() < 8:
+            continue
+        alpha = np.frombuffer(img.constBits(), np.uint8).reshape(img.height(), -1, 4)[..., 3]
+        assert len(np.unique(alpha)) > 8      # edge pixels in between: antialiased
+    mouse.release_px(start + (12.0, 5.6))
+    assert canvas.renderHints() & QPainter.Antialiasing
