@@ -125,6 +125,15 @@ class ExactViewMixin:
         self._exact_latest[0] += 1
         return self._exact_latest[0]
 
+    def _exact_make_way(self) -> None:
+        """A gesture starts: stop a render still running (its writing runs in Python and would
+        share the interpreter with the gesture: a click adding a handle on a 100k-curve page
+        took 3× as long beside one); it starts again once things settle."""
+        if self._exact_pending is not None:
+            self._stale_exact()
+            self._exact_pending = None
+            self._settle.start()
+
     def _exact_done(self, token: int, future) -> None:
         """A render finished (UI thread, through the relay): show it if it is still the
         latest; a refused export keeps the fast view, with the reason in the status."""

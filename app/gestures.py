@@ -132,6 +132,7 @@ class GestureMixin:
     def mousePressEvent(self, event) -> None:
         pos = event.position()
         button = event.button()
+        self._exact_make_way()   # a gesture starts: an exact render in flight stops (app/exact.py)
         if self._drag is not None:
             if button == Qt.RightButton:
                 self.cancel_drag()

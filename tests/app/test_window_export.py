@@ -120,3 +120,20 @@ def test_the_exact_view_is_rendered_off_the_ui_thread_and_never_shows_a_stale_po
                                            **canvas.export_options)   # pose 2's bytes
     assert agreement_with_export(win) >= 0.98
     assert not any(item.isVisible() for item in canvas._art)   # the exact view replaced them
+
+
+def test_a_press_stops_an_exact_render_in_flight_and_it_renders_again(make_window, qtbot,
+                                                                       mouse_for):
+    win = make_window(SAMPLE_DIR / "paint" / "linear-user.svg")
+    canvas = win.canvas
+    settled(win, qtbot)
+    canvas.update_paths()            # (the same pose again: a new render once it settles)
+    canvas._settle.stop()
+    assert canvas.show_exact()
+    token = canvas._exact_latest[0]
+    canvas.set_tool("select")
+    mouse_for(canvas).click(win.doc.source.bbox()[2:] + 50.0)   # a click on empty page
+    assert canvas._exact_latest[0] > token and canvas._exact_pending is None
+    with qtbot.waitSignal(canvas.exactShown, timeout=20_000):
+        pass                         # rendered again once things settle
+    assert agreement_with_export(win) >= 0.98
