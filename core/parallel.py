@@ -13,7 +13,9 @@
   side work nor a drag's half-steps wait behind a build.
 * :func:`export_thread` writes and renders the editor's exact view of a settled drawing
   (:func:`splineskin.core.svg.writer.save`, then resvg; seconds on a big drawing) — apart from
-  the others, so that no drag or build waits behind an export.
+  the others, so that no drag or build waits behind an export, and at the lowest CPU priority,
+  so that it takes only the cores that interactive work leaves idle (resvg's render cannot be
+  stopped midway: at normal priority it took a core from the click that adds a handle).
 """
 from __future__ import annotations
 
@@ -27,12 +29,22 @@ _POOLS: dict = {}                  # started on first use
 _LOCK = threading.Lock()
 
 
-def _pool(name: str, need_cores: bool) -> ThreadPoolExecutor | None:
+def _pool(name: str, need_cores: bool, yielding: bool = False) -> ThreadPoolExecutor | None:
     with _LOCK:
         if name not in _POOLS:
             _POOLS[name] = None if need_cores and (os.cpu_count() or 1) < 2 else \
-                ThreadPoolExecutor(max_workers=1, thread_name_prefix=f"splineskin-{name}")
+                ThreadPoolExecutor(max_workers=1, thread_name_prefix=f"splineskin-{name}",
+                                   initializer=_lowest_priority if yielding else None)
         return _POOLS[name]
+
+
+def _lowest_priority() -> None:
+    """Run the calling thread at the lowest CPU priority (Linux: a thread's own nice value;
+    elsewhere nothing): it then takes only the cores that interactive work leaves idle."""
+    try:
+        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), 19)
+    except (AttributeError, OSError):   # pragma: no cover - not Linux, or not allowed
+        pass
 
 
 def second_thread() -> ThreadPoolExecutor | None:
@@ -47,7 +59,8 @@ def build_thread() -> ThreadPoolExecutor:
 
 def export_thread() -> ThreadPoolExecutor:
     """The thread for exports rendered while the caller goes on (module docstring)."""
-    return _POOLS["export"] if "export" in _POOLS else _pool("export", need_cores=False)
+    return _POOLS["export"] if "export" in _POOLS else _pool("export", need_cores=False,
+                                                             yielding=True)
 
 
 def side_thread() -> ThreadPoolExecutor:
