@@ -10,11 +10,10 @@ elements that well it goes on the cluster's parent item instead (``app/dragclust
 others get their exact path. The bound is a bound: see :class:`ElementAffines`. Straight
 curves (:data:`STRAIGHT_REL`) are drawn as lines then. Heavy frames are painted without
 antialiasing while the mouse is down (as Illustrator and Inkscape do); elements that stay
-still are painted from cached images
-(``app/draglayers.py``), and on heavy frames clusters that move under one map from an image
-of their rest art (``app/dragsprites.py``). On release every element gets its exact path back and
-antialiasing returns; the settled view is the export drawn by resvg (``app/exact.py``), as
-before.
+still are painted from cached images (``app/draglayers.py``), and on heavy frames clusters
+that move under one map from an image of their rest art (``app/dragsprites.py``). On release
+every element gets its exact path back and antialiasing returns; the settled view is the
+export drawn by resvg (``app/exact.py``), as before.
 
 On a big drawing with few handles a step does not even solve all of it: the document defers
 a drag step's regular solve to the first read of its points (``EditorDocument.points``), the

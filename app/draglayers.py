@@ -11,10 +11,11 @@ image and the image is drawn instead of them on the following steps:
   items' z) made of whole drag clusters (``app/dragclusters.py``), each element unchanged for
   :data:`STILL_STEPS` steps; it is painted into an image in device pixels (the same painter
   calls as ``QGraphicsPathItem.paint``: pen, brush, opacity, the item's map after its
-  cluster's; antialiased even on the heavy frames whose live paths are not), its cluster items are hidden and a :class:`LayerItem` at the run's z draws the
-  image. Paint order is kept exactly: elements above or below the run still paint above or
-  below it, and compositing a run's image ("source over", premultiplied) equals painting its
-  elements there one after the other.
+  cluster's; antialiased even on the heavy frames whose live paths are not), its cluster
+  items are hidden and a :class:`LayerItem` at the run's z draws the image. Paint order is
+  kept exactly: elements above or below the run still paint above or below it, and
+  compositing a run's image ("source over", premultiplied) equals painting its elements there
+  one after the other.
 * an element of a run that must change on a step (a new map, its exact path) drops the whole
   run first: its items are shown again and paint live; the run forms again once still.
 * at most :data:`FORM_BUDGET` elements are painted into new runs per step (the cost of a

@@ -25,7 +25,7 @@ antialiased, at the view's resolution — and the image is drawn under the clust
 
 What a sprite shows differs from its live paths by resampling only (under a pixel of blur); the
 geometry is the cluster map's, within the drag tolerance of the exact curves as before.
-Thread: UI thread (the sprites are painted there from the scene's items).
+Thread: UI thread (the sprites are painted there, from the drawing's paints and rest paths).
 """
 from __future__ import annotations
 
@@ -64,7 +64,7 @@ class Sprites:
         self.sprite: dict[int, QGraphicsPixmapItem] = {}   # cluster → its sprite (this view)
         self.none = np.zeros(0, dtype=bool)   # (k,) no sprite in this view (too big, unseen)
         self.on = np.zeros(0, dtype=bool)     # (k,) the cluster draws from its sprite now
-        self._art: dict[int, tuple] = {}      # cluster → what its sprite shows (_art_of)
+        self._content: dict[int, tuple] = {}  # cluster → what its sprite shows (_content_of)
         self._key: QTransform | None = None
 
     @property
@@ -147,7 +147,7 @@ class Sprites:
                 continue
             a, b = int(cl.starts[k]), int(cl.starts[k + 1])
             budget -= b - a
-            rect, pad, members = self._art_of(k, a, b, rest)
+            rect, pad, members = self._content_of(k, a, b, rest)
             dev = key.mapRect(rect).adjusted(-2 - pad, -2 - pad, 2 + pad, 2 + pad)
             if not members or not dev.intersects(view) or \
                     dev.width() * dev.height() > MAX_SPRITE_PX:
@@ -177,12 +177,12 @@ class Sprites:
             sprite.setParentItem(cl.items[k])
             self.sprite[k] = sprite
 
-    def _art_of(self, k: int, a: int, b: int, rest: list) -> tuple:
+    def _content_of(self, k: int, a: int, b: int, rest: list) -> tuple:
         """(rest bounds in root coordinates, extra device pixels of cosmetic strokes, [(opacity,
         pen, brush, rest path)] of the painted elements) of cluster ``k`` = elements [a, b):
         what its sprite shows in any view, from the paints its items were made with
         (``canvas._paints``, fixed for the drawing: ``app.items.make_art_item``), once."""
-        got = self._art.get(k)
+        got = self._content.get(k)
         if got is None:
             rect, pad, members = QRectF(), 0.0, []
             for paint, path in zip(self.canvas._paints[a:b], rest[a:b]):
@@ -201,5 +201,5 @@ class Sprites:
                 rect |= r
                 members.append((paint.opacity, pen,
                                 paint.brush if paint.brush is not None else Qt.NoBrush, path))
-            self._art[k] = got = (rect, pad, members)
+            self._content[k] = got = (rect, pad, members)
         return got

@@ -128,7 +128,7 @@ class ExactViewMixin:
     def _exact_make_way(self) -> None:
         """A gesture starts: stop a render still running (its writing runs in Python and would
         share the interpreter with the gesture: a click adding a handle on a 100k-curve page
-        took 3× as long beside one); it starts again once things settle."""
+        took 2–3× as long beside one); it starts again once things settle."""
         if self._exact_pending is not None:
             self._stale_exact()
             self._exact_pending = None
@@ -146,7 +146,7 @@ class ExactViewMixin:
             result = future.result()
         except Cancelled:
             return
-        except SplineSkinError as err:
+        except (SplineSkinError, ValueError) as err:   # (the writer refuses bad points)
             self.errorRaised.emit(f"exact view: {str(err).splitlines()[0]}")
             return
         if result is None or result[1] is None:

@@ -234,7 +234,7 @@ def plan_edits(document: Document, control_points, *, scale_strokes: bool = True
         checkpoint(None, cancelled, 0.0, "a companion", "export")
         writer.owner(owner)
     for ref in document.elements:
-        checkpoint(None, cancelled, 0.0, ref.label, "export")
+        checkpoint(None, cancelled, 0.0, "an element", "export")
         if ref.role == "art" and writer.changed(ref):
             writer.art(ref)
     writer.restyle_owners()
