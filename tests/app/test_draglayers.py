@@ -38,19 +38,25 @@ def _image_array(canvas) -> np.ndarray:
     return np.frombuffer(img.constBits(), np.uint8).reshape(img.height(), img.width(), 4).copy()
 
 
+def pressed_on_cells(make_window, mouse_for, tmp_path):
+    """The cells page (:func:`_page`) in a window with three handles and the left one pressed:
+    (window, mouse, press position in viewport px)."""
+    page = tmp_path / "cells.svg"
+    _page(page)
+    win = make_window(page)
+    win.doc.add_handles(np.array([[20.0, 100.0], [500.0, 20.0], [500.0, 180.0]]))
+    assert win.doc.operator_ready, win.messages
+    mouse = mouse_for(win.canvas)
+    return win, mouse, mouse.press((20.0, 100.0))
+
+
 @pytest.mark.parametrize("extent", [None, 0.2])
 def test_still_elements_paint_from_runs_like_their_items(make_window, mouse_for, tmp_path,
                                                          monkeypatch, extent):
-    page = tmp_path / "cells.svg"
-    _page(page)
     if extent is not None:   # clusters of several cells (app/dragclusters.py)
         monkeypatch.setattr(dragclusters, "EXTENT_REL", extent)
-    win = make_window(page)
+    win, mouse, start = pressed_on_cells(make_window, mouse_for, tmp_path)
     canvas, doc = win.canvas, win.doc
-    doc.add_handles(np.array([[20.0, 100.0], [500.0, 20.0], [500.0, 180.0]]))
-    assert doc.operator_ready, win.messages
-    mouse = mouse_for(canvas)
-    start = mouse.press((20.0, 100.0))
     for k in range(1, 9):      # a slow drag of the left handle: the far right stays still
         mouse.move_px(start + (1.5 * k, 0.7 * k))
     layers = canvas._layers
@@ -87,13 +93,8 @@ def test_still_elements_paint_from_runs_like_their_items(make_window, mouse_for,
 
 
 def test_a_view_change_drops_the_runs(make_window, mouse_for, tmp_path):
-    page = tmp_path / "cells.svg"
-    _page(page)
-    win = make_window(page)
-    canvas, doc = win.canvas, win.doc
-    doc.add_handles(np.array([[20.0, 100.0], [500.0, 20.0], [500.0, 180.0]]))
-    mouse = mouse_for(canvas)
-    start = mouse.press((20.0, 100.0))
+    win, mouse, start = pressed_on_cells(make_window, mouse_for, tmp_path)
+    canvas = win.canvas
     for k in range(1, 9):
         mouse.move_px(start + (1.5 * k, 0.7 * k))
     assert canvas._layers.runs
@@ -104,13 +105,8 @@ def test_a_view_change_drops_the_runs(make_window, mouse_for, tmp_path):
 
 def test_runs_are_antialiased_even_on_heavy_frames(make_window, mouse_for, tmp_path):
     from PySide6.QtGui import QImage, QPainter
-    page = tmp_path / "cells.svg"
-    _page(page)
-    win = make_window(page)
-    canvas, doc = win.canvas, win.doc
-    doc.add_handles(np.array([[20.0, 100.0], [500.0, 20.0], [500.0, 180.0]]))
-    mouse = mouse_for(canvas)
-    start = mouse.press((20.0, 100.0))
+    win, mouse, start = pressed_on_cells(make_window, mouse_for, tmp_path)
+    canvas = win.canvas
     for k in range(1, 9):
         canvas._aa_paint_ms = 1e9       # every frame counts as slow: live paths lose antialiasing
         mouse.move_px(start + (1.5 * k, 0.7 * k))

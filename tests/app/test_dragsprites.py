@@ -7,7 +7,7 @@ import pytest
 from PySide6.QtGui import QPainter
 
 from splineskin.app import dragclusters, dragsprites
-from tests.app.test_draglayers import _image_array, _page
+from tests.app.test_draglayers import _image_array, pressed_on_cells
 
 
 def _blocks(img: np.ndarray, n: int = 4) -> np.ndarray:
@@ -21,15 +21,9 @@ def _blocks(img: np.ndarray, n: int = 4) -> np.ndarray:
 def dragging(make_window, mouse_for, tmp_path, monkeypatch):
     """A heavy drag (every frame counts as slow) on a page of clusters of several cells, the
     left handle dragged by a few pixels per step; yields (canvas, doc, mouse, start)."""
-    page = tmp_path / "cells.svg"
-    _page(page)
     monkeypatch.setattr(dragclusters, "EXTENT_REL", 0.2)
-    win = make_window(page)
+    win, mouse, start = pressed_on_cells(make_window, mouse_for, tmp_path)
     canvas, doc = win.canvas, win.doc
-    doc.add_handles(np.array([[20.0, 100.0], [500.0, 20.0], [500.0, 180.0]]))
-    assert doc.operator_ready, win.messages
-    mouse = mouse_for(canvas)
-    start = mouse.press((20.0, 100.0))
 
     def drag(steps, heavy=True):
         for k in range(1, steps + 1):
