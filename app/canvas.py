@@ -512,6 +512,7 @@ class Canvas(GestureMixin, DragFramesMixin, ExactViewMixin, QGraphicsView):
             self._update_scene_rect()
             self.fitInView(QRectF(0, 0, src.width, src.height).adjusted(-4, -4, 4, 4),
                            Qt.KeepAspectRatio)
+            self._view_changed()
 
     def zoom_selection(self) -> None:
         """Inkscape's 3: the selected handles (all handles when none is selected)."""
@@ -535,6 +536,7 @@ class Canvas(GestureMixin, DragFramesMixin, ExactViewMixin, QGraphicsView):
         self.setTransform(QTransform())
         self.centerOn(centre)
         self.viewport().update()
+        self._view_changed()
 
     def zoom_in(self) -> None:
         self.zoom(ZOOM_STEP)
@@ -562,7 +564,6 @@ class Canvas(GestureMixin, DragFramesMixin, ExactViewMixin, QGraphicsView):
 
     def paintEvent(self, event) -> None:
         t0 = time.perf_counter()
-        self._sprites.check_view()   # (a view change not seen by _view_changed)
         super().paintEvent(event)
         now = time.perf_counter()
         self._painted_drag_frame((now - t0) * 1e3)

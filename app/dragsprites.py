@@ -111,23 +111,17 @@ class Sprites:
         self.none[:] = False
         self._key = None
 
-    def check_view(self) -> None:
-        """Before a frame is painted: drop the sprites if the view is not theirs any more."""
-        if self.sprite and self._key is not None and \
-                not same_transform(root_to_view(self.canvas), self._key):
-            self.clear()
-
     def _show(self, want: np.ndarray) -> None:
-        items = self.canvas._clusters.items if self.canvas._clusters is not None else []
+        """Clusters ``want`` (k,) (each with a sprite) draw from their sprites, the others live."""
+        if not self.on.any() and not want.any():
+            return
+        items = self.canvas._clusters.items
         for k in np.flatnonzero(want & ~self.on).tolist():
             items[k].setOpacity(0.0)     # its paths hidden in one call; the sprite ignores it
             self.sprite[k].setVisible(True)
         for k in np.flatnonzero(self.on & ~want).tolist():
-            if k < len(items):
-                items[k].setOpacity(1.0)
-            sprite = self.sprite.get(k)
-            if sprite is not None:
-                sprite.setVisible(False)
+            items[k].setOpacity(1.0)
+            self.sprite[k].setVisible(False)
         self.on = want.copy()
 
     def _build(self, clusters: np.ndarray, key: QTransform) -> None:

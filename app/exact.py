@@ -121,7 +121,8 @@ class ExactViewMixin:
 
     def _stale_exact(self) -> int:
         """What the exact view shows (or is being rendered) is out of date: a new token;
-        a render still running for an older one stops at its next element."""
+        a render still running for an older one stops at its next element and is dropped."""
+        self._exact_pending = None
         self._exact_latest[0] += 1
         return self._exact_latest[0]
 
@@ -131,14 +132,13 @@ class ExactViewMixin:
         took 2–3× as long beside one); it starts again once things settle."""
         if self._exact_pending is not None:
             self._stale_exact()
-            self._exact_pending = None
             self._settle.start()
 
     def _exact_done(self, token: int, future) -> None:
         """A render finished (UI thread, through the relay): show it if it is still the
         latest; a refused export keeps the fast view, with the reason in the status."""
         pending = self._exact_pending
-        if pending is None or pending[0] != token or self._exact_latest[0] != token:
+        if pending is None or pending[0] != token:   # (stale: _stale_exact dropped it)
             return
         self._exact_pending = None
         _token, vis, w, h, dpr = pending
