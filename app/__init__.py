@@ -1,9 +1,9 @@
 """SplineSkin's PySide6 editor, installed as ``splineskin.app`` (imports ``splineskin.core``;
 the library never imports this package).
 
-Entry points: :func:`splineskin.app.launch.main` (the ``splineskin`` command), which opens
-:func:`splineskin.app.main.run_editor` or runs a headless subcommand, and
-:func:`splineskin.app.bench_gui.run` (``splineskin bench FILE --gui``).
+Entry points: :func:`splineskin.app.shell.launch.main` (the ``splineskin`` command), which opens
+:func:`splineskin.app.shell.main.run_editor` or runs a headless subcommand, and
+:func:`splineskin.app.shell.bench_gui.run` (``splineskin bench FILE --gui``).
 """
 from __future__ import annotations
 

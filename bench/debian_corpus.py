@@ -72,7 +72,7 @@ TIMEOUT = 120.0
 
 
 def _run_one(path: str) -> tuple[str, str, str]:
-    from splineskin.app.launch import main
+    from splineskin.app.shell.launch import main
     from splineskin.core.errors import SplineSkinError
     from splineskin.core.svg import document as svgdoc
 

@@ -154,7 +154,7 @@ def _init(timeout: float) -> None:
     signal.signal(signal.SIGALRM, _alarm)
     global TIMEOUT
     TIMEOUT = timeout
-    import splineskin.app.launch  # noqa: F401 - import once per worker
+    import splineskin.app.shell.launch  # noqa: F401 - import once per worker
 
 
 TIMEOUT = 30.0
@@ -162,7 +162,7 @@ TIMEOUT = 30.0
 
 def run(plan: dict) -> tuple[int, str, str, str]:
     """(index, command, outcome, detail) of one planned case."""
-    from splineskin.app.launch import main
+    from splineskin.app.shell.launch import main
     with tempfile.TemporaryDirectory() as d:
         for name, data in plan["files"].items():
             Path(d, name).write_bytes(data)

@@ -60,7 +60,7 @@ def _graph() -> dict[str, set[str]]:
 
 def test_every_module_is_seen():
     assert {"splineskin.core.svg.document", "splineskin.core.skin2d.operator",
-            "splineskin.core.weights.fields", "splineskin.app.window"} <= set(MODULES)
+            "splineskin.core.weights.fields", "splineskin.app.shell.window"} <= set(MODULES)
 
 
 def test_core_never_imports_app_or_qt():

@@ -1,6 +1,6 @@
 """The headless ``splineskin`` subcommands: info, deform, bench, animate, deform3d, bench3d.
 
-The console entry (``splineskin.app.launch``) hands these to :func:`main` and opens the editor
+The console entry (``splineskin.app.shell.launch``) hands these to :func:`main` and opens the editor
 for anything else. Domain errors (:class:`~splineskin.core.errors.SplineSkinError`) are printed
 as one line ``splineskin: error: ...`` and the process exits with code 2; nothing prints a
 traceback for bad input.

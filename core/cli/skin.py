@@ -168,7 +168,7 @@ def cmd_bench(args) -> int:
     limits.check_vertex_budget(args.vertex_budget, "--vertex-budget")
     limits.check_count(args.steps, "--steps", 1, limits.MAX_STEPS)
     if args.gui:
-        # The library never imports the editor; the console entry (app/launch.py) runs
+        # The library never imports the editor; the console entry (app/shell/launch.py) runs
         # `bench --gui` itself, so only `python -m splineskin.core bench --gui` arrives here.
         raise RigError("bench --gui needs the editor: run it as `splineskin bench FILE --gui`")
     doc, _ = load_drawing(args.file)

@@ -20,7 +20,7 @@ a complex coefficient (its ``b`` index is −1).
 
 Compiled on first use and cached on disk (``cache=True``: ~4 s the first time, ~0.5 s to load
 after); the editor loads them with an operator's flexible structure on a background thread
-(:func:`warm_up`, ``app/solving.py``), so a drag never waits for the compiler.
+(:func:`warm_up`, ``app/model/solving.py``), so a drag never waits for the compiler.
 """
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Per-group moment sums of the regular solve, straight from the handle transforms (Qt-free).
 
-The editor's drag frames (``app/dragframes.py``) fit one affine map per element on every drag
+The editor's drag frames (``app/drag/frames.py``) fit one affine map per element on every drag
 step, from seven sums per element over its deformed control points ``x_i`` (centred on the
 element's rest centre ``c``) and its centred rest points ``q_i``:
 ``Σ x q_x, Σ x q_y, Σ x, Σ y q_x, Σ y q_y, Σ y, Σ |x|²``. Computing them from the points costs
@@ -122,7 +122,7 @@ class GroupMoments:
         """(g,7): per group ``Σ x q_x, Σ x q_y, Σ x, Σ y q_x, Σ y q_y, Σ y`` and an upper
         bound on ``Σ |x|²`` of the regular solve for ``T`` (k,2,3), ``x`` the solved control
         points minus the group's centre, ``q`` the rest points minus it (module docstring).
-        In numpy; ``app/dragsums.py`` computes :meth:`parts` compiled."""
+        In numpy; ``app/drag/sums.py`` computes :meth:`parts` compiled."""
         return self.assemble(*self.parts(self.local_coefficients(T)))
 
     def parts(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -24,7 +24,7 @@ Cost: build O(q m) distances plus O(q_b k) sums over the q_b quadrature nodes in
 one handle the preview is exact: one handle moves everything affinely.
 
 A preview has no flexible solve and is never exported: the editor swaps it for the final operator
-when the worker delivers it (``app/solving.py``), and export waits for that.
+when the worker delivers it (``app/model/solving.py``), and export waits for that.
 
 Thread: build and solve on any thread; the preview only reads its base.
 """

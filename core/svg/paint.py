@@ -2,7 +2,7 @@
 
 Input is an element's computed style (:func:`splineskin.core.svg.style.compute_style`:
 strings as written in the SVG); output are plain values in the element's *local* units, which
-a renderer turns into its own pens and brushes (the editor: :mod:`splineskin.app.paint`).
+a renderer turns into its own pens and brushes (the editor: :mod:`splineskin.app.graphics.paint`).
 
 Supported: the 147 SVG 1.1 colour keywords, ``#rgb`` / ``#rgba`` / ``#rrggbb`` /
 ``#rrggbbaa`` (SVG 2), ``rgb()`` / ``rgba()`` with numbers or percentages, ``currentColor``,

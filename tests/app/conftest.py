@@ -30,7 +30,7 @@ def temp_settings(tmp_path, monkeypatch):
 @pytest.fixture
 def make_window(qtbot):
     """``make_window(path=shell.svg, synchronous=True)`` → an open, shown, fitted MainWindow."""
-    from splineskin.app.window import MainWindow
+    from splineskin.app.shell.window import MainWindow
     made = []
 
     def make(path=SAMPLES / "shell.svg", synchronous=True):

@@ -13,9 +13,9 @@ from PySide6.QtCore import Qt
 from PySide6.QtGui import QMouseEvent
 from PySide6.QtWidgets import QDialog
 
-from splineskin.app import window as appwindow
+from splineskin.app.shell import window as appwindow
 from splineskin.app.help import RING_TOOLTIP, gestures_html
-from splineskin.app.values import EditorSettings
+from splineskin.app.model.values import EditorSettings
 from splineskin.core.errors import SvgError
 from splineskin.core.svg import document as svgdoc
 
@@ -425,7 +425,7 @@ def test_the_flexible_solver_is_prepared_in_the_background(make_window, mouse_fo
     kernels loaded) on a background thread as the operator is adopted, not by the first drag."""
     import threading
 
-    from splineskin.app import solving
+    from splineskin.app.model import solving
 
     win = make_window()
     add_three(win, mouse_for(win.canvas))

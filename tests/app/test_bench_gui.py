@@ -6,7 +6,7 @@ import math
 from argparse import Namespace
 from pathlib import Path
 
-from splineskin.app import bench_gui
+from splineskin.app.shell import bench_gui
 from splineskin.core.rig import load_drawing
 
 SAMPLES = Path(__file__).resolve().parents[2] / "sample_svgs"

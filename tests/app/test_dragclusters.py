@@ -1,12 +1,14 @@
-"""app.dragclusters: neighbouring elements follow a drag under one map of their cluster item,
+"""app.drag.clusters: neighbouring elements follow a drag under one map of their cluster item,
 within the drag tolerance, in paint order, and every cluster item is the identity at rest."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from splineskin.app import dragclusters, dragsums
-from splineskin.app.dragframes import DRAG_TOL_PX, ElementAffines
+from splineskin.app.drag import clusters as dragclusters
+
+from splineskin.app.drag import sums as dragsums
+from splineskin.app.drag.frames import DRAG_TOL_PX, ElementAffines
 from splineskin.core.skin2d.moments import GroupMoments
 from tests.app.test_draglayers import _page
 from tests.app.test_editor import _path_distance

@@ -1,9 +1,9 @@
-"""app.dragframes: the affine maps that draw elements during a drag, and their bound."""
+"""app.drag.frames: the affine maps that draw elements during a drag, and their bound."""
 from __future__ import annotations
 
 import numpy as np
 
-from splineskin.app.dragframes import ElementAffines
+from splineskin.app.drag.frames import ElementAffines
 
 
 def _element_curves(rng, n_curves, centre):
@@ -44,7 +44,7 @@ def test_element_affines_never_map_a_straight_element():
 
 
 def test_compiled_sums_give_the_numpy_fit():
-    from splineskin.app import dragsums
+    from splineskin.app.drag import sums as dragsums
     dragsums.warm_up(wait=True)
     rng = np.random.default_rng(3)
     parts = [_element_curves(rng, n, c) for n, c in ((5, (0, 0)), (1, (50, 9)), (7, (-9, 80)))]
@@ -71,7 +71,7 @@ def test_the_map_stretch_bound_is_the_largest_singular_value():
 
 
 def test_the_compiled_sums_split_between_two_threads_give_the_same_sums(monkeypatch):
-    from splineskin.app import dragsums
+    from splineskin.app.drag import sums as dragsums
     dragsums.warm_up(wait=True)
     rng = np.random.default_rng(8)
     rest = rng.normal(scale=20.0, size=(300, 4, 2))
@@ -92,7 +92,7 @@ def test_the_compiled_sums_split_between_two_threads_give_the_same_sums(monkeypa
 
 
 def test_compiled_moment_sums_equal_numpys_whole_or_in_halves(monkeypatch):
-    from splineskin.app import dragsums
+    from splineskin.app.drag import sums as dragsums
     from splineskin.core.skin2d import operator as skinning
     from splineskin.core.skin2d.moments import GroupMoments
     from tests.core.skin2d.solver_cases import (all_joints, drawing, field_for,

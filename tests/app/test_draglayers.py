@@ -1,11 +1,13 @@
-"""app.draglayers: still elements of a drag paint from cached images, in paint order, and
+"""app.drag.layers: still elements of a drag paint from cached images, in paint order, and
 never at rest."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from splineskin.app import dragclusters, draglayers
+from splineskin.app.drag import clusters as dragclusters
+
+from splineskin.app.drag import layers as draglayers
 
 
 def _blob(cx: float, cy: float, r: float) -> str:
@@ -53,7 +55,7 @@ def pressed_on_cells(make_window, mouse_for, tmp_path):
 @pytest.mark.parametrize("extent", [None, 0.2])
 def test_still_elements_paint_from_runs_like_their_items(make_window, mouse_for, tmp_path,
                                                          monkeypatch, extent):
-    if extent is not None:   # clusters of several cells (app/dragclusters.py)
+    if extent is not None:   # clusters of several cells (app/drag/clusters.py)
         monkeypatch.setattr(dragclusters, "EXTENT_REL", extent)
     win, mouse, start = pressed_on_cells(make_window, mouse_for, tmp_path)
     canvas, doc = win.canvas, win.doc

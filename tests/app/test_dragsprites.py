@@ -1,4 +1,4 @@
-"""app.dragsprites: on heavy drags whole clusters draw from images of their rest art under
+"""app.drag.sprites: on heavy drags whole clusters draw from images of their rest art under
 their cluster's map — the same picture as their paths, in paint order — and never at rest."""
 from __future__ import annotations
 
@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 from PySide6.QtGui import QPainter
 
-from splineskin.app import dragclusters, dragsprites
+from splineskin.app.drag import clusters as dragclusters
+
+from splineskin.app.drag import sprites as dragsprites
 from tests.app.test_draglayers import _image_array, pressed_on_cells
 
 

@@ -251,7 +251,7 @@ def test_unsaved_changes_prompt_on_close(make_window, mouse_for):
 
 
 def test_recent_files_are_kept_in_temporary_settings(make_window, temp_settings):
-    from splineskin.app.settings import recent_files
+    from splineskin.app.panels.settings import recent_files
     make_window(SAMPLES / "shell.svg")
     assert recent_files()[0].endswith("shell.svg")
     assert any(temp_settings.rglob("*.ini"))
@@ -266,7 +266,7 @@ def test_inspector_typed_values_set_the_transform(make_window, mouse_for):
     insp.x.setValue(150.0)
     insp.angle.setValue(90.0)
     insp._edited()
-    from splineskin.app.values import decompose
+    from splineskin.app.model.values import decompose
     pos, ang, sc = decompose(win.doc.transforms[0], win.doc.handles[0])
     np.testing.assert_allclose(pos, [150.0, 150.0], atol=1e-9)
     assert np.degrees(ang) == pytest.approx(90.0) and sc == pytest.approx(1.0)
@@ -335,7 +335,7 @@ def test_precompute_runs_in_the_worker_while_the_event_loop_turns(make_window, q
 def test_screenshot_command(tmp_path, qapp, monkeypatch):
     import sys
     from PySide6.QtGui import QImage
-    from splineskin.app.main import run_editor
+    from splineskin.app.shell.main import run_editor
     monkeypatch.setattr(sys, "excepthook", sys.excepthook)
     out = tmp_path / "shot.png"
     assert run_editor(str(SAMPLES / "shell.svg"), screenshot=str(out), size="1100x720") == 0
@@ -409,7 +409,7 @@ def _path_distance(a, b) -> float:
 def test_drag_frames_stay_within_the_tolerance_and_the_release_is_exact(make_window,
                                                                         mouse_for):
     from PySide6.QtGui import QPainter
-    from splineskin.app.dragframes import DRAG_TOL_PX
+    from splineskin.app.drag.frames import DRAG_TOL_PX
     win = make_window()
     mouse = mouse_for(win.canvas)
     add_three(win, mouse)

@@ -1,4 +1,4 @@
-"""The editor's file flows (:mod:`splineskin.app.files`) on a document, without a window."""
+"""The editor's file flows (:mod:`splineskin.app.shell.files`) on a document, without a window."""
 from __future__ import annotations
 
 import json
@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from splineskin.app import files
-from splineskin.app.document import EditorDocument
+from splineskin.app.shell import files
+from splineskin.app.model.document import EditorDocument
 from splineskin.core import rig as crig
 from splineskin.core.errors import RigError, SvgError
 from splineskin.core.skin2d.joints import Joint

@@ -1,4 +1,4 @@
-"""app.paint and app.items: core paint values → Qt, paths built from control points."""
+"""app.canvas.paint and app.canvas.items: core paint values → Qt, paths built from control points."""
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from PySide6.QtGui import QColor, QPainterPath
 
-from splineskin.app.items import PathBuilder, polyline_path
-from splineskin.app.paint import make_paint
+from splineskin.app.graphics.paths import PathBuilder, polyline_path
+from splineskin.app.graphics.paint import make_paint
 from splineskin.core.svg.paint import GradientResolver
 
 I = np.array([[1.0, 0, 0], [0, 1.0, 0]])
@@ -83,7 +83,7 @@ def test_polyline_path(qapp):
 
 
 def test_static_backdrop_shows_text_but_hides_the_deformed_art(qapp, make_window):
-    from splineskin.app.items import static_backdrop_svg
+    from splineskin.app.canvas.items import static_backdrop_svg
     from splineskin.core.svg import document as svgdoc
     from splineskin.core.svg import writer as svgwriter
     from tests.conftest import SAMPLE_DIR

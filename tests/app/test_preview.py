@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from splineskin.app import files
-from splineskin.app.document import EditorDocument
+from splineskin.app.shell import files
+from splineskin.app.model.document import EditorDocument
 from splineskin.core.errors import SolverError
 
 SAMPLES = Path(__file__).resolve().parents[2] / "sample_svgs"

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from splineskin.app.values import EditorSettings
+from splineskin.app.model.values import EditorSettings
 
 LEG_HANDLES = np.array([[192.0, 130.0], [142.0, 480.0], [242.0, 480.0]])
 

@@ -261,7 +261,7 @@ def test_export_animation_failure_is_one_line(make_window, mouse_for, tmp_path):
 
 
 def test_a_name_without_extension_is_a_folder_of_frames():
-    from splineskin.app.animexport import target
+    from splineskin.app.animation.export import target
     assert target("/tmp/out/anim") == "/tmp/out/anim/"
     assert target("/tmp/out/anim.GIF") == "/tmp/out/anim.GIF"
     assert target("/tmp/out/") == "/tmp/out/"
@@ -276,7 +276,7 @@ def test_export_animation_without_keys_says_why(make_window, tmp_path):
 
 def test_dragging_a_key_diamond_retimes_the_key(make_window, mouse_for, qtbot):
     from PySide6.QtCore import QPoint
-    from splineskin.app.timeline import ROW_PX, RULER_PX
+    from splineskin.app.animation.timeline import ROW_PX, RULER_PX
     win = rigged(make_window)
     d, view = win.doc, win.timeline.view
     key10 = two_keys(win, mouse_for(win.canvas))

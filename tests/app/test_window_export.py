@@ -49,7 +49,7 @@ def agreement_with_export(win) -> float:
     h, w = got.shape[:2]
     data = svgwriter.with_viewport(svgwriter.save(win.doc.source, win.doc.per_spline()),
                                    region, w, h)
-    from splineskin.app.render import generic_families
+    from splineskin.app.graphics.render import generic_families
 
     want = render_independent(data, width=w, height=h, **generic_families())
     return pixel_agreement(got, want, tolerance=40)

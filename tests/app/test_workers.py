@@ -1,11 +1,11 @@
-"""app.workers: one background thread, latest request wins, cancellation, synchronous mode."""
+"""app.model.workers: one background thread, latest request wins, cancellation, synchronous mode."""
 from __future__ import annotations
 
 import threading
 
 import pytest
 
-from splineskin.app.workers import Request, Worker
+from splineskin.app.model.workers import Request, Worker
 from splineskin.core.errors import Cancelled, SvgError
 
 

@@ -25,7 +25,7 @@ MEMORY_LIMIT = 3 * 2**30
 #: Wall-clock limit of a subprocess case (s).
 TIME_LIMIT = 60.0
 
-_ENTRY = ("import sys; from splineskin.app.launch import main; "
+_ENTRY = ("import sys; from splineskin.app.shell.launch import main; "
           "sys.exit(main(sys.argv[1:]))")
 
 
@@ -69,7 +69,7 @@ def _limit_memory() -> None:  # pragma: no cover - runs in the child
 
 
 def _in_process(argv: list[str]) -> tuple[int | None, str, str, str]:
-    from splineskin.app.launch import main
+    from splineskin.app.shell.launch import main
 
     out, err = io.StringIO(), io.StringIO()
     tb = ""

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from splineskin.app import launch
+from splineskin.app.shell import launch
 from splineskin.core import rig as rigmod
 from splineskin.core.cli.main import main
 from splineskin.core.geometry import affine, compare
@@ -117,7 +117,7 @@ def shell_rig(tmp_path, sample_dir):
     return svg, rig
 
 
-@pytest.mark.parametrize("entry", [main, launch.main], ids=["core.cli.main", "app.launch"])
+@pytest.mark.parametrize("entry", [main, launch.main], ids=["core.cli.main", "app.shell.launch"])
 @pytest.mark.parametrize("flags, message", [
     (["--max-error", "0.5", "--max-curves", "3"], "--max-curves (3) is below the drawing's"),
     (["--max-error", "-1"], "--max-error must be a positive number"),

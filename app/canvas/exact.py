@@ -1,0 +1,199 @@
+"""Window = export: the canvas's exact view of the settled drawing.
+
+While the deformed points change, the canvas draws the art fast (one path item per element);
+:data:`SETTLE_MS` after the last change the export itself (:func:`splineskin.core.svg.writer.save`
+with the same paint options) is drawn by resvg for the part of the page in view
+(:mod:`splineskin.app.graphics.render`) and replaces the fast items — clip paths, masks, patterns,
+filters, opacity, text and paint order exactly as the exported file renders. Zoom, pan and
+resize redraw it once they settle. The writing and rendering run on the export thread
+(seconds on a big drawing); the UI thread only shows the result.
+"""
+from __future__ import annotations
+
+from PySide6.QtCore import QObject, QTimer, Qt, Signal
+from PySide6.QtGui import QPixmap, QTransform
+from PySide6.QtWidgets import QGraphicsPixmapItem
+
+from splineskin.app.graphics.render import generic_families, render_image
+from splineskin.core import parallel
+from splineskin.core.errors import Cancelled, SplineSkinError
+from splineskin.core.geometry import affine
+from splineskin.core.svg import writer as svgwriter
+
+#: Milliseconds without a change of the deformed points after which the window shows the
+#: exact export (DESIGN.md: "within 100 ms of the last move").
+SETTLE_MS = 80
+
+
+class _Relay(QObject):
+    """Lives on the UI thread; ``done`` emitted from the export thread is queued to it."""
+
+    done = Signal(int, object)
+
+
+def _deliver(relay: _Relay, token: int, future) -> None:
+    """The export thread's done callback: hand the result to the UI thread (nothing when the
+    canvas is gone)."""
+    try:
+        relay.done.emit(token, future)
+    except RuntimeError:   # pragma: no cover - the window closed while it rendered
+        pass
+
+
+class ExactViewMixin:
+    """Mixed into the Canvas (a QGraphicsView with ``doc``, ``page``, ``_art``, ``_backdrop``);
+    signal ``exactShown`` is the Canvas's. ``export_options`` are the writer's paint options."""
+
+    def _init_exact_view(self) -> None:
+        self._exact, self._exact_data = None, None
+        self._exact_latest = [0]       # the newest render's token (read by the export thread)
+        self._exact_pending = None     # (token, view rect, w, h, dpr) of the render running
+        self._exact_relay = _Relay()   # brings the export thread's results to the UI thread
+        self._exact_relay.done.connect(self._exact_done)
+        self.export_options = {"scale_strokes": True, "expand_clones": True}
+        self._settle = QTimer(self)
+        self._settle.setSingleShot(True)
+        self._settle.setInterval(SETTLE_MS)
+        self._settle.timeout.connect(self.show_exact)
+
+    def _points_changed_exact(self) -> None:
+        """The deformed points changed: fast view now, exact view once they settle."""
+        self._exact_data = None
+        self._stale_exact()
+        self._show_fast()
+        self._settle.start()
+
+    def _show_fast(self) -> None:
+        """Points are changing: the fast path items replace the exact render."""
+        if self._exact is not None and self._exact.isVisible():
+            self._exact.setVisible(False)
+            for item in self._art:
+                item.setVisible(True)
+            if self._backdrop is not None:
+                self._backdrop.setVisible(True)
+
+    def show_exact(self) -> bool:
+        """Draw the visible page exactly as the export renders: ``writer.save``'s bytes drawn
+        by resvg (a standards renderer; QtSvg drops attributes inherited through gradient
+        ``href`` chains, which Inkscape writes for every gradient) for the part of the page in
+        view, at screen resolution.
+
+        The export is written and rendered on :func:`core.parallel.export_thread` (seconds on
+        a big drawing: 100k curves ~0.5 s of resvg alone), so the editor stays responsive:
+        the fast view shows meanwhile and the exact one replaces it when ready
+        (``exactShown``), unless the points or the view changed in between — then the job
+        stops at its next element and the result is dropped. True when a render was started;
+        False when there is nothing to draw. The written bytes are kept for the next view
+        change of the same pose."""
+        src = self.doc.source
+        if src is None or not self._art:
+            return False
+        page = self.page.sceneBoundingRect()
+        vis = self.mapToScene(self.viewport().rect()).boundingRect().intersected(page)
+        zoom = abs(self.transform().m11())
+        dpr = max(1.0, self.devicePixelRatioF())
+        w, h = int(round(vis.width() * zoom * dpr)), int(round(vis.height() * zoom * dpr))
+        if vis.isEmpty() or w < 1 or h < 1:
+            return False
+        inv = affine.invert(src.viewbox_transform)
+        (ux0, uy0), (ux1, uy1) = affine.apply(inv, [[vis.left(), vis.top()],
+                                                    [vis.right(), vis.bottom()]])
+        box = (ux0, uy0, ux1 - ux0, uy1 - uy0)
+        token = self._stale_exact()
+        latest, written, families = self._exact_latest, self._exact_data, generic_families()
+        per = None if written is not None else [P.copy() for P in self.doc.per_spline()]
+        options = dict(self.export_options)
+
+        def job():   # on the export thread: no Qt object but the QImage it makes
+            cancelled = lambda: latest[0] != token   # noqa: E731 - superseded meanwhile
+            if cancelled():
+                return None
+            data = written if written is not None else \
+                svgwriter.save(src, per, cancelled=cancelled, **options)
+            image = render_image(svgwriter.with_viewport(data, box, w, h), w, h, families)
+            return data, image
+
+        relay = self._exact_relay
+        future = parallel.export_thread().submit(job)
+        future.add_done_callback(lambda f: _deliver(relay, token, f))
+        self._exact_pending = (token, vis, w, h, dpr)
+        return True
+
+    def _stale_exact(self) -> int:
+        """What the exact view shows (or is being rendered) is out of date: a new token;
+        a render still running for an older one stops at its next element and is dropped."""
+        self._exact_pending = None
+        self._exact_latest[0] += 1
+        return self._exact_latest[0]
+
+    def _exact_make_way(self) -> None:
+        """A gesture starts: stop a render still running (its writing runs in Python and would
+        share the interpreter with the gesture: a click adding a handle on a 100k-curve page
+        took 2–3× as long beside one); it starts again once things settle."""
+        if self._exact_pending is not None:
+            self._stale_exact()
+            self._settle.start()
+
+    def _exact_done(self, token: int, future) -> None:
+        """A render finished (UI thread, through the relay): show it if it is still the
+        latest; a refused export keeps the fast view, with the reason in the status."""
+        pending = self._exact_pending
+        if pending is None or pending[0] != token:   # (stale: _stale_exact dropped it)
+            return
+        self._exact_pending = None
+        _token, vis, w, h, dpr = pending
+        try:
+            result = future.result()
+        except Cancelled:
+            return
+        except (SplineSkinError, ValueError) as err:   # (the writer refuses bad points)
+            self.errorRaised.emit(f"exact view: {str(err).splitlines()[0]}")
+            return
+        if result is None or result[1] is None:
+            return
+        self._exact_data, image = result
+        pixmap = QPixmap.fromImage(image)
+        pixmap.setDevicePixelRatio(dpr)
+        if self._exact is None:
+            self._exact = QGraphicsPixmapItem()
+            self._exact.setTransformationMode(Qt.SmoothTransformation)
+            self._exact.setZValue(-4)  # above the page and backdrop, below handles/overlays
+            self.scene().addItem(self._exact)
+        self._exact.setPixmap(pixmap)
+        self._exact.setPos(vis.topLeft())
+        self._exact.setTransform(QTransform.fromScale(vis.width() * dpr / w,
+                                                      vis.height() * dpr / h))
+        self._exact.setVisible(True)
+        self._layers.clear()   # the drag layers (app/drag/layers.py) never show at rest
+        for item in self._art:
+            item.setVisible(False)
+        if self._backdrop is not None:
+            self._backdrop.setVisible(False)
+        self.exactShown.emit()
+
+    def set_export_options(self, **options) -> None:
+        """Paint options of the export (``scale_strokes``, ``expand_clones``): the exact view
+        is redrawn with them."""
+        self.export_options.update(options)
+        self._exact_data = None
+        self._stale_exact()
+        self._settle.start()
+
+    def _view_changed(self) -> None:
+        """Zoom, pan or resize: the exact render is redone for the new view once it settles;
+        the drag layers and sprites, painted for the old view, are dropped."""
+        self._layers.clear()
+        self._sprites.clear()
+        pending = self._exact_pending is not None
+        self._stale_exact()
+        if pending or (self._exact is not None and self._exact.isVisible()):
+            self._settle.start()
+
+    def scrollContentsBy(self, dx: int, dy: int) -> None:
+        super().scrollContentsBy(dx, dy)
+        self._view_changed()
+
+    def resizeEvent(self, event) -> None:
+        super().resizeEvent(event)
+        self._view_changed()
+

@@ -1,0 +1,408 @@
+"""Mouse and keyboard gestures of the canvas: the drag state machine and its transform math.
+
+:class:`GestureMixin` is the input half of :class:`app.canvas.canvas.Canvas` (which lists the gestures
+in its docstring, shown as the editor's help): press / move / release and key handlers, the drag
+state (:class:`Drag`), selection clicks and the rubber band, cancelling a drag, deleting the
+selected handles, Inkscape's zoom keys and the joint tool's menu. The gestures themselves are
+listed in ``app/help.py``. It turns
+input into document previews while a drag runs and into undo commands (``app/model/commands.py``) when
+it ends; a whole drag is one command, pushed on release. :func:`drag_transform` is the pure numpy
+gesture math (translate / rotate / scale about the handle), testable without a view.
+
+The mixin has no state of its own until :meth:`GestureMixin._init_gestures` runs, and it relies
+on the canvas for everything else: ``doc``, ``undo``, ``tool``, ``selected``, ``selection``,
+``ring``, ``_handles``, ``select``, ``set_selection``, ``show_band``, ``hide_band``,
+``handles_in_view_rect``, the zoom methods of :data:`ZOOM_KEYS`, ``set_tool``, ``to_user``, ``map_to_view``, ``handle_at``, ``knob_at``,
+``joint_at``, ``update_handles``, ``refresh_overlays``, ``fit`` and the ``errorRaised`` /
+``jointMenuShown`` signals. Kept a mixin (not a helper object) so the drag hot path, one
+:meth:`~GestureMixin.mouseMoveEvent` per mouse move, costs exactly what it did inside the canvas.
+
+Thread: UI thread only.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from PySide6.QtCore import QPointF, Qt
+from PySide6.QtGui import QActionGroup
+from PySide6.QtWidgets import QMenu
+
+from splineskin.app.model import commands
+from splineskin.core.errors import SplineSkinError
+
+#: Inkscape's zoom keys → the canvas method each runs.
+ZOOM_KEYS = {Qt.Key_1: "zoom_1to1", Qt.Key_3: "zoom_selection", Qt.Key_4: "fit",
+             Qt.Key_5: "zoom_page", Qt.Key_Plus: "zoom_in", Qt.Key_Equal: "zoom_in",
+             Qt.Key_Minus: "zoom_out", Qt.Key_Underscore: "zoom_out"}
+#: A modifier-drag that starts this close to the handle (px) maps horizontal motion to
+#: rotation / scale (the pointer's angle about the handle is meaningless there).
+NEAR_PX = 15.0
+ROTATE_RAD_PER_PX = math.radians(0.5)
+SCALE_LOG_PER_PX = 0.005
+
+
+class Drag:
+    """State of one gesture in progress on the handles ``indices`` (the selection); ``index``
+    is the handle pressed (the only one a rest move changes)."""
+
+    def __init__(self, mode: str, index: int, T0: np.ndarray, center: np.ndarray,
+                 start: np.ndarray, indices=None):
+        self.mode = mode          # translate | rotate | scale | rest | band
+        self.index = index
+        self.indices = [index] if indices is None else [int(i) for i in indices]
+        self.T0 = np.array(T0, dtype=np.float64)  # (2,3) one handle, or (n,2,3) the selection
+        self.center = center.copy()
+        self.start = start.copy()
+        self.T = self.T0.copy()
+        self.moved = False
+        self.rest_pos = None
+        self.start_view = np.zeros(2)   # press position in viewport pixels
+        self.view = np.zeros(2)         # current position in viewport pixels
+        self.center_view = np.zeros(2)  # the centre in viewport pixels at the press
+        self.click = None               # on release without motion: ("toggle", i) | ("clear",)
+        self.add = False                # rubber band adds to the selection
+
+
+def drag_transform(drag: Drag, user: np.ndarray) -> np.ndarray:
+    """The new transforms for the mouse at ``user`` (user coordinates): (2,3) when ``drag.T0``
+    is one transform, (n,2,3) for a selection; all about ``drag.center``."""
+    T0, c = drag.T0, drag.center
+    if drag.mode == "translate":
+        T = T0.copy()
+        T[..., 2] += user - drag.start
+        return T
+    a, b = drag.start - c, user - c
+    near = np.hypot(*(drag.start_view - drag.center_view)) < NEAR_PX
+    dx_px = float(drag.view[0] - drag.start_view[0])
+    if drag.mode == "rotate":
+        if near:  # rotate-drag from the handle itself: horizontal motion turns it
+            ang = dx_px * ROTATE_RAD_PER_PX
+        elif np.hypot(*a) < 1e-12 or np.hypot(*b) < 1e-12:
+            return T0.copy()
+        else:    # from the ring's knob or another handle: follow the pointer's angle
+            ang = math.atan2(b[1], b[0]) - math.atan2(a[1], a[0])
+        M = np.array([[math.cos(ang), -math.sin(ang)], [math.sin(ang), math.cos(ang)]])
+    elif drag.mode == "scale":
+        if near:  # Shift-drag from the handle: right grows, left shrinks
+            f = math.exp(dx_px * SCALE_LOG_PER_PX)
+        else:
+            ra = np.hypot(*a)
+            if ra < 1e-12:
+                return T0.copy()
+            f = max(np.hypot(*b) / ra, 1e-3)
+        M = np.eye(2) * f
+    else:
+        raise ValueError(f"unknown drag mode {drag.mode!r}")
+    # about the centre c: x ↦ M (T0 x − c) + c
+    A = np.einsum("ij,...jk->...ik", M, T0[..., :2])
+    t = np.einsum("ij,...j->...i", M, T0[..., 2] - c) + c
+    return np.concatenate([A, t[..., None]], axis=-1)
+
+
+def press_mode(mods) -> str:
+    """The gesture a press on a handle starts, from the keyboard modifiers (help.py says why
+    Ctrl+Shift rotates)."""
+    ctrl, shift = bool(mods & Qt.ControlModifier), bool(mods & Qt.ShiftModifier)
+    if ctrl and shift or mods & Qt.AltModifier:
+        return "rotate"
+    if shift:
+        return "scale"
+    if ctrl:
+        return "rest"
+    return "translate"
+
+
+class GestureMixin:
+    """Input handling of :class:`app.canvas.canvas.Canvas` (see the module docstring for what it needs
+    from the canvas). Put it before ``QGraphicsView`` in the bases so its handlers override."""
+
+    #: ``Canvas.drag_transform(drag, user)``, as before the split.
+    drag_transform = staticmethod(drag_transform)
+
+    def _init_gestures(self) -> None:
+        """The gesture state; call once from the canvas's ``__init__``."""
+        self._drag: Drag | None = None
+        self._pan_last = None
+        self._space = False
+        self._space_panned = True
+        self.joint_menu: QMenu | None = None
+
+    # ------------------------------------------------------------------ gestures
+    def mousePressEvent(self, event) -> None:
+        pos = event.position()
+        button = event.button()
+        self._exact_make_way()   # a gesture starts: an exact render in flight stops (app/canvas/exact.py)
+        if self._drag is not None:
+            if button == Qt.RightButton:
+                self.cancel_drag()
+            event.accept()
+            return
+        if button == Qt.MiddleButton or (button == Qt.LeftButton and self._space):
+            self._pan_last = pos
+            self._space_panned = self._space
+            self.viewport().setCursor(Qt.ClosedHandCursor)
+            event.accept()
+            return
+        if button != Qt.LeftButton:
+            event.accept()
+            return
+        try:
+            if self.tool == "joint":
+                self._joint_click(pos, event.globalPosition().toPoint())
+            else:
+                self._handle_press(pos, event.modifiers())
+        except SplineSkinError as err:
+            self._drag = None
+            self.errorRaised.emit(str(err))
+        event.accept()
+
+    def _handle_press(self, pos: QPointF, mods) -> None:
+        doc = self.doc
+        user = self.to_user(pos)
+        click = None
+        knob = self.knob_at(pos)
+        if knob is not None:
+            i, mode = self.selected, knob
+        else:
+            i = self.handle_at(pos)
+            if i < 0:
+                if doc.source is None:
+                    return
+                if self.tool == "select" or mods & Qt.ShiftModifier:
+                    self._start_band(pos, user, add=bool(mods & Qt.ShiftModifier))
+                    return
+                cmd = commands.AddHandleCommand(doc, user)
+                self.undo.push(cmd)
+                i = cmd.index if cmd.index is not None else doc.handle_count - 1
+                self.select(i)
+                mode = "translate"
+            else:
+                mode = press_mode(mods)
+                if mods & Qt.ShiftModifier and not mods & Qt.ControlModifier:
+                    # Shift-click toggles; Shift-drag scales the selection with it in
+                    click = ("toggle", i) if i in self.selection else None
+                    if i not in self.selection:
+                        self.set_selection(self.selection + [i], primary=i)
+                elif i not in self.selection:
+                    self.select(i)
+                else:
+                    self.set_selection(self.selection, primary=i)
+        indices = [i] if mode == "rest" else list(self.selection or [i])
+        P = doc.handle_positions()
+        center = P[i] if len(indices) == 1 else P[indices].mean(axis=0)
+        self._drag = Drag(mode, i, doc.transforms[indices], center, user, indices)
+        self._drag.click = click
+        self._drag.start_view = np.array([pos.x(), pos.y()])
+        self._drag.view = self._drag.start_view.copy()
+        self._drag.center_view = self.map_to_view(center)[0]
+
+    def _start_band(self, pos: QPointF, user: np.ndarray, add: bool) -> None:
+        """Rubber band from ``pos``: select the handles inside on release."""
+        drag = Drag("band", -1, np.zeros((0, 2, 3)), user, user, [])
+        drag.start_view = np.array([pos.x(), pos.y()])
+        drag.view = drag.start_view.copy()
+        drag.add = add
+        drag.click = None if add else ("clear",)
+        self._drag = drag
+        self.show_band(drag.start_view, drag.view)
+
+    def mouseMoveEvent(self, event) -> None:
+        pos = event.position()
+        if self._pan_last is not None:
+            d = pos - self._pan_last
+            self._pan_last = pos
+            self.horizontalScrollBar().setValue(self.horizontalScrollBar().value() - int(d.x()))
+            self.verticalScrollBar().setValue(self.verticalScrollBar().value() - int(d.y()))
+            event.accept()
+            return
+        drag = self._drag
+        if drag is None:
+            super().mouseMoveEvent(event)
+            return
+        user = self.to_user(pos)
+        drag.view = np.array([pos.x(), pos.y()])
+        drag.moved = drag.moved or bool(np.hypot(*(user - drag.start)) > 0)
+        try:
+            if drag.mode == "band":
+                self.show_band(drag.start_view, drag.view)
+            elif drag.mode == "rest":
+                drag.rest_pos = drag.center + (user - drag.start)
+                self._handles[drag.index].setPos(*drag.rest_pos)
+                self._update_ring_at(drag.rest_pos)
+            else:
+                drag.T = drag_transform(drag, user)
+                self.doc.preview_transforms(drag.indices, drag.T)
+        except SplineSkinError as err:
+            self.errorRaised.emit(str(err))
+        event.accept()
+
+    def _update_ring_at(self, p) -> None:
+        self.ring.setPos(p[0], p[1])
+
+    def mouseReleaseEvent(self, event) -> None:
+        if self._pan_last is not None and event.button() in (Qt.MiddleButton, Qt.LeftButton):
+            self._pan_last = None
+            self.set_tool(self.tool)  # restores the tool cursor
+            event.accept()
+            return
+        if self._drag is not None and event.button() == Qt.LeftButton:
+            self.finish_drag()
+        event.accept()
+
+    def finish_drag(self) -> None:
+        drag, self._drag = self._drag, None
+        if drag is None:
+            return
+        try:
+            if drag.mode == "band":
+                self._finish_band(drag)
+                return
+            if not drag.moved and drag.click is not None:
+                self._click_without_motion(drag)
+            if drag.mode == "rest":
+                if drag.moved and drag.rest_pos is not None:
+                    self.undo.push(commands.MoveHandleRestCommand(self.doc, drag.index,
+                                                                  drag.rest_pos))
+                else:
+                    self.update_handles()
+                return
+            if drag.moved and not np.array_equal(drag.T, drag.T0):
+                n = len(drag.indices)
+                what = {"translate": "Move", "rotate": "Rotate", "scale": "Scale"}[drag.mode]
+                text = f"{what} Handle" if n == 1 else f"{what} {n} Handles"
+                self.undo.push(commands.TransformHandlesCommand(self.doc, drag.indices,
+                                                                drag.T0, drag.T, text))
+        except SplineSkinError as err:
+            self.errorRaised.emit(str(err))
+        self.end_drag_frames()
+        self.refresh_overlays()
+
+    def _finish_band(self, drag: Drag) -> None:
+        self.hide_band()
+        if not drag.moved and drag.click is not None:
+            self._click_without_motion(drag)
+            return
+        inside = self.handles_in_view_rect(drag.start_view, drag.view)
+        chosen = list(dict.fromkeys((self.selection if drag.add else []) + inside))
+        self.set_selection(chosen)
+
+    def _click_without_motion(self, drag: Drag) -> None:
+        if drag.click[0] == "clear":
+            self.set_selection([])
+        elif drag.click[0] == "toggle":
+            self.set_selection([j for j in self.selection if j != drag.click[1]])
+
+    def cancel_drag(self) -> None:
+        """Esc / right-click during a drag: put the handles back where the drag started."""
+        drag, self._drag = self._drag, None
+        if drag is None:
+            return
+        if drag.mode == "band":
+            self.hide_band()
+        elif drag.mode == "rest":
+            self.update_handles()
+        else:
+            self.doc.preview_transforms(drag.indices, drag.T0)
+            self.doc.drag_finished()
+        self.end_drag_frames()
+        self.refresh_overlays()
+
+    @property
+    def dragging(self) -> bool:
+        return self._drag is not None
+
+    def keyPressEvent(self, event) -> None:
+        key, mods = event.key(), event.modifiers()
+        plain = not mods & (Qt.ControlModifier | Qt.AltModifier | Qt.MetaModifier)
+        if key == Qt.Key_Escape:
+            if self._drag is not None:
+                self.cancel_drag()
+            else:
+                self.set_selection([])
+        elif key == Qt.Key_Space and not event.isAutoRepeat():
+            self._space = True
+            self._space_panned = False
+            self.viewport().setCursor(Qt.OpenHandCursor)
+        elif key in (Qt.Key_Delete, Qt.Key_Backspace):
+            self.delete_selected()
+        elif key == Qt.Key_F and not mods:
+            self.fit()
+        elif plain and key in ZOOM_KEYS:
+            getattr(self, ZOOM_KEYS[key])()
+        else:
+            super().keyPressEvent(event)
+            return
+        event.accept()
+
+    def keyReleaseEvent(self, event) -> None:
+        if event.key() == Qt.Key_Space and not event.isAutoRepeat():
+            self._space = False
+            self.set_tool(self.tool)
+            event.accept()
+            if not getattr(self, "_space_panned", True):
+                self.spaceTapped.emit()     # Space without a pan: play / pause
+            return
+        super().keyReleaseEvent(event)
+
+    def delete_selected(self) -> None:
+        """Remove every selected handle (one undo step). During a drag the drag ends first:
+        its motion is dropped and the handles it moved are removed."""
+        if self._drag is not None:
+            self.cancel_drag()
+        chosen = [i for i in self.selection if 0 <= i < self.doc.handle_count]
+        if not chosen:
+            return
+        self.set_selection([])
+        try:
+            self.undo.push(commands.RemoveHandlesCommand(self.doc, chosen))
+        except SplineSkinError as err:
+            self.errorRaised.emit(str(err))
+
+    # ------------------------------------------------------------------ joints
+    def _joint_click(self, pos: QPointF, global_pos) -> None:
+        hit = self.joint_at(pos)
+        if hit is None:
+            return
+        self.show_joint_menu(*hit, global_pos)
+
+    def show_joint_menu(self, spline: int, joint: int, global_pos=None) -> QMenu:
+        """Popup (non-blocking) to change one joint's kind or pin it."""
+        doc = self.doc
+        current = doc.current_joints()[spline][joint]
+        o = doc.offsets
+        n = int(o[spline + 1] - o[spline])
+        closed = len(doc.current_joints()[spline]) == n
+        open_end = not closed and joint in (0, n)
+        menu = QMenu(self)
+        menu.setTitle(f"Joint {joint} of spline {spline}")
+        group = QActionGroup(menu)
+        labels = {"free": "Free (no coupling)", "C0": "C0 — position", "C1": "C1 — tangent",
+                  "G1": "G1 — tangent direction", "A": "A — fixed angle"}
+        for kind, label in labels.items():
+            act = menu.addAction(label)
+            act.setCheckable(True)
+            act.setChecked(current.kind == kind)
+            act.setData(kind)
+            act.setEnabled(not open_end or kind == "free")
+            group.addAction(act)
+            act.triggered.connect(lambda _=False, k=kind: self._set_joint(spline, joint, k,
+                                                                          current.pinned))
+        menu.addSeparator()
+        pin = menu.addAction("Pinned")
+        pin.setCheckable(True)
+        pin.setChecked(current.pinned)
+        pin.setData("pinned")
+        pin.triggered.connect(lambda checked: self._set_joint(spline, joint, current.kind,
+                                                              bool(checked)))
+        self.joint_menu = menu
+        if global_pos is not None:
+            menu.popup(global_pos)
+        self.jointMenuShown.emit(menu)
+        return menu
+
+    def _set_joint(self, spline: int, joint: int, kind: str, pinned: bool) -> None:
+        try:
+            self.undo.push(commands.SetJointCommand(self.doc, spline, joint, kind, pinned))
+        except SplineSkinError as err:
+            self.errorRaised.emit(str(err))

@@ -1,0 +1,237 @@
+"""Settings: the settings dock (weights, mesh, solve, adaptive) and persistent preferences.
+
+Persistent preferences (recent files, window geometry) go through :func:`app_settings`, the
+only place that constructs ``QSettings`` (organisation "SplineSkin", application "SplineSkin");
+tests redirect it with ``QSettings.setPath`` / ``setDefaultFormat(IniFormat)`` to a temporary
+folder.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+from PySide6.QtCore import QSettings, Signal
+from PySide6.QtWidgets import (QCheckBox, QComboBox, QDockWidget, QDoubleSpinBox, QFormLayout,
+                               QLabel, QSpinBox, QWidget)
+
+from splineskin.app.model.values import FLEXIBLE_LIVE, FRAME_MS, EditorSettings
+from splineskin.core.skin2d.operator import MEASURES
+from splineskin.core.weights.fields import WEIGHT_KINDS
+
+ORGANISATION = "SplineSkin"
+APPLICATION = "SplineSkin"
+MAX_RECENT = 10
+
+
+def app_settings() -> QSettings:
+    """The editor's preferences store (INI format)."""
+    return QSettings(QSettings.IniFormat, QSettings.UserScope, ORGANISATION, APPLICATION)
+
+
+def recent_files() -> list[str]:
+    value = app_settings().value("recentFiles", [])
+    if isinstance(value, str):
+        value = [value]
+    return [str(v) for v in (value or []) if v]
+
+
+def add_recent_file(path: str | Path) -> list[str]:
+    """Put ``path`` first in the recent-files list (deduplicated, at most MAX_RECENT)."""
+    p = str(Path(path).resolve())
+    files = [f for f in recent_files() if f != p]
+    files.insert(0, p)
+    files = files[:MAX_RECENT]
+    s = app_settings()
+    s.setValue("recentFiles", files)
+    s.sync()
+    return files
+
+
+class SettingsPanel(QDockWidget):
+    """Dock with the precompute/solve settings. Emits ``settingsEdited(EditorSettings)`` when the
+    user changes a value (the window turns it into an undoable command); :meth:`show_settings`
+    reflects the document without emitting."""
+
+    settingsEdited = Signal(object)
+
+    def __init__(self, parent=None):
+        super().__init__("Settings", parent)
+        self.setObjectName("SettingsDock")
+        w = QWidget(self)
+        form = QFormLayout(w)
+        self.weights = QComboBox()
+        for k, label in zip(WEIGHT_KINDS, ("Bounded biharmonic (BBW)", "Shepard (inverse distance)",
+                                           "Harmonic coordinates (handles = cage)")):
+            self.weights.addItem(label, k)
+        self.weights.setToolTip("How each handle's influence spreads over the drawing")
+        self.budget = QSpinBox()
+        self.budget.setRange(200, 50000)
+        self.budget.setSingleStep(500)
+        self.budget.setToolTip("Mesh density: vertex budget of the weight mesh (BBW / harmonic)")
+        self.region = QComboBox()
+        self.region.addItem("Shape (the drawing itself)", "shape")
+        self.region.addItem("Rectangle (around the drawing)", "rectangle")
+        self.region.setToolTip("Where BBW weights live: on the art's own painted shape, so they "
+                               "never cross its gaps, or on a padded rectangle")
+        self.expand = QDoubleSpinBox()
+        self.expand.setRange(0.0, 1000.0)
+        self.expand.setDecimals(2)
+        self.expand.setSuffix(" units")
+        self.expand.setToolTip("Margin around the painted shape (smaller next to gaps, which "
+                               "it never closes)")
+        self.solve = QComboBox()
+        self.solve.addItem("Regular (C1 at smooth joints)", False)
+        self.solve.addItem("Flexible (exact G1)", True)
+        self.live = QComboBox()
+        for mode, label in zip(FLEXIBLE_LIVE, ("Live when it fits a frame", "Always live",
+                                               "After release")):
+            self.live.addItem(label, mode)
+        self.live.setToolTip("When the flexible solve runs during a drag: live on every mouse "
+                             f"move (auto: while one solve takes ≤ {FRAME_MS:.0f} ms), or once "
+                             "the drag is released")
+        self.measure = QComboBox()
+        for m, label in zip(MEASURES, ("Curve length (reference)", "Arc length")):
+            self.measure.addItem(label, m)
+        self.adaptive = QCheckBox("Split curves that fit badly")
+        self.max_error = QDoubleSpinBox()
+        self.max_error.setRange(0.001, 1e4)
+        self.max_error.setDecimals(3)
+        self.max_error.setSuffix(" units")
+        self.max_error.setToolTip("Max distance of a fitted curve to its LBS target")
+        self.max_curves = QSpinBox()
+        self.max_curves.setRange(1, 10_000_000)
+        self.max_curves.setSingleStep(1000)
+        form.addRow("Weights", self.weights)
+        form.addRow("Region", self.region)
+        form.addRow("Expand", self.expand)
+        form.addRow("Mesh density", self.budget)
+        form.addRow("Refinement", self.solve)
+        form.addRow("Flexible drag", self.live)
+        form.addRow("Measure", self.measure)
+        form.addRow(QLabel("<b>Adaptive</b>"))
+        form.addRow(self.adaptive)
+        form.addRow("Max error", self.max_error)
+        form.addRow("Max curves", self.max_curves)
+        self.setWidget(w)
+        self._updating = False
+        self.show_settings(EditorSettings())
+        self.weights.currentIndexChanged.connect(self._edited)
+        self.budget.editingFinished.connect(self._edited)
+        self.region.currentIndexChanged.connect(self._edited)
+        self.expand.editingFinished.connect(self._edited)
+        self.solve.currentIndexChanged.connect(self._edited)
+        self.live.currentIndexChanged.connect(self._edited)
+        self.measure.currentIndexChanged.connect(self._edited)
+        self.adaptive.toggled.connect(self._edited)
+        self.max_error.editingFinished.connect(self._edited)
+        self.max_curves.editingFinished.connect(self._edited)
+
+    def show_settings(self, s: EditorSettings) -> None:
+        self._updating = True
+        try:
+            self.weights.setCurrentIndex(self.weights.findData(s.weights))
+            self.budget.setValue(int(s.vertex_budget))
+            self.region.setCurrentIndex(self.region.findData(s.region))
+            self.expand.setValue(float(s.expand))
+            self.region.setEnabled(s.weights == "bbw")
+            self.expand.setEnabled(s.weights == "bbw" and s.region == "shape")
+            self.solve.setCurrentIndex(1 if s.flexible else 0)
+            self.live.setCurrentIndex(self.live.findData(s.flexible_live))
+            self.live.setEnabled(s.flexible)
+            self.measure.setCurrentIndex(self.measure.findData(s.measure))
+            self.adaptive.setChecked(bool(s.adaptive))
+            self.max_error.setValue(float(s.max_error))
+            self.max_curves.setValue(int(s.max_curves))
+            self.budget.setEnabled(s.weights != "shepard")
+            self.max_error.setEnabled(s.adaptive)
+            self.max_curves.setEnabled(s.adaptive)
+        finally:
+            self._updating = False
+        self._shown = s
+
+    def current(self) -> EditorSettings:
+        return replace(self._shown, weights=self.weights.currentData(),
+                       vertex_budget=int(self.budget.value()),
+                       region=self.region.currentData(), expand=float(self.expand.value()),
+                       flexible=bool(self.solve.currentData()),
+                       flexible_live=self.live.currentData(),
+                       measure=self.measure.currentData(),
+                       adaptive=self.adaptive.isChecked(),
+                       max_error=float(self.max_error.value()),
+                       max_curves=int(self.max_curves.value()))
+
+    def _edited(self, *args) -> None:
+        if self._updating:
+            return
+        s = self.current()
+        if s != self._shown:
+            self.settingsEdited.emit(s)
+
+
+class InspectorPanel(QDockWidget):
+    """Typed values of the selected handle: position x, y, angle (degrees) and scale.
+    Emits ``valuesEdited(x, y, angle_deg, scale)``."""
+
+    valuesEdited = Signal(float, float, float, float)
+
+    def __init__(self, parent=None):
+        super().__init__("Handle", parent)
+        self.setObjectName("InspectorDock")
+        w = QWidget(self)
+        form = QFormLayout(w)
+        self.label = QLabel("No handle selected")
+        self.x, self.y = QDoubleSpinBox(), QDoubleSpinBox()
+        for box in (self.x, self.y):
+            box.setRange(-1e7, 1e7)
+            box.setDecimals(3)
+        self.angle = QDoubleSpinBox()
+        self.angle.setRange(-3600, 3600)
+        self.angle.setDecimals(2)
+        self.angle.setSuffix("°")
+        self.angle.setWrapping(False)
+        self.scale = QDoubleSpinBox()
+        self.scale.setRange(0.001, 1000)
+        self.scale.setDecimals(4)
+        self.scale.setSingleStep(0.05)
+        form.addRow(self.label)
+        form.addRow("x", self.x)
+        form.addRow("y", self.y)
+        form.addRow("Angle", self.angle)
+        form.addRow("Scale", self.scale)
+        self.setWidget(w)
+        self._updating = False
+        for box in (self.x, self.y, self.angle, self.scale):
+            box.editingFinished.connect(self._edited)
+        self.show_values(None)
+
+    def show_values(self, values: tuple[int, float, float, float, float] | None) -> None:
+        self._updating = True
+        try:
+            enabled = values is not None
+            for box in (self.x, self.y, self.angle, self.scale):
+                box.setEnabled(enabled)
+            if values is None:
+                self.label.setText("No handle selected")
+                for box, neutral in ((self.x, 0.0), (self.y, 0.0), (self.angle, 0.0), (self.scale, 1.0)):
+                    box.setValue(neutral)
+                self._shown = None
+                return
+            i, x, y, a, s = values
+            self.label.setText(f"Handle {i + 1}")
+            self.x.setValue(x)
+            self.y.setValue(y)
+            self.angle.setValue(a)
+            self.scale.setValue(s)
+            self._shown = (round(x, 3), round(y, 3), round(a, 2), round(s, 4))
+        finally:
+            self._updating = False
+
+    def _edited(self) -> None:
+        if self._updating or self._shown is None:
+            return
+        now = (round(self.x.value(), 3), round(self.y.value(), 3), round(self.angle.value(), 2),
+               round(self.scale.value(), 4))
+        if now != self._shown:
+            self._shown = now
+            self.valuesEdited.emit(self.x.value(), self.y.value(), self.angle.value(),
+                                   self.scale.value())

@@ -1,0 +1,569 @@
+"""The editor's main window: menus, toolbar, docks, status bar, dialogs, error display.
+
+The file flows behind the File menu (open, import, save, export, which drawing a rig belongs
+to) are :mod:`splineskin.app.shell.files`; the window asks the questions and shows the results.
+
+Every action that can fail because of the user's input catches
+:class:`splineskin.core.errors.SplineSkinError` and shows it; the current work is never lost.
+Messages go to the status bar and the Problems dock (a log); only errors also open a non-modal
+box. Python warnings (from the loader, the solver, the worker thread) are routed there too
+(:func:`route_python_warnings`), never to the terminal. Dialogs go through :meth:`MainWindow.ask` / :meth:`MainWindow.ask_path`
+so that tests can answer them without blocking.
+"""
+from __future__ import annotations
+
+import statistics
+import time
+import traceback
+import warnings
+from collections import deque
+from pathlib import Path
+
+import numpy as np
+from PySide6.QtCore import QObject, Qt, QTimer, Signal
+from PySide6.QtGui import QUndoStack
+from PySide6.QtWidgets import (QDialog, QDialogButtonBox, QDockWidget, QFileDialog, QLabel,
+                               QMainWindow, QMessageBox, QPlainTextEdit, QProgressBar,
+                               QPushButton, QTextBrowser, QVBoxLayout)
+
+from splineskin.app.animation import export as animexport
+
+from splineskin.app.model import commands
+
+from splineskin.app.shell import files
+from splineskin.app.help import gestures_html
+from splineskin.app.shell.menus import MenusMixin
+from splineskin.app.canvas.canvas import Canvas
+from splineskin.app.model.document import EditorDocument
+from splineskin.app.animation.onion import OnionSkin
+from splineskin.app.animation.timeline import TimelineDock
+from splineskin.app.model.values import decompose, similarity_transform
+from splineskin.app.panels.settings import InspectorPanel, SettingsPanel, add_recent_file, recent_files
+from splineskin.core.errors import SplineSkinError
+
+SAMPLE = Path(__file__).resolve().parents[2] / "sample_svgs" / "shell.svg"
+SVG_FILTER = "SVG drawings (*.svg *.svgz)"
+OPEN_FILTER = "SVG drawings and rigs (*.svg *.svgz *.json);;SVG drawings (*.svg *.svgz);;" \
+              "Rigs (*.skin.json);;Reference rigs (*-deformation.json);;All files (*)"
+#: The progress label's width (px): long job names are elided, never wrapped.
+PROGRESS_LABEL_PX = 260
+
+
+class _WarningRelay(QObject):
+    """Carries Python warnings from any thread to the window (a queued signal)."""
+
+    warned = Signal(str)
+
+
+def route_python_warnings(win: "MainWindow") -> None:
+    """Send every Python warning to ``win``'s messages (status bar + Problems dock) instead of
+    the terminal; safe from worker threads. Installed by ``run_editor`` (tests keep warnings
+    as errors)."""
+    relay = _WarningRelay(win)
+    relay.warned.connect(lambda text: win.report("warning", text))
+    win._warning_relay = relay
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        relay.warned.emit(str(message))
+
+    warnings.showwarning = show
+
+
+class MainWindow(MenusMixin, QMainWindow):
+    """SplineSkin editor window. ``messageShown(level, text)`` is emitted for every message."""
+
+    messageShown = Signal(str, str)
+
+    def __init__(self, *, synchronous: bool = False, quiet: bool = False):
+        super().__init__()
+        self.quiet = quiet  # no message boxes (benchmarks, screenshots); messages still emitted
+        self.messages: list[tuple[str, str]] = []
+        self._boxes: list[QMessageBox] = []
+        self.rig_path: Path | None = None
+        self.doc = EditorDocument(self, synchronous=synchronous)
+        self.undo = QUndoStack(self)
+        self.canvas = Canvas(self.doc, self.undo, self)
+        self.setCentralWidget(self.canvas)
+        self.settings_panel = SettingsPanel(self)
+        self.inspector = InspectorPanel(self)
+        self.addDockWidget(Qt.RightDockWidgetArea, self.inspector)
+        self.addDockWidget(Qt.RightDockWidgetArea, self.settings_panel)
+        self.problems = QDockWidget("Problems", self)
+        self.problems.setObjectName("ProblemsDock")
+        self.log = QPlainTextEdit(self.problems)
+        self.log.setReadOnly(True)
+        self.log.setMaximumBlockCount(2000)
+        self.problems.setWidget(self.log)
+        self.addDockWidget(Qt.BottomDockWidgetArea, self.problems)
+        self.problems.setVisible(False)
+        self.onion = OnionSkin(self.canvas)
+        self.timeline = TimelineDock(self)
+        self.addDockWidget(Qt.BottomDockWidgetArea, self.timeline)
+        # Hidden until there is an animation (a key set with K or from the Animation menu, a
+        # rig with keys opened) or View ▸ Timeline asks: a drawing that is only posed keeps
+        # the whole height for the canvas.
+        self.timeline.setVisible(False)
+        self.doc.keysChanged.connect(self._show_timeline_for_keys)
+        self.exporter = animexport.AnimationExporter(self.doc, self, synchronous=synchronous)
+        self.exporter.started.connect(lambda label: self._on_busy(True, label))
+        self.exporter.progress.connect(lambda f: self._on_progress(f, ""))
+        self.exporter.done.connect(self._on_animation_exported)
+        self.exporter.failed.connect(self._on_animation_failed)
+        self.exporter.cancelled.connect(self._on_animation_cancelled)
+        self.help_dialog: QDialog | None = None
+        self._fit_on_ready = False
+        self._frames: deque[float] = deque(maxlen=30)
+        self._build_actions()
+        self._build_menus()
+        self.timeline.onionToggled.connect(self.set_onion)
+        self._build_toolbar()
+        self._build_status()
+        self.setAcceptDrops(True)
+        self.resize(1280, 800)
+
+        d = self.doc
+        d.message.connect(self.report)
+        d.busyChanged.connect(self._on_busy)
+        d.progress.connect(self._on_progress)
+        d.settingsChanged.connect(lambda: self.settings_panel.show_settings(d.settings))
+        for sig in (d.pointsChanged, d.handlesChanged, d.deformerChanged, d.noteChanged):
+            sig.connect(self._update_status)
+        d.operatorReady.connect(self._on_operator_ready)
+        d.transformsChanged.connect(self._update_inspector)
+        d.handlesChanged.connect(self._update_inspector)
+        self.canvas.selectionChanged.connect(lambda i: self._update_inspector())
+        self.canvas.errorRaised.connect(lambda text: self.report("error", text))
+        self.canvas.framePainted.connect(self._on_frame)
+        self.canvas.toolChanged.connect(self._on_tool)
+        self.settings_panel.settingsEdited.connect(self._settings_edited)
+        self.inspector.valuesEdited.connect(self._inspector_edited)
+        self.undo.cleanChanged.connect(self._on_clean_changed)
+        self._update_title()
+
+    # ------------------------------------------------------------------ UI construction
+    def _build_status(self) -> None:
+        sb = self.statusBar()
+        self.lbl_stats = QLabel()
+        self.lbl_job = QLabel()   # the job's name, elided to one line beside the bar
+        self.lbl_job.setFixedWidth(PROGRESS_LABEL_PX)
+        self.lbl_job.setVisible(False)
+        self.progress = QProgressBar()
+        self.progress.setRange(0, 1000)
+        self.progress.setFixedWidth(110)
+        self.progress.setTextVisible(True)
+        self.progress.setFormat("%p%")
+        self.progress.setVisible(False)
+        sb.addPermanentWidget(self.lbl_job)
+        self.btn_cancel = QPushButton("Cancel")
+        self.btn_cancel.setVisible(False)
+        self.btn_cancel.clicked.connect(self.cancel_work)
+        sb.addPermanentWidget(self.progress)
+        sb.addPermanentWidget(self.btn_cancel)
+        sb.addPermanentWidget(self.lbl_stats)
+        self._fps_timer = QTimer(self)
+        self._fps_timer.setInterval(500)
+        self._fps_timer.timeout.connect(self._update_status)
+        self._fps_timer.start()
+        self._update_status()
+
+    def cancel_work(self) -> None:
+        """The status bar's Cancel: the animation export when one runs, else the document's
+        background job."""
+        if self.exporter.running:
+            self.exporter.cancel()
+        else:
+            self.doc.cancel_work()
+
+    def _show_timeline_for_keys(self) -> None:
+        if self.doc.has_keys and not self.timeline.isVisible():
+            self.timeline.setVisible(True)
+
+    def set_onion(self, on: bool) -> None:
+        """View ▸ Onion Skin and the timeline's box (kept in step)."""
+        self.act_onion.setChecked(bool(on))
+        self.timeline.onion.setChecked(bool(on))
+        self.onion.set_enabled(bool(on))
+
+    # ------------------------------------------------------------------ animation export
+    def export_animation_dialog(self) -> bool:
+        """File ▸ Export Animation…: pick a file (the extension picks the format)."""
+        if self.doc.source is None:
+            return False
+        base = files.default_export_path(self.doc)
+        start = base.with_name(base.name.replace("-deformed.svg", "-animation.svg"))
+        path = self.ask_path("save", "Export animation", str(start), animexport.file_filters())
+        return bool(path) and self.export_animation(path)
+
+    def export_animation(self, path) -> bool:
+        """Start writing the animation to ``path`` in the background (False: it could not
+        start; the reason is in the status bar)."""
+        if self.exporter.running:
+            self.report("error", "an animation export is already running")
+            return False
+        try:
+            self.exporter.start(str(path), paint=self.canvas.export_options,
+                                fit_page=self.act_fit_page.isChecked())
+        except (SplineSkinError, OSError) as err:
+            self.report("error", str(err))
+            return False
+        return True
+
+    def _on_animation_exported(self, written: str) -> None:
+        self._on_busy(False, "")
+        self.report("info", written)        # core's line: what was written, where
+
+    def _on_animation_failed(self, text: str) -> None:
+        self._on_busy(False, "")
+        self.report("error", f"animation export failed: {text}")
+
+    def _on_animation_cancelled(self) -> None:
+        self._on_busy(False, "")
+        self.report("info", "animation export cancelled")
+
+    # ------------------------------------------------------------------ messages
+    def report(self, level: str, text: str) -> None:
+        """Show a message: status bar and the Problems log always (the dock opens for warnings
+        and errors); a non-modal box for errors only."""
+        self.messages.append((level, text))
+        first = text.splitlines()[0] if text else ""
+        self.statusBar().showMessage(f"{level.capitalize()}: {first}" if level != "info" else first,
+                                     10000)
+        self.log.appendPlainText(f"{time.strftime('%H:%M:%S')}  {level:<7} {text}")
+        if level in ("error", "warning"):
+            self.problems.setVisible(True)
+        self.messageShown.emit(level, text)
+        if level == "error" and not self.quiet:
+            box = QMessageBox(QMessageBox.Critical if level == "error" else QMessageBox.Warning,
+                              "SplineSkin", first, QMessageBox.Ok, self)
+            if "\n" in text:
+                box.setDetailedText(text)
+            box.setModal(False)
+            box.finished.connect(lambda _=0, b=box: self._boxes.remove(b) if b in self._boxes
+                                 else None)
+            self._boxes.append(box)
+            box.show()
+
+    def report_exception(self, exc_type, exc, tb) -> None:
+        """sys.excepthook target: unexpected errors become a dialog, the editor keeps going."""
+        text = "".join(traceback.format_exception(exc_type, exc, tb))
+        self.report("error", f"Unexpected error: {exc_type.__name__}: {exc}\n\n{text}")
+
+    def ask(self, title: str, text: str, buttons, default) -> QMessageBox.StandardButton:
+        """A modal question (tests replace this method)."""
+        return QMessageBox.question(self, title, text, buttons, default)
+
+    def ask_path(self, kind: str, caption: str, start: str, filters: str) -> str:
+        """A file dialog; ``kind`` is "open" or "save" (tests replace this method)."""
+        if kind == "open":
+            return QFileDialog.getOpenFileName(self, caption, start, filters)[0]
+        return QFileDialog.getSaveFileName(self, caption, start, filters)[0]
+
+    # ------------------------------------------------------------------ status
+    def _on_busy(self, busy: bool, label: str) -> None:
+        self.progress.setVisible(busy)
+        self.btn_cancel.setVisible(busy)
+        self.lbl_job.setVisible(busy)
+        if busy:
+            self.progress.setValue(0)
+            metrics = self.lbl_job.fontMetrics()
+            self.lbl_job.setText(metrics.elidedText(label, Qt.ElideRight, PROGRESS_LABEL_PX - 8))
+            self.lbl_job.setToolTip(label)
+        self._update_status()
+
+    def _on_progress(self, fraction: float, label: str) -> None:
+        self.progress.setValue(int(1000 * max(0.0, min(1.0, fraction))))
+
+    def _on_frame(self, dt: float) -> None:
+        if dt < 1.0:
+            self._frames.append(dt)
+
+    def fps(self) -> float:
+        if not self._frames:
+            return 0.0
+        return 1.0 / max(statistics.median(self._frames), 1e-6)
+
+    def _update_status(self) -> None:
+        d = self.doc
+        solve = f"{d.last_solve_ms:.2f} ms" if np.isfinite(d.last_solve_ms) else "—"
+        if d.note:
+            state = f" · {d.note}"
+        else:
+            state = "" if d.operator_ready or d.handle_count == 0 else " · weights pending"
+        # frames per second only while a drag makes frames (idle, the figure means nothing)
+        fps = f" · {self.fps():.0f} fps" if self.canvas.dragging and self._frames else ""
+        self.lbl_stats.setText(f"{d.art_curve_count} curves · {d.handle_count} handles · "
+                               f"solve {solve}{fps}{state}")
+
+    def _update_title(self) -> None:
+        name = Path(self.doc.source.name).name if self.doc.source is not None else "untitled"
+        self.setWindowTitle(f"{name}[*] — SplineSkin")
+
+    def _on_clean_changed(self, clean: bool) -> None:
+        self.setWindowModified(not clean)
+
+    def _on_tool(self, tool: str) -> None:
+        self.act_tool_handle.setChecked(tool == "handle")
+        self.act_tool_select.setChecked(tool == "select")
+        self.act_tool_joint.setChecked(tool == "joint")
+
+    def _update_inspector(self) -> None:
+        i = self.canvas.selected
+        d = self.doc
+        if 0 <= i < d.handle_count:
+            pos, ang, sc = decompose(d.transforms[i], d.handles[i])
+            self.inspector.show_values((i, float(pos[0]), float(pos[1]),
+                                        float(np.degrees(ang)), sc))
+        else:
+            self.inspector.show_values(None)
+
+    def _inspector_edited(self, x: float, y: float, angle_deg: float, scale: float) -> None:
+        i = self.canvas.selected
+        d = self.doc
+        if not 0 <= i < d.handle_count:
+            return
+        T = similarity_transform(d.handles[i], [x, y], np.radians(angle_deg), scale)
+        self._guard(lambda: self.undo.push(commands.TransformHandleCommand(
+            d, i, d.transforms[i], T, "Edit Handle")))
+
+    def _settings_edited(self, s) -> None:
+        self._guard(lambda: self.undo.push(commands.SetSettingsCommand(self.doc, s)))
+
+    def _guard(self, fn):
+        try:
+            return fn()
+        except SplineSkinError as err:
+            self.report("error", str(err))
+        except (ValueError, OSError) as err:
+            self.report("error", str(err))
+        return None
+
+    def _show_help(self) -> QDialog:
+        """Help ▸ Gestures: a non-modal window with the gesture table (app/help.py)."""
+        if self.help_dialog is None:
+            dlg = QDialog(self)
+            dlg.setWindowTitle("SplineSkin gestures")
+            text = QTextBrowser(dlg)
+            text.setHtml(gestures_html())
+            text.setOpenLinks(False)
+            buttons = QDialogButtonBox(QDialogButtonBox.Close, dlg)
+            buttons.rejected.connect(dlg.close)
+            lay = QVBoxLayout(dlg)
+            lay.addWidget(text)
+            lay.addWidget(buttons)
+            dlg.resize(720, 780)
+            self.help_dialog = dlg
+        self.help_dialog.show()
+        self.help_dialog.raise_()
+        return self.help_dialog
+
+    # ------------------------------------------------------------------ files
+    def _fill_recent(self) -> None:
+        self.recent_menu.clear()
+        files = recent_files()
+        for f in files:
+            self.recent_menu.addAction(f, lambda p=f: self.open_path(p))
+        if not files:
+            self.recent_menu.addAction("(none)").setEnabled(False)
+
+    def confirm_discard(self) -> bool:
+        """True when there are no unsaved changes or the user agrees to drop them."""
+        if self.undo.isClean():
+            return True
+        answer = self.ask("Unsaved changes", "The rig has unsaved changes. Save them first?",
+                          QMessageBox.Save | QMessageBox.Discard | QMessageBox.Cancel,
+                          QMessageBox.Save)
+        if answer == QMessageBox.Save:
+            return self.save_rig()
+        return answer == QMessageBox.Discard
+
+    def open_dialog(self) -> None:
+        start = str(self.doc.path.parent) if self.doc.path else ""
+        path = self.ask_path("open", "Open drawing or rig", start, OPEN_FILTER)
+        if path:
+            self.open_path(path)
+
+    def import_reference_dialog(self) -> None:
+        path = self.ask_path("open", "Import reference rig", "",
+                             "Reference rigs (*-deformation.json);;JSON (*.json)")
+        if path:
+            self.import_reference(path)
+
+    def _ask_svg(self, caption: str, start: Path) -> str:
+        return self.ask_path("open", caption, str(start), SVG_FILTER)
+
+    def _run_file_flow(self, flow, *args) -> bool:
+        """Run an ``app.shell.files`` flow; show its warnings or error; reset the view on success."""
+        try:
+            opened = flow(self.doc, *args)
+        except (SplineSkinError, OSError) as err:
+            self.report("error", str(err))
+            return False
+        if opened is None:
+            return False
+        for text in opened.warnings:
+            self.report("warning", text)
+        self.opened()
+        self.rig_path = opened.rig_path
+        for p in opened.recent:
+            add_recent_file(p)
+        return True
+
+    def open_path(self, path, *, confirm: bool = True) -> bool:
+        """Open an SVG, one of our rigs, or a reference rig, by file name. False on failure."""
+        if confirm and not self.confirm_discard():
+            return False
+        return self._run_file_flow(files.open_path, path, self._ask_svg)
+
+    def import_reference(self, path) -> bool:
+        """Import the paper's ``*-deformation.json`` (with its SVG when it carries one)."""
+        return self._run_file_flow(files.import_reference, path)
+
+    def opened(self) -> None:
+        """A new drawing is in the document: clear undo and selection, fit it, update labels."""
+        self.undo.clear()
+        self.canvas.select(-1)
+        self._update_title()
+        self.canvas.fit()
+        # a rig deforms the art once its weights arrive: fit again then (once)
+        self._fit_on_ready = self.doc.handle_count > 0 and not self.doc.operator_ready
+        self._update_status()
+
+    def _on_operator_ready(self) -> None:
+        if self._fit_on_ready:
+            self._fit_on_ready = False
+            self.canvas.fit()
+
+    def load_rig_onto_current(self, rig_file) -> bool:
+        """--rig: apply a rig (ours or a reference one) to the drawing already open."""
+        try:
+            warnings = files.apply_rig_file(self.doc, rig_file)
+        except (SplineSkinError, OSError) as err:
+            self.report("error", str(err))
+            return False
+        for text in warnings:
+            self.report("warning", text)
+        self.undo.clear()
+        self.canvas.fit()
+        self._fit_on_ready = self.doc.handle_count > 0 and not self.doc.operator_ready
+        return True
+
+    def save_rig(self) -> bool:
+        if self.rig_path is None:
+            return self.save_rig_as()
+        return self._write_rig(self.rig_path)
+
+    def save_rig_as(self) -> bool:
+        if self.doc.source is None:
+            return False
+        start = files.default_rig_path(self.doc)
+        path = self.ask_path("save", "Save rig", str(start), "Rigs (*.skin.json)")
+        return bool(path) and self._write_rig(files.with_rig_suffix(Path(path)))
+
+    def _write_rig(self, path: Path) -> bool:
+        """Write the rig; after a bake, also the baked rest drawing beside it."""
+        try:
+            files.write_rig(self.doc, path)
+        except (SplineSkinError, OSError) as err:
+            self.report("error", f"cannot save the rig: {err}")
+            return False
+        self.rig_path = path
+        self.undo.setClean()
+        self.report("info", f"saved {path.name}")
+        add_recent_file(path)
+        return True
+
+    def _export_options(self) -> None:
+        """The paint options shape the window's exact view as they shape the export."""
+        self.canvas.set_export_options(scale_strokes=self.act_scale_strokes.isChecked(),
+                                       expand_clones=not self.act_keep_clones.isChecked())
+
+    def export_dialog(self) -> bool:
+        if self.doc.source is None:
+            return False
+        start = files.default_export_path(self.doc)
+        path = self.ask_path("save", "Export deformed SVG", str(start), SVG_FILTER)
+        return bool(path) and self.export_svg(path)
+
+    def export_svg(self, path) -> bool:
+        """Write the deformed drawing; asks before overwriting the input file."""
+        p = Path(path)
+        allow = files.is_input(self.doc, p)
+        if allow:
+            answer = self.ask("Overwrite the input?",
+                              f"{p.name} is the drawing you opened. Overwrite it with the "
+                              "deformed drawing?", QMessageBox.Yes | QMessageBox.No,
+                              QMessageBox.No)
+            if answer != QMessageBox.Yes:
+                return False
+        try:
+            files.export_svg(self.doc, p, allow_overwrite_input=allow,
+                             fit_page=self.act_fit_page.isChecked(), **self.canvas.export_options)
+        except (SplineSkinError, OSError) as err:
+            self.report("error", str(err))
+            return False
+        self.report("info", f"exported {p.name}")
+        return True
+
+    def save_drawing_as_dialog(self) -> bool:
+        if self.doc.source is None:
+            return False
+        start = self.doc.path if self.doc.path is not None else files.default_export_path(self.doc)
+        path = self.ask_path("save", "Save drawing as", str(start), SVG_FILTER)
+        return bool(path) and self.save_drawing_as(path)
+
+    def save_drawing_as(self, path) -> bool:
+        """Write the deformed drawing to ``path`` and continue on that file (asks before
+        replacing the input)."""
+        p = Path(path)
+        allow = files.is_input(self.doc, p)
+        if allow and self.ask("Overwrite the input?",
+                              f"{p.name} is the drawing you opened. Replace it with the "
+                              "deformed drawing?", QMessageBox.Yes | QMessageBox.No,
+                              QMessageBox.No) != QMessageBox.Yes:
+            return False
+        try:
+            files.save_drawing_as(self.doc, p, allow_overwrite_input=allow,
+                                  **self.canvas.export_options)
+        except (SplineSkinError, OSError) as err:
+            self.report("error", str(err))
+            return False
+        self.undo.clear()
+        self.rig_path = None
+        self._update_title()
+        add_recent_file(p)
+        self.report("info", f"saved the drawing as {p.name}")
+        return True
+
+    def revert_to_original(self) -> None:
+        """File ▸ Revert to Original (one undo step)."""
+        d = self.doc
+        if d.original is None or (d.source is d.original and d.is_identity()):
+            self.report("info", "the drawing is already as in its file")
+            return
+        self._guard(lambda: self.undo.push(commands.RevertToOriginalCommand(d)))
+
+    def reset_pose(self) -> None:
+        d = self.doc
+        if d.handle_count and not d.is_identity():
+            I = np.repeat(np.eye(2, 3)[None], d.handle_count, axis=0)
+            self._guard(lambda: self.undo.push(commands.SetAllTransformsCommand(d, I)))
+
+    # ------------------------------------------------------------------ window events
+    def dragEnterEvent(self, event) -> None:
+        if event.mimeData().hasUrls():
+            event.acceptProposedAction()
+
+    def dropEvent(self, event) -> None:
+        urls = [u for u in event.mimeData().urls() if u.isLocalFile()]
+        if urls:
+            event.acceptProposedAction()
+            self.open_path(urls[0].toLocalFile())
+
+    def closeEvent(self, event) -> None:
+        if not self.confirm_discard():
+            event.ignore()
+            return
+        self.timeline.player.timer.stop()
+        self.exporter.shutdown()
+        self.doc.shutdown()
+        event.accept()
