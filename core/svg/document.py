@@ -43,6 +43,8 @@ import numpy as np
 from splineskin.core import limits
 from splineskin.core.geometry import affine, bezier
 from splineskin.core.svg import pathdata, shapes
+from splineskin.core.svg.arcs import ARC_TOLERANCE
+from splineskin.core.svg.subpaths import SEGMENT_KINDS
 from splineskin.core.svg import companions, transform
 from splineskin.core.errors import SvgError
 from splineskin.core.svg.numbers import parse_length, scan_numbers
@@ -77,7 +79,7 @@ class ElementRef:
     hidden: bool = False
     label: str = ""
     style: dict = field(default_factory=dict, repr=False)
-    subpaths: list = field(default_factory=list, repr=False)  # pathdata.SubPath, local coords
+    subpaths: list = field(default_factory=list, repr=False)  # svg.subpaths.SubPath, local
     first_spline: int = 0
     role: str = "art"      # art | clip | mask | clone | proxy (:mod:`.companions`)
     owner: int = -1        # index into Document.owners for companions
@@ -192,7 +194,7 @@ class _Loader:
         self.elements: list[ElementRef] = []
         self.splines: list[Spline] = []
         self.warnings: list[str] = []
-        self.counts = dict.fromkeys(pathdata.SEGMENT_KINDS, 0)
+        self.counts = dict.fromkeys(SEGMENT_KINDS, 0)
         self.sheet = StyleSheet()
         self.uses_left = 0
         self.zero_length = 0
@@ -291,8 +293,8 @@ class _Loader:
             raise SvgError(f"{self.label}: {label} has non-finite coordinates or coordinates "
                            f"beyond ±{limits.MAX_COORDINATE:g} after applying its transforms")
         scale = affine.max_scale(ctm)
-        # arcs stay within pathdata.ARC_TOLERANCE of the true ellipse in *user* units
-        tol = pathdata.ARC_TOLERANCE / scale if scale > 0 else pathdata.ARC_TOLERANCE
+        # arcs stay within ARC_TOLERANCE of the true ellipse in *user* units
+        tol = ARC_TOLERANCE / scale if scale > 0 else ARC_TOLERANCE
         subs, counts = self._subpaths(node, local, label, tol)
         if not subs:
             return
@@ -346,7 +348,7 @@ class _Loader:
 
     def box_subpaths(self, x: float, y: float, w: float, h: float) -> list:
         """The closed sub-path of a box (a text's or image's proxy), local coordinates."""
-        return shapes.rect_subpaths(x, y, w, h, None, None, pathdata.ARC_TOLERANCE)[0]
+        return shapes.rect_subpaths(x, y, w, h, None, None, ARC_TOLERANCE)[0]
 
     def symbol_viewport(self, symbol: ET.Element, use: ET.Element, label: str) -> np.ndarray:
         """The map from a ``<symbol>``'s content to the ``<use>`` that places it."""

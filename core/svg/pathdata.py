@@ -3,8 +3,14 @@
 Everything becomes cubics: a line A→B is ``(A, A+(B−A)/3, A+2(B−A)/3, B)`` (never zero-length
 handles, :func:`splineskin.core.geometry.bezier.line_to_cubic`), quadratics are raised exactly,
 elliptical arcs are split into pieces of at most 90° (more when the radius is large, so that
-the cubic stays within ``tolerance`` of the true arc, see :func:`arc_to_cubics`). Numbers and
-separators follow :mod:`splineskin.core.svg.numbers`.
+the cubic stays within ``tolerance`` of the true arc, see
+:func:`splineskin.core.svg.arcs.arc_to_cubics`). Numbers and separators follow
+:mod:`splineskin.core.svg.numbers`.
+
+This module owns what each command means (:func:`parse_path`, one method per command letter)
+and the writing of cubics as path data (:func:`format_path`); the tokenizer and its errors are
+:mod:`splineskin.core.svg.pathtokens`, the sub-path types and the closing rules below
+:mod:`splineskin.core.svg.subpaths`, the arcs :mod:`splineskin.core.svg.arcs`.
 
 Rules (SVG 1.1 §8.3 plus the project's conventions):
 
@@ -14,14 +20,15 @@ Rules (SVG 1.1 §8.3 plus the project's conventions):
   last point is snapped onto the start — otherwise it adds a closing line;
 - a sub-path is *closed* when it ends with ``Z`` or when its last point equals its first point
   exactly (the reference implementation's rule: Illustrator writes closed outlines without
-  ``Z``); :attr:`SubPath.closepath` records whether the source had the ``Z``;
+  ``Z``); :attr:`~splineskin.core.svg.subpaths.SubPath.closepath` records whether the source
+  had the ``Z``;
 - zero-length segments (all four control points equal) are dropped unless the sub-path has
   nothing else, then one degenerate curve is kept so the element still round-trips;
 - a sub-path of a lone ``M`` (or ``M … Z`` without segments) draws nothing and is dropped.
 
 Errors are :class:`splineskin.core.errors.SvgError` naming the element and quoting the bad
-token. Every regular expression here matches without backtracking blow-up, so bad data of any
-length is rejected in linear time.
+token. Every regular expression of the parser matches without backtracking blow-up, so bad
+data of any length is rejected in linear time.
 
 Why our own parser and not svgpathtools
 ---------------------------------------
@@ -65,352 +72,16 @@ splineskin.core.errors.SvgError: bad path data in <path>: expected a number afte
 from __future__ import annotations
 
 import math
-import re
-from dataclasses import dataclass, field
 
 import numpy as np
 
-from splineskin.core.geometry import bezier
 from splineskin.core.errors import SvgError
-from splineskin.core.svg.numbers import (COMMA_WSP, COMMA_WSP_RE, NUMBER, NUMBER_RE,
-                                         format_numbers)
+from splineskin.core.svg.arcs import ARC_TOLERANCE, arc_to_cubics
+from splineskin.core.svg.numbers import NUMBER_RE, format_numbers
+from splineskin.core.svg.pathtokens import (ARGS, LONG_ARGS, RUN_RE, SEPARATORS_RE, SPLIT_RE,
+                                            PathReader, long_run_numbers)
+from splineskin.core.svg.subpaths import ParsedPath, SubPathBuilder
 
-#: Default largest distance (local units) between an arc and its cubic approximation.
-ARC_TOLERANCE = 1e-4
-
-SEGMENT_KINDS = ("line", "quad", "cubic", "arc")
-
-_SPLIT_RE = re.compile(r"([MmZzLlHhVvCcSsQqTtAa])")
-_SEPARATORS_RE = re.compile(COMMA_WSP)
-#: str.translate table deleting the ASCII separators, and two commas within one separator
-_ASCII_SEPARATORS = str.maketrans("", "", " \t\n\r\f\v,")
-_TWO_COMMAS_RE = re.compile(r",\s*,")
-_NUMBER_AT_RE = re.compile(COMMA_WSP + "(" + NUMBER + ")")
-_RUN_RE = re.compile("(?:" + COMMA_WSP + NUMBER + ")+")
-_ARGS = {"M": 2, "L": 2, "H": 1, "V": 1, "C": 6, "S": 4, "Q": 4, "T": 2, "A": 7, "Z": 0}
-
-
-@dataclass(frozen=True)
-class SubPath:
-    """One sub-path as cubics: ``points`` (s,4,2) float64 in the element's local coordinates."""
-
-    points: np.ndarray
-    closed: bool
-    closepath: bool = False  # the source ended this sub-path with Z
-
-
-@dataclass
-class ParsedPath:
-    """Result of :func:`parse_path`: the sub-paths and what the source was made of."""
-
-    subpaths: list[SubPath]
-    segments: dict[str, int] = field(default_factory=lambda: dict.fromkeys(SEGMENT_KINDS, 0))
-    zero_length: int = 0  # zero-length segments dropped
-
-
-# --- arcs -------------------------------------------------------------------------------
-
-def _arc_piece_count(sweep: float, radius: float, tolerance: float) -> int:
-    """How many pieces keep a cubic arc approximation within ``tolerance``.
-
-    The standard cubic (handle length 4/3·tan(θ/4)·r) deviates from a circle of radius r by at
-    most about r·θ⁶/55296 for an arc of θ radians (2.7e-4·r at 90°), so pieces are at most
-    90° and small enough that r·θ⁶/55296 ≤ tolerance.
-    """
-    sweep = abs(sweep)
-    n = max(1, math.ceil(sweep / (math.pi / 2) - 1e-9))
-    if radius > 0 and tolerance > 0:
-        theta_max = (55296.0 * tolerance / radius) ** (1.0 / 6.0)
-        n = max(n, math.ceil(sweep / theta_max - 1e-9))
-    return min(n, 4096)
-
-
-def ellipse_arc_cubics(center, rx: float, ry: float, phi: float, theta0: float, dtheta: float,
-                       tolerance: float = ARC_TOLERANCE) -> np.ndarray:
-    """Cubics (n,4,2) of the arc of ellipse (center, rx, ry, rotation ``phi`` radians) from
-    parameter angle ``theta0`` over ``dtheta`` radians (signed)."""
-    cx, cy = float(center[0]), float(center[1])
-    n = _arc_piece_count(dtheta, max(abs(rx), abs(ry)), tolerance)
-    step = dtheta / n
-    k = 4.0 / 3.0 * math.tan(step / 4.0)
-    thetas = theta0 + step * np.arange(n + 1)
-    cos_t, sin_t = np.cos(thetas), np.sin(thetas)
-    # Unit-circle points and tangents, then the ellipse's affine map (scale, rotate, move).
-    p = np.stack([cos_t, sin_t], axis=-1)
-    d = np.stack([-sin_t, cos_t], axis=-1)
-    unit = np.empty((n, 4, 2))
-    unit[:, 0] = p[:-1]
-    unit[:, 1] = p[:-1] + k * d[:-1]
-    unit[:, 2] = p[1:] - k * d[1:]
-    unit[:, 3] = p[1:]
-    cphi, sphi = math.cos(phi), math.sin(phi)
-    L = np.array([[cphi * rx, -sphi * ry], [sphi * rx, cphi * ry]])
-    return unit @ L.T + np.array([cx, cy])
-
-
-#: Arc radii more than this many times the half chord (or less than its inverse, or with an
-#: ``rx/ry`` ratio beyond it) are outside float arithmetic's reach: see :func:`_extreme_radii`.
-ARC_RATIO_LIMIT = 1e50
-#: A small arc (large-arc flag 0) whose radii exceed this many half chords is drawn as its
-#: chord: it bulges less than 5e-7 of the chord, and the centre-angle arithmetic would lose
-#: more than that to rounding.
-ARC_FLAT_RATIO = 1e6
-
-
-def _extreme_radii(rx: float, ry: float, half_chord: float,
-                   large_arc: bool) -> tuple[float, float] | None:
-    """Radii that keep :func:`arc_to_cubics`' arithmetic finite and accurate, or None to draw
-    the chord.
-
-    Radii beyond :data:`ARC_FLAT_RATIO` half chords on the small arc, or beyond
-    :data:`ARC_RATIO_LIMIT` on either (the large arc would run beyond any coordinate limit),
-    and an extreme ``rx/ry`` ratio (a flat ellipse) draw the chord. Radii far below the chord
-    are scaled up uniformly first, which F.6.6's own scaling then completes as the spec says.
-    """
-    big = ARC_RATIO_LIMIT
-    small, large = min(rx, ry), max(rx, ry)
-    if not math.isfinite(large) or large > big * small or large > big * half_chord \
-            or (not large_arc and small > ARC_FLAT_RATIO * half_chord):
-        return None
-    if small < half_chord / big:
-        scale = half_chord * 1e-10     # still far below the chord: F.6.6 scales up from there
-        rx, ry = rx / small * scale, ry / small * scale
-    return rx, ry
-
-
-def arc_to_cubics(p0, rx: float, ry: float, rotation_deg: float, large_arc: bool, sweep: bool,
-                  p1, tolerance: float = ARC_TOLERANCE) -> np.ndarray:
-    """SVG ``A`` from ``p0`` to ``p1`` as cubics (n,4,2), endpoints exact.
-
-    Follows SVG 1.1 Appendix F.6: zero radii give a line, radii too small are scaled up
-    (F.6.6), the centre and angles come from F.6.5. ``tolerance`` bounds the distance to the
-    true arc in the same units as the points.
-    """
-    p0 = np.asarray(p0, dtype=np.float64)
-    p1 = np.asarray(p1, dtype=np.float64)
-    if np.array_equal(p0, p1):
-        return np.empty((0, 4, 2))  # F.6.2: identical endpoints draw nothing
-    rx, ry = abs(rx), abs(ry)
-    if rx == 0.0 or ry == 0.0:
-        return bezier.line_to_cubic(p0, p1)[None]
-    phi = math.radians(rotation_deg % 360.0)
-    cphi, sphi = math.cos(phi), math.sin(phi)
-    dx2, dy2 = (p0 - p1) / 2.0
-    x1p = cphi * dx2 + sphi * dy2
-    y1p = -sphi * dx2 + cphi * dy2
-    radii = _extreme_radii(rx, ry, math.hypot(x1p, y1p), large_arc)
-    if radii is None:
-        return bezier.line_to_cubic(p0, p1)[None]
-    rx, ry = radii
-    lam = (x1p / rx) ** 2 + (y1p / ry) ** 2
-    if lam > 1.0:
-        s = math.sqrt(lam)
-        rx, ry = rx * s, ry * s
-    num = rx * rx * ry * ry - rx * rx * y1p * y1p - ry * ry * x1p * x1p
-    den = rx * rx * y1p * y1p + ry * ry * x1p * x1p
-    coef = math.sqrt(max(num, 0.0) / den) if den > 0 else 0.0
-    if large_arc == sweep:
-        coef = -coef
-    cxp = coef * rx * y1p / ry
-    cyp = -coef * ry * x1p / rx
-    mid = (p0 + p1) / 2.0
-    center = (cphi * cxp - sphi * cyp + mid[0], sphi * cxp + cphi * cyp + mid[1])
-
-    def angle(ux, uy, vx, vy):
-        return math.atan2(ux * vy - uy * vx, ux * vx + uy * vy)
-
-    ux, uy = (x1p - cxp) / rx, (y1p - cyp) / ry
-    vx, vy = (-x1p - cxp) / rx, (-y1p - cyp) / ry
-    theta0 = math.atan2(uy, ux)
-    dtheta = angle(ux, uy, vx, vy)
-    if not sweep and dtheta > 0:
-        dtheta -= 2 * math.pi
-    elif sweep and dtheta < 0:
-        dtheta += 2 * math.pi
-    cubics = ellipse_arc_cubics(center, rx, ry, phi, theta0, dtheta, tolerance)
-    cubics[0, 0] = p0  # exact endpoints (the trigonometry is off by rounding)
-    cubics[-1, 3] = p1
-    return cubics
-
-
-# --- path data tokenizer ----------------------------------------------------------------
-
-class _Reader:
-    """Cursor over path data that reports errors with the element and the bad token."""
-
-    def __init__(self, d: str, element: str):
-        self.d = d
-        self.pos = 0
-        self.element = element
-
-    def error(self, expected: str, after: str | None = None) -> SvgError:
-        rest = self.d[self.pos:].strip()
-        token = re.match(r",?[^\s,]*", rest).group()[:20] if rest else ""
-        where = f" after {after!r}" if after else ""
-        got = repr(token) if token else "the end of the data"
-        return SvgError(f"bad path data in {self.element}: expected {expected}{where}, got {got} "
-                        f"at character {self.pos}")
-
-    def skip(self) -> None:
-        self.pos = COMMA_WSP_RE.match(self.d, self.pos).end()
-
-    def starts_number(self) -> bool:
-        return _NUMBER_AT_RE.match(self.d, self.pos) is not None
-
-    def _finite(self, text: str, at: int) -> float:
-        v = float(text)
-        if not math.isfinite(v):
-            raise SvgError(f"bad path data in {self.element}: non-finite number {text!r} "
-                           f"at character {at}")
-        return v
-
-    def number(self, after: str) -> float:
-        m = _NUMBER_AT_RE.match(self.d, self.pos)
-        if not m:
-            self.skip()
-            raise self.error("a number", after)
-        self.pos = m.end()
-        return self._finite(m.group(1), m.start(1))
-
-    def numbers(self, cmd: str, arity: int) -> list[float]:
-        """All numbers after command ``cmd`` (its implicit repeats too): a non-empty list whose
-        length is a multiple of ``arity``. One regular-expression match for the whole run."""
-        m = _RUN_RE.match(self.d, self.pos)
-        if m is None:
-            self.skip()
-            raise self.error("a number", cmd)
-        tokens = NUMBER_RE.findall(m.group())
-        try:
-            values = [float(t) for t in tokens]
-        except ValueError:  # pragma: no cover - the grammar only lets float literals through
-            raise self.error("a number", cmd) from None
-        if not all(map(math.isfinite, values)):
-            for t in NUMBER_RE.finditer(self.d, m.start(), m.end()):
-                self._finite(t.group(), t.start())
-        self.pos = m.end()
-        if len(values) % arity:
-            self.skip()
-            raise self.error("a number", cmd if len(values) < arity else f"{cmd} (repeated)")
-        return values
-
-    def flag(self, after: str) -> bool:
-        self.skip()
-        if self.pos < len(self.d) and self.d[self.pos] in "01":
-            self.pos += 1
-            return self.d[self.pos - 1] == "1"
-        raise self.error("an arc flag 0 or 1", after)
-
-
-# --- path data → cubics -----------------------------------------------------------------
-
-_CUBIC, _LINE, _QUAD = 0, 1, 2
-
-
-class _Builder:
-    """Collects segments into sub-paths, then applies the closing rules to all at once.
-
-    Segments are kept as 8 floats (four control points; a line keeps its ends, a quadratic
-    its three points) and converted to cubics in one numpy step per path
-    (:func:`bezier.line_to_cubic`, :func:`bezier.quad_to_cubic`); sub-paths are spans of
-    that array.
-    """
-
-    def __init__(self):
-        self.segs: list[tuple[float, ...]] = []
-        self.kinds: list[int] = []
-        self.blocks: list[tuple[np.ndarray, np.ndarray]] = []  # (m,8) segments, (m,) kinds
-        self.flushed = 0  # segments already moved from ``segs`` into ``blocks``
-        self.begin = 0  # first segment of the open sub-path
-        self.spans: list[tuple[int, int, bool, tuple[float, float] | None]] = []
-        self.start = (0.0, 0.0)
-
-    def __len__(self) -> int:
-        return self.flushed + len(self.segs)
-
-    def drawing(self) -> bool:
-        """True when the open sub-path has segments."""
-        return len(self) > self.begin
-
-    def _flush(self) -> None:
-        if self.segs:
-            self.blocks.append((np.array(self.segs, dtype=np.float64).reshape(-1, 8),
-                                np.array(self.kinds, dtype=np.int64)))
-            self.flushed += len(self.segs)
-            self.segs, self.kinds = [], []
-
-    def lines(self, xy: np.ndarray) -> None:
-        """Lines through the points ``xy`` (m+1,2) in order (a long ``L`` run in one step)."""
-        self._flush()
-        seg = np.empty((len(xy) - 1, 8))
-        seg[:, 0:2] = seg[:, 2:4] = xy[:-1]
-        seg[:, 4:6] = seg[:, 6:8] = xy[1:]
-        self.blocks.append((seg, np.full(len(seg), _LINE, dtype=np.int64)))
-        self.flushed += len(seg)
-
-    def line(self, x0: float, y0: float, x1: float, y1: float) -> None:
-        self.segs.append((x0, y0, x0, y0, x1, y1, x1, y1))
-        self.kinds.append(_LINE)
-
-    def quad(self, x0: float, y0: float, qx: float, qy: float, x1: float, y1: float) -> None:
-        self.segs.append((x0, y0, qx, qy, qx, qy, x1, y1))
-        self.kinds.append(_QUAD)
-
-    def cubic(self, *xy: float) -> None:
-        self.segs.append(xy)
-        self.kinds.append(_CUBIC)
-
-    def cubics(self, pts: np.ndarray) -> None:
-        self.segs.extend(map(tuple, pts.reshape(-1, 8).tolist()))
-        self.kinds.extend([_CUBIC] * len(pts))
-
-    def finish(self, closepath: bool, snap: bool = False) -> None:
-        """End the open sub-path; ``snap`` moves its last point exactly onto its start."""
-        if self.drawing():
-            self.spans.append((self.begin, len(self), closepath,
-                               self.start if snap else None))
-        self.begin = len(self)
-
-    def _points(self) -> np.ndarray:
-        """All segments as cubics (S,4,2), sub-path ends snapped."""
-        self._flush()
-        if len(self.blocks) == 1:
-            pts, kinds = self.blocks[0]
-        else:
-            pts = np.concatenate([b[0] for b in self.blocks])
-            kinds = np.concatenate([b[1] for b in self.blocks])
-        self.blocks = [(pts, kinds)]
-        pts = pts.reshape(-1, 4, 2)
-        lines, quads = kinds == _LINE, kinds == _QUAD
-        if lines.any():
-            pts[lines] = bezier.line_to_cubic(pts[lines, 0], pts[lines, 3])
-        if quads.any():
-            pts[quads] = bezier.quad_to_cubic(pts[quads, 0], pts[quads, 1], pts[quads, 3])
-        for _, end, _, start in self.spans:
-            if start is not None:
-                pts[end - 1, 3] = start
-        return pts
-
-    def build(self, result: ParsedPath) -> None:
-        """The sub-paths into ``result``: zero-length segments dropped (one kept when the
-        sub-path has nothing else), closed when Z or when the end meets the start exactly."""
-        if not self.spans:
-            return
-        pts = self._points()
-        degenerate = np.all(pts == pts[:, :1], axis=(1, 2))
-        for begin, end, closepath, _ in self.spans:
-            keep = np.flatnonzero(~degenerate[begin:end]) + begin
-            if not len(keep):
-                result.zero_length += end - begin - 1
-                result.subpaths.append(SubPath(pts[begin:begin + 1].copy(), closepath, closepath))
-                continue
-            result.zero_length += end - begin - len(keep)
-            sub = pts[begin:end].copy() if len(keep) == end - begin else pts[keep]
-            closed = closepath or bool((pts[keep[0], 0] == pts[keep[-1], 3]).all())
-            result.subpaths.append(SubPath(sub, closed, closepath))
-
-
-#: Argument texts longer than this are checked by :meth:`_PathParser._long_run`.
-_LONG_ARGS = 4096
 #: ``L`` runs of at least this many numbers are converted in one numpy step.
 _VECTOR_RUN = 64
 
@@ -420,9 +91,9 @@ class _PathParser:
     control point that ``S`` / ``T`` reflect. Each command letter has one method."""
 
     def __init__(self, d: str, element: str, tolerance: float):
-        self.rd = _Reader(d, element)
+        self.rd = PathReader(d, element)
         self.result = ParsedPath([])
-        self.b = _Builder()
+        self.b = SubPathBuilder()
         self.tolerance = tolerance
         self.cur = (0.0, 0.0)
         self.last_ctrl = (0.0, 0.0)
@@ -434,10 +105,10 @@ class _PathParser:
         """Split the data at command letters (one regular-expression call), then run each
         command on its numbers; text that is neither is reported by :meth:`_bad_arguments`."""
         rd = self.rd
-        parts = _SPLIT_RE.split(rd.d)
-        if _SEPARATORS_RE.fullmatch(parts[0]) is None or len(parts) < 2 \
+        parts = SPLIT_RE.split(rd.d)
+        if SEPARATORS_RE.fullmatch(parts[0]) is None or len(parts) < 2 \
                 or parts[1] not in ("M", "m"):
-            if _SEPARATORS_RE.fullmatch(rd.d):
+            if SEPARATORS_RE.fullmatch(rd.d):
                 return self.result
             raise rd.error("a moveto 'M' or 'm' first")
         pos = len(parts[0])
@@ -447,14 +118,14 @@ class _PathParser:
             upper = cmd.upper()
             if upper == "Z":
                 self.closepath()
-                if _SEPARATORS_RE.fullmatch(args) is None:
+                if SEPARATORS_RE.fullmatch(args) is None:
                     rd.pos = pos
                     rd.skip()
                     raise rd.error("a command after 'Z'")
             elif upper == "A":
                 rd.pos = pos
                 self.arcto(cmd)
-                if _SEPARATORS_RE.fullmatch(rd.d, rd.pos, pos + len(args)) is None:
+                if SEPARATORS_RE.fullmatch(rd.d, rd.pos, pos + len(args)) is None:
                     raise self._bad_arguments(cmd, rd.pos, reread=False)
             else:
                 self.steps[upper](upper, cmd.islower(), self._numbers(cmd, args, pos))
@@ -465,36 +136,19 @@ class _PathParser:
 
     def _numbers(self, cmd: str, args: str, pos: int) -> list[float]:
         """The numbers of command ``cmd`` from its argument text at ``pos`` (fast path)."""
-        arity = _ARGS[cmd.upper()]
-        if len(args) > _LONG_ARGS:
-            values = self._long_run(args)
+        arity = ARGS[cmd.upper()]
+        if len(args) > LONG_ARGS:
+            values = long_run_numbers(args)
             if values is not None and values and len(values) % arity == 0 \
                     and all(map(math.isfinite, values)):
                 return values
             raise self._bad_arguments(cmd, pos)
-        run = _RUN_RE.match(args)  # greedy and never backtracks: linear on any input
-        if run is not None and _SEPARATORS_RE.fullmatch(args, run.end()) is not None:
+        run = RUN_RE.match(args)  # greedy and never backtracks: linear on any input
+        if run is not None and SEPARATORS_RE.fullmatch(args, run.end()) is not None:
             values = [float(t) for t in NUMBER_RE.findall(args, 0, run.end())]
             if values and len(values) % arity == 0 and all(map(math.isfinite, values)):
                 return values
         raise self._bad_arguments(cmd, pos)
-
-    @staticmethod
-    def _long_run(args: str) -> list[float] | None:
-        """The numbers of a long argument text, or None when it is not numbers and
-        separators only: the same language as ``_RUN_RE`` (a separator cannot start a
-        number, so both read the same tokens), checked on the distinct separators only."""
-        tokens = NUMBER_RE.findall(args)
-        # Fast check: every character outside the numbers is ASCII white space or a comma, and
-        # no separator holds two commas — then every separator matches COMMA_WSP. Anything else
-        # (Unicode spaces, stray text) takes the exact check on the distinct separators.
-        outside = len(args) - sum(map(len, tokens))
-        if outside != len(args) - len(args.translate(_ASCII_SEPARATORS)) \
-                or _TWO_COMMAS_RE.search(args) is not None:
-            seps = set(NUMBER_RE.split(args))
-            if not all(_SEPARATORS_RE.fullmatch(sep) for sep in seps):
-                return None
-        return [float(t) for t in tokens]
 
     def _bad_arguments(self, cmd: str, pos: int, reread: bool = True) -> SvgError:
         """The error for bad text at ``pos`` after ``cmd``; ``reread`` reads the numbers from
@@ -502,7 +156,7 @@ class _PathParser:
         rd = self.rd
         rd.pos = pos
         if reread:
-            rd.numbers(cmd, _ARGS[cmd.upper()])
+            rd.numbers(cmd, ARGS[cmd.upper()])
         rd.skip()
         return rd.error("a path command or number", cmd)
 

@@ -18,7 +18,8 @@ import math
 import numpy as np
 
 from splineskin.core.geometry import bezier
-from splineskin.core.svg.pathdata import ARC_TOLERANCE, SEGMENT_KINDS, SubPath, ellipse_arc_cubics
+from splineskin.core.svg.arcs import ARC_TOLERANCE, ellipse_arc_cubics
+from splineskin.core.svg.subpaths import SEGMENT_KINDS, SubPath
 
 
 # --- basic shapes -----------------------------------------------------------------------

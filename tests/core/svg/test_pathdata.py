@@ -1,5 +1,5 @@
-"""core.svg.pathdata: path data → cubics (lines, quadratics, arcs, closing rules), errors,
-writing back."""
+"""core.svg.pathdata (with core.svg.arcs, core.svg.pathtokens, core.svg.subpaths): path data →
+cubics (lines, quadratics, arcs, closing rules), errors, writing back."""
 from __future__ import annotations
 
 import math
@@ -10,7 +10,7 @@ from scipy.spatial import cKDTree
 from svgpathtools import Arc
 
 from splineskin.core.geometry import bezier
-from splineskin.core.svg import pathdata
+from splineskin.core.svg import arcs, pathdata
 from splineskin.core.errors import SvgError
 
 
@@ -161,7 +161,7 @@ ARC_CASES = [
 @pytest.mark.parametrize("case", ARC_CASES)
 def test_arc_within_tolerance_of_true_ellipse(case):
     p0, rx, ry, rot, large, sweep, p1 = case
-    cub = pathdata.arc_to_cubics(p0, rx, ry, rot, large, sweep, p1)
+    cub = arcs.arc_to_cubics(p0, rx, ry, rot, large, sweep, p1)
     np.testing.assert_array_equal(cub[0, 0], p0)
     np.testing.assert_array_equal(cub[-1, 3], p1)
     np.testing.assert_allclose(cub[1:, 0], cub[:-1, 3])   # pieces chain
@@ -173,7 +173,7 @@ def test_arc_within_tolerance_of_true_ellipse(case):
 
 
 def test_arc_pieces_span_at_most_90_degrees():
-    cub = pathdata.arc_to_cubics((0, 0), 10, 10, 0, True, True, (0, 0.001))
+    cub = arcs.arc_to_cubics((0, 0), 10, 10, 0, True, True, (0, 0.001))
     # almost a full circle: at least 4 pieces, each chord at most the 90° chord r·√2
     chords = np.linalg.norm(cub[:, 3] - cub[:, 0], axis=-1)
     assert len(cub) >= 4 and chords.max() <= 10 * math.sqrt(2) + 1e-9
@@ -187,9 +187,9 @@ def test_parse_path_arc_uses_the_tolerance_argument():
 
 
 def test_degenerate_arcs():
-    line = pathdata.arc_to_cubics((0, 0), 0, 10, 0, False, True, (5, 5))   # zero radius: line
+    line = arcs.arc_to_cubics((0, 0), 0, 10, 0, False, True, (5, 5))   # zero radius: line
     np.testing.assert_allclose(line, [bezier.line_to_cubic([0, 0], [5, 5])])
-    assert len(pathdata.arc_to_cubics((3, 3), 5, 5, 0, False, True, (3, 3))) == 0  # no-op
+    assert len(arcs.arc_to_cubics((3, 3), 5, 5, 0, False, True, (3, 3))) == 0  # no-op
     (P,) = curves("M0 0 A0 0 0 0 1 4 0")
     np.testing.assert_allclose(P, [bezier.line_to_cubic([0, 0], [4, 0])])
 
