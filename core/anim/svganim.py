@@ -30,7 +30,7 @@ import numpy as np
 
 from splineskin.core.errors import SvgError
 from splineskin.core.geometry import affine
-from splineskin.core.svg import writer as svgwriter
+from splineskin.core.svg import tags as svgtags, writer as svgwriter
 from splineskin.core.svg.document import Document
 from splineskin.core.svg.numbers import format_number
 from splineskin.core.svg.style import parse_declarations
@@ -83,11 +83,11 @@ def animated_svg(doc: Document, frames, fps: float, *, scale_strokes: bool = Tru
             raise SvgError(f"frame {f} changes other parts of the file than frame 0 "
                            "(the drawing's structure must be the same in every frame)")
     if len(frames) == 1:
-        return svgwriter.splice(doc.source, first)
+        return svgtags.splice(doc.source, first)
     timing = Timing(len(frames), fps)
     merged = [(a, b, animate_fragment([edits[n][2] for edits in per_frame], timing))
               for n, (a, b, _) in enumerate(first)]
-    return svgwriter.splice(doc.source, merged)
+    return svgtags.splice(doc.source, merged)
 
 
 def _union_box(doc: Document, frames) -> tuple[float, float, float, float] | None:
@@ -137,7 +137,7 @@ def animate_fragment(fragments: list[bytes], timing: Timing) -> bytes:
 
 def _attributes(text: bytes) -> dict[str, str]:
     """Attribute name → value (unescaped) of a start tag's attribute text."""
-    return {m.group(1).decode("utf-8"): svgwriter.unescape_attribute(m.group(2)[1:-1].decode("utf-8"))
+    return {m.group(1).decode("utf-8"): svgtags.unescape_attribute(m.group(2)[1:-1].decode("utf-8"))
             for m in _ATTR_RE.finditer(text)}
 
 
@@ -165,7 +165,7 @@ def _animate(name: str, vals: list[str], timing: Timing) -> str:
     if any(";" in v for v in vals):
         raise SvgError(f"cannot animate {name}: a value holds ';'")
     mode = "linear" if numeric else "discrete"
-    text = svgwriter.escape_attribute(timing.values(vals)).decode("utf-8")
+    text = svgtags.escape_attribute(timing.values(vals)).decode("utf-8")
     return (f'<animate attributeName="{name}" calcMode="{mode}" values="{text}" '
             f'{timing.attrs}/>')
 

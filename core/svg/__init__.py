@@ -12,4 +12,5 @@
 - :mod:`.paint` — colours, opacity, gradients, strokes: what an element is painted with
 - :mod:`.document` — the document model and its reader (:func:`~.document.load`)
 - :mod:`.writer` — the splice writer (:func:`~.writer.save`, :func:`~.writer.export`)
+- :mod:`.tags` — byte edits of start tags: attributes as written, escaping, :func:`~.tags.splice`
 """

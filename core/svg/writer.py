@@ -6,7 +6,11 @@ byte splice of the original file: only the start tag (and, for a shape turned in
 end tag) of elements whose control points changed is rewritten, so comments, DOCTYPE,
 whitespace, namespaces and their prefixes, text, gradients, metadata stay byte-for-byte — and
 an identity export is the input file itself. A shape rewritten as a path loses its
-:data:`GEOMETRY_ATTRIBUTES`.
+:data:`~splineskin.core.svg.tags.GEOMETRY_ATTRIBUTES`.
+
+This module owns what is written where (which elements change, companions' copies, the page
+fitted to the drawing); the byte edits of start tags it makes — attributes, escaping, the
+splice itself — are :mod:`splineskin.core.svg.tags`'.
 
 Example
 -------
@@ -32,13 +36,8 @@ from splineskin.core.progress import IsCancelled, checkpoint
 from splineskin.core.svg import follow, numbers, pathdata, transform
 from splineskin.core.svg.xmltree import SVG_NS, tag_end
 from splineskin.core.svg.document import Document, ElementRef
-
-#: Attributes a shape loses when it is rewritten as a path.
-GEOMETRY_ATTRIBUTES = frozenset({"x", "y", "width", "height", "rx", "ry", "cx", "cy", "r",
-                                 "points", "x1", "y1", "x2", "y2"})
-
-_ATTR_RE = re.compile(rb"""(\s+)([^\s=/>]+)(\s*=\s*)("[^"]*"|'[^']*')""")
-_NAME_RE = re.compile(rb"<([^\s/>]+)")
+from splineskin.core.svg.tags import (NAME_RE, ROOT_RE, drop_first_id, retag, rewrite_element,
+                                      splice, start_tag_attrs)
 
 
 def split_points(doc: Document, control_points) -> list[np.ndarray]:
@@ -66,105 +65,6 @@ def split_points(doc: Document, control_points) -> list[np.ndarray]:
         if not np.isfinite(P).all():
             raise SvgError(f"control_points of spline {i} contain NaN or infinity")
     return out
-
-
-def _inline_tag_rules(doc: Document, ref: ElementRef, old_style: str | None) -> str | None:
-    """When a shape becomes a path, rules selected by its old tag name would stop (and
-    ``path`` rules start) applying: write the old matching rules into ``style`` instead."""
-    sheet = doc.stylesheet
-    if sheet is None or not any(r.tag in (ref.tag, "path") for r in sheet.rules):
-        return None
-    normal, _ = sheet.matching(ref.tag, ref.node.get("class"), ref.node.get("id"))
-    if not normal:
-        return None
-    decls = "; ".join(f"{k}: {v}" for k, v in normal.items())
-    if old_style:
-        return decls + "; " + old_style
-    return decls
-
-
-def _rewrite_element(doc: Document, ref: ElementRef, d: str,
-                     style: dict[str, str] | None = None, *, drop_id: bool = False,
-                     set_attrs: dict[str, str] | None = None
-                     ) -> list[tuple[int, int, bytes]]:
-    """Edits that rewrite ``ref``'s tags with path data ``d`` and the ``style`` properties set
-    (``drop_id``: for a copy of the element, which must not repeat its id; ``set_attrs``:
-    attributes to set, replacing the element's own)."""
-    src = doc.source
-    start = ref._start
-    if start < 0 or src[start:start + 1] != b"<":
-        raise SvgError(f"{doc.name}: cannot locate {ref.label} in the source")
-    end = tag_end(src, start)
-    tag_text = src[start:end]
-    raw_name = _NAME_RE.match(tag_text).group(1)
-    to_path = ref.tag != "path"
-    if to_path:
-        prefix = raw_name.rsplit(b":", 1)[0] + b":" if b":" in raw_name else b""
-        new_name = prefix + b"path"
-    else:
-        new_name = raw_name
-    body_start = 1 + len(raw_name)
-    attrs = list(_ATTR_RE.finditer(tag_text, body_start))
-    tail_start = attrs[-1].end() if attrs else body_start
-    pieces = [b"<" + new_name]
-    wrote_d = False
-    style_value = None
-    new_style = None
-    for m in attrs:
-        if m.group(2) == b"style":
-            style_value = unescape_attribute(m.group(4)[1:-1].decode("utf-8"))
-    if to_path:
-        new_style = _inline_tag_rules(doc, ref, style_value)
-    if style:
-        base = new_style if new_style is not None else style_value
-        new_style = follow.merge_style(base, style)
-    for m in attrs:
-        attr = m.group(2)
-        if to_path and attr.decode("utf-8", "replace") in GEOMETRY_ATTRIBUTES:
-            continue
-        if drop_id and attr == b"id":
-            continue
-        if set_attrs and attr.decode("utf-8", "replace") in set_attrs:
-            continue
-        if attr == b"d":
-            pieces.append(m.group(1) + b"d" + m.group(3) + b'"' + d.encode("ascii") + b'"')
-            wrote_d = True
-        elif attr == b"style" and new_style is not None:
-            q = m.group(4)[:1]
-            pieces.append(m.group(1) + b"style" + m.group(3) + q + escape_attribute(new_style, q) + q)
-            new_style = None
-        else:
-            pieces.append(m.group(0))
-    if new_style is not None:
-        pieces.append(b' style="' + escape_attribute(new_style) + b'"')
-    if not wrote_d:
-        pieces.append(b' d="' + d.encode("ascii") + b'"')
-    for name, value in (set_attrs or {}).items():
-        pieces.append(f' {name}="{value}"'.encode("utf-8"))
-    pieces.append(tag_text[tail_start:])
-    edits = [(start, end, b"".join(pieces))]
-    self_closing = tag_text.rstrip(b">").rstrip().endswith(b"/")
-    if to_path and not self_closing:
-        e0 = ref._end
-        if e0 < 0 or src[e0:e0 + 2] != b"</":
-            raise SvgError(f"{doc.name}: cannot locate the end tag of {ref.label}")
-        e1 = src.index(b">", e0) + 1
-        edits.append((e0, e1, b"</" + new_name + b">"))
-    return edits
-
-
-def escape_attribute(text: str, quote: bytes = b'"') -> bytes:
-    """``text`` as the UTF-8 value of an attribute quoted with ``quote`` (the inverse of
-    :func:`unescape_attribute`)."""
-    out = text.replace("&", "&amp;").replace("<", "&lt;")
-    out = out.replace('"', "&quot;") if quote == b'"' else out.replace("'", "&apos;")
-    return out.encode("utf-8")
-
-
-def unescape_attribute(text: str) -> str:
-    """The text of an attribute value as written in the source (entities of :func:`escape_attribute`)."""
-    return text.replace("&quot;", '"').replace("&apos;", "'").replace("&lt;", "<") \
-        .replace("&gt;", ">").replace("&amp;", "&")
 
 
 def save(document: Document, control_points, *, scale_strokes: bool = True,
@@ -241,17 +141,6 @@ def plan_edits(document: Document, control_points, *, scale_strokes: bool = True
     return sorted(writer.edits, key=lambda e: (e[0], e[1]))
 
 
-def splice(src: bytes, edits: list[tuple[int, int, bytes]]) -> bytes:
-    """``src`` with each (start, end, text) edit applied; edits must not overlap."""
-    out, pos = [], 0
-    for a, b_, text in sorted(edits, key=lambda e: (e[0], e[1])):
-        out.append(src[pos:a])
-        out.append(text)
-        pos = b_
-    out.append(src[pos:])
-    return b"".join(out)
-
-
 class _Writer:
     """The edits of one :func:`save`: art rewritten in place, companions written as copies."""
 
@@ -293,7 +182,7 @@ class _Writer:
             inv = affine.invert(affine.compose(ref.ctm, L))
             d = pathdata.format_path([(affine.apply(inv, self.per[i]), doc.splines[i].closepath)
                                      for i in idx])
-            return _rewrite_element(doc, ref, d, self.tag_style.pop(ref._start, {}),
+            return rewrite_element(doc, ref, d, self.tag_style.pop(ref._start, {}),
                                     drop_id=drop_id,
                                     set_attrs={"transform":
                                                follow.matrix_text(affine.compose(own, L))})
@@ -305,7 +194,7 @@ class _Writer:
             box = bezier.tight_bbox(affine.apply(inv, np.concatenate(rest)))
             paint = self.follower.edit(ref.style, L, box, ref._start)
         style = {**paint.style, **self.tag_style.pop(ref._start, {})}
-        edits = _rewrite_element(doc, ref, d, style, drop_id=drop_id)
+        edits = rewrite_element(doc, ref, d, style, drop_id=drop_id)
         if paint.inserts:
             edits.append((ref._start, ref._start, b"".join(paint.inserts)))
         return edits
@@ -385,7 +274,7 @@ class _Writer:
         s, tag_end, e0, e1 = owner.server_span
         kind = "clipPath" if owner.kind == "clip" else "mask"
         new_id = self.follower.fresh_id(owner.server or kind)
-        keep = _start_tag_attrs(self.doc.source[s:tag_end], drop={
+        keep = start_tag_attrs(self.doc.source[s:tag_end], drop={
             "id", "transform", "clipPathUnits", "maskContentUnits"})
         frame = follow.matrix_text(owner.frame)
         inner = self._copy((tag_end, e0), refs) if e0 > tag_end else b""
@@ -404,7 +293,7 @@ class _Writer:
     def _expanded_clone(self, owner, refs: list[ElementRef]) -> None:
         """Replace the ``<use>`` with a group holding a deformed copy of what it draws."""
         s, tag_end, e0, e1 = owner.span
-        keep = _start_tag_attrs(self.doc.source[s:tag_end], drop={
+        keep = start_tag_attrs(self.doc.source[s:tag_end], drop={
             "href", "xlink:href", "x", "y", "width", "height"})
         ts, t_end, t0, t1 = owner.server_span
         target = self._target_local(owner)
@@ -414,7 +303,7 @@ class _Writer:
                      ).encode() + inner + b"</g>"
         else:
             inner = self._copy((ts, t1), refs)
-            inner = _drop_first_id(inner)
+            inner = drop_first_id(inner)
         frame = follow.matrix_text(owner.frame)
         text = (b"<g" + keep + b">" + f'<g transform="{frame}">'.encode() + inner
                 + b"</g></g>")
@@ -422,7 +311,7 @@ class _Writer:
 
     def _target_local(self, owner) -> str:
         ts, t_end = owner.server_span[:2]
-        m = _NAME_RE.match(self.doc.source[ts:t_end])
+        m = NAME_RE.match(self.doc.source[ts:t_end])
         return m.group(1).decode("utf-8", "replace").rsplit(":", 1)[-1] if m else ""
 
     def _symbol_map(self, owner, refs: list[ElementRef]) -> np.ndarray:
@@ -458,7 +347,7 @@ class _Writer:
         self.tag_attrs.setdefault(start, {}).update(attrs)
 
     def _root_start(self) -> int:
-        m = re.search(rb"<(?:[A-Za-z_][\w.-]*:)?svg[\s>/]", self.doc.source)
+        m = ROOT_RE.search(self.doc.source)
         return m.start() if m else 0
 
     def restyle_owners(self) -> None:
@@ -469,7 +358,7 @@ class _Writer:
             if start in self.rewritten and not attrs:
                 continue
             end = tag_end(self.doc.source, start)
-            self.edits.append((start, end, _retag(self.doc.source[start:end], style, attrs)))
+            self.edits.append((start, end, retag(self.doc.source[start:end], style, attrs)))
 
 
 def drawn_box(doc: Document, per: list[np.ndarray]):
@@ -487,13 +376,13 @@ def with_viewport(data: bytes, viewbox: tuple[float, float, float, float], width
     window: the root's ``viewBox`` set to ``viewbox`` (user units), its size to ``width`` ×
     ``height`` px and ``preserveAspectRatio="none"`` — so a renderer draws only that region, at
     that resolution (the editor renders the part of the page it shows this way)."""
-    m = re.search(rb"<(?:[A-Za-z_][\w.-]*:)?svg[\s>/]", data)
+    m = ROOT_RE.search(data)
     if m is None:
         raise SvgError("not an SVG document (no <svg> root)")
     start = m.start()
     end = tag_end(data, start)
     vb = " ".join(numbers.format_number(v) for v in viewbox)
-    tag = _retag(data[start:end], {}, {"viewBox": vb, "width": str(int(width)),
+    tag = retag(data[start:end], {}, {"viewBox": vb, "width": str(int(width)),
                                        "height": str(int(height)),
                                        "preserveAspectRatio": "none"})
     return data[:start] + tag + data[end:]
@@ -505,45 +394,6 @@ def _scaled_length(value: str | None, factor: float, fallback: float) -> str:
     if not m or m.group(2) not in numbers.UNITS:
         return numbers.format_number(fallback)
     return numbers.format_number(float(m.group(1)) * factor) + m.group(2)
-
-
-def _start_tag_attrs(tag: bytes, drop: set[str]) -> bytes:
-    """The attributes of start tag ``tag`` (as source text, leading spaces kept) less ``drop``."""
-    m = _NAME_RE.match(tag)
-    body = 1 + len(m.group(1)) if m else 1
-    kept = [a.group(0) for a in _ATTR_RE.finditer(tag, body)
-            if a.group(2).decode("utf-8", "replace") not in drop]
-    return b"".join(kept)
-
-
-def _drop_first_id(copy: bytes) -> bytes:
-    """``copy`` (an element's source) without the id of its outermost element."""
-    end = tag_end(copy, 0)
-    return _retag(copy[:end], {}, {}, drop={"id"}) + copy[end:]
-
-
-def _retag(tag: bytes, style: dict[str, str], attrs: dict[str, str],
-           drop: set[str] = frozenset()) -> bytes:
-    """Start tag ``tag`` with ``style`` properties merged into its style attribute, ``attrs``
-    set (replacing the same attributes) and the attributes in ``drop`` left out; every other
-    attribute is kept as written."""
-    m = _NAME_RE.match(tag)
-    found = list(_ATTR_RE.finditer(tag, 1 + len(m.group(1))))
-    tail = tag[found[-1].end():] if found else tag[1 + len(m.group(1)):]
-    pieces = [b"<" + m.group(1)]
-    old_style = None
-    for a in found:
-        name = a.group(2).decode("utf-8", "replace")
-        if name == "style" and style:
-            old_style = unescape_attribute(a.group(4)[1:-1].decode("utf-8"))
-        elif name not in attrs and name not in drop:
-            pieces.append(a.group(0))
-    for name, value in attrs.items():
-        pieces.append(f' {name}="{value}"'.encode())
-    if style:
-        pieces.append(b' style="' + escape_attribute(follow.merge_style(old_style, style)) + b'"')
-    pieces.append(tail)
-    return b"".join(pieces)
 
 
 def export(document: Document, control_points, path, *, allow_overwrite_input: bool = False,
