@@ -6,5 +6,7 @@
   adaptive refinement over all frames)
 - :mod:`.svganim` — animated SVG (``<animate attributeName="d">`` and the paint alongside)
 - :mod:`.lottie` — Lottie (bodymovin) JSON: shape layers with path keyframes
+- :mod:`.lottiepaint` — its paint following the deformation: strokes, fills, gradients
+- :mod:`.lottievalues` — its property values: static, animated, keyframes, rounding
 - :mod:`.frames` — frame sequences (SVG, PNG), GIF and WebP, rendered in worker processes
 """

@@ -72,6 +72,10 @@ Known rlottie behaviours this module writes around (see the tests):
 Cost: O(F·S) for the paths plus one small affine fit per element and frame when strokes scale
 or gradients move; pure, thread-safe (numpy and dicts only).
 
+This module owns the animation, its layer, the paint order, the groups and the paths; the
+paint items (local maps, strokes, fills, gradients) are :mod:`splineskin.core.anim.lottiepaint`'s,
+the property values and keyframes :mod:`splineskin.core.anim.lottievalues`'.
+
 Example
 -------
 >>> from splineskin.core.svg.document import load
@@ -90,21 +94,15 @@ import numpy as np
 
 from splineskin.core.errors import SvgError
 from splineskin.core.fileio import write_atomic
-from splineskin.core.geometry import affine, bezier
-from splineskin.core.svg import follow
+from splineskin.core.geometry import affine
 from splineskin.core.svg.document import Document, ElementRef
-from splineskin.core.svg.paint import (Color, Gradient, GradientResolver, PaintStyle,
-                                       resolve_paint)
+from splineskin.core.svg.paint import GradientResolver, resolve_paint
 from splineskin.core.svg.style import compute_style
+from splineskin.core.anim.lottiepaint import FrameMaps, fill_item, stroke_item
+from splineskin.core.anim.lottievalues import identity_transform, keyframes, rounded, static
 
 #: The bodymovin version whose schema this follows.
 VERSION = "5.7.4"
-#: Decimals kept by :func:`write_lottie` (1e-4 px: far below what a renderer resolves).
-DECIMALS = 4
-_CAPS = {"butt": 1, "round": 2, "square": 3}
-_JOINS = {"miter": 1, "miter-clip": 1, "arcs": 1, "round": 2, "bevel": 3}
-#: Linear easing: the out tangent of a keyframe at (0, 0), the in tangent of the next at (1, 1).
-_EASE_OUT, _EASE_IN = {"x": 0.0, "y": 0.0}, {"x": 1.0, "y": 1.0}
 
 
 def to_lottie(doc: Document, frames, fps: float, *, scale_strokes: bool = True,
@@ -145,9 +143,9 @@ def to_lottie(doc: Document, frames, fps: float, *, scale_strokes: bool = True,
         "ddd": 0, "ind": 1, "ty": 4, "nm": label, "sr": 1, "ao": 0, "bm": 0,
         "ip": 0, "op": F, "st": 0,
         # the viewport map is a scale and a translation (transform.viewbox_transform)
-        "ks": {"a": _static([0.0, 0.0]), "p": _static([V[0, 2], V[1, 2]]),
-               "s": _static([100.0 * V[0, 0], 100.0 * V[1, 1]]), "r": _static(0.0),
-               "o": _static(100.0)},
+        "ks": {"a": static([0.0, 0.0]), "p": static([V[0, 2], V[1, 2]]),
+               "s": static([100.0 * V[0, 0], 100.0 * V[1, 1]]), "r": static(0.0),
+               "o": static(100.0)},
         "shapes": groups[::-1],      # Lottie paints the first item on top
     }
     return {"v": VERSION, "fr": fps, "ip": 0, "op": F,
@@ -158,10 +156,10 @@ def to_lottie(doc: Document, frames, fps: float, *, scale_strokes: bool = True,
 def write_lottie(doc: Document, frames, fps: float, path, **kw) -> None:
     """Write :func:`to_lottie`'s animation to ``path`` as compact JSON, atomically.
 
-    Numbers are rounded to :data:`DECIMALS` decimals; NaN and infinity are never written
+    Numbers are rounded to :data:`~splineskin.core.anim.lottievalues.DECIMALS` decimals; NaN and infinity are never written
     (``to_lottie`` refuses them in its input). ``kw`` goes to :func:`to_lottie`.
     """
-    data = _rounded(to_lottie(doc, frames, fps, **kw))
+    data = rounded(to_lottie(doc, frames, fps, **kw))
     text = json.dumps(data, separators=(",", ":"), allow_nan=False, ensure_ascii=False)
     write_atomic(path, text.encode("utf-8"))
 
@@ -230,12 +228,12 @@ class _Context:
             return None
         splines = range(ref.first_spline, ref.first_spline + len(ref.subpaths))
         per = [self.X[:, self.offsets[i]:self.offsets[i + 1]] for i in splines]
-        maps = _Maps(self.doc, ref, per)
+        maps = FrameMaps(self.doc, ref, per)
         paths = [_path_item(P, self.doc.splines[i].closepath, f"{ref.label} sub-path {j + 1}")
                  for j, (i, P) in enumerate(zip(splines, per))]
         st = None if stroke is None else \
-            _stroke_item(paint, stroke, width, alpha, maps, self.scale_strokes)
-        fl = None if fill is None else _fill_item(paint, fill, alpha, maps)
+            stroke_item(paint, stroke, width, alpha, maps, self.scale_strokes)
+        fl = None if fill is None else fill_item(paint, fill, alpha, maps)
         if st is None and fl is None:       # every paint was degenerate
             return None
         if st is not None and _shared_starts(per, self.doc.viewbox_transform):
@@ -278,7 +276,7 @@ class _Context:
 
 def _group(label: str, items: list[dict]) -> dict:
     """A ``gr`` of ``items`` (first on top) with an identity transform."""
-    return {"ty": "gr", "nm": label, "np": len(items), "it": items + [_identity_transform()]}
+    return {"ty": "gr", "nm": label, "np": len(items), "it": items + [identity_transform()]}
 
 
 #: Sub-path starts closer than this (page px) count as shared: rlottie's rasteriser works in
@@ -297,49 +295,13 @@ def _shared_starts(per: list[np.ndarray], viewport: np.ndarray) -> bool:
     return bool((gaps < SHARED_START).any())
 
 
-class _Maps:
-    """An element's best-fit local map per frame, computed once when asked for:
-    ``doc_maps()`` → (F,2,3) document-space maps ``A_f = C·L_f·C⁻¹``, ``scales()`` → (F,)."""
-
-    def __init__(self, doc: Document, ref: ElementRef, per: list[np.ndarray]):
-        self.doc, self.ref, self.per = doc, ref, per
-        self._L = None
-        self._moving: bool | None = None
-
-    def moving(self) -> bool:
-        """Whether any frame differs from the rest pose."""
-        if self._moving is None:
-            rest = [self.doc.splines[self.ref.first_spline + j].points
-                    for j in range(len(self.per))]
-            self._moving = not all((P == R[None]).all() for P, R in zip(self.per, rest))
-        return self._moving
-
-    def local(self) -> np.ndarray:
-        """(F,2,3) local maps (identity for frames equal to the rest pose)."""
-        if self._L is None:
-            ref = self.ref
-            rest = [self.doc.splines[ref.first_spline + j].points for j in range(len(self.per))]
-            F = len(self.per[0])
-            L = np.repeat(affine.IDENTITY[None], F, axis=0)
-            if not affine.is_singular(ref.ctm):
-                for f in range(F):
-                    new = [P[f] for P in self.per]
-                    if not all(np.array_equal(a, b) for a, b in zip(rest, new)):
-                        L[f] = follow.local_map(rest, new, ref.ctm)
-            self._L = L
-        return self._L
-
-    def scales(self) -> np.ndarray:
-        return np.array([follow.stroke_scale(L) for L in self.local()])
-
-
 # --- items ------------------------------------------------------------------------------
 
 def _path_item(P: np.ndarray, closepath: bool, label: str) -> dict:
     """The ``sh`` item of one sub-path from its frames ``P`` (F,s,4,2)."""
     shapes = [_bezier(Pf, closepath) for Pf in P]
     same = all(np.array_equal(Pf, P[0]) for Pf in P[1:])
-    ks = {"a": 0, "k": shapes[0]} if same else {"a": 1, "k": _keyframes(shapes, wrap=True)}
+    ks = {"a": 0, "k": shapes[0]} if same else {"a": 1, "k": keyframes(shapes, wrap=True)}
     return {"ty": "sh", "nm": label, "ks": ks}
 
 
@@ -360,178 +322,3 @@ def _bezier(P: np.ndarray, closepath: bool) -> dict:
         i[0] = P[-1, 2] - v[0]
         v, i, o = v[:s], i[:s], o[:s]
     return {"c": bool(closepath), "v": v.tolist(), "i": i.tolist(), "o": o.tolist()}
-
-
-def _stroke_item(paint: PaintStyle, stroke, width: float, alpha: float, maps: _Maps,
-                 scale_strokes: bool) -> dict | None:
-    st = paint.stroke_style
-    scale = maps.scales() if scale_strokes and maps.moving() else np.ones(len(maps.per[0]))
-    item = _paint_item(stroke, alpha, maps, "st", "gs")
-    if item is None:
-        return None
-    item.update({"w": _animated(width * scale), "lc": _CAPS.get(st.linecap.strip(), 1),
-                 "lj": _JOINS.get(st.linejoin.strip(), 1), "ml": float(st.miterlimit)})
-    if st.dashes:
-        unit = affine.mean_scale(maps.ref.ctm) * scale
-        dashes = []
-        for k, length in enumerate(st.dashes):
-            kind = "d" if k % 2 == 0 else "g"
-            dashes.append({"n": kind, "nm": f"{'dash' if kind == 'd' else 'gap'}{k // 2}",
-                           "v": _animated(length * unit)})
-        # rlottie reads the list as dash, gap, …, offset: the offset always comes last
-        dashes.append({"n": "o", "nm": "offset", "v": _animated(st.dash_offset * unit)})
-        item["d"] = dashes
-    return item
-
-
-def _fill_item(paint: PaintStyle, fill, alpha: float, maps: _Maps) -> dict | None:
-    item = _paint_item(fill, alpha, maps, "fl", "gf")
-    if item is not None:
-        item["r"] = 2 if paint.evenodd else 1
-    return item
-
-
-def _paint_item(value, alpha: float, maps: _Maps, solid: str, gradient: str) -> dict | None:
-    """A solid (``fl`` / ``st``) or gradient (``gf`` / ``gs``) paint item without its
-    stroke geometry; None when it paints nothing."""
-    if isinstance(value, Gradient) and len(value.stops) == 1:
-        value = value.stops[0].color      # one stop paints its colour (SVG 1.1 §13.2.4)
-    if isinstance(value, Color):
-        if value.alpha * alpha <= 0:
-            return None
-        return {"ty": solid, "c": _static([value.r / 255, value.g / 255, value.b / 255, 1.0]),
-                "o": _static(100.0 * value.alpha * alpha)}
-    return _gradient_item(value, alpha, maps, gradient)
-
-
-# --- gradients --------------------------------------------------------------------------
-
-def _gradient_item(g: Gradient, alpha: float, maps: _Maps, ty: str) -> dict | None:
-    ref = maps.ref
-    if affine.is_singular(ref.ctm):
-        return None
-    # gradient space → element user space (the writer's B·G) → document, per frame C·L_f·B·G
-    M = g.transform
-    if g.bounding_box_units:
-        rest = np.concatenate([maps.doc.splines[ref.first_spline + j].points
-                               for j in range(len(maps.per))])
-        x0, y0, x1, y1 = bezier.tight_bbox(affine.apply(affine.invert(ref.ctm), rest))
-        if x1 - x0 <= 0 or y1 - y0 <= 0:
-            return None                   # SVG: a bounding-box gradient on a line paints nothing
-        M = affine.compose(affine.matrix(x1 - x0, 0.0, 0.0, y1 - y0, x0, y0), M)
-    if affine.is_singular(M):
-        return None
-    Ls = maps.local() if maps.moving() else np.repeat(affine.IDENTITY[None], len(maps.per[0]), 0)
-    D = [affine.compose(ref.ctm, affine.compose(L, M)) for L in Ls]
-    geo = g.geometry
-    if g.kind == "linear":
-        p1 = np.array([geo["x1"], geo["y1"]])
-        p2 = np.array([geo["x2"], geo["y2"]])
-        if np.allclose(p1, p2):
-            return _paint_item(g.stops[-1].color, alpha, maps, "fl" if ty == "gf" else "st",
-                               ty)    # a zero-length vector paints the last stop (§13.2.2)
-        ends = np.array([_linear_ends(Df, p1, p2) for Df in D])        # (F,2,2)
-        item = {"ty": ty, "t": 1, "s": _animated(ends[:, 0]), "e": _animated(ends[:, 1])}
-    else:
-        c = np.array([geo["cx"], geo["cy"]])
-        fpt = np.array([geo["fx"], geo["fy"]])
-        if geo["r"] <= 0:
-            return _paint_item(g.stops[-1].color, alpha, maps, "fl" if ty == "gf" else "st", ty)
-        rad = np.array([_radial(Df, c, geo["r"], fpt) for Df in D])    # (F,6)
-        item = {"ty": ty, "t": 2, "s": _animated(rad[:, 0:2]), "e": _animated(rad[:, 2:4]),
-                "h": _animated(rad[:, 4]), "a": _animated(rad[:, 5])}
-    item["o"] = _static(100.0 * alpha)
-    item["g"] = _stops(g)
-    return item
-
-
-def _linear_ends(D: np.ndarray, p1: np.ndarray, p2: np.ndarray) -> np.ndarray:
-    """Start and end (2,2) of the linear gradient ``p1 → p2`` mapped by ``D`` (2,3).
-
-    The colour at q is t = (D⁻¹q − p1)·d/|d|², d = p2 − p1, i.e. (q − Dp1)·n with
-    n = D_lin⁻ᵀ d/|d|²: the mapped gradient starts at Dp1 and ends at Dp1 + n/|n|² (its
-    isolines stay the images of the original ones, which moving p2 by D would not give).
-    """
-    d = p2 - p1
-    s = affine.apply(D, p1)
-    if affine.is_singular(D):             # a collapsed frame: any direction draws the same
-        return np.stack([s, affine.apply(D, p2)])
-    n = np.linalg.solve(D[:, :2].T, d) / float(d @ d)
-    return np.stack([s, s + n / float(n @ n)])
-
-
-def _radial(D: np.ndarray, c: np.ndarray, r: float, f: np.ndarray) -> np.ndarray:
-    """(6,) start, end, highlight length (% of r) and angle (degrees) of a radial gradient
-    mapped by ``D`` (2,3): circular with radius r·√|det D|, focal point mapped."""
-    s = affine.apply(D, c)
-    radius = r * affine.mean_scale(D)
-    # along x: rlottie measures start→end with an approximate length that is exact on an axis
-    e = s + np.array([radius, 0.0])
-    off = affine.apply(D, f) - s
-    dist = float(np.hypot(*off))
-    # SVG moves a focal point outside the circle onto it; Lottie's highlight is below 100 %
-    length = min(99.0, 100.0 * dist / radius) if radius > 0 else 0.0
-    angle = math.degrees(math.atan2(off[1], off[0])) if dist > 0 else 0.0
-    return np.array([s[0], s[1], e[0], e[1], length, angle])
-
-
-def _stops(g: Gradient) -> dict:
-    """``g``: colour stops (offset, r, g, b)…, then (offset, alpha)… when any is translucent."""
-    colours, alphas = [], []
-    for stop in g.stops:
-        col = stop.color
-        colours += [stop.offset, col.r / 255, col.g / 255, col.b / 255]
-        alphas += [stop.offset, col.alpha]
-    k = colours + (alphas if any(st.color.alpha < 1 for st in g.stops) else [])
-    return {"p": len(g.stops), "k": {"a": 0, "k": k}}
-
-
-# --- properties -------------------------------------------------------------------------
-
-def _identity_transform() -> dict:
-    """A group's ``tr``: the identity (group coordinates are document coordinates)."""
-    return {"ty": "tr", "nm": "Transform", "p": _static([0.0, 0.0]), "a": _static([0.0, 0.0]),
-            "s": _static([100.0, 100.0]), "r": _static(0.0), "o": _static(100.0),
-            "sk": _static(0.0), "sa": _static(0.0)}
-
-
-def _static(value) -> dict:
-    if isinstance(value, np.ndarray):
-        value = value.tolist()
-    elif isinstance(value, (list, tuple)):
-        value = [float(v) for v in value]
-    else:
-        value = float(value)
-    return {"a": 0, "k": value}
-
-
-def _animated(values: np.ndarray) -> dict:
-    """A property from per-frame values (F,) or (F,d): static when all frames agree."""
-    values = np.asarray(values, dtype=np.float64)
-    # fits leave rounding noise (a translation's scale is 1 ± 1e-15): that is not animation
-    if np.allclose(values, values[:1], rtol=1e-9, atol=1e-12):
-        return _static(values[0])
-    return {"a": 1, "k": _keyframes([np.atleast_1d(v).tolist() for v in values], wrap=False)}
-
-
-def _keyframes(values: list, *, wrap: bool) -> list[dict]:
-    """Linear keyframes at frames 0…F−1; a path value goes in a one-element list (``wrap``).
-    The last keyframe has no easing (rlottie discards its value otherwise: module docstring)."""
-    out = []
-    for t, v in enumerate(values):
-        key = {"t": t, "s": [v] if wrap else v}
-        if t < len(values) - 1:
-            key["i"], key["o"] = dict(_EASE_IN), dict(_EASE_OUT)
-        out.append(key)
-    return out
-
-
-def _rounded(obj):
-    """``obj`` with every float rounded to :data:`DECIMALS` (−0.0 written as 0)."""
-    if isinstance(obj, float):
-        return round(obj, DECIMALS) + 0.0
-    if isinstance(obj, dict):
-        return {k: _rounded(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [_rounded(v) for v in obj]
-    return obj
