@@ -12,7 +12,7 @@ from splineskin.core import rig as rigmod
 from splineskin.core.geometry import affine, bezier
 from splineskin.core.skin2d.joints import Joint
 from splineskin.core.svg import document as svgdoc
-from splineskin.core.weights import shape, shapemesh
+from splineskin.core.weights import painted as paintedmod, shape, shapemesh
 from splineskin.core.weights.fields import compute_weights
 from splineskin.core.weights.mesh import triangle_min_angles
 
@@ -135,10 +135,10 @@ def test_holes_stay_holes_and_evenodd_fills():
 
 
 def test_nonzero_fill_of_nested_same_direction_squares_has_no_hole():
-    area = shape.fill_area([np.array([[0, 0], [10, 0], [10, 10], [0, 10]], float),
+    area = paintedmod.fill_area([np.array([[0, 0], [10, 0], [10, 10], [0, 10]], float),
                             np.array([[3, 3], [7, 3], [7, 7], [3, 7]], float)], "nonzero")
     assert area.area == pytest.approx(100.0)
-    area = shape.fill_area([np.array([[0, 0], [10, 0], [10, 10], [0, 10]], float),
+    area = paintedmod.fill_area([np.array([[0, 0], [10, 0], [10, 10], [0, 10]], float),
                             np.array([[3, 3], [3, 7], [7, 7], [7, 3]], float)], "nonzero")
     assert area.area == pytest.approx(84.0)
 
@@ -146,7 +146,7 @@ def test_nonzero_fill_of_nested_same_direction_squares_has_no_hole():
 def test_stroke_outline_is_half_the_width_each_side_after_the_transform():
     doc = svg('<g transform="scale(2)"><path d="M10,10 H110" fill="none" stroke="#000" '
               'stroke-width="4"/></g>')
-    painted = shape.painted_area(doc, step=1.0, min_width=1e-3)
+    painted = paintedmod.painted_area(doc, step=1.0, min_width=1e-3)
     # 200 long, 8 wide in user units, flat caps
     assert painted.area == pytest.approx(200.0 * 8.0, rel=1e-6)
 
@@ -214,15 +214,14 @@ def test_the_mesh_honours_its_vertex_budget_and_quality(legs):
 
 
 def test_grouped_union_equals_one_geos_union():
-    from splineskin.core.weights import shape as shapemod
     rng = np.random.default_rng(5)
     # 150 squares: most apart, some overlapping or touching (chains and clusters)
     polys = []
     for i in range(150):
         x, y = rng.integers(0, 40, 2) * 3.0
         polys.append(shapely.box(x, y, x + rng.choice([2.0, 3.0, 4.5]), y + 2.0))
-    grouped, reference = shapemod.union(polys), shapely.union_all(polys)
-    assert len(polys) >= shapemod.GROUPED_UNION_MIN and grouped.is_valid
+    grouped, reference = paintedmod.union(polys), shapely.union_all(polys)
+    assert len(polys) >= paintedmod.GROUPED_UNION_MIN and grouped.is_valid
     assert grouped.symmetric_difference(reference).area <= 1e-9 * reference.area
     assert len(shapely.get_parts(grouped)) == len(shapely.get_parts(reference))
 
