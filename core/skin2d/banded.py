@@ -168,7 +168,9 @@ def _kernels_for(band: int):
         return _BY_BAND[band]
 
 
-def _make_chain_steps(b: int):
+def _make_cholesky(b: int):
+    """The banded Cholesky solve compiled for band width ``b`` (a constant of the closure)."""
+
     @njit(cache=True, nogil=True, fastmath=FAST)
     def cholesky(ab, rhs, lo, hi, u):
         """Solve ``A d = rhs`` on the columns ``lo:hi`` (a block that does not couple to the
@@ -225,6 +227,15 @@ def _make_chain_steps(b: int):
                 for k in range(lo, j):
                     rhs[k] -= ab[b + k - j, j] * dj
         return 0
+
+    return cholesky
+
+
+def _make_chain_steps(b: int):
+    """(chain_steps, cholesky) compiled for band width ``b``: the per-chain assembly, damping
+    and solve, calling the banded Cholesky of :func:`_make_cholesky` (both jitted: the call is
+    compiled into ``chain_steps``)."""
+    cholesky = _make_cholesky(b)
 
     @njit(cache=True, nogil=True, fastmath=FAST)
     def chain_steps(t_int, t_cx, term_start, curves, curve_start, col, col_start, y, sigma, rho,
