@@ -10,7 +10,7 @@ straight into the band, where numpy needed a dense per-curve product, gathers an
 
 Storage: the normal matrix of the ``n`` real unknowns (banded order) is kept in LAPACK's upper
 band layout ``ab[band + i - j, j] = A[i, j]`` for ``j − band ≤ i ≤ j``, Fortran-ordered so that
-the banded Cholesky (:func:`_cholesky_range`, LAPACK's layout) factorises it in place, and the
+the banded Cholesky (:func:`_make_cholesky`, LAPACK's layout) factorises it in place, and the
 columns of some whole chains side by side are again such a matrix.
 
 Real unknowns of a complex variable ``u = a + i b``: ``∂x/∂a = c``, ``∂x/∂b = i c``, so with

@@ -349,32 +349,17 @@ def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str
     k, S = len(field.handles), len(rest)
 
     checkpoint(progress, cancelled, 0.05, "integrals", "precompute")
-    if integrals is None:
-        integrals = curve_integrals(rest, field, measure=measure, quad_density=quad_density,
-                                    quad_order=quad_order, timings=timings)
-    elif integrals.n_curves != S or integrals.R.shape[2] != 3 * k:
-        raise SolverError("precomputed integrals do not match the curves and handles")
+    integrals = _integrals_for(rest, field, integrals, measure, quad_density, quad_order, timings)
     R = integrals.R.reshape(4 * S, 3 * k)
 
     checkpoint(progress, cancelled, 0.5, "constraints", "precompute")
     t1 = time.perf_counter()
-    reuse = reuse._structure if isinstance(reuse, SkinningOperator) else reuse
-    if reuse is None or not reuse.fits(rest, offsets, closed, joints, measure):
-        param = build_parameterization(rest, offsets, closed, joints)
-        B, x0 = slot_matrix(param, 4 * S)
-        reuse = None
-    else:
-        param, B, x0 = reuse.param, reuse.B, reuse.x0
+    param, B, x0, reuse = _constraints_for(rest, offsets, closed, joints, measure, reuse)
     timings["constraints"] = time.perf_counter() - t1
 
     checkpoint(progress, cancelled, 0.6, "factorisation", "precompute")
     t1 = time.perf_counter()
-    # K = Bᴴ H B: H is the Gram matrix of the measure, weight-free for "length"
-    if (reuse is not None and reuse.system is not None
-            and np.array_equal(reuse.gram, integrals.gram)):
-        system = reuse.system
-    else:
-        system = _factorise(B, gram_matrix(integrals.gram), x0)
+    system = _system_for(B, integrals.gram, x0, reuse)
     timings["factorise"] = time.perf_counter() - t1
 
     checkpoint(progress, cancelled, 0.8, "operator", "precompute")
@@ -393,6 +378,41 @@ def precompute(rest: np.ndarray, offsets, closed, joints, field, *, measure: str
     op._Bh_H_x0 = system.Bh_H_x0
     checkpoint(progress, cancelled, 1.0, "done", "precompute")
     return op
+
+
+def _integrals_for(rest: np.ndarray, field, integrals, measure: str, quad_density: float,
+                   quad_order: int, timings: dict[str, float]):
+    """:func:`precompute`'s per-curve integrals: those given, checked against the curves and
+    handles, or computed (their timings into ``timings``)."""
+    if integrals is None:
+        return curve_integrals(rest, field, measure=measure, quad_density=quad_density,
+                               quad_order=quad_order, timings=timings)
+    if integrals.n_curves != len(rest) or integrals.R.shape[2] != 3 * len(field.handles):
+        raise SolverError("precomputed integrals do not match the curves and handles")
+    return integrals
+
+
+def _constraints_for(rest: np.ndarray, offsets, closed, joints, measure: str, reuse):
+    """:func:`precompute`'s constraint parameterisation, slot matrix and constant
+    ``(param, B, x0, structure)``: taken over from ``reuse`` (a :class:`Structure` or an
+    operator) when it fits these curves (``structure`` is then that :class:`Structure`),
+    else built (``structure`` None)."""
+    reuse = reuse._structure if isinstance(reuse, SkinningOperator) else reuse
+    if reuse is None or not reuse.fits(rest, offsets, closed, joints, measure):
+        param = build_parameterization(rest, offsets, closed, joints)
+        B, x0 = slot_matrix(param, 4 * len(rest))
+        return param, B, x0, None
+    return reuse.param, reuse.B, reuse.x0, reuse
+
+
+def _system_for(B: sp.csr_matrix, gram: np.ndarray, x0: np.ndarray,
+                reuse: Structure | None) -> _System:
+    """The factorised ``K = Bᴴ H B`` (H the Gram matrix of the measure, weight-free for
+    ``length``): the reused structure's when it has one for the same Gram matrices ``gram``
+    (S,4,4), else factorised."""
+    if reuse is not None and reuse.system is not None and np.array_equal(reuse.gram, gram):
+        return reuse.system
+    return _factorise(B, gram_matrix(gram), x0)
 
 
 def _check_rest(rest, offsets, closed, measure: str):
