@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-#: Decimals kept by :func:`write_lottie` (1e-4 px: far below what a renderer resolves).
+#: Decimals kept by :func:`~splineskin.core.anim.lottie.write_lottie` (1e-4 px: far below what a renderer resolves).
 DECIMALS = 4
 #: Linear easing: the out tangent of a keyframe at (0, 0), the in tangent of the next at (1, 1).
 _EASE_OUT, _EASE_IN = {"x": 0.0, "y": 0.0}, {"x": 1.0, "y": 1.0}

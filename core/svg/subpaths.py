@@ -38,7 +38,7 @@ class SubPath:
 
 @dataclass
 class ParsedPath:
-    """Result of :func:`parse_path`: the sub-paths and what the source was made of."""
+    """Result of :func:`~splineskin.core.svg.pathdata.parse_path`: the sub-paths and what the source was made of."""
 
     subpaths: list[SubPath]
     segments: dict[str, int] = field(default_factory=lambda: dict.fromkeys(SEGMENT_KINDS, 0))
