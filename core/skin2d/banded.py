@@ -10,7 +10,7 @@ straight into the band, where numpy needed a dense per-curve product, gathers an
 
 Storage: the normal matrix of the ``n`` real unknowns (banded order) is kept in LAPACK's upper
 band layout ``ab[band + i - j, j] = A[i, j]`` for ``j − band ≤ i ≤ j``, Fortran-ordered so that
-the banded Cholesky (:func:`_cholesky_range`, LAPACK's layout) factorises it in place, and the
+the banded Cholesky (:func:`_make_cholesky`, LAPACK's layout) factorises it in place, and the
 columns of some whole chains side by side are again such a matrix.
 
 Real unknowns of a complex variable ``u = a + i b``: ``∂x/∂a = c``, ``∂x/∂b = i c``, so with
@@ -168,7 +168,9 @@ def _kernels_for(band: int):
         return _BY_BAND[band]
 
 
-def _make_chain_steps(b: int):
+def _make_cholesky(b: int):
+    """The banded Cholesky solve compiled for band width ``b`` (a constant of the closure)."""
+
     @njit(cache=True, nogil=True, fastmath=FAST)
     def cholesky(ab, rhs, lo, hi, u):
         """Solve ``A d = rhs`` on the columns ``lo:hi`` (a block that does not couple to the
@@ -225,6 +227,15 @@ def _make_chain_steps(b: int):
                 for k in range(lo, j):
                     rhs[k] -= ab[b + k - j, j] * dj
         return 0
+
+    return cholesky
+
+
+def _make_chain_steps(b: int):
+    """(chain_steps, cholesky) compiled for band width ``b``: the per-chain assembly, damping
+    and solve, calling the banded Cholesky of :func:`_make_cholesky` (both jitted: the call is
+    compiled into ``chain_steps``)."""
+    cholesky = _make_cholesky(b)
 
     @njit(cache=True, nogil=True, fastmath=FAST)
     def chain_steps(t_int, t_cx, term_start, curves, curve_start, col, col_start, y, sigma, rho,
