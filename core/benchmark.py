@@ -69,6 +69,50 @@ def drag_transforms(handles: np.ndarray, diag: float, steps: int) -> list[np.nda
     return out
 
 
+def pin_drag_targets(handles: np.ndarray, diag: float, steps: int) -> list[np.ndarray]:
+    """Pin targets (k,2) of a puppet drag: the last pin translated by 10% of the diagonal in
+    ``steps`` steps, then swung 30° about the first handle in ``steps`` more; the others stay."""
+    k = len(handles)
+    j = k - 1
+    out = []
+    for i in range(1, steps + 1):
+        q = handles.copy()
+        q[j] += [0.1 * diag * i / steps * 0.8, 0.1 * diag * i / steps * 0.6]
+        out.append(q)
+    moved, pivot = out[-1][j].copy(), handles[0]
+    for i in range(1, steps + 1):
+        a = np.radians(30.0) * i / steps
+        R = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+        q = handles.copy()
+        q[j] = pivot + R @ (moved - pivot) if k > 1 else moved
+        out.append(q)
+    return out
+
+
+def auto_bench(d: pipeline.Deformer, diag: float, steps: int) -> dict:
+    """``auto_precompute_s`` (the puppet precompute on top of the weights, every handle a pin)
+    and ``auto_update_ms`` (the median drag step along :func:`pin_drag_targets`: the puppet
+    iterations warm-started from the step before, plus the regular solve), with
+    ``auto_iterations`` (median rounds per step)."""
+    t0 = time.perf_counter()
+    pp = d.puppet()
+    pre = time.perf_counter() - t0
+    drag = pin_drag_targets(d.handles, diag, steps)
+    op = d.operator
+    times, its = [], []
+    for _rep in range(3):
+        T = pp.solve(drag[0])
+        for q in drag:
+            t1 = time.perf_counter()
+            info = pp.solve_info(q, previous=T)
+            op.solve(info.transforms)
+            times.append((time.perf_counter() - t1) * 1e3)
+            its.append(info.iterations)
+            T = info.transforms
+    return {"auto_precompute_s": pre, "auto_update_ms": float(np.median(times)),
+            "auto_iterations": float(np.median(its)), "auto_clusters": pp.energy.clusters}
+
+
 def _median_ms(fn, items, repeat: int) -> float:
     times = []
     for T in items:
@@ -92,9 +136,10 @@ def _matvec_floor_ms(op, drag, repeat: int) -> float | None:
 
 def run_bench(doc, k: int, kind: str, *, vertex_budget: int = 3000, steps: int = 20,
               flexible: bool = True, region: str = "shape", expand: float | None = None,
-              click: bool = True) -> dict:
+              click: bool = True, rotations: str = "manual") -> dict:
     """Benchmark record for ``doc`` with ``k`` spread handles (see ``splineskin bench``);
-    ``click`` adds :func:`click_to_drag`'s figures (None when off)."""
+    ``click`` adds :func:`click_to_drag`'s figures (None when off); ``rotations="auto"`` adds
+    :func:`auto_bench`'s (None otherwise)."""
     rest = doc.rest_points()
     handles = spread_handles(rest, k, kind)
     t0 = time.perf_counter()
@@ -122,7 +167,11 @@ def run_bench(doc, k: int, kind: str, *, vertex_budget: int = 3000, steps: int =
         "flexible_iterations": None,
         "g1_joints": int(op.param.e_flex.sum()),
         "parts_s": {key: float(v) for key, v in d.timings.items()},
+        "rotations": rotations,
+        "auto_precompute_s": None, "auto_update_ms": None, "auto_iterations": None,
     }
+    if rotations == "auto":
+        rec.update(auto_bench(d, diag, steps))
     if flexible:
         t1 = time.perf_counter()
         op.solve_flexible(drag[0])  # builds the symbolic structure once
@@ -186,6 +235,9 @@ def click_to_drag(doc, k: int, kind: str, *, vertex_budget: int = 3000, region: 
 def format_table(rows: list[dict]) -> str:
     head = ["file", "curves", "handles", "weights", "precompute s", "regular ms",
             "regular / matvec", "flexible ms", "GN rounds", "click-to-drag ms", "final weights s"]
+    auto = any(r.get("auto_update_ms") is not None for r in rows)
+    if auto:
+        head += ["auto update ms", "auto precompute s"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
         fl = "—" if r["flexible_update_ms"] is None else f"{r['flexible_update_ms']:.1f}"
@@ -196,8 +248,14 @@ def format_table(rows: list[dict]) -> str:
         ratio = "—" if not fm else f"{r['regular_update_ms'] / fm:.2f}"
         lines.append(f"| {r['file']} | {r['curves']} | {r['handles']} | {r['weights']} | "
                      f"{r['precompute_s']:.3f} | {r['regular_update_ms']:.4f} | {ratio} | {fl} | {it} | "
-                     f"{'—' if c is None else f'{c:.1f}'} | {'—' if f is None else f'{f:.3f}'} |")
+                     f"{'—' if c is None else f'{c:.1f}'} | {'—' if f is None else f'{f:.3f}'} |"
+                     + (_auto_cells(r) if auto else ""))
     return "\n".join(lines)
+
+
+def _auto_cells(r: dict) -> str:
+    u, p = r.get("auto_update_ms"), r.get("auto_precompute_s")
+    return f" {'—' if u is None else f'{u:.3f}'} | {'—' if p is None else f'{p:.3f}'} |"
 
 
 # -- 3D: ``splineskin bench3d`` --------------------------------------------------------------

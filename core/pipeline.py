@@ -22,7 +22,7 @@ from splineskin.core import limits, parallel
 from splineskin.core.errors import RigError, SolverError
 from splineskin.core.progress import IsCancelled, Progress, subrange
 from splineskin.core.rig import Rig, apply_joint_overrides, native_rig
-from splineskin.core.skin2d import baselines
+from splineskin.core.skin2d import baselines, puppet as puppets
 from splineskin.core.skin2d.joints import infer_all_joints
 from splineskin.core.skin2d.operator import (SkinningOperator, per_spline, precompute,
                                              same_curves, structure)
@@ -38,7 +38,8 @@ class Deformer:
     in effect: the operator's), ``handles`` (k,2), ``field`` (WeightField), ``operator``
     (SkinningOperator), ``timings`` (seconds per part), ``inferred`` ((flexible, joints): the
     inferred joints before overrides, which :func:`build` takes over from a ``previous``
-    deformer of the same curves).
+    deformer of the same curves), ``shape_source`` (the drawing or its shape region: the
+    puppet energy's mesh for Shepard and harmonic weights).
     """
 
     rest: np.ndarray
@@ -52,6 +53,8 @@ class Deformer:
     measure: str = "length"
     timings: dict = dc_field(default_factory=dict)
     inferred: tuple | None = None
+    shape_source: object = None
+    _puppets: dict = dc_field(default_factory=dict, repr=False)
 
     @property
     def n_curves(self) -> int:
@@ -87,6 +90,20 @@ class Deformer:
     def curve_errors(self, X: np.ndarray, T: np.ndarray) -> np.ndarray:
         """(S,) max distance of each curve of ``X`` to its LBS target."""
         return self.operator.curve_errors(X, T)
+
+    def puppet(self, kinds=None) -> puppets.Puppet:
+        """The puppet solve (:func:`splineskin.core.skin2d.puppet.precompute`) of these handles
+        with ``kinds`` (one of ``pin | posed | starch`` per handle; default all pins), made on
+        the first call and remembered per kind list (its time goes into
+        ``timings["puppet"]``). Thread: any; ~0.02–0.2 s the first time (a worker's job)."""
+        key = tuple(kinds) if kinds is not None else ("pin",) * len(self.handles)
+        pp = self._puppets.get(key)
+        if pp is None:
+            t0 = time.perf_counter()
+            pp = puppets.precompute(self.field, key, shape_source=self.shape_source)
+            self.timings["puppet"] = time.perf_counter() - t0
+            self._puppets[key] = pp
+        return pp
 
     def per_spline(self, X: np.ndarray) -> list[np.ndarray]:
         """Per-spline views (s_i,4,2) of flat control points ``X`` (S,4,2)."""
@@ -170,7 +187,8 @@ def build(doc_or_rest, handles, *, weights: str = "bbw", vertex_budget: int = 30
     timings["precompute"] = time.perf_counter() - t0
     return Deformer(rest=rest, offsets=offsets, closed=closed, joints=op.param.joints, handles=handles,
                     field=field, operator=op, weights=weights, measure=measure, timings=timings,
-                    inferred=(bool(flexible), inferred))
+                    inferred=(bool(flexible), inferred),
+                    shape_source=doc_or_rest if shape is None else shape)
 
 
 def _weight_free(rest, offsets, closed, flexible, joint_overrides, measure, previous):
@@ -204,6 +222,18 @@ def build_from_rig(doc, rig: Rig, *, progress=None, cancelled=None) -> Deformer:
                  flexible=rig.solve == "flexible", progress=progress, cancelled=cancelled)
 
 
+def rig_transforms(d: Deformer, rig: Rig) -> np.ndarray:
+    """The transforms (k,2,3) a replay of ``rig`` applies: its handles' own under
+    ``"rotations": "manual"``; under ``"auto"`` the puppet solve of its pins' targets and posed
+    handles, started from the transforms the rig stores and iterated until converged
+    (:meth:`splineskin.core.skin2d.puppet.Puppet.solve_pose`)."""
+    T = rig.transforms()
+    if rig.rotations != "auto":
+        return T
+    return d.puppet(rig.kinds()).solve_pose(T, previous=T, max_iterations=puppets.COLD_ITERATIONS,
+                                            tol=puppets.TOLERANCE)
+
+
 def deform(doc, rig: Rig, *, mode: str | None = None, deformer: Deformer | None = None) -> list[np.ndarray]:
     """Headless replay: the deformed control points of every spline, [(s_i,4,2)].
 
@@ -211,7 +241,12 @@ def deform(doc, rig: Rig, *, mode: str | None = None, deformer: Deformer | None 
     (for comparisons; see :mod:`splineskin.core.skin2d.baselines`).
     """
     d = deformer or build_from_rig(doc, rig)
-    T = rig.transforms()
+    return d.per_spline(solve_checked(d, rig, rig_transforms(d, rig), mode))
+
+
+def solve_checked(d: Deformer, rig: Rig, T: np.ndarray, mode: str | None = None) -> np.ndarray:
+    """Control points (S,4,2) of ``d`` for transforms ``T`` (k,2,3) with the rig's engine and
+    solve mode (``mode`` overrides it); SolverError when they are not finite."""
     if rig.engine != "ours":
         X = baselines.run(rig.engine, d.rest, d.field, T)
     else:
@@ -219,4 +254,4 @@ def deform(doc, rig: Rig, *, mode: str | None = None, deformer: Deformer | None 
         X = d.solve(T, mode)
     if not np.isfinite(X).all():
         raise SolverError("the solve produced non-finite control points")
-    return d.per_spline(X)
+    return X

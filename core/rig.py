@@ -4,7 +4,9 @@ Our format (``*.skin.json``)::
 
     {"format": "splineskin-rig", "version": 1,
      "source": {"name": "art.svg", "sha256": "..."},            # optional; mismatch = warning
-     "handles": [{"position": [x, y], "transform": [a, b, c, d, e, f]}],
+     "handles": [{"position": [x, y], "transform": [a, b, c, d, e, f],
+                  "kind": "pin" | "posed" | "starch"}],            # kind: optional
+     "rotations": "auto" | "manual",                            # optional, default manual
      "weights": {"kind": "bbw" | "shepard" | "harmonic", "vertex_budget": 3000,
                  "region": "shape" | "rectangle", "expand": 2.0},
      "solve": "regular" | "flexible",
@@ -13,7 +15,13 @@ Our format (``*.skin.json``)::
      "adaptive": {"max_error": 0.5, "max_curves": null},       # optional
      "animation": {"fps": 24, "frames": 48, "keys": [...]}}    # optional, core.anim.keys
 
-Only ``format``, ``version`` and ``handles`` are required. ``weights.region`` is BBW's domain
+Only ``format``, ``version`` and ``handles`` are required. ``rotations`` (absent: ``manual``,
+so older rigs replay as they did, and a manual rig is written without it): under ``auto`` the
+handles' transforms are solved as puppet pins (:mod:`splineskin.core.skin2d.puppet`) — a
+``pin``'s transform says only where its position goes (the writer stores the solved transform,
+so a manual replay reproduces the pose), a ``posed`` handle keeps its whole transform, a
+``starch`` handle constrains nothing and stiffens the art around it. ``kind`` (default
+``pin``) is written under ``auto`` and wherever it is not ``pin``. ``weights.region`` is BBW's domain
 (the drawing's painted shape or a padded rectangle, :mod:`core.weights.fields`); a rig saved
 before regions existed has no ``region`` and loads as ``"rectangle"``, so it deforms as it did.
 Reference rigs (``*-deformation.json``) get ``"shape"``, as the reference meshed the drawing. Transforms are in SVG matrix order
@@ -51,12 +59,15 @@ from splineskin.core.geometry import affine
 from splineskin.core.skin2d import baselines
 from splineskin.core.skin2d.joints import JOINT_KINDS, Joint, joint_count
 from splineskin.core.skin2d.operator import MEASURES
+from splineskin.core.skin2d.puppet import KINDS as HANDLE_KINDS
 from splineskin.core.svg import document as svgdoc
 from splineskin.core.weights.fields import REGIONS, WEIGHT_KINDS
 
 FORMAT = "splineskin-rig"
 VERSION = 1
 SOLVE_MODES = ("regular", "flexible")
+#: ``rotations``: solved as puppet pins (auto) or as given (manual, the default).
+ROTATIONS = ("auto", "manual")
 #: The region of rigs saved before ``weights.region`` existed (they keep deforming as they did).
 LEGACY_REGION = "rectangle"
 #: The reference's baselines (``engineType``) besides its method ``ours``.
@@ -69,10 +80,12 @@ IDENTITY = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0)
 
 @dataclass
 class Handle:
-    """A point handle: rest ``position`` (2,) and affine ``transform`` (2,3)."""
+    """A point handle: rest ``position`` (2,), affine ``transform`` (2,3) and ``kind`` (one of
+    :data:`HANDLE_KINDS`; only a rig with ``rotations`` ``auto`` reads it)."""
 
     position: np.ndarray
     transform: np.ndarray = field(default_factory=lambda: np.array([[1.0, 0, 0], [0, 1.0, 0]]))
+    kind: str = "pin"
 
 
 @dataclass
@@ -95,6 +108,8 @@ class Rig:
     svg_text: str | None = None
     #: keyframed poses (:mod:`splineskin.core.anim.keys`), or None.
     animation: Animation | None = None
+    #: "auto": pins' rotations solved (puppet), "manual": transforms as given (:data:`ROTATIONS`).
+    rotations: str = "manual"
 
     @property
     def weight_kind(self) -> str:
@@ -103,6 +118,10 @@ class Rig:
     def transforms(self) -> np.ndarray:
         """(k,2,3) transforms of all handles."""
         return np.array([h.transform for h in self.handles], dtype=np.float64).reshape(-1, 2, 3)
+
+    def kinds(self) -> tuple[str, ...]:
+        """The kind of every handle (:data:`HANDLE_KINDS`)."""
+        return tuple(h.kind for h in self.handles)
 
     def rest_handles(self) -> np.ndarray:
         """(k,2) rest positions of all handles."""
@@ -161,7 +180,8 @@ def _parse_handles(raw, where="handles") -> list[Handle]:
         pos = _vector(h["position"], 2, f"{where}[{i}].position")
         T = affine.from_abcdef(_vector(h.get("transform", list(IDENTITY)), 6,
                                        f"{where}[{i}].transform"))
-        out.append(Handle(pos, _check_transform(T, f"{where}[{i}].transform")))
+        kind = _choice(h.get("kind", "pin"), HANDLE_KINDS, f"{where}[{i}].kind")
+        out.append(Handle(pos, _check_transform(T, f"{where}[{i}].transform"), kind))
     return out
 
 
@@ -239,6 +259,7 @@ def _rig_from_dict(data: dict, where: str) -> Rig:
         if "vertex_budget" in weights:
             limits.check_vertex_budget(weights["vertex_budget"], "weights.vertex_budget")
         solve = _choice(data.get("solve", "regular"), SOLVE_MODES, "'solve'")
+        rotations = _choice(data.get("rotations", "manual"), ROTATIONS, "'rotations'")
         measure = _choice(data.get("measure", "length"), MEASURES, "'measure'")
         joints = _parse_joints(data.get("joints", []))
         source = data.get("source")
@@ -260,7 +281,7 @@ def _rig_from_dict(data: dict, where: str) -> Rig:
     except RigError as err:
         raise RigError(f"{where}: {err}") from None
     return Rig(handles=handles, weights=weights, solve=solve, joints=joints, measure=measure,
-               source=source, adaptive=adaptive, animation=animation)
+               source=source, adaptive=adaptive, animation=animation, rotations=rotations)
 
 
 def _check_region(weights: dict) -> None:
@@ -277,12 +298,12 @@ def rig_to_dict(rig: Rig) -> dict:
     out = {
         "format": FORMAT,
         "version": VERSION,
-        "handles": [{"position": [float(h.position[0]), float(h.position[1])],
-                     "transform": affine.to_abcdef(h.transform)} for h in rig.handles],
+        "handles": [_handle_dict(h, rig.rotations == "auto") for h in rig.handles],
         # A rig always states its region: in memory a missing one means the new default,
         # while a file without one is a legacy rig (rectangle).
         "weights": {"region": "shape", **rig.weights},
         "solve": rig.solve,
+        **({"rotations": "auto"} if rig.rotations == "auto" else {}),
         "joints": [{"spline": s, "joint": j, "kind": jt.kind, "pinned": jt.pinned}
                    for (s, j), jt in sorted(rig.joints.items())],
         "measure": rig.measure,
@@ -293,6 +314,14 @@ def rig_to_dict(rig: Rig) -> dict:
         out["adaptive"] = dict(rig.adaptive)
     if rig.animation is not None:
         out["animation"] = animation_to_dict(rig.animation)
+    return out
+
+
+def _handle_dict(h: Handle, auto: bool) -> dict:
+    out = {"position": [float(h.position[0]), float(h.position[1])],
+           "transform": affine.to_abcdef(h.transform)}
+    if auto or h.kind != "pin":
+        out["kind"] = h.kind
     return out
 
 
@@ -392,7 +421,7 @@ def native_rig(doc, rig: Rig) -> Rig:
             joints[(sp, j)] = jt
     return Rig(handles=rig.handles, weights=dict(rig.weights), solve=rig.solve, joints=joints,
                measure=rig.measure, source=rig.source, adaptive=rig.adaptive, engine=rig.engine,
-               animation=rig.animation)
+               animation=rig.animation, rotations=rig.rotations)
 
 
 def apply_joint_overrides(default_joints, overrides: JointMap) -> list[list[Joint]]:

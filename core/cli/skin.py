@@ -15,7 +15,7 @@ from splineskin.core import limits, pipeline
 from splineskin.core.benchmark import format_table, run_bench
 from splineskin.core.errors import RigError, SvgError
 from splineskin.core.fileio import check_writable, refuse_overwrite
-from splineskin.core.rig import MEASURES, SOLVE_MODES, check_source, load_drawing
+from splineskin.core.rig import MEASURES, ROTATIONS, SOLVE_MODES, check_source, load_drawing
 from splineskin.core.skin2d import adaptive
 from splineskin.core.skin2d.integrals import drawing_scale
 from splineskin.core.svg import writer as svgwriter
@@ -31,6 +31,9 @@ def register(sub) -> None:
     p.add_argument("--rig", help="*.skin.json or the reference's *-deformation.json")
     p.add_argument("-o", "--output", required=True, help="output SVG (written atomically)")
     deform_options(p)
+    p.add_argument("--rotations", choices=ROTATIONS,
+                   help="override the rig's rotations: auto solves the pins' rotations as a "
+                   "puppet (FAST), manual applies the transforms as given")
     p.add_argument("--force", action="store_true", help="allow OUT to be the input file")
     p.set_defaults(func=cmd_deform)
 
@@ -45,6 +48,9 @@ def register(sub) -> None:
     _region_flags(b)
     b.add_argument("--steps", type=int, default=20, help="drag steps per phase (default 20)")
     b.add_argument("--no-flexible", action="store_true", help="skip the flexible updates")
+    b.add_argument("--rotations", choices=ROTATIONS, default="manual",
+                   help="auto: also time the puppet drag step (auto_update_ms: FAST iterations "
+                   "plus the regular solve) and its precompute (auto_precompute_s)")
     b.add_argument("--gui", action="store_true", help="benchmark the real editor offscreen")
     b.add_argument("--json", action="store_true", help="print one JSON object")
     b.set_defaults(func=cmd_bench)
@@ -143,23 +149,25 @@ def cmd_deform(args) -> int:
     max_error, max_curves = check_adaptive(args, doc, rig)
     check_source(doc, rig)
     apply_overrides(args, rig)
+    if args.rotations:
+        rig.rotations = args.rotations
     t0 = time.perf_counter()
     d = pipeline.build_from_rig(doc, rig)
     print_messages(d.field)
-    T = rig.transforms()
+    T = pipeline.rig_transforms(d, rig)
     if max_error is not None:
         res = adaptive.refine(d, T, max_error=max_error, max_curves=max_curves, mode=rig.solve)
         splines = res.deformer.per_spline(res.points)
         note = (f", adaptive: {res.curves_before} → {res.curves_after} curves, "
                 f"max error {float(res.errors.max()):.3g}")
     else:
-        splines = pipeline.deform(doc, rig, deformer=d)
+        splines = d.per_spline(pipeline.solve_checked(d, rig, T))
         note = ""
     svgwriter.export(doc, splines, out, allow_overwrite_input=args.force, **options)
     dt = time.perf_counter() - t0
     region = f" on the {d.field.region} region" if getattr(d.field, "region", None) else ""
     print(f"wrote {args.output} ({d.n_curves} curves, {len(rig.handles)} handles, "
-          f"{rig.weight_kind}{region}, {rig.solve}, {dt:.2f} s{note})")
+          f"{rig.weight_kind}{region}, {rig.solve}, {rig.rotations} rotations, {dt:.2f} s{note})")
     return 0
 
 
@@ -175,7 +183,8 @@ def cmd_bench(args) -> int:
     reg = _region_settings(args)
     rec = run_bench(doc, args.handles, args.weights, vertex_budget=args.vertex_budget,
                     steps=args.steps, flexible=not args.no_flexible,
-                    region=reg.get("region", "shape"), expand=reg.get("expand"))
+                    region=reg.get("region", "shape"), expand=reg.get("expand"),
+                    rotations=args.rotations)
     if args.json:
         print(json.dumps(rec))
         return 0

@@ -48,12 +48,13 @@ from splineskin.core.skin2d.puppetmesh import EnergyMesh, ReducedEnergy, energy_
 
 KINDS = ("pin", "posed", "starch")
 #: Iterations of one drag step (the editor's budget; it warm-starts from the last step).
-DRAG_ITERATIONS = 24
+DRAG_ITERATIONS = 32
 #: Iterations of a solve from no history (CLI replay, an animation key): until converged.
 COLD_ITERATIONS = 5000
-#: Convergence: no handle's map moves any mesh point by more than this fraction of the
-#: drawing's size in one round.
+#: Convergence: one round changes no coefficient by more than this (normalised units, a
+#: fraction of the energy mesh's half diagonal): a solve from no history, and a drag step.
 TOLERANCE = 1e-9
+DRAG_TOLERANCE = 1e-7
 _WINDOW = 6                         # Anderson history
 
 
@@ -158,6 +159,9 @@ class Puppet:
         Bg, Bn = B[:, ~free], B[:, free]
         Ainv = (Bg / lam[~free]) @ Bg.conj().T
         self._G = Ainv @ Q                                        # (3k,G)
+        self._PH = np.ascontiguousarray(np.vstack([self.energy.P, H]))  # (G+3k,3k)
+        self._real = tuple(np.ascontiguousarray(a) for a in
+                           (self._PH.real, self._PH.imag, self._G.real, self._G.imag))
         self._L = (np.eye(n3) - Ainv @ H - Bn @ Bn.conj().T) @ Cp  # (3k,ncons)
         rest = self._to_coefficients(np.tile(np.eye(2, 3), (k, 1, 1)))
         self._l0 = Bn @ (Bn.conj().T @ rest)
@@ -187,22 +191,19 @@ class Puppet:
         return values
 
     # -- the iterations -----------------------------------------------------------------------
-    def energy_of(self, c: np.ndarray, s: np.ndarray | None = None) -> float:
-        """The energy min_r E(c, r) of normalised coefficients ``c`` (3k,) (≥ 0; 0 for a rigid
-        motion); ``s`` = P c when it is at hand."""
-        e = self.energy
-        s = e.P @ c if s is None else s
-        return float(np.real(np.vdot(c, e.H @ c)) - 2.0 * np.abs(s).sum() + e.E0)
+    def energy_of(self, c: np.ndarray) -> float:
+        """The energy min_r E(c, r) of normalised coefficients ``c`` (3k,): ≥ 0, and 0 for a
+        rigid motion (:mod:`.puppetmesh`; what :class:`PuppetSolve` records)."""
+        y = self._PH @ c                                  # s = P c and H c in one product
+        g = self.energy.clusters
+        return float(np.vdot(c, y[g:]).real) - 2.0 * float(np.abs(y[:g]).sum()) + self.energy.E0
 
-    def _step(self, s: np.ndarray, g0: np.ndarray) -> np.ndarray:
-        """One local + global round from ``s`` = P c: each cluster's best rotation, then the
-        constrained best coefficients for those rotations."""
-        mag = np.abs(s)
-        r = np.where(mag > 0.0, s / np.where(mag > 0.0, mag, 1.0), 1.0)
-        return self._G @ r + g0
+    def coefficients(self, T: np.ndarray) -> np.ndarray:
+        """Normalised coefficients (3k,) of transforms ``T`` (k,2,3) (:meth:`energy_of`'s)."""
+        return self._to_coefficients(_checked(T, self.k))
 
     def solve_info(self, targets=None, posed=None, previous=None, *,
-                   max_iterations: int | None = None, tol: float = TOLERANCE) -> PuppetSolve:
+                   max_iterations: int | None = None, tol: float | None = None) -> PuppetSolve:
         """Solve for every handle's transform; see :meth:`solve` for the arguments.
 
         Returns a :class:`PuppetSolve` (the transforms and how the iterations went).
@@ -210,53 +211,35 @@ class Puppet:
         g0 = self._L @ self._targets(targets, posed) + self._l0
         if max_iterations is None:
             max_iterations = DRAG_ITERATIONS if previous is not None else COLD_ITERATIONS
-        P = self.energy.P
+        if tol is None:
+            tol = DRAG_TOLERANCE if previous is not None else TOLERANCE
         start = self._rest if previous is None else self._to_coefficients(
             _checked(previous, self.k))
-        x = self._step(P @ start, g0)                            # feasible from here on
-        sx = P @ x
-        ex = self.energy_of(x, sx)
-        energies, taken = [ex], 0
-        gx = self._step(sx, g0)
-        f = gx - x
-        dF, dG = [], []
-        it, converged = 0, False
-        while True:
-            if np.abs(f).max(initial=0.0) <= tol:
-                converged = True
-                break
-            if it >= max_iterations:
-                break
-            it += 1
-            cand, sc, ec = None, None, None
-            if dF:
-                cand = _anderson(f, gx, dF, dG)
-                sc = P @ cand
-                ec = self.energy_of(cand, sc)
-                if not ec < ex:
-                    cand = None
-                    dF.clear()
-                    dG.clear()
-                else:
-                    taken += 1
-            if cand is None:
-                cand = gx
-                sc = P @ cand
-                ec = min(self.energy_of(cand, sc), ex)       # never above: rounding only
-            x, sx, ex = cand, sc, ec
-            energies.append(ex)
-            gx_new = self._step(sx, g0)
-            f_new = gx_new - x
-            dF.append(f_new - f)
-            dG.append(gx_new - gx)
-            if len(dF) > _WINDOW:
-                dF.pop(0)
-                dG.pop(0)
-            gx, f = gx_new, f_new
+        return self._iterate(start, g0, int(max_iterations), float(tol))
+
+    def _iterate(self, start: np.ndarray, g0: np.ndarray, budget: int, tol: float
+                 ) -> PuppetSolve:
+        """Local/global rounds from ``start`` with Anderson mixing, safeguarded: a mixed
+        iterate is taken only where its energy is no higher than the current one, else the
+        plain round (which never raises it) and the history restarts
+        (:func:`splineskin.core.skin2d.puppet_kernel.iterate`)."""
+        from splineskin.core.skin2d import puppet_kernel as kernel    # numba: loaded on first use
+        PHr, PHi, Gr, Gi = self._real
+        g0r, g0i = np.ascontiguousarray(g0.real), np.ascontiguousarray(g0.imag)
+        xr, xi = np.empty(len(g0)), np.empty(len(g0))
+        kernel._evaluate(PHr, PHi, Gr, Gi, g0r, g0i, self.energy.E0, self.energy.clusters,
+                         np.ascontiguousarray(start.real), np.ascontiguousarray(start.imag),
+                         xr, xi)                                # feasible from here on
+        energies = np.empty(budget + 1)
+        it, converged, taken = kernel.iterate(PHr, PHi, Gr, Gi, g0r, g0i, self.energy.E0,
+                                              self.energy.clusters, xr, xi, budget, tol,
+                                              _WINDOW, energies)
+        x = xr + 1j * xi
+        energies = energies[:it + 1].copy()
         return PuppetSolve(self._to_transforms(x), it, converged, np.array(energies), taken)
 
     def solve(self, targets=None, posed=None, previous=None, *,
-              max_iterations: int | None = None, tol: float = TOLERANCE) -> np.ndarray:
+              max_iterations: int | None = None, tol: float | None = None) -> np.ndarray:
         """The handles' transforms (k,2,3) that put the pins on ``targets`` as rigidly as it can.
 
         Parameters
@@ -271,9 +254,10 @@ class Puppet:
             (up to :data:`COLD_ITERATIONS`) — a replay with no drag history.
         max_iterations : int, optional
             The budget of rounds (a round: local step, global step, Anderson mixing).
-        tol : float
+        tol : float, optional
             Converged when one round changes no coefficient by more than ``tol`` (normalised
-            units: a fraction of the drawing's half diagonal).
+            units: a fraction of the energy mesh's half diagonal); default
+            :data:`DRAG_TOLERANCE` with ``previous``, else :data:`TOLERANCE`.
 
         Returns
         -------
@@ -306,18 +290,6 @@ def _checked(T, k: int) -> np.ndarray:
     return T
 
 
-def _anderson(f: np.ndarray, gx: np.ndarray, dF: list, dG: list) -> np.ndarray:
-    """Anderson (type II) mixing of the plain iterate ``gx`` with real coefficients: the
-    affine combination of recent iterates whose residual ``f`` is least (it satisfies the
-    constraints as each of them does)."""
-    Fm = np.array(dF).T                                   # (3k, m) complex
-    R = np.concatenate([Fm.real, Fm.imag])
-    b = np.concatenate([f.real, f.imag])
-    RtR = R.T @ R
-    theta = np.linalg.solve(RtR + 1e-12 * np.trace(RtR) * np.eye(len(RtR)) + 1e-300, R.T @ b)
-    return gx - np.array(dG).T @ theta
-
-
 def precompute(field, kinds=None, *, shape_source=None, vertex_budget: int = 3000,
                clusters: int | None = None) -> Puppet:
     """The :class:`Puppet` of a weight field's handles with per-handle ``kinds``.
@@ -347,6 +319,8 @@ def precompute(field, kinds=None, *, shape_source=None, vertex_budget: int = 300
     bad = [x for x in kinds if x not in KINDS]
     if bad:
         raise SolverError(f"handle kind must be one of {', '.join(KINDS)}, got {bad[0]!r}")
+    from splineskin.core.skin2d import puppet_kernel
+    puppet_kernel.warm()                # compiled (or loaded) here, in the worker
     mesh = energy_mesh(field, shape_source, vertex_budget=vertex_budget)
     starch = [j for j, x in enumerate(kinds) if x == "starch"]
     return Puppet(field.handles, kinds, reduce(mesh, starch, clusters), mesh)
