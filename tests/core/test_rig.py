@@ -59,6 +59,9 @@ def test_round_trip_through_a_file(tmp_path):
     (minimal(joints=[{"spline": 0, "joint": -1, "kind": "C1"}]), "non-negative integer"),
     (minimal(joints=[{"spline": 0, "joint": 1, "kind": "C2"}]), "kind must be one of"),
     (minimal(adaptive={"max_error": -1}), "max_error must be positive"),
+    (minimal(rotations="puppet"), "'rotations' must be one of auto, manual"),
+    (minimal(handles=[{"position": [1, 2], "kind": "bone"}]),
+     r"handles\[0\].kind must be one of pin, posed, starch"),
 ])
 def test_bad_rigs_say_what_is_wrong(text, message):
     with pytest.raises(RigError, match=message):
@@ -163,3 +166,35 @@ def test_source_mismatch_is_one_warning(tmp_path):
         rigmod.check_source(doc, r)
     r.source["sha256"] = doc.sha256
     assert rigmod.source_mismatch(doc, r) is None
+
+
+def test_rotations_and_kinds_round_trip(tmp_path):
+    r = Rig(handles=[Handle(np.array([0.0, 0.0]), kind="pin"),
+                     Handle(np.array([5.0, 0.0]), np.array([[0.0, -1, 2], [1, 0, 3]]), "posed"),
+                     Handle(np.array([9.0, 1.0]), kind="starch")], rotations="auto")
+    path = tmp_path / "p.skin.json"
+    rigmod.save_rig(r, path)
+    data = json.loads(path.read_text())
+    assert data["rotations"] == "auto"
+    assert [h["kind"] for h in data["handles"]] == ["pin", "posed", "starch"]
+    back = rigmod.load_rig(path)
+    assert back.rotations == "auto" and back.kinds() == ("pin", "posed", "starch")
+    np.testing.assert_array_equal(back.transforms(), r.transforms())
+    assert rigmod.rig_to_json(back) == path.read_text()
+
+
+def test_kinds_default_to_pin_and_rotations_to_manual():
+    r = rigmod.load_rig(minimal())
+    assert r.rotations == "manual" and r.kinds() == ("pin",)
+    assert rigmod.load_rig(minimal(rotations="auto")).kinds() == ("pin",)
+
+
+@pytest.mark.parametrize("extra", [{}, {"weights": {"kind": "shepard"}, "solve": "flexible"},
+                                   {"joints": [{"spline": 0, "joint": 1, "kind": "C1"}]}])
+def test_a_rig_without_rotations_writes_what_manual_writes(extra):
+    """Byte for byte: "manual" is the default, and a manual rig is written as before."""
+    plain = rigmod.rig_to_json(rigmod.load_rig(minimal(**extra)))
+    manual = rigmod.rig_to_json(rigmod.load_rig(minimal(rotations="manual", **extra)))
+    assert plain == manual
+    data = json.loads(plain)
+    assert "rotations" not in data and "kind" not in data["handles"][0]
