@@ -195,3 +195,16 @@ def test_bad_kinds_are_rejected(four):
         puppet.precompute(four.field, ["pin", "pin", "pin", "bone"])
     with pytest.raises(SolverError, match="one kind per handle"):
         puppet.precompute(four.field, ["pin"])
+
+
+@pytest.mark.parametrize("name", ["legs-swing.skin.json", "legs-kick.skin.json"])
+def test_sample_rigs_store_their_solved_pose(legs, name):
+    """An auto replay of the sample rigs solves again to the transforms they store (so a
+    manual replay shows the same pose), and their pins sit where the rig says."""
+    from splineskin.core.rig import load_rig
+    rig = load_rig(LEGS.parent / name)
+    assert rig.rotations == "auto" and set(rig.kinds()) == {"pin"}
+    d = pipeline.build(legs, rig.rest_handles(), weights="bbw")
+    T = pipeline.rig_transforms(d, rig)
+    X_auto, X_manual = d.solve(T), d.solve(rig.transforms())
+    assert np.abs(X_auto - X_manual).max() < 1e-3
