@@ -44,6 +44,7 @@ import numpy as np
 
 from splineskin.core.errors import SolverError
 from splineskin.core.geometry.affine import complex_coefficients
+from splineskin.core.skin2d.operator import _check_transforms   # one check of (k,2,3) input
 from splineskin.core.skin2d.puppetmesh import EnergyMesh, ReducedEnergy, energy_mesh, reduce
 
 KINDS = ("pin", "posed", "starch")
@@ -200,7 +201,7 @@ class Puppet:
 
     def coefficients(self, T: np.ndarray) -> np.ndarray:
         """Normalised coefficients (3k,) of transforms ``T`` (k,2,3) (:meth:`energy_of`'s)."""
-        return self._to_coefficients(_checked(T, self.k))
+        return self._to_coefficients(_check_transforms(T, self.k))
 
     def solve_info(self, targets=None, posed=None, previous=None, *,
                    max_iterations: int | None = None, tol: float | None = None) -> PuppetSolve:
@@ -214,7 +215,7 @@ class Puppet:
         if tol is None:
             tol = DRAG_TOLERANCE if previous is not None else TOLERANCE
         start = self._rest if previous is None else self._to_coefficients(
-            _checked(previous, self.k))
+            _check_transforms(previous, self.k))
         return self._iterate(start, g0, int(max_iterations), float(tol))
 
     def _iterate(self, start: np.ndarray, g0: np.ndarray, budget: int, tol: float
@@ -265,6 +266,13 @@ class Puppet:
             Every handle's map: pins take their targets exactly (to rounding), posed handles
             their given maps. Feed it to the regular solve.
 
+        Raises
+        ------
+        ValueError
+            ``targets`` or ``posed`` of the wrong shape, or not finite.
+        SolverError
+            ``previous`` not (k,2,3) or not finite.
+
         Cost: per round three products of (3k × G) or (3k × 3k) complex matrices and a small
         least-squares (~15–30 µs at 18 handles, 144 clusters). Thread: any.
         """
@@ -275,19 +283,10 @@ class Puppet:
         """:meth:`solve` with the constraints read from the handles' transforms ``T`` (k,2,3)
         as a rig or the editor's document holds them: a pin's target is ``T_j`` applied to its
         rest position, a posed handle keeps ``T_j``, starch is ignored."""
-        T = _checked(T, self.k)
+        T = _check_transforms(T, self.k)
         p = self.handles[self.pins]
         targets = np.einsum("kij,kj->ki", T[self.pins, :, :2], p) + T[self.pins, :, 2]
         return self.solve(targets, T[self.posed], previous, **options)
-
-
-def _checked(T, k: int) -> np.ndarray:
-    T = np.asarray(T, dtype=np.float64)
-    if T.shape != (k, 2, 3):
-        raise ValueError(f"transforms must be ({k},2,3), got {T.shape}")
-    if not np.isfinite(T).all():
-        raise ValueError("transforms must be finite")
-    return T
 
 
 def precompute(field, kinds=None, *, shape_source=None, vertex_budget: int = 3000,

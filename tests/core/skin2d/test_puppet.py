@@ -80,15 +80,21 @@ def test_one_pin_dragged_alone_translates_the_art(legs, four, kinds):
     np.testing.assert_allclose(T2, rigid(np.eye(2), 2 * move, len(kinds)), atol=1e-9)
 
 
-def test_pins_land_on_their_targets(four):
-    rng = np.random.default_rng(25)
-    pp = four.puppet()
+def random_drag(pp, seed: int, spread: float, steps: int, **options):
+    """(targets, PuppetSolve) of ``steps`` seeded random pin targets, each solve warm-started
+    from the one before (the first from rest)."""
+    rng = np.random.default_rng(seed)
     previous = None
-    for _ in range(4):
-        targets = PINS + rng.uniform(-60, 60, size=PINS.shape)
-        T = pp.solve(targets, previous=previous)
-        np.testing.assert_allclose(lbs(four.field, T, PINS), targets, atol=1e-9)
-        previous = T
+    for _ in range(steps):
+        targets = PINS + rng.uniform(-spread, spread, size=PINS.shape)
+        info = pp.solve_info(targets, previous=previous, **options)
+        yield targets, info
+        previous = info.transforms
+
+
+def test_pins_land_on_their_targets(four):
+    for targets, info in random_drag(four.puppet(), 25, 60.0, 4):
+        np.testing.assert_allclose(lbs(four.field, info.transforms, PINS), targets, atol=1e-9)
 
 
 def test_posed_handles_keep_their_transform(four):
@@ -121,17 +127,11 @@ def test_two_pins_rotated_converge_from_no_history(legs):
 
 
 def test_energy_never_rises(four):
-    rng = np.random.default_rng(7)
-    pp = four.puppet()
-    previous = None
-    for _ in range(5):
-        targets = PINS + rng.uniform(-120, 120, size=PINS.shape)
-        info = pp.solve_info(targets, previous=previous, max_iterations=200)
+    for _targets, info in random_drag(four.puppet(), 7, 120.0, 5, max_iterations=200):
         e = info.energies
         assert len(e) == info.iterations + 1
         assert np.all(np.diff(e) <= 1e-12 * max(e[0], 1.0)), np.diff(e).max()
         assert e[-1] >= -1e-9
-        previous = info.transforms
 
 
 def test_energy_of_a_rigid_motion_is_zero(four):
@@ -182,12 +182,16 @@ def test_shepard_weights_mesh_the_shape_region(legs):
 
 @pytest.mark.parametrize("call, message", [
     (lambda pp: pp.solve(PINS[:2]), r"targets must be \(4,2\)"),
-    (lambda pp: pp.solve(PINS, previous=np.zeros((3, 2, 3))), r"transforms must be \(4,2,3\)"),
     (lambda pp: pp.solve(PINS * np.nan), "finite"),
 ])
 def test_bad_input_says_what_is_wrong(four, call, message):
     with pytest.raises(ValueError, match=message):
         call(four.puppet())
+
+
+def test_bad_transforms_say_what_is_wrong(four):
+    with pytest.raises(SolverError, match=r"transforms must be \(4,2,3\)"):
+        four.puppet().solve(PINS, previous=np.zeros((3, 2, 3)))
 
 
 def test_bad_kinds_are_rejected(four):
