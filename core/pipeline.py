@@ -95,7 +95,8 @@ class Deformer:
         """The puppet solve (:func:`splineskin.core.skin2d.puppet.precompute`) of these handles
         with ``kinds`` (one of ``pin | posed | starch`` per handle; default all pins), made on
         the first call and remembered per kind list (its time goes into
-        ``timings["puppet"]``). Thread: any; ~0.02–0.2 s the first time (a worker's job)."""
+        ``timings["puppet"]``). Thread: any; ~0.02–0.2 s the first time (a worker's job: the
+        UI thread checks :meth:`has_puppet` and drags as manual until it is ready)."""
         key = tuple(kinds) if kinds is not None else ("pin",) * len(self.handles)
         pp = self._puppets.get(key)
         if pp is None:
@@ -104,6 +105,12 @@ class Deformer:
             self.timings["puppet"] = time.perf_counter() - t0
             self._puppets[key] = pp
         return pp
+
+    def has_puppet(self, kinds=None) -> bool:
+        """True once :meth:`puppet` of ``kinds`` is made (the UI thread asks this before a
+        drag instead of making it there; cheap, any thread)."""
+        key = tuple(kinds) if kinds is not None else ("pin",) * len(self.handles)
+        return key in self._puppets
 
     def per_spline(self, X: np.ndarray) -> list[np.ndarray]:
         """Per-spline views (s_i,4,2) of flat control points ``X`` (S,4,2)."""

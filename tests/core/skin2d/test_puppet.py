@@ -165,6 +165,14 @@ def test_starch_lowers_the_distortion_near_it(five):
     assert d_stiff < d_plain
 
 
+def test_the_deformer_remembers_its_puppets(four):
+    kinds = ["pin", "starch", "pin", "pin"]
+    assert not four.has_puppet(kinds)
+    pp = four.puppet(kinds)
+    assert four.has_puppet(kinds) and four.puppet(kinds) is pp
+    assert four.puppet() is not pp
+
+
 def test_deterministic(four):
     targets = PINS + [[0, 0], [0, 0], [0, 0], [120, -80]]
     a = four.puppet().solve(targets)
