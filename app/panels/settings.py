@@ -1,5 +1,7 @@
 """Settings: the settings dock (weights, mesh, solve, adaptive) and persistent preferences.
 
+The selected handle's typed values are :mod:`splineskin.app.panels.inspector`.
+
 Persistent preferences (recent files, window geometry) go through :func:`app_settings`, the
 only place that constructs ``QSettings`` (organisation "SplineSkin", application "SplineSkin");
 tests redirect it with ``QSettings.setPath`` / ``setDefaultFormat(IniFormat)`` to a temporary
@@ -166,72 +168,3 @@ class SettingsPanel(QDockWidget):
         s = self.current()
         if s != self._shown:
             self.settingsEdited.emit(s)
-
-
-class InspectorPanel(QDockWidget):
-    """Typed values of the selected handle: position x, y, angle (degrees) and scale.
-    Emits ``valuesEdited(x, y, angle_deg, scale)``."""
-
-    valuesEdited = Signal(float, float, float, float)
-
-    def __init__(self, parent=None):
-        super().__init__("Handle", parent)
-        self.setObjectName("InspectorDock")
-        w = QWidget(self)
-        form = QFormLayout(w)
-        self.label = QLabel("No handle selected")
-        self.x, self.y = QDoubleSpinBox(), QDoubleSpinBox()
-        for box in (self.x, self.y):
-            box.setRange(-1e7, 1e7)
-            box.setDecimals(3)
-        self.angle = QDoubleSpinBox()
-        self.angle.setRange(-3600, 3600)
-        self.angle.setDecimals(2)
-        self.angle.setSuffix("°")
-        self.angle.setWrapping(False)
-        self.scale = QDoubleSpinBox()
-        self.scale.setRange(0.001, 1000)
-        self.scale.setDecimals(4)
-        self.scale.setSingleStep(0.05)
-        form.addRow(self.label)
-        form.addRow("x", self.x)
-        form.addRow("y", self.y)
-        form.addRow("Angle", self.angle)
-        form.addRow("Scale", self.scale)
-        self.setWidget(w)
-        self._updating = False
-        for box in (self.x, self.y, self.angle, self.scale):
-            box.editingFinished.connect(self._edited)
-        self.show_values(None)
-
-    def show_values(self, values: tuple[int, float, float, float, float] | None) -> None:
-        self._updating = True
-        try:
-            enabled = values is not None
-            for box in (self.x, self.y, self.angle, self.scale):
-                box.setEnabled(enabled)
-            if values is None:
-                self.label.setText("No handle selected")
-                for box, neutral in ((self.x, 0.0), (self.y, 0.0), (self.angle, 0.0), (self.scale, 1.0)):
-                    box.setValue(neutral)
-                self._shown = None
-                return
-            i, x, y, a, s = values
-            self.label.setText(f"Handle {i + 1}")
-            self.x.setValue(x)
-            self.y.setValue(y)
-            self.angle.setValue(a)
-            self.scale.setValue(s)
-            self._shown = (round(x, 3), round(y, 3), round(a, 2), round(s, 4))
-        finally:
-            self._updating = False
-
-    def _edited(self) -> None:
-        if self._updating or self._shown is None:
-            return
-        now = (round(self.x.value(), 3), round(self.y.value(), 3), round(self.angle.value(), 2),
-               round(self.scale.value(), 4))
-        if now != self._shown:
-            self._shown = now
-            self.valuesEdited.emit(self.x.value(), self.y.value(), self.angle.value(),
-                                   self.scale.value())

@@ -56,7 +56,8 @@ def run_editor(file=None, rig=None, screenshot=None, size="1280x800") -> int:
     if screenshot and not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
         os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
     app = application()
-    from splineskin.app.shell.window import SAMPLE, MainWindow, route_python_warnings
+    from splineskin.app.shell.messages import route_python_warnings
+    from splineskin.app.shell.window import SAMPLE, MainWindow
     win = MainWindow(quiet=bool(screenshot))
     route_python_warnings(win)  # to the status bar and the Problems dock, not the terminal
 

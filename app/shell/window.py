@@ -1,101 +1,95 @@
-"""The editor's main window: menus, toolbar, docks, status bar, dialogs, error display.
+"""The editor's main window: it builds the document, the canvas, the panels, the actions and
+the status line beside each other and wires their signals; it holds the file and export
+flows behind the File menu and the dialogs.
 
-The file flows behind the File menu (open, import, save, export, which drawing a rig belongs
-to) are :mod:`splineskin.app.shell.files`; the window asks the questions and shows the results.
+The objects built beside the window own their pieces: :class:`~splineskin.app.shell.menus.Actions`
+and :class:`~splineskin.app.shell.menus.Menus` the actions, menus and toolbar;
+:class:`~splineskin.app.shell.status.StatusLine` the status bar's widgets;
+:class:`~splineskin.app.shell.messages.Reporter` the messages (status bar, Problems dock,
+error boxes). The file flows (open, import, save, export, which drawing a rig belongs to) are
+:mod:`splineskin.app.shell.files`; the window asks the questions and shows the results.
 
 Every action that can fail because of the user's input catches
 :class:`splineskin.core.errors.SplineSkinError` and shows it; the current work is never lost.
 Messages go to the status bar and the Problems dock (a log); only errors also open a non-modal
-box. Python warnings (from the loader, the solver, the worker thread) are routed there too
-(:func:`route_python_warnings`), never to the terminal. Dialogs go through :meth:`MainWindow.ask` / :meth:`MainWindow.ask_path`
-so that tests can answer them without blocking.
+box. Python warnings are routed there too
+(:func:`~splineskin.app.shell.messages.route_python_warnings`), never to the terminal. Dialogs
+go through :meth:`MainWindow.ask` / :meth:`MainWindow.ask_path` so that tests can answer them
+without blocking.
 """
 from __future__ import annotations
 
-import statistics
-import time
-import traceback
-import warnings
-from collections import deque
 from pathlib import Path
 
 import numpy as np
-from PySide6.QtCore import QObject, Qt, QTimer, Signal
+from PySide6.QtCore import Qt
 from PySide6.QtGui import QUndoStack
-from PySide6.QtWidgets import (QDialog, QDialogButtonBox, QDockWidget, QFileDialog, QLabel,
-                               QMainWindow, QMessageBox, QPlainTextEdit, QProgressBar,
-                               QPushButton, QTextBrowser, QVBoxLayout)
+from PySide6.QtWidgets import QDialog, QFileDialog, QMainWindow, QMessageBox
 
 from splineskin.app.animation import export as animexport
-
-from splineskin.app.model import commands
-
-from splineskin.app.shell import files
-from splineskin.app.help import gestures_html
-from splineskin.app.shell.menus import MenusMixin
-from splineskin.app.canvas.canvas import Canvas
-from splineskin.app.model.document import EditorDocument
 from splineskin.app.animation.onion import OnionSkin
 from splineskin.app.animation.timeline import TimelineDock
+from splineskin.app.canvas.canvas import Canvas
+from splineskin.app.model import commands
+from splineskin.app.model.document import EditorDocument
 from splineskin.app.model.values import decompose, similarity_transform
-from splineskin.app.panels.settings import InspectorPanel, SettingsPanel, add_recent_file, recent_files
+from splineskin.app.panels.gestures import GesturesDialog
+from splineskin.app.panels.inspector import InspectorPanel
+from splineskin.app.panels.problems import ProblemsDock
+from splineskin.app.panels.settings import SettingsPanel, add_recent_file
+from splineskin.app.shell import files
+from splineskin.app.shell.menus import Actions, Menus, build_toolbar
+from splineskin.app.shell.messages import Reporter
+from splineskin.app.shell.status import StatusLine
 from splineskin.core.errors import SplineSkinError
 
 SAMPLE = Path(__file__).resolve().parents[2] / "sample_svgs" / "shell.svg"
 SVG_FILTER = "SVG drawings (*.svg *.svgz)"
 OPEN_FILTER = "SVG drawings and rigs (*.svg *.svgz *.json);;SVG drawings (*.svg *.svgz);;" \
               "Rigs (*.skin.json);;Reference rigs (*-deformation.json);;All files (*)"
-#: The progress label's width (px): long job names are elided, never wrapped.
-PROGRESS_LABEL_PX = 260
 
 
-class _WarningRelay(QObject):
-    """Carries Python warnings from any thread to the window (a queued signal)."""
+class MainWindow(QMainWindow):
+    """SplineSkin editor window. ``messageShown(level, text)`` is emitted for every message.
 
-    warned = Signal(str)
-
-
-def route_python_warnings(win: "MainWindow") -> None:
-    """Send every Python warning to ``win``'s messages (status bar + Problems dock) instead of
-    the terminal; safe from worker threads. Installed by ``run_editor`` (tests keep warnings
-    as errors)."""
-    relay = _WarningRelay(win)
-    relay.warned.connect(lambda text: win.report("warning", text))
-    win._warning_relay = relay
-
-    def show(message, category, filename, lineno, file=None, line=None):
-        relay.warned.emit(str(message))
-
-    warnings.showwarning = show
-
-
-class MainWindow(MenusMixin, QMainWindow):
-    """SplineSkin editor window. ``messageShown(level, text)`` is emitted for every message."""
-
-    messageShown = Signal(str, str)
+    Owns the document, the undo stack, the canvas, the docks and the rig's path; ``acts``
+    (:class:`~splineskin.app.shell.menus.Actions`), ``menus``, ``status`` and ``reporter`` own
+    the rest. The properties below the constructor are read-only views of those owners.
+    """
 
     def __init__(self, *, synchronous: bool = False, quiet: bool = False):
         super().__init__()
-        self.quiet = quiet  # no message boxes (benchmarks, screenshots); messages still emitted
-        self.messages: list[tuple[str, str]] = []
-        self._boxes: list[QMessageBox] = []
         self.rig_path: Path | None = None
         self.doc = EditorDocument(self, synchronous=synchronous)
         self.undo = QUndoStack(self)
         self.canvas = Canvas(self.doc, self.undo, self)
         self.setCentralWidget(self.canvas)
+        self._build_docks()
+        # quiet: no message boxes (benchmarks, screenshots); messages still emitted
+        self.reporter = Reporter(self, self.statusBar(), self.problems, quiet=quiet)
+        self.exporter = animexport.AnimationExporter(self.doc, self, synchronous=synchronous)
+        self.help_dialog: QDialog | None = None
+        self._fit_on_ready = False
+        self.acts = Actions(self, self, self.canvas, self.doc, self.undo)
+        self.menus = Menus(self.menuBar(), self.acts, timeline=self.timeline,
+                           docks=[self.settings_panel, self.inspector, self.timeline,
+                                  self.problems],
+                           open_path=self.open_path)
+        self.timeline.onionToggled.connect(self.set_onion)
+        self.toolbar = build_toolbar(self, self.acts)
+        self.status = StatusLine(self.statusBar(), self.doc, self.canvas, self.cancel_work)
+        self.setAcceptDrops(True)
+        self.resize(1280, 800)
+        self._connect()
+        self._update_title()
+
+    def _build_docks(self) -> None:
         self.settings_panel = SettingsPanel(self)
         self.inspector = InspectorPanel(self)
         self.addDockWidget(Qt.RightDockWidgetArea, self.inspector)
         self.addDockWidget(Qt.RightDockWidgetArea, self.settings_panel)
-        self.problems = QDockWidget("Problems", self)
-        self.problems.setObjectName("ProblemsDock")
-        self.log = QPlainTextEdit(self.problems)
-        self.log.setReadOnly(True)
-        self.log.setMaximumBlockCount(2000)
-        self.problems.setWidget(self.log)
+        self.problems = ProblemsDock(self)
         self.addDockWidget(Qt.BottomDockWidgetArea, self.problems)
-        self.problems.setVisible(False)
         self.onion = OnionSkin(self.canvas)
         self.timeline = TimelineDock(self)
         self.addDockWidget(Qt.BottomDockWidgetArea, self.timeline)
@@ -103,68 +97,64 @@ class MainWindow(MenusMixin, QMainWindow):
         # rig with keys opened) or View ▸ Timeline asks: a drawing that is only posed keeps
         # the whole height for the canvas.
         self.timeline.setVisible(False)
-        self.doc.keysChanged.connect(self._show_timeline_for_keys)
-        self.exporter = animexport.AnimationExporter(self.doc, self, synchronous=synchronous)
-        self.exporter.started.connect(lambda label: self._on_busy(True, label))
-        self.exporter.progress.connect(lambda f: self._on_progress(f, ""))
+
+    def _connect(self) -> None:
+        """Wire the document, canvas, panels and exporter to the window and its owners."""
+        d, status = self.doc, self.status
+        d.keysChanged.connect(self._show_timeline_for_keys)
+        self.exporter.started.connect(lambda label: status.on_busy(True, label))
+        self.exporter.progress.connect(lambda f: status.on_progress(f, ""))
         self.exporter.done.connect(self._on_animation_exported)
         self.exporter.failed.connect(self._on_animation_failed)
         self.exporter.cancelled.connect(self._on_animation_cancelled)
-        self.help_dialog: QDialog | None = None
-        self._fit_on_ready = False
-        self._frames: deque[float] = deque(maxlen=30)
-        self._build_actions()
-        self._build_menus()
-        self.timeline.onionToggled.connect(self.set_onion)
-        self._build_toolbar()
-        self._build_status()
-        self.setAcceptDrops(True)
-        self.resize(1280, 800)
-
-        d = self.doc
         d.message.connect(self.report)
-        d.busyChanged.connect(self._on_busy)
-        d.progress.connect(self._on_progress)
+        d.busyChanged.connect(status.on_busy)
+        d.progress.connect(status.on_progress)
         d.settingsChanged.connect(lambda: self.settings_panel.show_settings(d.settings))
         for sig in (d.pointsChanged, d.handlesChanged, d.deformerChanged, d.noteChanged):
-            sig.connect(self._update_status)
+            sig.connect(status.update_stats)
         d.operatorReady.connect(self._on_operator_ready)
         d.transformsChanged.connect(self._update_inspector)
         d.handlesChanged.connect(self._update_inspector)
         self.canvas.selectionChanged.connect(lambda i: self._update_inspector())
         self.canvas.errorRaised.connect(lambda text: self.report("error", text))
-        self.canvas.framePainted.connect(self._on_frame)
-        self.canvas.toolChanged.connect(self._on_tool)
+        self.canvas.framePainted.connect(status.on_frame)
         self.settings_panel.settingsEdited.connect(self._settings_edited)
         self.inspector.valuesEdited.connect(self._inspector_edited)
         self.undo.cleanChanged.connect(self._on_clean_changed)
-        self._update_title()
 
-    # ------------------------------------------------------------------ UI construction
-    def _build_status(self) -> None:
-        sb = self.statusBar()
-        self.lbl_stats = QLabel()
-        self.lbl_job = QLabel()   # the job's name, elided to one line beside the bar
-        self.lbl_job.setFixedWidth(PROGRESS_LABEL_PX)
-        self.lbl_job.setVisible(False)
-        self.progress = QProgressBar()
-        self.progress.setRange(0, 1000)
-        self.progress.setFixedWidth(110)
-        self.progress.setTextVisible(True)
-        self.progress.setFormat("%p%")
-        self.progress.setVisible(False)
-        sb.addPermanentWidget(self.lbl_job)
-        self.btn_cancel = QPushButton("Cancel")
-        self.btn_cancel.setVisible(False)
-        self.btn_cancel.clicked.connect(self.cancel_work)
-        sb.addPermanentWidget(self.progress)
-        sb.addPermanentWidget(self.btn_cancel)
-        sb.addPermanentWidget(self.lbl_stats)
-        self._fps_timer = QTimer(self)
-        self._fps_timer.setInterval(500)
-        self._fps_timer.timeout.connect(self._update_status)
-        self._fps_timer.start()
-        self._update_status()
+    # ------------------------------------------------------------------ views of the owners
+    # Read-only: each piece is owned (and changed) by the object named.
+    messageShown = property(lambda self: self.reporter.shown,
+                            doc="Signal(level, text) of every message (Reporter.shown).")
+    messages = property(lambda self: self.reporter.messages,
+                        doc="Every message so far, (level, text) (Reporter.messages).")
+    progress = property(lambda self: self.status.progress, doc="StatusLine.progress")
+    lbl_job = property(lambda self: self.status.lbl_job, doc="StatusLine.lbl_job")
+    lbl_stats = property(lambda self: self.status.lbl_stats, doc="StatusLine.lbl_stats")
+    log = property(lambda self: self.problems.log, doc="The Problems dock's log widget.")
+    overlay_actions = property(lambda self: self.acts.overlay_actions)
+    act_fit_page = property(lambda self: self.acts.act_fit_page)
+    act_onion = property(lambda self: self.acts.act_onion)
+    act_reset = property(lambda self: self.acts.act_reset)
+    act_revert = property(lambda self: self.acts.act_revert)
+    act_select_all = property(lambda self: self.acts.act_select_all)
+    act_tool_handle = property(lambda self: self.acts.act_tool_handle)
+    act_tool_select = property(lambda self: self.acts.act_tool_select)
+    act_tool_joint = property(lambda self: self.acts.act_tool_joint)
+
+    @property
+    def quiet(self) -> bool:
+        """No message boxes (benchmarks, screenshots); owned by the reporter."""
+        return self.reporter.quiet
+
+    @quiet.setter
+    def quiet(self, value: bool) -> None:
+        self.reporter.quiet = bool(value)
+
+    def fps(self) -> float:
+        """Frames per second of the last drag frames (StatusLine.fps)."""
+        return self.status.fps()
 
     def cancel_work(self) -> None:
         """The status bar's Cancel: the animation export when one runs, else the document's
@@ -180,7 +170,7 @@ class MainWindow(MenusMixin, QMainWindow):
 
     def set_onion(self, on: bool) -> None:
         """View ▸ Onion Skin and the timeline's box (kept in step)."""
-        self.act_onion.setChecked(bool(on))
+        self.acts.act_onion.setChecked(bool(on))
         self.timeline.onion.setChecked(bool(on))
         self.onion.set_enabled(bool(on))
 
@@ -202,51 +192,33 @@ class MainWindow(MenusMixin, QMainWindow):
             return False
         try:
             self.exporter.start(str(path), paint=self.canvas.export_options,
-                                fit_page=self.act_fit_page.isChecked())
+                                fit_page=self.acts.fit_page())
         except (SplineSkinError, OSError) as err:
             self.report("error", str(err))
             return False
         return True
 
     def _on_animation_exported(self, written: str) -> None:
-        self._on_busy(False, "")
+        self.status.on_busy(False, "")
         self.report("info", written)        # core's line: what was written, where
 
     def _on_animation_failed(self, text: str) -> None:
-        self._on_busy(False, "")
+        self.status.on_busy(False, "")
         self.report("error", f"animation export failed: {text}")
 
     def _on_animation_cancelled(self) -> None:
-        self._on_busy(False, "")
+        self.status.on_busy(False, "")
         self.report("info", "animation export cancelled")
 
     # ------------------------------------------------------------------ messages
     def report(self, level: str, text: str) -> None:
         """Show a message: status bar and the Problems log always (the dock opens for warnings
-        and errors); a non-modal box for errors only."""
-        self.messages.append((level, text))
-        first = text.splitlines()[0] if text else ""
-        self.statusBar().showMessage(f"{level.capitalize()}: {first}" if level != "info" else first,
-                                     10000)
-        self.log.appendPlainText(f"{time.strftime('%H:%M:%S')}  {level:<7} {text}")
-        if level in ("error", "warning"):
-            self.problems.setVisible(True)
-        self.messageShown.emit(level, text)
-        if level == "error" and not self.quiet:
-            box = QMessageBox(QMessageBox.Critical if level == "error" else QMessageBox.Warning,
-                              "SplineSkin", first, QMessageBox.Ok, self)
-            if "\n" in text:
-                box.setDetailedText(text)
-            box.setModal(False)
-            box.finished.connect(lambda _=0, b=box: self._boxes.remove(b) if b in self._boxes
-                                 else None)
-            self._boxes.append(box)
-            box.show()
+        and errors); a non-modal box for errors only (:meth:`Reporter.report`)."""
+        self.reporter.report(level, text)
 
     def report_exception(self, exc_type, exc, tb) -> None:
         """sys.excepthook target: unexpected errors become a dialog, the editor keeps going."""
-        text = "".join(traceback.format_exception(exc_type, exc, tb))
-        self.report("error", f"Unexpected error: {exc_type.__name__}: {exc}\n\n{text}")
+        self.reporter.report_exception(exc_type, exc, tb)
 
     def ask(self, title: str, text: str, buttons, default) -> QMessageBox.StandardButton:
         """A modal question (tests replace this method)."""
@@ -258,53 +230,13 @@ class MainWindow(MenusMixin, QMainWindow):
             return QFileDialog.getOpenFileName(self, caption, start, filters)[0]
         return QFileDialog.getSaveFileName(self, caption, start, filters)[0]
 
-    # ------------------------------------------------------------------ status
-    def _on_busy(self, busy: bool, label: str) -> None:
-        self.progress.setVisible(busy)
-        self.btn_cancel.setVisible(busy)
-        self.lbl_job.setVisible(busy)
-        if busy:
-            self.progress.setValue(0)
-            metrics = self.lbl_job.fontMetrics()
-            self.lbl_job.setText(metrics.elidedText(label, Qt.ElideRight, PROGRESS_LABEL_PX - 8))
-            self.lbl_job.setToolTip(label)
-        self._update_status()
-
-    def _on_progress(self, fraction: float, label: str) -> None:
-        self.progress.setValue(int(1000 * max(0.0, min(1.0, fraction))))
-
-    def _on_frame(self, dt: float) -> None:
-        if dt < 1.0:
-            self._frames.append(dt)
-
-    def fps(self) -> float:
-        if not self._frames:
-            return 0.0
-        return 1.0 / max(statistics.median(self._frames), 1e-6)
-
-    def _update_status(self) -> None:
-        d = self.doc
-        solve = f"{d.last_solve_ms:.2f} ms" if np.isfinite(d.last_solve_ms) else "—"
-        if d.note:
-            state = f" · {d.note}"
-        else:
-            state = "" if d.operator_ready or d.handle_count == 0 else " · weights pending"
-        # frames per second only while a drag makes frames (idle, the figure means nothing)
-        fps = f" · {self.fps():.0f} fps" if self.canvas.dragging and self._frames else ""
-        self.lbl_stats.setText(f"{d.art_curve_count} curves · {d.handle_count} handles · "
-                               f"solve {solve}{fps}{state}")
-
+    # ------------------------------------------------------------------ title, inspector, settings
     def _update_title(self) -> None:
         name = Path(self.doc.source.name).name if self.doc.source is not None else "untitled"
         self.setWindowTitle(f"{name}[*] — SplineSkin")
 
     def _on_clean_changed(self, clean: bool) -> None:
         self.setWindowModified(not clean)
-
-    def _on_tool(self, tool: str) -> None:
-        self.act_tool_handle.setChecked(tool == "handle")
-        self.act_tool_select.setChecked(tool == "select")
-        self.act_tool_joint.setChecked(tool == "joint")
 
     def _update_inspector(self) -> None:
         i = self.canvas.selected
@@ -337,34 +269,15 @@ class MainWindow(MenusMixin, QMainWindow):
             self.report("error", str(err))
         return None
 
-    def _show_help(self) -> QDialog:
+    def show_help(self) -> QDialog:
         """Help ▸ Gestures: a non-modal window with the gesture table (app/help.py)."""
         if self.help_dialog is None:
-            dlg = QDialog(self)
-            dlg.setWindowTitle("SplineSkin gestures")
-            text = QTextBrowser(dlg)
-            text.setHtml(gestures_html())
-            text.setOpenLinks(False)
-            buttons = QDialogButtonBox(QDialogButtonBox.Close, dlg)
-            buttons.rejected.connect(dlg.close)
-            lay = QVBoxLayout(dlg)
-            lay.addWidget(text)
-            lay.addWidget(buttons)
-            dlg.resize(720, 780)
-            self.help_dialog = dlg
+            self.help_dialog = GesturesDialog(self)
         self.help_dialog.show()
         self.help_dialog.raise_()
         return self.help_dialog
 
     # ------------------------------------------------------------------ files
-    def _fill_recent(self) -> None:
-        self.recent_menu.clear()
-        files = recent_files()
-        for f in files:
-            self.recent_menu.addAction(f, lambda p=f: self.open_path(p))
-        if not files:
-            self.recent_menu.addAction("(none)").setEnabled(False)
-
     def confirm_discard(self) -> bool:
         """True when there are no unsaved changes or the user agrees to drop them."""
         if self.undo.isClean():
@@ -426,7 +339,7 @@ class MainWindow(MenusMixin, QMainWindow):
         self.canvas.fit()
         # a rig deforms the art once its weights arrive: fit again then (once)
         self._fit_on_ready = self.doc.handle_count > 0 and not self.doc.operator_ready
-        self._update_status()
+        self.status.update_stats()
 
     def _on_operator_ready(self) -> None:
         if self._fit_on_ready:
@@ -472,11 +385,6 @@ class MainWindow(MenusMixin, QMainWindow):
         add_recent_file(path)
         return True
 
-    def _export_options(self) -> None:
-        """The paint options shape the window's exact view as they shape the export."""
-        self.canvas.set_export_options(scale_strokes=self.act_scale_strokes.isChecked(),
-                                       expand_clones=not self.act_keep_clones.isChecked())
-
     def export_dialog(self) -> bool:
         if self.doc.source is None:
             return False
@@ -497,7 +405,7 @@ class MainWindow(MenusMixin, QMainWindow):
                 return False
         try:
             files.export_svg(self.doc, p, allow_overwrite_input=allow,
-                             fit_page=self.act_fit_page.isChecked(), **self.canvas.export_options)
+                             fit_page=self.acts.fit_page(), **self.canvas.export_options)
         except (SplineSkinError, OSError) as err:
             self.report("error", str(err))
             return False

@@ -13,7 +13,7 @@ from PySide6.QtCore import Qt
 from PySide6.QtGui import QMouseEvent
 from PySide6.QtWidgets import QDialog
 
-from splineskin.app.shell import window as appwindow
+from splineskin.app.shell import messages as appmessages
 from splineskin.app.help import RING_TOOLTIP, gestures_html
 from splineskin.app.model.values import EditorSettings
 from splineskin.core.errors import SvgError
@@ -64,7 +64,7 @@ def test_help_and_ring_tooltip_name_the_rotate_gesture(make_window, mouse_for):
     win = make_window()
     mouse_for(win.canvas).click(HANDLES[0])
     assert "Ctrl+Shift" in RING_TOOLTIP and win.canvas.ring.toolTip() == RING_TOOLTIP
-    dlg = win._show_help()
+    dlg = win.show_help()
     assert isinstance(dlg, QDialog) and not dlg.isModal() and dlg.isVisible()
     assert "Ctrl+Shift-drag" in gestures_html() and "Revert to Original" in gestures_html()
     dlg.close()
@@ -205,7 +205,7 @@ def test_harmonic_cage_without_dialogs_and_in_angular_order(make_window, mouse_f
         mouse.click(p)
         assert f"{k + 1} placed" in win.doc.note and "add" in win.doc.note
         assert win.doc.note in win.lbl_stats.text()
-    assert not [m for m in win.messages if m[0] == "error"] and not win._boxes
+    assert not [m for m in win.messages if m[0] == "error"] and not win.reporter.boxes
     for p in corners[2:]:
         mouse.click(p)
     assert win.doc.note == "" and win.doc.operator_ready, win.messages
@@ -216,7 +216,7 @@ def test_harmonic_cage_without_dialogs_and_in_angular_order(make_window, mouse_f
     ang = np.unwrap(np.arctan2(H[:, 1] - c[1], H[:, 0] - c[0]))
     assert np.all(np.diff(ang) > 0), "handles follow their angular order"
     np.testing.assert_allclose(sorted(map(tuple, H.tolist())), sorted(corners), atol=1e-6)
-    assert not [m for m in win.messages if m[0] == "error"] and not win._boxes
+    assert not [m for m in win.messages if m[0] == "error"] and not win.reporter.boxes
     last = int(np.argmin(np.linalg.norm(H - corners[3], axis=1)))
     assert win.canvas.selection == [last], "the handle just added stays selected"
 
@@ -353,16 +353,16 @@ def test_loader_notes_and_python_warnings_go_to_the_problems_dock(make_window, t
     assert win.open_path(odd, confirm=False), win.messages
     assert ("warning", "1 zero-length segment(s) dropped") in win.messages
     assert win.problems.isVisible() and "zero-length" in win.log.toPlainText()
-    assert not win._boxes, "warnings open no box"
+    assert not win.reporter.boxes, "warnings open no box"
     with warnings.catch_warnings():
         warnings.simplefilter("always")
-        appwindow.route_python_warnings(win)
+        appmessages.route_python_warnings(win)
         warnings.warn("a solver note for the user")
         from PySide6.QtWidgets import QApplication
         QApplication.processEvents()
     assert ("warning", "a solver note for the user") in win.messages
     assert "a solver note for the user" in win.log.toPlainText()
-    assert win.problems.isVisible() and not win._boxes
+    assert win.problems.isVisible() and not win.reporter.boxes
 
 
 def test_status_bar_has_no_fps_while_idle_and_progress_stays_on_one_line(make_window,
@@ -371,16 +371,16 @@ def test_status_bar_has_no_fps_while_idle_and_progress_stays_on_one_line(make_wi
     mouse = mouse_for(win.canvas)
     add_three(win, mouse)
     mouse.drag(HANDLES[0], (20, 0))
-    win._update_status()
+    win.status.update_stats()
     assert "fps" not in win.lbl_stats.text()
     label = "Computing bbw weights for 18 handles on a drawing of 21,720 curves, region meshing"
-    win._on_busy(True, label)
+    win.status.on_busy(True, label)
     assert win.progress.format() == "%p%"
     shown = win.lbl_job.text()
     assert shown != label and win.lbl_job.toolTip() == label
     assert win.lbl_job.fontMetrics().horizontalAdvance(shown) <= win.lbl_job.width()
     assert "\n" not in shown and not win.lbl_job.wordWrap()
-    win._on_busy(False, "")
+    win.status.on_busy(False, "")
 
 
 # -- the flexible solve during a drag ---------------------------------------------------------
