@@ -4,7 +4,8 @@ Qt-light and testable without a window: every flow works on an
 :class:`~splineskin.app.model.document.EditorDocument` (the model) and asks the user, when it must,
 through a callable it is given; it returns what the window needs to update itself (an
 :class:`Opened`) and raises :class:`~splineskin.core.errors.SplineSkinError` (or ``OSError``)
-for the window to show. The window (``app/shell/window.py``) keeps the menus, dialogs and messages.
+for the window to show. The window (``app/shell/window.py``) asks the questions and shows the
+results; its menus are ``menus.py``, its messages ``messages.py``.
 
 Rules that live here and nowhere else in the editor:
 
