@@ -7,6 +7,13 @@ with the same paint options) is drawn by resvg for the part of the page in view
 filters, opacity, text and paint order exactly as the exported file renders. Zoom, pan and
 resize redraw it once they settle. The writing and rendering run on the export thread
 (seconds on a big drawing); the UI thread only shows the result.
+
+:class:`ExactView` is the canvas's exact view, an object the canvas owns: it owns the exact
+render's pixmap item, the export's bytes of the current pose, the render tokens, the settle
+timer and the export's paint options; it reads the canvas through its public methods (``doc``,
+``page``, ``scene()``, the view's transform) and hides or shows the fast art through
+``Canvas.show_art``. Signals: ``shown`` (a render replaced the fast view), ``errorRaised``.
+Thread: UI thread; the job it submits runs on :func:`core.parallel.export_thread`.
 """
 from __future__ import annotations
 
@@ -40,39 +47,50 @@ def _deliver(relay: _Relay, token: int, future) -> None:
         pass
 
 
-class ExactViewMixin:
-    """Mixed into the Canvas (a QGraphicsView with ``doc``, ``page``, ``_art``, ``_backdrop``);
-    signal ``exactShown`` is the Canvas's. ``export_options`` are the writer's paint options."""
+class ExactView(QObject):
+    """The exact view of one canvas (module docstring). ``view`` is the canvas: a
+    QGraphicsView with ``doc``, ``page``, ``art`` and ``show_art(visible)``."""
 
-    def _init_exact_view(self) -> None:
-        self._exact, self._exact_data = None, None
-        self._exact_latest = [0]       # the newest render's token (read by the export thread)
-        self._exact_pending = None     # (token, view rect, w, h, dpr) of the render running
-        self._exact_relay = _Relay()   # brings the export thread's results to the UI thread
-        self._exact_relay.done.connect(self._exact_done)
+    #: a render replaced the fast view
+    shown = Signal()
+    #: an export refused (the reason, for the status line)
+    errorRaised = Signal(str)
+
+    def __init__(self, view):
+        super().__init__(view)
+        self.view = view
+        self.item: QGraphicsPixmapItem | None = None   # the render, made on the first one
+        self.data = None               # the export's bytes of the current pose (or None)
+        self.latest = [0]              # the newest render's token (read by the export thread)
+        self.pending = None            # (token, view rect, w, h, dpr) of the render running
+        self._relay = _Relay()         # brings the export thread's results to the UI thread
+        self._relay.done.connect(self._done)
+        #: the writer's paint options
         self.export_options = {"scale_strokes": True, "expand_clones": True}
-        self._settle = QTimer(self)
-        self._settle.setSingleShot(True)
-        self._settle.setInterval(SETTLE_MS)
-        self._settle.timeout.connect(self.show_exact)
+        self.settle = QTimer(self)
+        self.settle.setSingleShot(True)
+        self.settle.setInterval(SETTLE_MS)
+        self.settle.timeout.connect(self.show)
 
-    def _points_changed_exact(self) -> None:
+    def hide(self) -> None:
+        """A new drawing: the old render no longer shows."""
+        if self.item is not None:
+            self.item.setVisible(False)
+
+    def points_changed(self) -> None:
         """The deformed points changed: fast view now, exact view once they settle."""
-        self._exact_data = None
-        self._stale_exact()
+        self.data = None
+        self._stale()
         self._show_fast()
-        self._settle.start()
+        self.settle.start()
 
     def _show_fast(self) -> None:
         """Points are changing: the fast path items replace the exact render."""
-        if self._exact is not None and self._exact.isVisible():
-            self._exact.setVisible(False)
-            for item in self._art:
-                item.setVisible(True)
-            if self._backdrop is not None:
-                self._backdrop.setVisible(True)
+        if self.item is not None and self.item.isVisible():
+            self.item.setVisible(False)
+            self.view.show_art(True)
 
-    def show_exact(self) -> bool:
+    def show(self) -> bool:
         """Draw the visible page exactly as the export renders: ``writer.save``'s bytes drawn
         by resvg (a standards renderer; QtSvg drops attributes inherited through gradient
         ``href`` chains, which Inkscape writes for every gradient) for the part of the page in
@@ -81,17 +99,18 @@ class ExactViewMixin:
         The export is written and rendered on :func:`core.parallel.export_thread` (seconds on
         a big drawing: 100k curves ~0.5 s of resvg alone), so the editor stays responsive:
         the fast view shows meanwhile and the exact one replaces it when ready
-        (``exactShown``), unless the points or the view changed in between — then the job
+        (``shown``: the canvas's ``exactShown``), unless the points or the view changed in between — then the job
         stops at its next element and the result is dropped. True when a render was started;
         False when there is nothing to draw. The written bytes are kept for the next view
         change of the same pose."""
-        src = self.doc.source
-        if src is None or not self._art:
+        v = self.view
+        src = v.doc.source
+        if src is None or not v.art:
             return False
-        page = self.page.sceneBoundingRect()
-        vis = self.mapToScene(self.viewport().rect()).boundingRect().intersected(page)
-        zoom = abs(self.transform().m11())
-        dpr = max(1.0, self.devicePixelRatioF())
+        page = v.page.sceneBoundingRect()
+        vis = v.mapToScene(v.viewport().rect()).boundingRect().intersected(page)
+        zoom = abs(v.transform().m11())
+        dpr = max(1.0, v.devicePixelRatioF())
         w, h = int(round(vis.width() * zoom * dpr)), int(round(vis.height() * zoom * dpr))
         if vis.isEmpty() or w < 1 or h < 1:
             return False
@@ -99,9 +118,9 @@ class ExactViewMixin:
         (ux0, uy0), (ux1, uy1) = affine.apply(inv, [[vis.left(), vis.top()],
                                                     [vis.right(), vis.bottom()]])
         box = (ux0, uy0, ux1 - ux0, uy1 - uy0)
-        token = self._stale_exact()
-        latest, written, families = self._exact_latest, self._exact_data, generic_families()
-        per = None if written is not None else [P.copy() for P in self.doc.per_spline()]
+        token = self._stale()
+        latest, written, families = self.latest, self.data, generic_families()
+        per = None if written is not None else [P.copy() for P in v.doc.per_spline()]
         options = dict(self.export_options)
 
         def job():   # on the export thread: no Qt object but the QImage it makes
@@ -113,34 +132,34 @@ class ExactViewMixin:
             image = render_image(svgwriter.with_viewport(data, box, w, h), w, h, families)
             return data, image
 
-        relay = self._exact_relay
+        relay = self._relay
         future = parallel.export_thread().submit(job)
         future.add_done_callback(lambda f: _deliver(relay, token, f))
-        self._exact_pending = (token, vis, w, h, dpr)
+        self.pending = (token, vis, w, h, dpr)
         return True
 
-    def _stale_exact(self) -> int:
+    def _stale(self) -> int:
         """What the exact view shows (or is being rendered) is out of date: a new token;
         a render still running for an older one stops at its next element and is dropped."""
-        self._exact_pending = None
-        self._exact_latest[0] += 1
-        return self._exact_latest[0]
+        self.pending = None
+        self.latest[0] += 1
+        return self.latest[0]
 
-    def _exact_make_way(self) -> None:
+    def make_way(self) -> None:
         """A gesture starts: stop a render still running (its writing runs in Python and would
         share the interpreter with the gesture: a click adding a handle on a 100k-curve page
         took 2–3× as long beside one); it starts again once things settle."""
-        if self._exact_pending is not None:
-            self._stale_exact()
-            self._settle.start()
+        if self.pending is not None:
+            self._stale()
+            self.settle.start()
 
-    def _exact_done(self, token: int, future) -> None:
+    def _done(self, token: int, future) -> None:
         """A render finished (UI thread, through the relay): show it if it is still the
         latest; a refused export keeps the fast view, with the reason in the status."""
-        pending = self._exact_pending
-        if pending is None or pending[0] != token:   # (stale: _stale_exact dropped it)
+        pending = self.pending
+        if pending is None or pending[0] != token:   # (stale: _stale dropped it)
             return
-        self._exact_pending = None
+        self.pending = None
         _token, vis, w, h, dpr = pending
         try:
             result = future.result()
@@ -151,49 +170,33 @@ class ExactViewMixin:
             return
         if result is None or result[1] is None:
             return
-        self._exact_data, image = result
+        self.data, image = result
         pixmap = QPixmap.fromImage(image)
         pixmap.setDevicePixelRatio(dpr)
-        if self._exact is None:
-            self._exact = QGraphicsPixmapItem()
-            self._exact.setTransformationMode(Qt.SmoothTransformation)
-            self._exact.setZValue(-4)  # above the page and backdrop, below handles/overlays
-            self.scene().addItem(self._exact)
-        self._exact.setPixmap(pixmap)
-        self._exact.setPos(vis.topLeft())
-        self._exact.setTransform(QTransform.fromScale(vis.width() * dpr / w,
-                                                      vis.height() * dpr / h))
-        self._exact.setVisible(True)
-        self._layers.clear()   # the drag layers (app/drag/layers.py) never show at rest
-        for item in self._art:
-            item.setVisible(False)
-        if self._backdrop is not None:
-            self._backdrop.setVisible(False)
-        self.exactShown.emit()
+        item = self.item
+        if item is None:
+            self.item = item = QGraphicsPixmapItem()
+            item.setTransformationMode(Qt.SmoothTransformation)
+            item.setZValue(-4)  # above the page and backdrop, below handles/overlays
+            self.view.scene().addItem(item)
+        item.setPixmap(pixmap)
+        item.setPos(vis.topLeft())
+        item.setTransform(QTransform.fromScale(vis.width() * dpr / w, vis.height() * dpr / h))
+        item.setVisible(True)
+        self.view.show_art(False)   # (the canvas drops its drag layers: never shown at rest)
+        self.shown.emit()
 
     def set_export_options(self, **options) -> None:
         """Paint options of the export (``scale_strokes``, ``expand_clones``): the exact view
         is redrawn with them."""
         self.export_options.update(options)
-        self._exact_data = None
-        self._stale_exact()
-        self._settle.start()
+        self.data = None
+        self._stale()
+        self.settle.start()
 
-    def _view_changed(self) -> None:
-        """Zoom, pan or resize: the exact render is redone for the new view once it settles;
-        the drag layers and sprites, painted for the old view, are dropped."""
-        self._layers.clear()
-        self._sprites.clear()
-        pending = self._exact_pending is not None
-        self._stale_exact()
-        if pending or (self._exact is not None and self._exact.isVisible()):
-            self._settle.start()
-
-    def scrollContentsBy(self, dx: int, dy: int) -> None:
-        super().scrollContentsBy(dx, dy)
-        self._view_changed()
-
-    def resizeEvent(self, event) -> None:
-        super().resizeEvent(event)
-        self._view_changed()
-
+    def view_changed(self) -> None:
+        """Zoom, pan or resize: the exact render is redone for the new view once it settles."""
+        pending = self.pending is not None
+        self._stale()
+        if pending or (self.item is not None and self.item.isVisible()):
+            self.settle.start()

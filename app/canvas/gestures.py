@@ -1,21 +1,21 @@
 """Mouse and keyboard gestures of the canvas: the drag state machine and its transform math.
 
-:class:`GestureMixin` is the input half of :class:`app.canvas.canvas.Canvas` (which lists the gestures
-in its docstring, shown as the editor's help): press / move / release and key handlers, the drag
-state (:class:`Drag`), selection clicks and the rubber band, cancelling a drag, deleting the
-selected handles, Inkscape's zoom keys and the joint tool's menu. The gestures themselves are
-listed in ``app/help.py``. It turns
-input into document previews while a drag runs and into undo commands (``app/model/commands.py``) when
-it ends; a whole drag is one command, pushed on release. :func:`drag_transform` is the pure numpy
-gesture math (translate / rotate / scale about the handle), testable without a view.
+:class:`GestureController` is the canvas's input handling, an object the canvas owns (its Qt
+event handlers forward to it): press / move / release and key handlers, selection clicks and
+the rubber band, cancelling a drag, deleting the selected handles, Inkscape's zoom keys and
+the joint tool's menu. It owns the gesture state: the drag in progress (:class:`Drag`), the
+pan, the Space key and the last joint menu. The gestures themselves are listed in
+``app/help.py``. It turns input into document previews while a drag runs and into undo
+commands (``app/model/commands.py``) when it ends; a whole drag is one command, pushed on
+release. :func:`drag_transform` is the pure numpy gesture math (translate / rotate / scale
+about the handle), testable without a view.
 
-The mixin has no state of its own until :meth:`GestureMixin._init_gestures` runs, and it relies
-on the canvas for everything else: ``doc``, ``undo``, ``tool``, ``selected``, ``selection``,
-``ring``, ``_handles``, ``select``, ``set_selection``, ``show_band``, ``hide_band``,
-``handles_in_view_rect``, the zoom methods of :data:`ZOOM_KEYS`, ``set_tool``, ``to_user``, ``map_to_view``, ``handle_at``, ``knob_at``,
-``joint_at``, ``update_handles``, ``refresh_overlays``, ``fit`` and the ``errorRaised`` /
-``jointMenuShown`` signals. Kept a mixin (not a helper object) so the drag hot path, one
-:meth:`~GestureMixin.mouseMoveEvent` per mouse move, costs exactly what it did inside the canvas.
+It reaches the canvas (``view``) only through the canvas's public methods: ``doc``, ``undo``,
+``tool``, ``selected``, ``selection``, ``select``, ``set_selection``, ``show_band``,
+``hide_band``, ``handles_in_view_rect``, ``show_rest_move``, the zoom methods of
+:data:`ZOOM_KEYS`, ``set_tool``, ``to_user``, ``map_to_view``, ``handle_at``, ``knob_at``,
+``joint_at``, ``update_handles``, ``drag_ended`` and ``fit``. Signals: ``pressed`` (a press
+arrives: the exact view makes way), ``errorRaised``, ``jointMenuShown``, ``spaceTapped``.
 
 Thread: UI thread only.
 """
@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from PySide6.QtCore import QPointF, Qt
+from PySide6.QtCore import QObject, QPointF, Qt, Signal
 from PySide6.QtGui import QActionGroup
 from PySide6.QtWidgets import QMenu
 
@@ -113,27 +113,39 @@ def press_mode(mods) -> str:
     return "translate"
 
 
-class GestureMixin:
-    """Input handling of :class:`app.canvas.canvas.Canvas` (see the module docstring for what it needs
-    from the canvas). Put it before ``QGraphicsView`` in the bases so its handlers override."""
+class GestureController(QObject):
+    """Input handling of one canvas (module docstring); ``view`` is the canvas, whose event
+    handlers call :meth:`press`, :meth:`move`, :meth:`release`, :meth:`key_press` and
+    :meth:`key_release`."""
 
-    #: ``Canvas.drag_transform(drag, user)``, as before the split.
-    drag_transform = staticmethod(drag_transform)
+    #: a press arrived (before it is handled): an exact render in flight stops
+    pressed = Signal()
+    errorRaised = Signal(str)
+    #: the joint menu (QMenu) was shown
+    jointMenuShown = Signal(object)
+    #: Space pressed and released without a pan
+    spaceTapped = Signal()
 
-    def _init_gestures(self) -> None:
-        """The gesture state; call once from the canvas's ``__init__``."""
-        self._drag: Drag | None = None
+    def __init__(self, view):
+        super().__init__(view)
+        self.view = view
+        self.drag: Drag | None = None   # the gesture in progress
         self._pan_last = None
         self._space = False
         self._space_panned = True
-        self.joint_menu: QMenu | None = None
+        self.joint_menu: QMenu | None = None   # the last joint menu shown
+
+    @property
+    def dragging(self) -> bool:
+        return self.drag is not None
 
     # ------------------------------------------------------------------ gestures
-    def mousePressEvent(self, event) -> None:
+    def press(self, event) -> None:
+        """A mouse press on the canvas's viewport (``mousePressEvent``)."""
         pos = event.position()
         button = event.button()
-        self._exact_make_way()   # a gesture starts: an exact render in flight stops (app/canvas/exact.py)
-        if self._drag is not None:
+        self.pressed.emit()   # a gesture starts: an exact render in flight stops (exact.py)
+        if self.drag is not None:
             if button == Qt.RightButton:
                 self.cancel_drag()
             event.accept()
@@ -141,61 +153,63 @@ class GestureMixin:
         if button == Qt.MiddleButton or (button == Qt.LeftButton and self._space):
             self._pan_last = pos
             self._space_panned = self._space
-            self.viewport().setCursor(Qt.ClosedHandCursor)
+            self.view.viewport().setCursor(Qt.ClosedHandCursor)
             event.accept()
             return
         if button != Qt.LeftButton:
             event.accept()
             return
         try:
-            if self.tool == "joint":
+            if self.view.tool == "joint":
                 self._joint_click(pos, event.globalPosition().toPoint())
             else:
                 self._handle_press(pos, event.modifiers())
         except SplineSkinError as err:
-            self._drag = None
+            self.drag = None
             self.errorRaised.emit(str(err))
         event.accept()
 
     def _handle_press(self, pos: QPointF, mods) -> None:
-        doc = self.doc
-        user = self.to_user(pos)
+        view = self.view
+        doc = view.doc
+        user = view.to_user(pos)
         click = None
-        knob = self.knob_at(pos)
+        knob = view.knob_at(pos)
         if knob is not None:
-            i, mode = self.selected, knob
+            i, mode = view.selected, knob
         else:
-            i = self.handle_at(pos)
+            i = view.handle_at(pos)
             if i < 0:
                 if doc.source is None:
                     return
-                if self.tool == "select" or mods & Qt.ShiftModifier:
+                if view.tool == "select" or mods & Qt.ShiftModifier:
                     self._start_band(pos, user, add=bool(mods & Qt.ShiftModifier))
                     return
                 cmd = commands.AddHandleCommand(doc, user)
-                self.undo.push(cmd)
+                view.undo.push(cmd)
                 i = cmd.index if cmd.index is not None else doc.handle_count - 1
-                self.select(i)
+                view.select(i)
                 mode = "translate"
             else:
                 mode = press_mode(mods)
                 if mods & Qt.ShiftModifier and not mods & Qt.ControlModifier:
                     # Shift-click toggles; Shift-drag scales the selection with it in
-                    click = ("toggle", i) if i in self.selection else None
-                    if i not in self.selection:
-                        self.set_selection(self.selection + [i], primary=i)
-                elif i not in self.selection:
-                    self.select(i)
+                    click = ("toggle", i) if i in view.selection else None
+                    if i not in view.selection:
+                        view.set_selection(view.selection + [i], primary=i)
+                elif i not in view.selection:
+                    view.select(i)
                 else:
-                    self.set_selection(self.selection, primary=i)
-        indices = [i] if mode == "rest" else list(self.selection or [i])
+                    view.set_selection(view.selection, primary=i)
+        indices = [i] if mode == "rest" else list(view.selection or [i])
         P = doc.handle_positions()
         center = P[i] if len(indices) == 1 else P[indices].mean(axis=0)
-        self._drag = Drag(mode, i, doc.transforms[indices], center, user, indices)
-        self._drag.click = click
-        self._drag.start_view = np.array([pos.x(), pos.y()])
-        self._drag.view = self._drag.start_view.copy()
-        self._drag.center_view = self.map_to_view(center)[0]
+        drag = Drag(mode, i, doc.transforms[indices], center, user, indices)
+        drag.click = click
+        drag.start_view = np.array([pos.x(), pos.y()])
+        drag.view = drag.start_view.copy()
+        drag.center_view = view.map_to_view(center)[0]
+        self.drag = drag
 
     def _start_band(self, pos: QPointF, user: np.ndarray, add: bool) -> None:
         """Rubber band from ``pos``: select the handles inside on release."""
@@ -204,54 +218,56 @@ class GestureMixin:
         drag.view = drag.start_view.copy()
         drag.add = add
         drag.click = None if add else ("clear",)
-        self._drag = drag
-        self.show_band(drag.start_view, drag.view)
+        self.drag = drag
+        self.view.show_band(drag.start_view, drag.view)
 
-    def mouseMoveEvent(self, event) -> None:
+    def move(self, event) -> bool:
+        """A mouse move (``mouseMoveEvent``): False when no pan or drag runs (the view's own
+        handling then takes it: hover, tool tips)."""
         pos = event.position()
+        view = self.view
         if self._pan_last is not None:
             d = pos - self._pan_last
             self._pan_last = pos
-            self.horizontalScrollBar().setValue(self.horizontalScrollBar().value() - int(d.x()))
-            self.verticalScrollBar().setValue(self.verticalScrollBar().value() - int(d.y()))
+            view.horizontalScrollBar().setValue(view.horizontalScrollBar().value() - int(d.x()))
+            view.verticalScrollBar().setValue(view.verticalScrollBar().value() - int(d.y()))
             event.accept()
-            return
-        drag = self._drag
+            return True
+        drag = self.drag
         if drag is None:
-            super().mouseMoveEvent(event)
-            return
-        user = self.to_user(pos)
+            return False
+        user = view.to_user(pos)
         drag.view = np.array([pos.x(), pos.y()])
         drag.moved = drag.moved or bool(np.hypot(*(user - drag.start)) > 0)
         try:
             if drag.mode == "band":
-                self.show_band(drag.start_view, drag.view)
+                view.show_band(drag.start_view, drag.view)
             elif drag.mode == "rest":
                 drag.rest_pos = drag.center + (user - drag.start)
-                self._handles[drag.index].setPos(*drag.rest_pos)
-                self._update_ring_at(drag.rest_pos)
+                view.show_rest_move(drag.index, drag.rest_pos)
             else:
                 drag.T = drag_transform(drag, user)
-                self.doc.preview_transforms(drag.indices, drag.T)
+                view.doc.preview_transforms(drag.indices, drag.T)
         except SplineSkinError as err:
             self.errorRaised.emit(str(err))
         event.accept()
+        return True
 
-    def _update_ring_at(self, p) -> None:
-        self.ring.setPos(p[0], p[1])
-
-    def mouseReleaseEvent(self, event) -> None:
+    def release(self, event) -> None:
+        """A mouse release (``mouseReleaseEvent``)."""
         if self._pan_last is not None and event.button() in (Qt.MiddleButton, Qt.LeftButton):
             self._pan_last = None
-            self.set_tool(self.tool)  # restores the tool cursor
+            self.view.set_tool(self.view.tool)  # restores the tool cursor
             event.accept()
             return
-        if self._drag is not None and event.button() == Qt.LeftButton:
+        if self.drag is not None and event.button() == Qt.LeftButton:
             self.finish_drag()
         event.accept()
 
     def finish_drag(self) -> None:
-        drag, self._drag = self._drag, None
+        """The drag ends where it is: one undo command (none for a click without motion)."""
+        view = self.view
+        drag, self.drag = self.drag, None
         if drag is None:
             return
         try:
@@ -262,119 +278,121 @@ class GestureMixin:
                 self._click_without_motion(drag)
             if drag.mode == "rest":
                 if drag.moved and drag.rest_pos is not None:
-                    self.undo.push(commands.MoveHandleRestCommand(self.doc, drag.index,
+                    view.undo.push(commands.MoveHandleRestCommand(view.doc, drag.index,
                                                                   drag.rest_pos))
                 else:
-                    self.update_handles()
+                    view.update_handles()
                 return
             if drag.moved and not np.array_equal(drag.T, drag.T0):
                 n = len(drag.indices)
                 what = {"translate": "Move", "rotate": "Rotate", "scale": "Scale"}[drag.mode]
                 text = f"{what} Handle" if n == 1 else f"{what} {n} Handles"
-                self.undo.push(commands.TransformHandlesCommand(self.doc, drag.indices,
+                view.undo.push(commands.TransformHandlesCommand(view.doc, drag.indices,
                                                                 drag.T0, drag.T, text))
         except SplineSkinError as err:
             self.errorRaised.emit(str(err))
-        self.end_drag_frames()
-        self.refresh_overlays()
+        view.drag_ended()
 
     def _finish_band(self, drag: Drag) -> None:
-        self.hide_band()
+        view = self.view
+        view.hide_band()
         if not drag.moved and drag.click is not None:
             self._click_without_motion(drag)
             return
-        inside = self.handles_in_view_rect(drag.start_view, drag.view)
-        chosen = list(dict.fromkeys((self.selection if drag.add else []) + inside))
-        self.set_selection(chosen)
+        inside = view.handles_in_view_rect(drag.start_view, drag.view)
+        chosen = list(dict.fromkeys((view.selection if drag.add else []) + inside))
+        view.set_selection(chosen)
 
     def _click_without_motion(self, drag: Drag) -> None:
+        view = self.view
         if drag.click[0] == "clear":
-            self.set_selection([])
+            view.set_selection([])
         elif drag.click[0] == "toggle":
-            self.set_selection([j for j in self.selection if j != drag.click[1]])
+            view.set_selection([j for j in view.selection if j != drag.click[1]])
 
     def cancel_drag(self) -> None:
         """Esc / right-click during a drag: put the handles back where the drag started."""
-        drag, self._drag = self._drag, None
+        view = self.view
+        drag, self.drag = self.drag, None
         if drag is None:
             return
         if drag.mode == "band":
-            self.hide_band()
+            view.hide_band()
         elif drag.mode == "rest":
-            self.update_handles()
+            view.update_handles()
         else:
-            self.doc.preview_transforms(drag.indices, drag.T0)
-            self.doc.drag_finished()
-        self.end_drag_frames()
-        self.refresh_overlays()
+            view.doc.preview_transforms(drag.indices, drag.T0)
+            view.doc.drag_finished()
+        view.drag_ended()
 
-    @property
-    def dragging(self) -> bool:
-        return self._drag is not None
-
-    def keyPressEvent(self, event) -> None:
+    def key_press(self, event) -> bool:
+        """A key press (``keyPressEvent``): False when it is not a canvas key (the view's own
+        handling then takes it)."""
+        view = self.view
         key, mods = event.key(), event.modifiers()
         plain = not mods & (Qt.ControlModifier | Qt.AltModifier | Qt.MetaModifier)
         if key == Qt.Key_Escape:
-            if self._drag is not None:
+            if self.drag is not None:
                 self.cancel_drag()
             else:
-                self.set_selection([])
+                view.set_selection([])
         elif key == Qt.Key_Space and not event.isAutoRepeat():
             self._space = True
             self._space_panned = False
-            self.viewport().setCursor(Qt.OpenHandCursor)
+            view.viewport().setCursor(Qt.OpenHandCursor)
         elif key in (Qt.Key_Delete, Qt.Key_Backspace):
             self.delete_selected()
         elif key == Qt.Key_F and not mods:
-            self.fit()
+            view.fit()
         elif plain and key in ZOOM_KEYS:
-            getattr(self, ZOOM_KEYS[key])()
+            getattr(view, ZOOM_KEYS[key])()
         else:
-            super().keyPressEvent(event)
-            return
+            return False
         event.accept()
+        return True
 
-    def keyReleaseEvent(self, event) -> None:
+    def key_release(self, event) -> bool:
+        """A key release (``keyReleaseEvent``): False when it is not the Space key."""
         if event.key() == Qt.Key_Space and not event.isAutoRepeat():
             self._space = False
-            self.set_tool(self.tool)
+            self.view.set_tool(self.view.tool)
             event.accept()
-            if not getattr(self, "_space_panned", True):
+            if not self._space_panned:
                 self.spaceTapped.emit()     # Space without a pan: play / pause
-            return
-        super().keyReleaseEvent(event)
+            return True
+        return False
 
     def delete_selected(self) -> None:
         """Remove every selected handle (one undo step). During a drag the drag ends first:
         its motion is dropped and the handles it moved are removed."""
-        if self._drag is not None:
+        view = self.view
+        if self.drag is not None:
             self.cancel_drag()
-        chosen = [i for i in self.selection if 0 <= i < self.doc.handle_count]
+        chosen = [i for i in view.selection if 0 <= i < view.doc.handle_count]
         if not chosen:
             return
-        self.set_selection([])
+        view.set_selection([])
         try:
-            self.undo.push(commands.RemoveHandlesCommand(self.doc, chosen))
+            view.undo.push(commands.RemoveHandlesCommand(view.doc, chosen))
         except SplineSkinError as err:
             self.errorRaised.emit(str(err))
 
     # ------------------------------------------------------------------ joints
     def _joint_click(self, pos: QPointF, global_pos) -> None:
-        hit = self.joint_at(pos)
+        hit = self.view.joint_at(pos)
         if hit is None:
             return
         self.show_joint_menu(*hit, global_pos)
 
     def show_joint_menu(self, spline: int, joint: int, global_pos=None) -> QMenu:
         """Popup (non-blocking) to change one joint's kind or pin it."""
-        doc = self.doc
+        doc = self.view.doc
         current = doc.current_joints()[spline][joint]
         o = doc.offsets
         n = int(o[spline + 1] - o[spline])
         closed = len(doc.current_joints()[spline]) == n
         open_end = not closed and joint in (0, n)
-        menu = QMenu(self)
+        menu = QMenu(self.view)
         menu.setTitle(f"Joint {joint} of spline {spline}")
         group = QActionGroup(menu)
         labels = {"free": "Free (no coupling)", "C0": "C0 — position", "C1": "C1 — tangent",
@@ -403,6 +421,7 @@ class GestureMixin:
 
     def _set_joint(self, spline: int, joint: int, kind: str, pinned: bool) -> None:
         try:
-            self.undo.push(commands.SetJointCommand(self.doc, spline, joint, kind, pinned))
+            self.view.undo.push(commands.SetJointCommand(self.view.doc, spline, joint, kind,
+                                                         pinned))
         except SplineSkinError as err:
             self.errorRaised.emit(str(err))

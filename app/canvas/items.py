@@ -12,8 +12,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from PySide6.QtCore import QLineF, QPointF, QRectF, Qt
-from PySide6.QtGui import QBrush, QColor, QFont, QPainter, QPainterPath, QPen, QPolygonF
+from PySide6.QtCore import QByteArray, QLineF, QPointF, QRectF, Qt
+from PySide6.QtGui import QBrush, QColor, QFont, QPainter, QPainterPath, QPen, QPolygonF, QTransform
+from PySide6.QtSvg import QSvgRenderer
+from PySide6.QtSvgWidgets import QGraphicsSvgItem
 from PySide6.QtWidgets import QGraphicsItem, QGraphicsPathItem
 
 from splineskin.app.graphics.paths import cosmetic_pen, polyline_path
@@ -25,6 +27,20 @@ JOINT_COLORS = {"C0": QColor("#f39c12"), "C1": QColor("#27ae60"), "G1": QColor("
 HANDLE_RADIUS = 7.0
 RING_RADIUS = 46.0
 KNOB_RADIUS = 6.0
+
+
+class RootItem(QGraphicsItem):
+    """Invisible parent carrying the viewBox transform."""
+
+    def __init__(self):
+        super().__init__()
+        self.setFlag(QGraphicsItem.ItemHasNoContents, True)
+
+    def boundingRect(self) -> QRectF:
+        return QRectF()
+
+    def paint(self, painter, option, widget=None) -> None:  # pragma: no cover - no contents
+        pass
 
 
 def make_art_item(paint, parent: QGraphicsItem) -> QGraphicsPathItem:
@@ -374,3 +390,22 @@ def static_backdrop_svg(source) -> bytes | None:
                 node.attrib.pop("display", None)
             else:
                 node.set("display", old)
+
+
+def make_backdrop_item(source) -> tuple:
+    """(item, renderer): the static backdrop of ``source`` (:func:`static_backdrop_svg`) as an
+    SVG item over the page, behind the art, or (None, None) when there is none."""
+    data = static_backdrop_svg(source)
+    if data is None:
+        return None, None
+    renderer = QSvgRenderer(QByteArray(data))
+    if not renderer.isValid():
+        return None, None
+    item = QGraphicsSvgItem()
+    item.setSharedRenderer(renderer)
+    size = renderer.defaultSize()
+    if size.width() > 0 and size.height() > 0:
+        item.setTransform(QTransform.fromScale(source.width / size.width(),
+                                               source.height / size.height()))
+    item.setZValue(-5)  # above the page, below the art (the art always stays visible)
+    return item, renderer

@@ -99,16 +99,17 @@ def same_transform(a: QTransform, b: QTransform) -> bool:
 def root_to_view(canvas) -> QTransform:
     """The canvas's map from its root item's coordinates to viewport pixels (what drag
     layers and sprites are painted under)."""
-    return canvas.root.sceneTransform() * canvas.viewportTransform()
+    return canvas.user_to_view()
 
 
 class DragLayers:
-    """The runs of one canvas (module docstring). ``canvas`` is the QGraphicsView with
-    ``_art`` (path items in paint order, children of the cluster items of its ``_clusters``,
-    which are children of ``root``) and ``root``."""
+    """The runs of one canvas (module docstring), owned by its drag renderer ``owner``
+    (:class:`app.drag.frames.DragRenderer`): ``owner.clusters`` are the cluster items, and
+    ``owner.view`` is the canvas, with ``art`` (path items in paint order, children of the
+    cluster items, which are children of ``root``) and ``root``."""
 
-    def __init__(self, canvas):
-        self.canvas = canvas
+    def __init__(self, owner):
+        self.owner = owner
         self.layer_of = np.zeros(0, dtype=np.int64)   # (e,) run id of each element, -1 live
         self.still = np.zeros(0, dtype=np.int64)      # (e,) steps since it last changed
         self.runs: dict[int, tuple[int, int, LayerItem]] = {}
@@ -122,13 +123,13 @@ class DragLayers:
 
     def step(self, changed: np.ndarray) -> None:
         """A drag step: ``changed`` (e,) bool marks the elements that show something new."""
-        n = len(self.canvas._art)
+        n = len(self.owner.view.art)
         changed = np.asarray(changed, dtype=bool)
         if len(self.layer_of) != n:
             self.clear()
             self.layer_of = np.full(n, -1, dtype=np.int64)
             self.still = np.zeros(n, dtype=np.int64)
-        key = root_to_view(self.canvas)
+        key = root_to_view(self.owner.view)
         if self._key is not None and not same_transform(key, self._key):
             self.clear()
         self._key = key
@@ -157,7 +158,7 @@ class DragLayers:
 
     def _parents(self, a: int, b: int) -> list:
         """The cluster items of elements [a, b) (a run is made of whole clusters)."""
-        cl = self.canvas._clusters
+        cl = self.owner.clusters
         ka, kb = int(cl.of[a]), int(cl.of[b - 1]) + 1
         return cl.items[ka:kb]
 
@@ -167,7 +168,7 @@ class DragLayers:
             return
         # runs are made of whole clusters (app/drag/clusters.py): a cluster is ready when all
         # its elements are
-        bounds = self.canvas._clusters.starts
+        bounds = self.owner.clusters.starts
         if len(bounds) < 2:
             return
         ready_k = np.minimum.reduceat(ready.astype(np.int8), bounds[:-1]).astype(bool)
@@ -192,8 +193,8 @@ class DragLayers:
 
     def _make(self, a: int, b: int, key: QTransform) -> None:
         """Paint elements [a, b) into one image and show it in their place."""
-        c = self.canvas
-        items = [it for it in c._art[a:b] if it.isVisible()]
+        c = self.owner.view
+        items = [it for it in c.art[a:b] if it.isVisible()]
         rid = self._next
         self._next += 1
         self.layer_of[a:b] = rid

@@ -56,11 +56,12 @@ def scale_range(maps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 class Sprites:
-    """The sprites of one canvas (module docstring): ``canvas`` has ``_art`` (path items,
-    children of the cluster items of ``_clusters``), ``root`` and a viewport."""
+    """The sprites of one canvas (module docstring), owned by its drag renderer ``owner``
+    (:class:`app.drag.frames.DragRenderer`: ``clusters``, ``rest_paths()``); ``owner.view`` is
+    the canvas, with ``paints``, ``root`` and a viewport."""
 
-    def __init__(self, canvas):
-        self.canvas = canvas
+    def __init__(self, owner):
+        self.owner = owner
         self.sprite: dict[int, QGraphicsPixmapItem] = {}   # cluster → its sprite (this view)
         self.none = np.zeros(0, dtype=bool)   # (k,) no sprite in this view (too big, unseen)
         self.on = np.zeros(0, dtype=bool)     # (k,) the cluster draws from its sprite now
@@ -75,11 +76,11 @@ class Sprites:
     def step(self, heavy: bool) -> None:
         """A drag step has put its maps on the cluster items: clusters that are whole (and
         ``heavy``: the frame is painted without antialiasing) draw from their sprites."""
-        cl = self.canvas._clusters
+        cl = self.owner.clusters
         if cl is None:
             return
         k = len(cl)
-        key = root_to_view(self.canvas)
+        key = root_to_view(self.owner.view)
         if len(self.on) != k or (self._key is not None and not same_transform(key, self._key)):
             self.clear()
             self.on = np.zeros(k, dtype=bool)
@@ -115,7 +116,7 @@ class Sprites:
         """Clusters ``want`` (k,) (each with a sprite) draw from their sprites, the others live."""
         if not self.on.any() and not want.any():
             return
-        items = self.canvas._clusters.items
+        items = self.owner.clusters.items
         for k in np.flatnonzero(want & ~self.on).tolist():
             items[k].setOpacity(0.0)     # its paths hidden in one call; the sprite ignores it
             self.sprite[k].setVisible(True)
@@ -126,8 +127,8 @@ class Sprites:
 
     def _build(self, clusters: np.ndarray, key: QTransform) -> None:
         """Sprites for ``clusters`` that have none yet, within :data:`BUILD_BUDGET`."""
-        c = self.canvas
-        cl, rest = c._clusters, c.drag_rest_paths()
+        c = self.owner.view
+        cl, rest = self.owner.clusters, self.owner.rest_paths()
         inv, invertible = key.inverted()
         if not invertible or rest is None:
             return
@@ -175,11 +176,11 @@ class Sprites:
         """(rest bounds in root coordinates, extra device pixels of cosmetic strokes, [(opacity,
         pen, brush, rest path)] of the painted elements) of cluster ``k`` = elements [a, b):
         what its sprite shows in any view, from the paints its items were made with
-        (``canvas._paints``, fixed for the drawing: ``app.canvas.items.make_art_item``), once."""
+        (the canvas's ``paints``, fixed for the drawing: ``app.canvas.items.make_art_item``), once."""
         got = self._content.get(k)
         if got is None:
             rect, pad, members = QRectF(), 0.0, []
-            for paint, path in zip(self.canvas._paints[a:b], rest[a:b]):
+            for paint, path in zip(self.owner.view.paints[a:b], rest[a:b]):
                 if paint.opacity <= 0.0:
                     continue
                 pen = paint.pen if paint.pen is not None else Qt.NoPen

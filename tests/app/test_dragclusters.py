@@ -93,19 +93,19 @@ def test_a_drag_moves_whole_clusters_within_the_tolerance_and_rests_exact(make_w
     monkeypatch.setattr(GroupMoments, "worthwhile", staticmethod(lambda *a: sums == "moments"))
     win = make_window(page)
     canvas, doc = win.canvas, win.doc
-    cl = canvas._clusters
-    assert 1 < len(cl) < len(canvas._art)             # neighbours share a cluster item
+    cl = canvas.drag.clusters
+    assert 1 < len(cl) < len(canvas.art)             # neighbours share a cluster item
     # paint order: clusters are consecutive runs at their first element's z
     for k, item in enumerate(cl.items):
         a, b = cl.starts[k], cl.starts[k + 1]
         assert item.zValue() == a * 1e-6
-        assert all(canvas._art[e].parentItem() is item for e in range(a, b))
+        assert all(canvas.art[e].parentItem() is item for e in range(a, b))
     doc.add_handles(np.array([[20.0, 100.0], [500.0, 20.0], [500.0, 180.0]]))
     assert doc.operator_ready, win.messages
     if sums == "moments":
-        canvas._moments[2].result()            # built on its thread once the operator is final
+        canvas.drag.moments[2].result()            # built on its thread once the operator is final
     else:
-        assert canvas._moments is None
+        assert canvas.drag.moments is None
     mouse = mouse_for(canvas)
     start = mouse.press((20.0, 100.0))
     for k in range(1, 6):
@@ -116,8 +116,8 @@ def test_a_drag_moves_whole_clusters_within_the_tolerance_and_rests_exact(make_w
     assert (dragclusters.moved(cl.shown) & cl.whole).any()
     t = canvas.user_to_view()
     px = float(np.linalg.norm([[t.m11(), t.m12()], [t.m21(), t.m22()]], 2))
-    exact = canvas._ensure_builder().build(doc.points)
-    for e, (item, want) in enumerate(zip(canvas._art, exact)):
+    exact = canvas.ensure_builder().build(doc.points)
+    for e, (item, want) in enumerate(zip(canvas.art, exact)):
         if cl.whole[cl.of[e]]:
             assert item.transform().isIdentity()       # its cluster item carries the map
         drawn = canvas.art_transform(e).map(item.path())
@@ -126,8 +126,8 @@ def test_a_drag_moves_whole_clusters_within_the_tolerance_and_rests_exact(make_w
     mouse.release_px(start + (7.5, 3.5))
     assert not cl.whole.any() and not dragclusters.moved(cl.shown).any()
     assert all(item.transform().isIdentity() for item in cl.items)
-    exact = canvas._ensure_builder().build(doc.points)
-    for e, (item, want) in enumerate(zip(canvas._art, exact)):
+    exact = canvas.ensure_builder().build(doc.points)
+    for e, (item, want) in enumerate(zip(canvas.art, exact)):
         assert canvas.art_transform(e).isIdentity() and item.path() == want
 
 
@@ -135,8 +135,8 @@ def test_a_new_drawing_removes_the_old_cluster_items(make_window, tmp_path):
     page = tmp_path / "cells.svg"
     _page(page)
     win = make_window(page)
-    old = list(win.canvas._clusters.items)
+    old = list(win.canvas.drag.clusters.items)
     scene = win.canvas.scene()
     win.canvas.rebuild_art()
     assert all(item.scene() is None for item in old)
-    assert all(item.scene() is scene for item in win.canvas._clusters.items)
+    assert all(item.scene() is scene for item in win.canvas.drag.clusters.items)

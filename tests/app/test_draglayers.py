@@ -61,14 +61,14 @@ def test_still_elements_paint_from_runs_like_their_items(make_window, mouse_for,
     canvas, doc = win.canvas, win.doc
     for k in range(1, 9):      # a slow drag of the left handle: the far right stays still
         mouse.move_px(start + (1.5 * k, 0.7 * k))
-    layers = canvas._layers
+    layers = canvas.drag.layers
     assert layers.runs and layers.cached >= draglayers.MIN_RUN
-    hidden = [i for i, it in enumerate(canvas._art) if not it.isVisible()]
+    hidden = [i for i, it in enumerate(canvas.art) if not it.isVisible()]
     assert set(hidden) <= set(np.flatnonzero(layers.layer_of >= 0).tolist())
     # each run is a range of consecutive elements drawn at its place in paint order
-    starts = set(canvas._clusters.starts.tolist())
+    starts = set(canvas.drag.clusters.starts.tolist())
     if extent is not None:
-        assert len(starts) < len(canvas._art)
+        assert len(starts) < len(canvas.art)
     for a, b, item in layers.runs.values():
         assert (layers.layer_of[a:b] == layers.layer_of[a]).all()
         assert (a - 1) * 1e-6 < item.zValue() < a * 1e-6
@@ -80,7 +80,7 @@ def test_still_elements_paint_from_runs_like_their_items(make_window, mouse_for,
     assert not live, "the runs drew their images, not their items"
     monkeypatch.undo()
     layers.clear()
-    assert not layers.runs and all(it.isVisible() for it in canvas._art)
+    assert not layers.runs and all(it.isVisible() for it in canvas.art)
     without = _image_array(canvas)
     # the same picture (compositing a run's premultiplied image may round by one level)
     assert np.abs(with_runs.astype(int) - without.astype(int)).max() <= 2
@@ -88,9 +88,9 @@ def test_still_elements_paint_from_runs_like_their_items(make_window, mouse_for,
     mouse.move_px(start + (14.0, 6.0))
     mouse.release_px(start + (14.0, 6.0))
     # at rest: no run, every element exact and live (then the exact view replaces them)
-    assert not layers.runs and all(it.isVisible() for it in canvas._art)
-    exact = canvas._ensure_builder().build(doc.points)
-    for e, (item, want) in enumerate(zip(canvas._art, exact)):
+    assert not layers.runs and all(it.isVisible() for it in canvas.art)
+    exact = canvas.ensure_builder().build(doc.points)
+    for e, (item, want) in enumerate(zip(canvas.art, exact)):
         assert canvas.art_transform(e).isIdentity() and item.path() == want
 
 
@@ -99,9 +99,9 @@ def test_a_view_change_drops_the_runs(make_window, mouse_for, tmp_path):
     canvas = win.canvas
     for k in range(1, 9):
         mouse.move_px(start + (1.5 * k, 0.7 * k))
-    assert canvas._layers.runs
+    assert canvas.drag.layers.runs
     canvas.zoom(1.25)       # (a wheel turn during the drag): the images are for the old view
-    assert not canvas._layers.runs and all(it.isVisible() for it in canvas._art)
+    assert not canvas.drag.layers.runs and all(it.isVisible() for it in canvas.art)
     mouse.release_px(start + (12.0, 5.6))
 
 
@@ -110,11 +110,11 @@ def test_runs_are_antialiased_even_on_heavy_frames(make_window, mouse_for, tmp_p
     win, mouse, start = pressed_on_cells(make_window, mouse_for, tmp_path)
     canvas = win.canvas
     for k in range(1, 9):
-        canvas._aa_paint_ms = 1e9       # every frame counts as slow: live paths lose antialiasing
+        canvas.drag.aa_paint_ms = 1e9       # every frame counts as slow: live paths lose antialiasing
         mouse.move_px(start + (1.5 * k, 0.7 * k))
     assert not canvas.renderHints() & QPainter.Antialiasing
-    assert canvas._layers.runs
-    for _a, _b, item in canvas._layers.runs.values():
+    assert canvas.drag.layers.runs
+    for _a, _b, item in canvas.drag.layers.runs.values():
         img = item.image.convertToFormat(QImage.Format_RGBA8888)
         if img.width() < 8:
             continue

@@ -29,7 +29,7 @@ def dragging(make_window, mouse_for, tmp_path, monkeypatch):
 
     def drag(steps, heavy=True):
         for k in range(1, steps + 1):
-            canvas._aa_paint_ms = 1e9 if heavy else 0.0   # the last antialiased frame's paint
+            canvas.drag.aa_paint_ms = 1e9 if heavy else 0.0   # the last antialiased frame's paint
             mouse.move_px(start + (3.0 * k, 1.4 * k))
     yield canvas, doc, mouse, start, drag
 
@@ -46,7 +46,7 @@ def test_scale_range_is_the_smallest_and_largest_stretch():
 def test_whole_clusters_of_a_heavy_drag_draw_their_sprites_like_their_paths(dragging):
     canvas, doc, mouse, start, drag = dragging
     drag(6)
-    cl, sprites = canvas._clusters, canvas._sprites
+    cl, sprites = canvas.drag.clusters, canvas.drag.sprites
     assert sprites.shown > 0, "whole clusters of a heavy drag draw from sprites"
     moved = dragclusters.moved(cl.shown)
     assert (sprites.on & moved).any(), "some of them move"
@@ -56,7 +56,7 @@ def test_whole_clusters_of_a_heavy_drag_draw_their_sprites_like_their_paths(drag
         assert sprite.isVisibleTo(cl.items[k])          # (its cluster may be in a drag layer)
         assert cl.items[k].opacity() == 0.0            # its paths hidden in one call …
         a, b = cl.starts[k], cl.starts[k + 1]
-        assert all(it.opacity() > 0 and it.isVisibleTo(cl.items[k]) for it in canvas._art[a:b])
+        assert all(it.opacity() > 0 and it.isVisibleTo(cl.items[k]) for it in canvas.art[a:b])
     for k in np.flatnonzero(~sprites.on).tolist():
         assert cl.items[k].opacity() == 1.0
         assert k not in sprites.sprite or not sprites.sprite[k].isVisibleTo(cl.items[k])
@@ -84,19 +84,19 @@ def test_whole_clusters_of_a_heavy_drag_draw_their_sprites_like_their_paths(drag
 def test_sprites_never_show_at_rest_and_serve_the_next_drag(dragging):
     canvas, doc, mouse, start, drag = dragging
     drag(6)
-    sprites, cl = canvas._sprites, canvas._clusters
+    sprites, cl = canvas.drag.sprites, canvas.drag.clusters
     made = dict(sprites.sprite)
     assert made
     mouse.release_px(start + (18.0, 8.4))
     assert sprites.shown == 0 and all(it.opacity() == 1.0 for it in cl.items)
     assert not any(s.isVisibleTo(s.parentItem()) for s in sprites.sprite.values())
-    exact = canvas._ensure_builder().build(doc.points)
-    for e, (item, want) in enumerate(zip(canvas._art, exact)):
+    exact = canvas.ensure_builder().build(doc.points)
+    for e, (item, want) in enumerate(zip(canvas.art, exact)):
         assert canvas.art_transform(e).isIdentity() and item.path() == want
     # the next drag in the same view reuses the sprites it made
     start = mouse.press(doc.handle_positions()[0])
     for k in range(1, 5):
-        canvas._aa_paint_ms = 1e9
+        canvas.drag.aa_paint_ms = 1e9
         mouse.move_px(start + (-2.0 * k, 1.0 * k))
     assert sprites.shown > 0
     assert all(sprites.sprite[k] is s for k, s in made.items())
@@ -106,33 +106,33 @@ def test_sprites_never_show_at_rest_and_serve_the_next_drag(dragging):
 def test_a_light_drag_makes_no_sprites(dragging):
     canvas, doc, mouse, start, drag = dragging
     drag(6, heavy=False)
-    assert canvas._clusters.whole.any() and not canvas._sprites.sprite
-    assert canvas._sprites.shown == 0
+    assert canvas.drag.clusters.whole.any() and not canvas.drag.sprites.sprite
+    assert canvas.drag.sprites.shown == 0
 
 
 def test_a_view_change_drops_the_sprites(dragging):
     canvas, doc, mouse, start, drag = dragging
     drag(6)
-    sprites = canvas._sprites
+    sprites = canvas.drag.sprites
     made = list(sprites.sprite.values())
     assert sprites.shown > 0
     canvas.zoom(1.25)       # (a wheel turn during the drag): the images are for the old view
     assert not sprites.sprite and sprites.shown == 0
     assert all(s.scene() is None for s in made)
-    assert all(it.opacity() == 1.0 for it in canvas._clusters.items)
+    assert all(it.opacity() == 1.0 for it in canvas.drag.clusters.items)
 
 
 def test_large_or_stretched_clusters_paint_live(dragging, monkeypatch):
     canvas, doc, mouse, start, drag = dragging
     monkeypatch.setattr(dragsprites, "MAX_SPRITE_PX", 16)
     drag(4)
-    sprites = canvas._sprites
-    assert not sprites.sprite and sprites.none[canvas._clusters.whole].all()
+    sprites = canvas.drag.sprites
+    assert not sprites.sprite and sprites.none[canvas.drag.clusters.whole].all()
     monkeypatch.undo()
     monkeypatch.setattr(dragclusters, "EXTENT_REL", 0.2)
     canvas.zoom(1.0001)     # a new view: sprites may be made again
     drag(4)
-    cl = canvas._clusters
+    cl = canvas.drag.clusters
     assert sprites.on.any()
     # a whole cluster whose map magnifies (or shrinks) its art beyond MAX_SCALE paints live
     s = dragsprites.MAX_SCALE * 1.01

@@ -27,13 +27,13 @@ def add_three(win, mouse):
 def test_open_sample_one_item_per_element(make_window):
     win = make_window()
     doc = win.doc
-    assert len(win.canvas._art) == len(doc.source.elements) > 0
+    assert len(win.canvas.art) == len(doc.source.elements) > 0
     # each item's path passes through its splines' first control points (user coordinates)
     for s, e in enumerate(doc.element_of_spline):
         p0 = doc.points[doc.offsets[s], 0]
-        rect = win.canvas._art[e].path().boundingRect()
+        rect = win.canvas.art[e].path().boundingRect()
         assert rect.adjusted(-1e-6, -1e-6, 1e-6, 1e-6).contains(*p0)
-    assert win.canvas._art[0].path().elementCount() > 0
+    assert win.canvas.art[0].path().elementCount() > 0
     assert "shell.svg" in win.windowTitle()
 
 
@@ -169,7 +169,7 @@ def test_joint_tool_changes_a_joint_kind(make_window, mouse_for, qtbot):
     mouse = mouse_for(win.canvas)
     add_three(win, mouse)
     win.act_tool_joint.trigger()
-    assert win.canvas.tool == "joint" and win.canvas.badges.isVisible()
+    assert win.canvas.tool == "joint" and win.canvas.overlays.badges.isVisible()
     P, kinds, pins, ids = win.canvas.joint_positions()
     # a joint that is not an open end: its kind can be changed
     k = next(i for i, (s, j) in enumerate(ids) if kinds[i] in ("C1", "G1", "A"))
@@ -293,10 +293,11 @@ def test_overlays_toggle(make_window, mouse_for):
     for key, act in win.overlay_actions.items():
         act.trigger()
     c = win.canvas
-    assert c.control.isVisible() and c.lbs.isVisible() and c.errors_item.isVisible()
-    assert c.field_item.isVisible()  # handle 0 is selected after the drag
-    assert c.mesh_item.isVisible()   # BBW has a mesh
-    assert c.lbs.path().elementCount() > 0 and c.errors_item.max_error > 0
+    assert c.overlays.control.isVisible() and c.overlays.lbs.isVisible() and \
+        c.overlays.errors_item.isVisible()
+    assert c.overlays.field_item.isVisible()  # handle 0 is selected after the drag
+    assert c.overlays.mesh_item.isVisible()   # BBW has a mesh
+    assert c.overlays.lbs.path().elementCount() > 0 and c.overlays.errors_item.max_error > 0
     win.grab()  # paints every overlay without error
 
 
@@ -417,11 +418,11 @@ def test_drag_frames_stay_within_the_tolerance_and_the_release_is_exact(make_win
     start = mouse.press(HANDLES[0])
     for k in range(1, 4):
         mouse.move_px(start + (1.0 * k, 0.5 * k))    # a slow drag: small changes per frame
-    exact = canvas._ensure_builder().build(doc.points)
+    exact = canvas.ensure_builder().build(doc.points)
     t = canvas.user_to_view()
     px = float(np.linalg.norm([[t.m11(), t.m12()], [t.m21(), t.m22()]], 2))
     mapped = coarse = 0
-    for e, (item, want) in enumerate(zip(canvas._art, exact)):
+    for e, (item, want) in enumerate(zip(canvas.art, exact)):
         drawn = canvas.art_transform(e).map(item.path())
         # the drawn curves (straight ones as lines: dragframes.STRAIGHT_REL) lie within the
         # tolerance of the exact ones, both ways (dense polylines; 1e-3 px of sampling slack)
@@ -432,8 +433,8 @@ def test_drag_frames_stay_within_the_tolerance_and_the_release_is_exact(make_win
     assert mapped > 0, "some elements are drawn by their affine map during the drag"
     assert coarse > 0, "the shell's straight edges are drawn as chords during the drag"
     mouse.release_px(start + (3.0, 1.5))
-    exact = canvas._ensure_builder().build(doc.points)
-    for e, (item, want) in enumerate(zip(canvas._art, exact)):
+    exact = canvas.ensure_builder().build(doc.points)
+    for e, (item, want) in enumerate(zip(canvas.art, exact)):
         assert canvas.art_transform(e).isIdentity()
         np.testing.assert_allclose(_path_points(item.path()), _path_points(want), atol=1e-9)
     assert canvas.renderHints() & QPainter.Antialiasing

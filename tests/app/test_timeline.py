@@ -52,7 +52,7 @@ def test_scrub_gives_the_core_pose_and_the_solved_art(make_window, mouse_for):
     np.testing.assert_allclose(d.points, X, atol=1e-9)
     # what the canvas draws is those points: the first art item starts at its first point
     e0 = int(d.element_of_spline[0])
-    start = win.canvas._art[e0].path().elementAt(0)
+    start = win.canvas.art[e0].path().elementAt(0)
     np.testing.assert_allclose([start.x, start.y], X[d.offsets[0], 0], atol=1e-9)
     # the handle item sits where the pose puts the handle
     h = win.canvas._handles[0].pos()
@@ -189,7 +189,7 @@ def test_onion_skin_toggle(make_window, mouse_for):
     assert before.isVisible() and after.isVisible()
     assert before.zValue() < win.canvas.root.zValue()       # under the art
     assert before.parentItem() is None and \
-        win.canvas._art[0].parentItem().parentItem() is win.canvas.root   # (its drag cluster)
+        win.canvas.art[0].parentItem().parentItem() is win.canvas.root   # (its drag cluster)
     T4 = d.animation.poses_at([4], d.handles)[0]
     X4 = solve_frames(d.deformer, T4[None])[0]
     first = before.path().elementAt(0)

@@ -108,7 +108,7 @@ def test_the_exact_view_is_rendered_off_the_ui_thread_and_never_shows_a_stale_po
     T = np.repeat(np.eye(2, 3)[None], 2, axis=0)
     T[0] = affine.translate(12, -5)
     doc.set_transforms(T)
-    canvas._settle.stop()
+    canvas.exact.settle.stop()
     assert canvas.show_exact()            # pose 1's render starts on the export thread …
     T[1] = affine.rotate(15, box[2], box[3])
     doc.set_transforms(T)                 # … and the pose changes before it is shown
@@ -116,10 +116,10 @@ def test_the_exact_view_is_rendered_off_the_ui_thread_and_never_shows_a_stale_po
         pass                              # (the settle timer renders pose 2)
     assert writers and all(t is not threading.main_thread() for t in writers)
     assert len(shown) == 1 and np.array_equal(shown[0], doc.points)
-    assert canvas._exact_data == real_save(doc.source, doc.per_spline(),
+    assert canvas.exact.data == real_save(doc.source, doc.per_spline(),
                                            **canvas.export_options)   # pose 2's bytes
     assert agreement_with_export(win) >= 0.98
-    assert not any(item.isVisible() for item in canvas._art)   # the exact view replaced them
+    assert not any(item.isVisible() for item in canvas.art)   # the exact view replaced them
 
 
 def test_a_press_stops_an_exact_render_in_flight_and_it_renders_again(make_window, qtbot,
@@ -128,12 +128,12 @@ def test_a_press_stops_an_exact_render_in_flight_and_it_renders_again(make_windo
     canvas = win.canvas
     settled(win, qtbot)
     canvas.update_paths()            # (the same pose again: a new render once it settles)
-    canvas._settle.stop()
+    canvas.exact.settle.stop()
     assert canvas.show_exact()
-    token = canvas._exact_latest[0]
+    token = canvas.exact.latest[0]
     canvas.set_tool("select")
     mouse_for(canvas).click(win.doc.source.bbox()[2:] + 50.0)   # a click on empty page
-    assert canvas._exact_latest[0] > token and canvas._exact_pending is None
+    assert canvas.exact.latest[0] > token and canvas.exact.pending is None
     with qtbot.waitSignal(canvas.exactShown, timeout=20_000):
         pass                         # rendered again once things settle
     assert agreement_with_export(win) >= 0.98
