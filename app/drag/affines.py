@@ -240,7 +240,7 @@ class ElementAffines:
 def _spread(count: np.ndarray, cov: np.ndarray) -> np.ndarray:
     """(n,) bool: point sets of ``count`` (n,) points with centred second moments ``cov``
     (n,2,2) that span the plane well enough for a unique affine map (not (nearly) on a line;
-    the compiled group fits of app/dragsums_kernel apply the same test)."""
+    the compiled group fits of app/drag/sums_kernel.py apply the same test)."""
     tr = cov[:, 0, 0] + cov[:, 1, 1]
     det = cov[:, 0, 0] * cov[:, 1, 1] - cov[:, 0, 1] * cov[:, 1, 0]
     return (count >= 3) & (tr > 0) & (det > 1e-6 * tr ** 2)

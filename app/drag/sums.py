@@ -1,6 +1,6 @@
 """The per-element sums of a drag frame's affine fits, compiled (numba).
 
-:meth:`app.drag.frames.ElementAffines.fit` needs, on every drag step, seven sums per element
+:meth:`app.drag.affines.ElementAffines.fit` needs, on every drag step, seven sums per element
 over its control points (``Σ x q̄ᵀ``, ``Σ y q̄ᵀ``, ``Σ |x|²`` with ``q̄ = [q; 1]``). In numpy
 that is a dozen passes over the 4s points (~10 ms at 100k curves, a sixth of a drag step); one
 compiled loop over the points does it in ~0.5 ms. Loaded on a daemon thread
