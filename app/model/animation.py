@@ -1,13 +1,14 @@
-"""The animation half of :class:`splineskin.app.model.document.EditorDocument`: keys, the current
-frame, scrubbing and named poses.
+"""The document's animation track: keys, the current frame and named poses.
 
-:class:`AnimationMixin` holds the document's :class:`splineskin.core.anim.keys.Animation`
-(``animation``; None until the user sets a key or saves a pose) and the current frame
-(``frame``). Scrubbing (:meth:`AnimationMixin.set_frame`) gives the handles the interpolated
-pose of the frame and runs the regular solve — the same path as a drag step, so the canvas
-follows through ``transformsChanged`` / ``pointsChanged``. Key edits go through
-:meth:`AnimationMixin.set_animation` with a whole new animation (undo commands store the old and
-the new one, ``app/model/commands.py``).
+:class:`AnimationTrack` is owned by :class:`splineskin.app.model.document.EditorDocument`
+(``doc.track``) and owns the :class:`splineskin.core.anim.keys.Animation` (``animation``; None until
+the user sets a key or saves a pose) and the current frame (``frame``). It is plain Python (no Qt):
+the document calls it and announces the changes (``keysChanged``, ``frameChanged``) itself.
+Scrubbing (``EditorDocument.set_frame``) asks the track for the frame's interpolated pose
+(:meth:`AnimationTrack.pose_at`) and gives it to the handles with the regular solve — the same
+path as a drag step, so the canvas follows through ``transformsChanged`` / ``pointsChanged``. Key
+edits go through ``EditorDocument.set_animation`` with a whole new animation (undo commands store
+the old and the new one, ``app/model/commands.py``).
 
 Keys store poses relative to the rest drawing. When the rest drawing changes under them (a
 handle added, removed or re-placed on a bent drawing bakes the pose, ``Save Drawing As`` adopts
@@ -17,11 +18,7 @@ weights); a new handle gets the identity in every key (it stays where it was pla
 handle leaves every key. Revert to Original composes the keys back with the bakes' transforms
 (for the handles that existed at each bake).
 
-A mixin, as :class:`splineskin.app.model.solving.SolveMixin`, because it reads and writes the document's
-state directly; its signals (``frameChanged``, ``keysChanged``) are declared on the document.
-
-Thread: UI thread only; a scrub step is one interpolation and one regular solve (microseconds
-to a millisecond).
+Thread: UI thread only; a pose is one interpolation (microseconds).
 """
 from __future__ import annotations
 
@@ -41,12 +38,21 @@ def _rebase(T: np.ndarray, now: np.ndarray) -> np.ndarray:
     return np.array([affine.compose(t, affine.invert(n)) for t, n in zip(T, now)]).reshape(-1, 2, 3)
 
 
-class AnimationMixin:
+class AnimationTrack:
     """Keys, frame and poses of the editor's document (module docstring)."""
 
-    def _init_animation(self) -> None:
+    def __init__(self) -> None:
         self.animation: Animation | None = None
         self.frame = 0
+
+    def reset(self, anim: Animation | None = None, frame: int = 0) -> None:
+        """A copy of ``anim`` (or none) at ``frame``: a new drawing, a rig, an undo."""
+        self.animation = None if anim is None else anim.copy()
+        self.frame = int(frame)
+
+    def copy(self) -> Animation | None:
+        """A private copy of the animation (None when there is none): a snapshot, a rig."""
+        return None if self.animation is None else self.animation.copy()
 
     # ------------------------------------------------------------------ queries
     @property
@@ -64,12 +70,22 @@ class AnimationMixin:
     def key_frames(self) -> list[int]:
         return [k.frame for k in self.animation.keys] if self.animation is not None else []
 
-    def poses_of(self, frames) -> np.ndarray:
-        """(F,k,2,3) the poses of ``frames``: interpolated keys, or the current pose when there
-        are none."""
+    def poses_of(self, frames, handles: np.ndarray, transforms: np.ndarray) -> np.ndarray:
+        """(F,k,2,3) the poses of ``frames``: interpolated keys, or the current pose
+        ``transforms`` (k,2,3) when there are none (``handles`` (k,2) the rest positions)."""
         if not self.has_keys:
-            return np.repeat(self.transforms[None], len(list(frames)), axis=0)
-        return self.animation.poses_at(frames, self.handles, self.transforms)
+            return np.repeat(transforms[None], len(list(frames)), axis=0)
+        return self.animation.poses_at(frames, handles, transforms)
+
+    def pose_at(self, frame: int, handles: np.ndarray, transforms: np.ndarray):
+        """(k,2,3) the keyed pose of ``frame``; None without keys or handles."""
+        if not self.has_keys or len(handles) == 0:
+            return None
+        return self.animation.poses_at([frame], handles, transforms)[0]
+
+    def clamp(self, frame: int) -> int:
+        """``frame`` clamped to the animation's frames."""
+        return int(max(0, min(int(frame), self.frames - 1)))
 
     def edited_animation(self) -> Animation:
         """A copy of the animation to edit (a new, empty one when there is none)."""
@@ -78,71 +94,53 @@ class AnimationMixin:
         return self.animation.copy()
 
     # ------------------------------------------------------------------ edits
-    def set_animation(self, anim: Animation | None, *, repose: bool = True) -> None:
-        """Make ``anim`` (copied) the animation; with ``repose`` and keys, the handles take the
-        pose of the current frame (what undo of a key edit shows)."""
+    def set_animation(self, anim: Animation | None, handle_count: int) -> None:
+        """Make ``anim`` (copied) the animation (its keys must hold ``handle_count``
+        transforms); the frame is clamped to it."""
         if anim is not None:
             for key in anim.keys:
-                if key.transforms.shape != (self.handle_count, 2, 3):
+                if key.transforms.shape != (handle_count, 2, 3):
                     raise SplineSkinError(f"the key at frame {key.frame} has "
                                           f"{len(key.transforms)} transforms for "
-                                          f"{self.handle_count} handles")
+                                          f"{handle_count} handles")
         self.animation = None if anim is None else anim.copy()
         if self.frame >= self.frames:
             self.frame = self.frames - 1
-        self.keysChanged.emit()
-        if repose and self.has_keys:
-            self.set_frame(self.frame, final=True)
-        else:
-            self.frameChanged.emit(self.frame)
 
-    def keyed(self, frame: int | None = None, ease=None) -> Animation:
-        """The animation with a key at ``frame`` (default: the current one) holding the current
-        transforms (``ease``: None keeps a replaced key's)."""
+    def keyed(self, transforms: np.ndarray, frame: int | None = None, ease=None) -> Animation:
+        """The animation with a key at ``frame`` (default: the current one) holding a copy of
+        ``transforms`` (k,2,3) (``ease``: None keeps a replaced key's)."""
         anim = self.edited_animation()
-        if self.handle_count == 0:
+        if len(transforms) == 0:
             raise SplineSkinError("add handles before setting a key: a key stores their pose")
-        anim.set_key(self.frame if frame is None else frame, self.transforms.copy(), ease)
+        anim.set_key(self.frame if frame is None else frame, transforms.copy(), ease)
         return anim
 
-    def set_frame(self, frame: int, *, final: bool = False) -> None:
-        """Go to ``frame`` (clamped to the animation): the handles take its pose and the art
-        follows (regular solve; with ``final`` also the flexible / adaptive refinement)."""
-        f = int(max(0, min(int(frame), self.frames - 1)))
-        self.frame = f
-        if self.has_keys and self.handle_count:
-            T = self.animation.poses_at([f], self.handles, self.transforms)[0]
-            if not np.array_equal(T, self.transforms):
-                self.transforms = T
-                self._cancel_refinements()
-                self.transformsChanged.emit()
-                self.solve_regular()
-            if final:
-                self.drag_finished()
-        self.frameChanged.emit(f)
-
     # ------------------------------------------------------------------ rest changes
-    def _rebase_animation(self, now: np.ndarray) -> None:
+    def rebase(self, now: np.ndarray) -> None:
         """The rest drawing became the current pose ``now`` (k,2,3): keys and poses follow."""
         if self.animation is not None:
             turn = np.degrees(affine.decompose(now)[0])
             self.animation.map_poses(lambda P: _rebase(P, now), lambda a: a - turn)
 
-    def _animation_handles_added(self, count: int) -> None:
+    def handles_added(self, count: int) -> None:
+        """``count`` handles were appended: the identity in every key."""
         if self.animation is not None:
             for _ in range(count):
                 self.animation.add_handle(affine.IDENTITY)
 
-    def _animation_handles_removed(self, indices) -> None:
+    def handles_removed(self, indices) -> None:
+        """The handles ``indices`` were removed: they leave every key."""
         if self.animation is not None:
             for i in sorted(indices, reverse=True):
                 self.animation.remove_handle(i)
 
-    def _animation_permuted(self, perm: np.ndarray) -> None:
+    def permuted(self, perm: np.ndarray) -> None:
+        """The handles were reordered (new index i was old index ``perm[i]``)."""
         if self.animation is not None:
             self.animation.map_poses(lambda P: P[perm], lambda a: a[perm])
 
-    def _animation_reverted(self, bakes) -> None:
+    def reverted(self, bakes) -> None:
         """Revert to Original: compose the keys back with each bake's transforms (newest
         first) for the handles that existed at that bake."""
         anim = self.animation

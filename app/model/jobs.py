@@ -4,8 +4,9 @@ Each builder runs on the UI thread, takes what the job needs from the document, 
 arrays that the document goes on mutating (handles, transforms), and returns a request whose job
 closes over those values only, never over the live document (``app/model/workers.py`` describes the
 pattern, after napari's layer slicer). The request's ``context`` is what
-:meth:`splineskin.app.model.document.EditorDocument._on_job_finished` compares with the state at delivery time to
-drop a stale result. Applying results stays in the document, which owns the state.
+:meth:`splineskin.app.model.solving.DocumentSolver._on_job_finished` compares with the state at delivery time to
+drop a stale result. Applying results stays in the document's solver, which owns the operator
+and the points.
 
 They sit apart from the document so that what runs off the UI thread can be read in one place.
 

@@ -412,11 +412,11 @@ def test_auto_runs_live_only_while_it_fits_a_frame(make_window, mouse_for, qtbot
     doc.set_settings(EditorSettings(flexible=True, flexible_live="auto"))
     qtbot.waitUntil(lambda: doc.operator_ready and doc.deformer.operator.flexible_ready,
                     timeout=60_000)
-    doc._flexible_ms.clear()
+    doc.solver._flexible_ms.clear()
     assert doc.live_flexible(), "unmeasured, its structure ready: try it live"
-    doc._flexible_ms.extend([40.0, 35.0, 50.0])
+    doc.solver._flexible_ms.extend([40.0, 35.0, 50.0])
     assert not doc.live_flexible()
-    doc._flexible_ms.append(3.0)
+    doc.solver._flexible_ms.append(3.0)
     assert doc.live_flexible()
 
 

@@ -47,7 +47,7 @@ def test_new_handle_drags_with_a_preview_until_the_final_weights(doc, tmp_path):
     T = np.array([[1.0, 0.0, 8.0], [0.0, 1.0, -5.0]])
     doc.preview_transform(new, T)
     assert np.abs(doc.points - rest).max() > 1.0             # the new handle drags the art
-    doc.FINAL_WAIT_S = 0.05
+    doc.solver.FINAL_WAIT_S = 0.05
     with pytest.raises(SolverError, match="still being computed"):
         doc.require_final()
     with pytest.raises(SolverError):
