@@ -2,13 +2,15 @@
 
 :class:`AnimationTrack` is owned by :class:`splineskin.app.model.document.EditorDocument`
 (``doc.track``) and owns the :class:`splineskin.core.anim.keys.Animation` (``animation``; None until
-the user sets a key or saves a pose) and the current frame (``frame``). It is plain Python (no Qt):
-the document calls it and announces the changes (``keysChanged``, ``frameChanged``) itself.
-Scrubbing (``EditorDocument.set_frame``) asks the track for the frame's interpolated pose
-(:meth:`AnimationTrack.pose_at`) and gives it to the handles with the regular solve — the same
-path as a drag step, so the canvas follows through ``transformsChanged`` / ``pointsChanged``. Key
-edits go through ``EditorDocument.set_animation`` with a whole new animation (undo commands store
-the old and the new one, ``app/model/commands.py``).
+the user sets a key or saves a pose) and the current frame (``frame``). It reads the handles
+through the document's public interface (``handles``, ``transforms``, ``handle_count``), reports
+through its signals ``keysChanged`` and ``frameChanged(int)`` (the document forwards them as its
+own), and gives a frame's pose to the document through the ``pose(T, final)`` callback it was
+built with. Scrubbing (:meth:`AnimationTrack.set_frame`) interpolates the keys and hands the
+pose over: the handles take it with the regular solve — the same path as a drag step, so the
+canvas follows through ``transformsChanged`` / ``pointsChanged``. Key edits go through
+:meth:`AnimationTrack.set_animation` with a whole new animation (undo commands store the old
+and the new one, ``app/model/commands.py``).
 
 Keys store poses relative to the rest drawing. When the rest drawing changes under them (a
 handle added, removed or re-placed on a bent drawing bakes the pose, ``Save Drawing As`` adopts
@@ -18,11 +20,13 @@ weights); a new handle gets the identity in every key (it stays where it was pla
 handle leaves every key. Revert to Original composes the keys back with the bakes' transforms
 (for the handles that existed at each bake).
 
-Thread: UI thread only; a pose is one interpolation (microseconds).
+Thread: UI thread only; a scrub step is one interpolation and one regular solve (microseconds
+to a millisecond).
 """
 from __future__ import annotations
 
 import numpy as np
+from PySide6.QtCore import QObject, Signal
 
 from splineskin.core.anim.keys import Animation
 from splineskin.core.errors import SplineSkinError
@@ -38,10 +42,22 @@ def _rebase(T: np.ndarray, now: np.ndarray) -> np.ndarray:
     return np.array([affine.compose(t, affine.invert(n)) for t, n in zip(T, now)]).reshape(-1, 2, 3)
 
 
-class AnimationTrack:
-    """Keys, frame and poses of the editor's document (module docstring)."""
+class AnimationTrack(QObject):
+    """Keys, frame and poses of the editor's document (module docstring).
 
-    def __init__(self) -> None:
+    Signals
+    -------
+    keysChanged : the animation changed (keys, eases, timing, poses)
+    frameChanged(int) : the current frame changed (scrub, playback, a shorter animation)
+    """
+
+    keysChanged = Signal()
+    frameChanged = Signal(int)
+
+    def __init__(self, doc, pose) -> None:
+        super().__init__(doc)
+        self._doc = doc
+        self._pose = pose            # pose(T (k,2,3), final): the handles take a frame's pose
         self.animation: Animation | None = None
         self.frame = 0
 
@@ -70,22 +86,13 @@ class AnimationTrack:
     def key_frames(self) -> list[int]:
         return [k.frame for k in self.animation.keys] if self.animation is not None else []
 
-    def poses_of(self, frames, handles: np.ndarray, transforms: np.ndarray) -> np.ndarray:
-        """(F,k,2,3) the poses of ``frames``: interpolated keys, or the current pose
-        ``transforms`` (k,2,3) when there are none (``handles`` (k,2) the rest positions)."""
+    def poses_of(self, frames) -> np.ndarray:
+        """(F,k,2,3) the poses of ``frames``: interpolated keys, or the current pose when there
+        are none."""
+        doc = self._doc
         if not self.has_keys:
-            return np.repeat(transforms[None], len(list(frames)), axis=0)
-        return self.animation.poses_at(frames, handles, transforms)
-
-    def pose_at(self, frame: int, handles: np.ndarray, transforms: np.ndarray):
-        """(k,2,3) the keyed pose of ``frame``; None without keys or handles."""
-        if not self.has_keys or len(handles) == 0:
-            return None
-        return self.animation.poses_at([frame], handles, transforms)[0]
-
-    def clamp(self, frame: int) -> int:
-        """``frame`` clamped to the animation's frames."""
-        return int(max(0, min(int(frame), self.frames - 1)))
+            return np.repeat(doc.transforms[None], len(list(frames)), axis=0)
+        return self.animation.poses_at(frames, doc.handles, doc.transforms)
 
     def edited_animation(self) -> Animation:
         """A copy of the animation to edit (a new, empty one when there is none)."""
@@ -94,9 +101,10 @@ class AnimationTrack:
         return self.animation.copy()
 
     # ------------------------------------------------------------------ edits
-    def set_animation(self, anim: Animation | None, handle_count: int) -> None:
-        """Make ``anim`` (copied) the animation (its keys must hold ``handle_count``
-        transforms); the frame is clamped to it."""
+    def set_animation(self, anim: Animation | None, *, repose: bool = True) -> None:
+        """Make ``anim`` (copied) the animation; with ``repose`` and keys, the handles take the
+        pose of the current frame (what undo of a key edit shows)."""
+        handle_count = self._doc.handle_count
         if anim is not None:
             for key in anim.keys:
                 if key.transforms.shape != (handle_count, 2, 3):
@@ -106,15 +114,30 @@ class AnimationTrack:
         self.animation = None if anim is None else anim.copy()
         if self.frame >= self.frames:
             self.frame = self.frames - 1
+        self.keysChanged.emit()
+        if repose and self.has_keys:
+            self.set_frame(self.frame, final=True)
+        else:
+            self.frameChanged.emit(self.frame)
 
-    def keyed(self, transforms: np.ndarray, frame: int | None = None, ease=None) -> Animation:
-        """The animation with a key at ``frame`` (default: the current one) holding a copy of
-        ``transforms`` (k,2,3) (``ease``: None keeps a replaced key's)."""
+    def keyed(self, frame: int | None = None, ease=None) -> Animation:
+        """The animation with a key at ``frame`` (default: the current one) holding the current
+        transforms (``ease``: None keeps a replaced key's)."""
         anim = self.edited_animation()
-        if len(transforms) == 0:
+        if self._doc.handle_count == 0:
             raise SplineSkinError("add handles before setting a key: a key stores their pose")
-        anim.set_key(self.frame if frame is None else frame, transforms.copy(), ease)
+        anim.set_key(self.frame if frame is None else frame, self._doc.transforms.copy(), ease)
         return anim
+
+    def set_frame(self, frame: int, *, final: bool = False) -> None:
+        """Go to ``frame`` (clamped to the animation): the handles take its pose and the art
+        follows (regular solve; with ``final`` also the flexible / adaptive refinement)."""
+        f = int(max(0, min(int(frame), self.frames - 1)))
+        self.frame = f
+        doc = self._doc
+        if self.has_keys and doc.handle_count:
+            self._pose(self.animation.poses_at([f], doc.handles, doc.transforms)[0], final)
+        self.frameChanged.emit(f)
 
     # ------------------------------------------------------------------ rest changes
     def rebase(self, now: np.ndarray) -> None:

@@ -1,46 +1,38 @@
 """The editor's document: the single source of truth of an editing session.
 
-It holds the drawing in its rest pose (a :class:`splineskin.core.svg.document.Document`), the
-handles (rest positions ``(k,2)`` and affine transforms ``(k,2,3)``), joint overrides (a
-:data:`splineskin.core.rig.JointMap`, the form the rig file and the solver use too), the
-settings, the current skinning operator (a :class:`splineskin.core.pipeline.Deformer`) and the
-deformed control points
-``(S,4,2)`` that the canvas draws. Canvas items mirror it through signals and send edits back
-through its methods; undo commands (``app/model/commands.py``) only call :meth:`EditorDocument.snapshot`,
-:meth:`EditorDocument.restore` and the edit methods.
+It owns the file ``path``, the handles (rest positions ``handles`` (k,2) and affine
+``transforms`` (k,2,3)), the joint ``overrides`` (a :data:`splineskin.core.rig.JointMap`, the
+form the rig file and the solver use too) and the ``settings``, and it owns the parts that hold
+the rest, each the single owner of its state (the document calls their methods and forwards
+their signals):
 
-Adding, removing or moving a handle on a bent drawing first bakes the pose as the new rest
-drawing, so the art never jumps; Revert to Original goes back to the drawing as in its file
-(``app/model/rest_edits.py`` says how).
+* ``solver`` — :class:`~splineskin.app.model.solving.DocumentSolver`: the operator in use and its
+  cache, the deformed control points (S,4,2) the canvas draws, the regular / flexible / preview
+  solves, a drag step's deferred solve, the background worker and its jobs;
+* ``track`` — :class:`~splineskin.app.model.animation.AnimationTrack`: keys, poses, the frame;
+* ``rest`` — :class:`~splineskin.app.model.rest.RestDrawing`: the rest drawing (``source``, a
+  :class:`splineskin.core.svg.document.Document`; ``baked``), what is derived from it, the
+  drawing as in its file, the handles' places on it and the bakes since;
+* ``edits`` — :class:`~splineskin.app.model.rest_edits.RestEditor` (no state): adding, removing
+  or moving a handle (on a bent drawing the pose is first baked as the new rest drawing, so the
+  art never jumps), Revert to Original, adopting a saved drawing.
+
+Canvas items, panels and the shell mirror the document through its signals and send edits back
+through its methods — ``points``, ``deformer``, ``frame``, ``set_frame``, ``add_handles`` ... are
+thin delegates to the owning part, so the document is the one object other rooms talk to; undo
+commands (``app/model/commands.py``) only call :meth:`EditorDocument.snapshot`,
+:meth:`EditorDocument.restore` and the edit methods.
 
 Harmonic weights need the handles to form a simple cage: below 3 handles nothing is computed and
 ``note`` says what is missing (no error); a click order whose cage crosses itself is replaced by
 the handles' angular order around their centroid (``handlesPermuted`` tells the canvas).
 
-Owned parts, each the single owner of its state (the document talks to them through their
-methods and forwards their signals; other rooms talk to the document):
-
-* ``solver`` — :class:`~splineskin.app.model.solving.DocumentSolver`: the operator in use and its
-  cache, the deformed points, the regular / flexible / preview solves, a drag step's deferred
-  solve, and the background worker with its jobs (precompute, flexible, refinement);
-* ``track`` — :class:`~splineskin.app.model.animation.AnimationTrack`: the animation's keys and
-  poses and the current frame;
-* ``rest`` — :class:`~splineskin.app.model.rest.RestDrawing`: the rest drawing (``source``,
-  ``baked``) and what is derived from it, the drawing as in its file, the handles' places on it
-  and the bakes since.
-
-The document itself owns the rest drawing (``source``, ``baked``, ``path``), the handles
-(``handles`` (k,2), ``transforms`` (k,2,3)), the joint ``overrides`` and the ``settings``; the
-properties and methods that read the solver's and the track's state (``points``, ``deformer``,
-``operator_ready``, ``frame``, ``set_frame`` ...) are thin delegates kept for the other rooms.
-
 Threading: every method runs on the UI thread. The precompute, flexible solve and adaptive
-refinement run on :class:`splineskin.app.model.workers.Worker` from requests that capture copies; results are
-applied only when they still match the current state ("latest request wins").
-
-Companions: the immutable values (:class:`EditorSettings`, :class:`Snapshot`, :data:`IDENTITY`,
-:func:`similarity_transform`, :func:`decompose`) live in ``app/model/values.py``, the worker
-requests are built in ``app/model/jobs.py`` and the rig conversions are ``app/model/rigs.py``.
+refinement run on :class:`splineskin.app.model.workers.Worker` from requests that capture
+copies; results are applied only when they still match the current state ("latest request
+wins"). Companions: the immutable values (:class:`EditorSettings`, :class:`Snapshot`,
+:data:`IDENTITY`) in ``values.py``, the worker requests in ``jobs.py``, the rig conversions in
+``rigs.py``.
 """
 from __future__ import annotations
 
@@ -69,19 +61,9 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def _solver_property(name: str, doc: str) -> property:
-    """A read-only view of the solver's ``name`` (the solver owns it)."""
-    return property(lambda self: getattr(self.solver, name), doc=doc)
-
-
-def _track_property(name: str, doc: str) -> property:
-    """A read-only view of the animation track's ``name`` (the track owns it)."""
-    return property(lambda self: getattr(self.track, name), doc=doc)
-
-
-def _rest_property(name: str, doc: str) -> property:
-    """A read-only view of the rest drawing's ``name`` (:class:`RestDrawing` owns it)."""
-    return property(lambda self: getattr(self.rest, name), doc=doc)
+def _view(owner: str, name: str, doc: str) -> property:
+    """A read-only view of ``self.<owner>.<name>``: the owned part holds that state."""
+    return property(lambda self: getattr(getattr(self, owner), name), doc=doc)
 
 
 def _forward(owner: str, fn):
@@ -150,27 +132,29 @@ class EditorDocument(QObject):
                      "progress", "message", "noteChanged"):
             getattr(self.solver, name).connect(getattr(self, name))
         #: keys, poses and the current frame (app/model/animation.py)
-        self.track = AnimationTrack()
+        self.track = AnimationTrack(self, self._take_pose)
+        self.track.keysChanged.connect(self.keysChanged)
+        self.track.frameChanged.connect(self.frameChanged)
         #: the rest drawing, the file's drawing, the handles' places on it, the bakes (rest.py)
         self.rest = RestDrawing()
         #: add, remove, move handles, bake, revert, adopt (app/model/rest_edits.py; no state)
         self.edits = RestEditor(self, self.rest, self.track, self.solver)
 
     # ------------------------------------------------------------------ the solver's state
-    deformer = _solver_property("deformer", "The operator in use (a core Deformer) or None.")
-    points = _solver_property("points", "The deformed control points (S,4,2) (solver.points).")
-    offsets = _solver_property("offsets", "The points' spline offsets (S+1,).")
-    curve_count = _solver_property("curve_count", "Curves the solver fits.")
-    operator_ready = _solver_property("operator_ready", "The operator fits the rest state.")
-    busy = _solver_property("busy", "A background job is in flight.")
-    preview = _solver_property("preview", "The preview operator of a new handle, or None.")
-    preview_active = _solver_property("preview_active", "Drags use a preview operator.")
-    flexible_ms = _solver_property("flexible_ms", "The fastest recent flexible solve (ms).")
-    last_solve_ms = _solver_property("last_solve_ms", "The last drag step's solve (ms).")
-    live_flexible_steps = _solver_property("live_flexible_steps",
+    deformer = _view("solver", "deformer", "The operator in use (a core Deformer) or None.")
+    points = _view("solver", "points", "The deformed control points (S,4,2) (solver.points).")
+    offsets = _view("solver", "offsets", "The points' spline offsets (S+1,).")
+    curve_count = _view("solver", "curve_count", "Curves the solver fits.")
+    operator_ready = _view("solver", "operator_ready", "The operator fits the rest state.")
+    busy = _view("solver", "busy", "A background job is in flight.")
+    preview = _view("solver", "preview", "The preview operator of a new handle, or None.")
+    preview_active = _view("solver", "preview_active", "Drags use a preview operator.")
+    flexible_ms = _view("solver", "flexible_ms", "The fastest recent flexible solve (ms).")
+    last_solve_ms = _view("solver", "last_solve_ms", "The last drag step's solve (ms).")
+    live_flexible_steps = _view("solver", "live_flexible_steps",
                                            "Drag steps the flexible solve ran live for.")
-    note = _solver_property("note", "What keeps the weights from being computed.")
-    worker = _solver_property("worker", "The background worker (the solver's).")
+    note = _view("solver", "note", "What keeps the weights from being computed.")
+    worker = _view("solver", "worker", "The background worker (the solver's).")
 
     deferred = _forward("solver", DocumentSolver.deferred)
     solve_deferred = _forward("solver", DocumentSolver.solve_deferred)
@@ -187,10 +171,10 @@ class EditorDocument(QObject):
     shutdown = _forward("solver", DocumentSolver.shutdown)
 
     # ------------------------------------------------------------------ the track's state
-    animation = _track_property("animation", "The animation (core Animation) or None.")
-    frames = _track_property("frames", "The animation's frame count.")
-    fps = _track_property("fps", "The animation's frame rate.")
-    has_keys = _track_property("has_keys", "True when the animation has keys.")
+    animation = _view("track", "animation", "The animation (core Animation) or None.")
+    frames = _view("track", "frames", "The animation's frame count.")
+    fps = _view("track", "fps", "The animation's frame rate.")
+    has_keys = _view("track", "has_keys", "True when the animation has keys.")
 
     @property
     def frame(self) -> int:
@@ -205,53 +189,31 @@ class EditorDocument(QObject):
     key_frames = _forward("track", AnimationTrack.key_frames)
     edited_animation = _forward("track", AnimationTrack.edited_animation)
 
-    def poses_of(self, frames) -> np.ndarray:
-        """(F,k,2,3) the poses of ``frames``: interpolated keys, or the current pose when there
-        are none."""
-        return self.track.poses_of(frames, self.handles, self.transforms)
+    poses_of = _forward("track", AnimationTrack.poses_of)
+    keyed = _forward("track", AnimationTrack.keyed)
+    set_animation = _forward("track", AnimationTrack.set_animation)
+    set_frame = _forward("track", AnimationTrack.set_frame)
 
-    def keyed(self, frame: int | None = None, ease=None):
-        """The animation with a key at ``frame`` (default: the current one) holding the current
-        transforms (``ease``: None keeps a replaced key's)."""
-        return self.track.keyed(self.transforms, frame, ease)
-
-    def set_animation(self, anim, *, repose: bool = True) -> None:
-        """Make ``anim`` (copied) the animation; with ``repose`` and keys, the handles take the
-        pose of the current frame (what undo of a key edit shows)."""
-        self.track.set_animation(anim, self.handle_count)
-        self.keysChanged.emit()
-        if repose and self.has_keys:
-            self.set_frame(self.frame, final=True)
-        else:
-            self.frameChanged.emit(self.frame)
-
-    def set_frame(self, frame: int, *, final: bool = False) -> None:
-        """Go to ``frame`` (clamped to the animation): the handles take its pose and the art
-        follows (regular solve; with ``final`` also the flexible / adaptive refinement)."""
-        f = self.track.frame = self.track.clamp(frame)
-        T = self.track.pose_at(f, self.handles, self.transforms)
-        if T is not None:
-            if not np.array_equal(T, self.transforms):
-                self.transforms = T
-                self.solver.cancel_refinements()
-                self.transformsChanged.emit()
-                self.solver.solve_regular()
-            if final:
-                self.solver.drag_finished()
-        self.frameChanged.emit(f)
+    def _take_pose(self, T: np.ndarray, final: bool) -> None:
+        """The track's callback: the handles take a frame's pose ``T`` (k,2,3) (regular solve;
+        with ``final`` also the flexible / adaptive refinement)."""
+        if not np.array_equal(T, self.transforms):
+            self._pose(T)
+        if final:
+            self.solver.drag_finished()
 
     # ------------------------------------------------------------------ queries
     @property
     def handle_count(self) -> int:
         return int(self.handles.shape[0])
 
-    source = _rest_property("source", "The rest drawing (a core svg Document) or None.")
-    baked = _rest_property("baked", "The rest drawing is a bake, not the file on disk.")
-    closed = _rest_property("closed", "(S,) bool per spline: closed.")
-    element_of_spline = _rest_property("element_of_spline", "(S,) int64 each spline's element.")
-    serial = _rest_property("serial", "Counts the rest drawings (open, bake, revert).")
+    source = _view("rest", "source", "The rest drawing (a core svg Document) or None.")
+    baked = _view("rest", "baked", "The rest drawing is a bake, not the file on disk.")
+    closed = _view("rest", "closed", "(S,) bool per spline: closed.")
+    element_of_spline = _view("rest", "element_of_spline", "(S,) int64 each spline's element.")
+    serial = _view("rest", "serial", "Counts the rest drawings (open, bake, revert).")
     _serial = serial   # kept for app/animation/onion.py (another room)
-    original = _rest_property("original", "The drawing as in its file.")
+    original = _view("rest", "original", "The drawing as in its file.")
 
     @property
     def art_curve_count(self) -> int:
@@ -308,12 +270,8 @@ class EditorDocument(QObject):
         self.rest.start(source, np.zeros((0, 2)))
         self.track.reset()
         self.solver.reset()
-        self.sourceChanged.emit()
-        self.handlesChanged.emit()
-        self.transformsChanged.emit()
-        self.deformerChanged.emit()
-        self.pointsChanged.emit()
-        self.keysChanged.emit()
+        self._announce("sourceChanged", "handlesChanged", "transformsChanged", "deformerChanged",
+                       "pointsChanged", "keysChanged")
         self.frameChanged.emit(0)
 
     def load_svg(self, path: str | Path):
@@ -341,11 +299,8 @@ class EditorDocument(QObject):
         self.solver.reset_points()
         self.keysChanged.emit()
         self.frameChanged.emit(0)
-        self.settingsChanged.emit()
-        self.jointsChanged.emit()
-        self.handlesChanged.emit()
-        self.transformsChanged.emit()
-        self.pointsChanged.emit()
+        self._announce("settingsChanged", "jointsChanged", "handlesChanged", "transformsChanged",
+                       "pointsChanged")
         self.request_precompute()
 
     def to_rig(self, source_info: dict | None = None):
@@ -382,29 +337,21 @@ class EditorDocument(QObject):
                           snap.bakes)
         self.track.reset(snap.animation, snap.frame)
         self.solver.restore(snap.points, snap.offsets, snap.deformer, snap.deformer_key)
-        self._announce_restore(source_changed, settings_changed, joints_changed,
-                               handles_changed or source_changed)
+        changed = (("sourceChanged", source_changed), ("settingsChanged", settings_changed),
+                   ("jointsChanged", joints_changed),
+                   ("handlesChanged", handles_changed or source_changed))
+        self._announce(*[name for name, yes in changed if yes], "transformsChanged",
+                       "deformerChanged", "pointsChanged", "keysChanged")
+        self.frameChanged.emit(self.frame)
         if not self.operator_ready and self.handle_count > 0:
             self.request_precompute()
         elif self.handle_count == 0:
             self.solver.set_note("")
 
-    def _announce_restore(self, source: bool, settings: bool, joints: bool,
-                          handles: bool) -> None:
-        """Tell the views what an undo changed (every view of the pose and the keys too)."""
-        if source:
-            self.sourceChanged.emit()
-        if settings:
-            self.settingsChanged.emit()
-        if joints:
-            self.jointsChanged.emit()
-        if handles:
-            self.handlesChanged.emit()
-        self.transformsChanged.emit()
-        self.deformerChanged.emit()
-        self.pointsChanged.emit()
-        self.keysChanged.emit()
-        self.frameChanged.emit(self.frame)
+    def _announce(self, *signals: str) -> None:
+        """Emit the document's signals named ``signals`` (without arguments), in that order."""
+        for name in signals:
+            getattr(self, name).emit()
 
     # ------------------------------------------------------------------ rest edits
     bake = _forward("edits", RestEditor.bake)
@@ -535,11 +482,15 @@ class EditorDocument(QObject):
         T = np.asarray(T, dtype=np.float64)
         if T.shape != (self.handle_count, 2, 3):
             raise SolverError(f"transforms must be ({self.handle_count},2,3), got {T.shape}")
-        self.transforms = T.copy()
+        self._pose(T.copy())
+        self.drag_finished()
+
+    def _pose(self, T: np.ndarray) -> None:
+        """The handles take the pose ``T`` (k,2,3) as one step: the regular solve follows."""
+        self.transforms = T
         self.solver.cancel_refinements()
         self.transformsChanged.emit()
         self.solver.solve_regular()
-        self.drag_finished()
 
     def set_transforms_of(self, indices, T) -> None:
         """A finished edit of the transforms ``T`` (n,2,3) of handles ``indices``."""
