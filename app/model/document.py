@@ -99,8 +99,8 @@ class EditorDocument(QObject):
     frameChanged(int) : the current frame changed (scrub, playback, a shorter animation)
     keysChanged : the animation changed (keys, eases, timing, poses; app/model/animation.py)
 
-    The solver's signals (``solver``: points, operator, jobs, note) are forwarded as the
-    signals of the same names.
+    The solver's signals (points, operator, jobs, note) and the track's (keys, frame) are
+    forwarded as the signals of the same names.
     """
 
     sourceChanged = Signal()
