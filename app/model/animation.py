@@ -1,13 +1,16 @@
-"""The animation half of :class:`splineskin.app.model.document.EditorDocument`: keys, the current
-frame, scrubbing and named poses.
+"""The document's animation track: keys, the current frame and named poses.
 
-:class:`AnimationMixin` holds the document's :class:`splineskin.core.anim.keys.Animation`
-(``animation``; None until the user sets a key or saves a pose) and the current frame
-(``frame``). Scrubbing (:meth:`AnimationMixin.set_frame`) gives the handles the interpolated
-pose of the frame and runs the regular solve — the same path as a drag step, so the canvas
-follows through ``transformsChanged`` / ``pointsChanged``. Key edits go through
-:meth:`AnimationMixin.set_animation` with a whole new animation (undo commands store the old and
-the new one, ``app/model/commands.py``).
+:class:`AnimationTrack` is owned by :class:`splineskin.app.model.document.EditorDocument`
+(``doc.track``) and owns the :class:`splineskin.core.anim.keys.Animation` (``animation``; None until
+the user sets a key or saves a pose) and the current frame (``frame``). It reads the handles
+through the document's public interface (``handles``, ``transforms``, ``handle_count``), reports
+through its signals ``keysChanged`` and ``frameChanged(int)`` (the document forwards them as its
+own), and gives a frame's pose to the document through the ``pose(T, final)`` callback it was
+built with. Scrubbing (:meth:`AnimationTrack.set_frame`) interpolates the keys and hands the
+pose over: the handles take it with the regular solve — the same path as a drag step, so the
+canvas follows through ``transformsChanged`` / ``pointsChanged``. Key edits go through
+:meth:`AnimationTrack.set_animation` with a whole new animation (undo commands store the old
+and the new one, ``app/model/commands.py``).
 
 Keys store poses relative to the rest drawing. When the rest drawing changes under them (a
 handle added, removed or re-placed on a bent drawing bakes the pose, ``Save Drawing As`` adopts
@@ -17,15 +20,13 @@ weights); a new handle gets the identity in every key (it stays where it was pla
 handle leaves every key. Revert to Original composes the keys back with the bakes' transforms
 (for the handles that existed at each bake).
 
-A mixin, as :class:`splineskin.app.model.solving.SolveMixin`, because it reads and writes the document's
-state directly; its signals (``frameChanged``, ``keysChanged``) are declared on the document.
-
 Thread: UI thread only; a scrub step is one interpolation and one regular solve (microseconds
 to a millisecond).
 """
 from __future__ import annotations
 
 import numpy as np
+from PySide6.QtCore import QObject, Signal
 
 from splineskin.core.anim.keys import Animation
 from splineskin.core.errors import SplineSkinError
@@ -41,12 +42,33 @@ def _rebase(T: np.ndarray, now: np.ndarray) -> np.ndarray:
     return np.array([affine.compose(t, affine.invert(n)) for t, n in zip(T, now)]).reshape(-1, 2, 3)
 
 
-class AnimationMixin:
-    """Keys, frame and poses of the editor's document (module docstring)."""
+class AnimationTrack(QObject):
+    """Keys, frame and poses of the editor's document (module docstring).
 
-    def _init_animation(self) -> None:
+    Signals
+    -------
+    keysChanged : the animation changed (keys, eases, timing, poses)
+    frameChanged(int) : the current frame changed (scrub, playback, a shorter animation)
+    """
+
+    keysChanged = Signal()
+    frameChanged = Signal(int)
+
+    def __init__(self, doc, pose) -> None:
+        super().__init__(doc)
+        self._doc = doc
+        self._pose = pose            # pose(T (k,2,3), final): the handles take a frame's pose
         self.animation: Animation | None = None
         self.frame = 0
+
+    def reset(self, anim: Animation | None = None, frame: int = 0) -> None:
+        """A copy of ``anim`` (or none) at ``frame``: a new drawing, a rig, an undo."""
+        self.animation = None if anim is None else anim.copy()
+        self.frame = int(frame)
+
+    def copy(self) -> Animation | None:
+        """A private copy of the animation (None when there is none): a snapshot, a rig."""
+        return None if self.animation is None else self.animation.copy()
 
     # ------------------------------------------------------------------ queries
     @property
@@ -67,9 +89,10 @@ class AnimationMixin:
     def poses_of(self, frames) -> np.ndarray:
         """(F,k,2,3) the poses of ``frames``: interpolated keys, or the current pose when there
         are none."""
+        doc = self._doc
         if not self.has_keys:
-            return np.repeat(self.transforms[None], len(list(frames)), axis=0)
-        return self.animation.poses_at(frames, self.handles, self.transforms)
+            return np.repeat(doc.transforms[None], len(list(frames)), axis=0)
+        return self.animation.poses_at(frames, doc.handles, doc.transforms)
 
     def edited_animation(self) -> Animation:
         """A copy of the animation to edit (a new, empty one when there is none)."""
@@ -81,12 +104,13 @@ class AnimationMixin:
     def set_animation(self, anim: Animation | None, *, repose: bool = True) -> None:
         """Make ``anim`` (copied) the animation; with ``repose`` and keys, the handles take the
         pose of the current frame (what undo of a key edit shows)."""
+        handle_count = self._doc.handle_count
         if anim is not None:
             for key in anim.keys:
-                if key.transforms.shape != (self.handle_count, 2, 3):
+                if key.transforms.shape != (handle_count, 2, 3):
                     raise SplineSkinError(f"the key at frame {key.frame} has "
                                           f"{len(key.transforms)} transforms for "
-                                          f"{self.handle_count} handles")
+                                          f"{handle_count} handles")
         self.animation = None if anim is None else anim.copy()
         if self.frame >= self.frames:
             self.frame = self.frames - 1
@@ -100,9 +124,9 @@ class AnimationMixin:
         """The animation with a key at ``frame`` (default: the current one) holding the current
         transforms (``ease``: None keeps a replaced key's)."""
         anim = self.edited_animation()
-        if self.handle_count == 0:
+        if self._doc.handle_count == 0:
             raise SplineSkinError("add handles before setting a key: a key stores their pose")
-        anim.set_key(self.frame if frame is None else frame, self.transforms.copy(), ease)
+        anim.set_key(self.frame if frame is None else frame, self._doc.transforms.copy(), ease)
         return anim
 
     def set_frame(self, frame: int, *, final: bool = False) -> None:
@@ -110,39 +134,36 @@ class AnimationMixin:
         follows (regular solve; with ``final`` also the flexible / adaptive refinement)."""
         f = int(max(0, min(int(frame), self.frames - 1)))
         self.frame = f
-        if self.has_keys and self.handle_count:
-            T = self.animation.poses_at([f], self.handles, self.transforms)[0]
-            if not np.array_equal(T, self.transforms):
-                self.transforms = T
-                self._cancel_refinements()
-                self.transformsChanged.emit()
-                self.solve_regular()
-            if final:
-                self.drag_finished()
+        doc = self._doc
+        if self.has_keys and doc.handle_count:
+            self._pose(self.animation.poses_at([f], doc.handles, doc.transforms)[0], final)
         self.frameChanged.emit(f)
 
     # ------------------------------------------------------------------ rest changes
-    def _rebase_animation(self, now: np.ndarray) -> None:
+    def rebase(self, now: np.ndarray) -> None:
         """The rest drawing became the current pose ``now`` (k,2,3): keys and poses follow."""
         if self.animation is not None:
             turn = np.degrees(affine.decompose(now)[0])
             self.animation.map_poses(lambda P: _rebase(P, now), lambda a: a - turn)
 
-    def _animation_handles_added(self, count: int) -> None:
+    def handles_added(self, count: int) -> None:
+        """``count`` handles were appended: the identity in every key."""
         if self.animation is not None:
             for _ in range(count):
                 self.animation.add_handle(affine.IDENTITY)
 
-    def _animation_handles_removed(self, indices) -> None:
+    def handles_removed(self, indices) -> None:
+        """The handles ``indices`` were removed: they leave every key."""
         if self.animation is not None:
             for i in sorted(indices, reverse=True):
                 self.animation.remove_handle(i)
 
-    def _animation_permuted(self, perm: np.ndarray) -> None:
+    def permuted(self, perm: np.ndarray) -> None:
+        """The handles were reordered (new index i was old index ``perm[i]``)."""
         if self.animation is not None:
             self.animation.map_poses(lambda P: P[perm], lambda a: a[perm])
 
-    def _animation_reverted(self, bakes) -> None:
+    def reverted(self, bakes) -> None:
         """Revert to Original: compose the keys back with each bake's transforms (newest
         first) for the handles that existed at that bake."""
         anim = self.animation
