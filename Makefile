@@ -11,6 +11,7 @@ $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet --no-deps 'inkex>=1.2,<1.5'   # deps in the test extra (pyproject.toml)
 	touch $(STAMP)
 
 run: $(STAMP)

@@ -8,7 +8,8 @@ import argparse
 import json
 import sys
 
-from splineskin.core.svg import document as svgdoc
+from splineskin.core import rig as rigs
+from splineskin.core.svg import document as svgdoc, resume
 
 
 def register(subparsers) -> None:
@@ -57,7 +58,11 @@ _COMPANION_NAMES = {"clip": "clip-path shapes", "mask": "mask shapes", "clone": 
 
 def run_info(args: argparse.Namespace) -> int:
     """Print the summary of ``args.file``; SvgError propagates to ``core.cli.main`` (exit 2)."""
-    info = describe(svgdoc.load(args.file))
+    r = resume.load(args.file)
+    info = describe(r.doc)
+    if r.rig is not None:
+        info["rig"] = rigs.rig_to_dict(r.rig)
+        info["notes"] = list(r.notes)
     out = sys.stdout
     if args.json:
         json.dump(info, out)
@@ -81,6 +86,12 @@ def run_info(args: argparse.Namespace) -> int:
         f"segments:  {seg} (before conversion to cubics)",
         f"bbox:      [{x0:.6g}, {y0:.6g}, {x1:.6g}, {y1:.6g}] (user units)",
     ]
+    if "rig" in info:
+        rig = info["rig"]
+        lines.append(f"rig:       {len(rig['handles'])} handles embedded ({rig['weights']['kind']}, "
+                     f"{rig['solve']}{', animated' if 'animation' in rig else ''}); the "
+                     "figures above are its rest drawing's")
+        lines += [f"note:      {n}" for n in info["notes"]]
     lines += [f"warning:   {w}" for w in info["warnings"]]
     out.write("\n".join(lines) + "\n")
     return 0

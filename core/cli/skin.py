@@ -18,7 +18,7 @@ from splineskin.core.fileio import check_writable, refuse_overwrite
 from splineskin.core.rig import MEASURES, ROTATIONS, SOLVE_MODES, check_source, load_drawing
 from splineskin.core.skin2d import adaptive
 from splineskin.core.skin2d.integrals import drawing_scale
-from splineskin.core.svg import writer as svgwriter
+from splineskin.core.svg import resume, writer as svgwriter
 from splineskin.core.weights.fields import REGIONS, WEIGHT_KINDS
 
 
@@ -26,7 +26,9 @@ def register(sub) -> None:
     p = sub.add_parser("deform", help="deform an SVG with a rig (no rig: identity round trip)",
                        description="Deform IN.svg with a rig and write OUT.svg. A reference "
                        "*-deformation.json that carries its input SVG needs no IN.svg. Without "
-                       "--rig the drawing goes through the export path unchanged.")
+                       "--rig the drawing goes through the export path unchanged; an SVG that "
+                       "carries its rig (a SplineSkin export) is re-solved from its rest drawing "
+                       "with its own rig (or --rig's). OUT.svg carries the rig unless --plain.")
     p.add_argument("input", nargs="?", help="input SVG (optional with a reference rig that embeds it)")
     p.add_argument("--rig", help="*.skin.json or the reference's *-deformation.json")
     p.add_argument("-o", "--output", required=True, help="output SVG (written atomically)")
@@ -35,6 +37,10 @@ def register(sub) -> None:
                    help="override the rig's rotations: auto solves the pins' rotations as a "
                    "puppet (FAST), manual applies the transforms as given")
     p.add_argument("--force", action="store_true", help="allow OUT to be the input file")
+    p.add_argument("--rest", action="store_true",
+                   help="write IN.svg's rest drawing (IN.svg must carry its rig)")
+    p.add_argument("--plain", action="store_true",
+                   help="leave the embedded rig and rest state out of OUT.svg")
     p.set_defaults(func=cmd_deform)
 
     b = sub.add_parser("bench", help="time precompute and drag updates on a drawing",
@@ -139,7 +145,11 @@ def cmd_deform(args) -> int:
             if source:
                 refuse_overwrite(out, source, error=SvgError, what=what,
                                  hint="pass --force or choose another -o")
-    doc, rig = load_drawing(args.input, args.rig)
+    doc, rig, notes = resume.load_drawing(args.input, args.rig)
+    for note in notes:
+        print(f"note: {note}", file=sys.stderr)
+    if args.rest:
+        return write_rest(args, doc, out)
     options = {"fit_page": args.fit_page, "scale_strokes": args.scale_strokes,
                "expand_clones": not args.keep_clones}
     if rig is None:
@@ -163,11 +173,25 @@ def cmd_deform(args) -> int:
     else:
         splines = d.per_spline(pipeline.solve_checked(d, rig, T))
         note = ""
-    svgwriter.export(doc, splines, out, allow_overwrite_input=args.force, **options)
+    svgwriter.export(doc, splines, out, allow_overwrite_input=args.force, **options,
+                     rig=None if args.plain else rig)
     dt = time.perf_counter() - t0
     region = f" on the {d.field.region} region" if getattr(d.field, "region", None) else ""
     print(f"wrote {args.output} ({d.n_curves} curves, {len(rig.handles)} handles, "
           f"{rig.weight_kind}{region}, {rig.solve}, {rig.rotations} rotations, {dt:.2f} s{note})")
+    return 0
+
+
+def write_rest(args, doc, out: str) -> int:
+    """``deform IN.svg --rest``: the rest drawing of an SVG that carries its rig."""
+    if args.rig:
+        raise RigError("--rest writes IN.svg's own rest drawing: leave --rig out")
+    r = resume.load(args.input) if args.input else None
+    if r is None or r.rest is None:
+        raise SvgError(f"{args.input or 'the input'} carries no SplineSkin rig, so it has no "
+                       "rest drawing to write back")
+    svgwriter.export(r.doc, r.doc.rest_points(), out, allow_overwrite_input=args.force)
+    print(f"wrote {args.output} (the rest drawing, {len(r.doc.rest_points())} curves)")
     return 0
 
 

@@ -33,7 +33,7 @@ from splineskin.core.errors import SvgError
 from splineskin.core.fileio import refuse_overwrite, write_atomic
 from splineskin.core.geometry import affine, bezier
 from splineskin.core.progress import IsCancelled, checkpoint
-from splineskin.core.svg import follow, numbers, pathdata, transform
+from splineskin.core.svg import embed, follow, numbers, pathdata, transform
 from splineskin.core.svg.xmltree import SVG_NS, tag_end
 from splineskin.core.svg.document import Document, ElementRef
 from splineskin.core.svg.tags import (NAME_RE, ROOT_RE, drop_first_id, retag, rewrite_element,
@@ -69,7 +69,7 @@ def split_points(doc: Document, control_points) -> list[np.ndarray]:
 
 def save(document: Document, control_points, *, scale_strokes: bool = True,
          expand_clones: bool = True, fit_page: bool = False,
-         cancelled: IsCancelled | None = None) -> bytes:
+         cancelled: IsCancelled | None = None, rig=None) -> bytes:
     """The SVG bytes of ``document`` with its splines replaced by ``control_points``.
 
     Parameters
@@ -89,6 +89,9 @@ def save(document: Document, control_points, *, scale_strokes: bool = True,
     cancelled : callable, optional
         Asked before each element; when it returns True the write stops with ``Cancelled``
         (the editor's exact view of a pose that has changed meanwhile).
+    rig : splineskin.core.rig.Rig, optional
+        Embed it and every rewritten element's rest state (:mod:`.embed`), so the file can be
+        resumed; None (the plain export) writes neither.
 
     Returns
     -------
@@ -105,6 +108,8 @@ def save(document: Document, control_points, *, scale_strokes: bool = True,
     """
     edits = plan_edits(document, control_points, scale_strokes=scale_strokes,
                        expand_clones=expand_clones, fit_page=fit_page, cancelled=cancelled)
+    if rig is not None:
+        return embed.annotate(document, edits, rig)
     if not edits:
         return document.source
     return splice(document.source, edits)
