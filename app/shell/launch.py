@@ -58,6 +58,9 @@ def main(argv: list[str] | None = None) -> int:
     if argv and argv[0] == "bench" and "--gui" in argv:
         # ``splineskin bench FILE --gui``: core's bench arguments, timed in the real editor.
         return run_reporting(_bench_gui, build_parser().parse_args(argv))
+    if "--inkscape-apply" in argv:   # Extensions ▸ SplineSkin ▸ Deform… (app/shell/inkscape.py)
+        from splineskin.app.shell import inkscape
+        return run_reporting(inkscape.main, argv, capture_warnings=False)
     if argv and (argv[0] in SUBCOMMANDS or argv[0] in ("-h", "--help")):
         return headless_main(argv)
     return run_reporting(_editor, _editor_parser().parse_args(argv), capture_warnings=False)

@@ -1,4 +1,5 @@
-"""The headless ``splineskin`` subcommands: info, deform, bench, animate, deform3d, bench3d.
+"""The headless ``splineskin`` subcommands: info, deform, bench, animate, deform3d, bench3d,
+inkscape.
 
 The console entry (``splineskin.app.shell.launch``) hands these to :func:`main` and opens the editor
 for anything else. Domain errors (:class:`~splineskin.core.errors.SplineSkinError`) are printed
@@ -13,8 +14,9 @@ import warnings
 
 from splineskin.core.cli import animate, info, skin, surface
 from splineskin.core.errors import SplineSkinError
+from splineskin.core.inkscape import install as inkscape
 
-SUBCOMMANDS = ("info", "deform", "bench", "animate", "deform3d", "bench3d")
+SUBCOMMANDS = ("info", "deform", "bench", "animate", "deform3d", "bench3d", "inkscape")
 
 
 class Parser(argparse.ArgumentParser):
@@ -39,6 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
     skin.register(sub)
     animate.register(sub)
     surface.register(sub)
+    inkscape.register(sub)
     return parser
 
 
