@@ -54,7 +54,7 @@ def _spans(data: bytes):
     spans = {}
     for el in root.iter():
         s, e = tp.starts[id(el)], tp.ends[id(el)]
-        spans[id(el)] = (s, tag_end(data, e if e > s else s))
+        spans[id(el)] = (s, tag_end(data, e if data.startswith(b"</", e) else s))
     return root, spans
 
 

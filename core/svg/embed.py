@@ -112,8 +112,9 @@ def _rest_record(old: bytes, new: bytes, spans: dict[int, tuple[int, int]], star
                for k in sorted(set(old_attrs) | set(new_attrs))
                if old_attrs.get(k) != new_attrs.get(k)}
     rec: dict = {"a": changed}
-    if old_name != new_name:
+    if old_name != new_name:     # a shape written as a path: its start tag as it was
         rec["t"] = old_name.decode("utf-8")
+        rec["o"] = old.decode("utf-8")
     if start in spans:
         rec["s"] = list(spans[start])
     return rec
@@ -205,7 +206,7 @@ class _Restorer:
 
     def span(self, el) -> tuple[int, int]:
         s, e = self.starts[id(el)], self.ends[id(el)]
-        return s, tag_end(self.data, e if e > s else s)
+        return s, tag_end(self.data, e if self.data.startswith(b"</", e) else s)
 
     def ours(self, name: str) -> bool:
         return name.split(":", 1)[0] in self.prefixes or name in {f"xmlns:{p}" for p in self.prefixes}
@@ -251,9 +252,12 @@ class _Restorer:
                     self.kept.append((s, tuple(rec["s"])))
         tail = self.data[s:te][-2:] if self.data[s:te].endswith(b"/>") else b">"
         body = "".join(f' {k}="{escape(v)}"' for k, v in keep.items()).encode("utf-8")
-        self.edits.append((s, te, b"<" + name + body + tail))
+        tag = b"<" + name + body + tail
+        if rec is not None and "o" in rec and name != raw and _attrs(rec["o"].encode())[1] == keep:
+            tag = rec["o"].encode("utf-8")      # nothing changed elsewhere: the tag as it was
+        self.edits.append((s, te, tag))
         e = self.ends[id(el)]
-        if name != raw and e > s:
+        if name != raw and self.data.startswith(b"</", e):
             self.edits.append((e, tag_end(self.data, e), b"</" + name + b">"))
 
     @staticmethod
