@@ -123,6 +123,10 @@ class Rig:
         """The kind of every handle (:data:`HANDLE_KINDS`)."""
         return tuple(h.kind for h in self.handles)
 
+    def to_dict(self) -> dict:
+        """Our JSON form (:func:`rig_to_dict`)."""
+        return rig_to_dict(self)
+
     def rest_handles(self) -> np.ndarray:
         """(k,2) rest positions of all handles."""
         return np.array([h.position for h in self.handles], dtype=np.float64).reshape(-1, 2)

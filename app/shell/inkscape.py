@@ -1,7 +1,7 @@
 """The editor as Inkscape's Extensions ▸ SplineSkin ▸ Deform… runs it.
 
 ``splineskin --inkscape-apply RESULT.svg FILE.svg`` opens FILE (resumed on its rest drawing
-and embedded rig, :func:`splineskin.core.svg.resume.load`) with an **Apply to Inkscape**
+and embedded rig, :func:`splineskin.core.resume.load`) with an **Apply to Inkscape**
 toolbar button and File menu entry (Ctrl+Return): Apply writes the deformed drawing, with its
 rig embedded, to RESULT and closes the window; closing without Apply writes nothing (Inkscape
 keeps its document). ``--headless-apply [--rig RIG]`` opens no window: FILE is resumed, posed
@@ -18,7 +18,8 @@ from pathlib import Path
 
 from splineskin.core.fileio import write_atomic
 from splineskin.core.inkscape.extension import reposed
-from splineskin.core.svg import resume, writer as svgwriter
+from splineskin.core import resume
+from splineskin.core.svg import writer as svgwriter
 
 
 def parser() -> argparse.ArgumentParser:

@@ -9,7 +9,8 @@ import json
 import sys
 
 from splineskin.core import rig as rigs
-from splineskin.core.svg import document as svgdoc, resume
+from splineskin.core import resume
+from splineskin.core.svg import document as svgdoc
 
 
 def register(subparsers) -> None:

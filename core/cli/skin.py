@@ -18,7 +18,8 @@ from splineskin.core.fileio import check_writable, refuse_overwrite
 from splineskin.core.rig import MEASURES, ROTATIONS, SOLVE_MODES, check_source, load_drawing
 from splineskin.core.skin2d import adaptive
 from splineskin.core.skin2d.integrals import drawing_scale
-from splineskin.core.svg import resume, writer as svgwriter
+from splineskin.core import resume
+from splineskin.core.svg import writer as svgwriter
 from splineskin.core.weights.fields import REGIONS, WEIGHT_KINDS
 
 

@@ -26,7 +26,8 @@ from pathlib import Path
 
 from splineskin.core import pipeline
 from splineskin.core import rig as rigs
-from splineskin.core.svg import embed, resume, writer as svgwriter
+from splineskin.core import resume
+from splineskin.core.svg import embed, writer as svgwriter
 from splineskin.core.svg.document import CONTAINERS, SHAPES
 from splineskin.core.svg.tags import ROOT_RE, retag, splice
 from splineskin.core.svg.xmltree import TreeParser, split_tag, tag_end

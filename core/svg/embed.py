@@ -31,7 +31,6 @@ import re
 from dataclasses import dataclass, field
 
 from splineskin.core.errors import SvgError
-from splineskin.core.rig import rig_to_dict
 from splineskin.core.svg.tags import ATTR_RE, NAME_RE, ROOT_RE, retag, splice, unescape_attribute
 from splineskin.core.svg.xmltree import TreeParser, tag_end, to_utf8
 
@@ -130,7 +129,7 @@ def annotate(document, edits: list[tuple[int, int, bytes]], rig) -> bytes:
     edits : list of (start, end, bytes)
         The writer's sorted byte edits of ``document.source``
         (:func:`splineskin.core.svg.writer.plan_edits`).
-    rig : splineskin.core.rig.Rig or dict
+    rig : splineskin.core.rig.Rig or dict (its ``to_dict()`` is written)
         The rig (its current pose is the pose the edits draw).
     """
     src = document.source
@@ -158,7 +157,7 @@ def annotate(document, edits: list[tuple[int, int, bytes]], rig) -> bytes:
     if not root_done:
         te = tag_end(src, root)
         out.append((root, te, retag(src[root:te], {}, {f"xmlns:{PREFIX}": NS})))
-    data = rig if isinstance(rig, dict) else rig_to_dict(rig)
+    data = rig if isinstance(rig, dict) else rig.to_dict()
     data = {k: v for k, v in data.items() if k != "source"}
     data["elements"] = records
     text = json.dumps(data, separators=(",", ":"))

@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from splineskin.core.inkscape import extension, install
-from splineskin.core.svg import document, resume
+from splineskin.core import resume
+from splineskin.core.svg import document
 from tests.conftest import pixel_agreement, render_independent
 
 SVG = (b'<svg xmlns="http://www.w3.org/2000/svg" width="120" height="80" viewBox="0 0 120 80">'

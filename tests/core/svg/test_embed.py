@@ -1,11 +1,12 @@
-"""The rig inside the export (core/svg/embed.py, core/svg/resume.py)."""
+"""The rig inside the export (core/svg/embed.py, core/resume.py)."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
 from splineskin.core import rig as rigs
-from splineskin.core.svg import document, embed, resume, writer
+from splineskin.core import resume
+from splineskin.core.svg import document, embed, writer
 
 SVG = (b'<svg xmlns="http://www.w3.org/2000/svg" width="100" height="100">'
        b'<rect id="r" x="10" y="10" width="30" height="20" fill="red"/>'

@@ -9,7 +9,7 @@ dropped).
 
 Example
 -------
->>> from splineskin.core.svg import resume                            # doctest: +SKIP
+>>> from splineskin.core import resume                            # doctest: +SKIP
 >>> r = resume.load("out.svg")                                        # doctest: +SKIP
 >>> r.doc, r.rig.transforms().shape, r.notes                          # doctest: +SKIP
 """
