@@ -20,9 +20,11 @@ GESTURES: list[tuple[str, list[tuple[str, str]]]] = [
         ("Click a handle", "select it"),
         ("Shift-click a handle", "add it to / remove it from the selection"),
         ("Shift-drag on empty canvas", "rubber band: add the handles inside to the selection"),
-        ("Drag a handle", "move the selection"),
-        (ROTATE + " a handle", "rotate the selection about its centre"),
-        (SCALE + " a handle", "scale the selection about its centre"),
+        ("Drag a pin", "move the selection; under automatic rotations the art bends around "
+                       "the other pins as rigidly as it can (puppet)"),
+        (ROTATE + " a handle", "rotate the selection about its centre (a pin becomes posed)"),
+        (SCALE + " a handle", "scale the selection about its centre (a pin becomes posed)"),
+        ("Right-click a handle", "its kind: Auto-rotate (pin), Posed, Starch; Delete"),
         ("Ctrl-drag a handle", "move its rest position (re-rigs; the art stays)"),
         ("Ring knobs", "round knob rotates, square knob scales the selection"),
     ]),
@@ -66,10 +68,21 @@ GESTURES: list[tuple[str, list[tuple[str, str]]]] = [
     ]),
 ]
 
+PINS = (
+    "Settings ▸ Rotations ▸ Automatic (new drawings start so): every handle is a pin, drawn as "
+    "a disc; drag one and the others hold their place while the art between them bends as "
+    "rigidly as it can, each handle's rotation solved (as Puppet Warp does). Rotating or "
+    "scaling a handle makes it posed (a square): it keeps the rotation and scale you gave it. "
+    "Starch (a dashed diamond) pins nothing and stiffens the art around it. Auto-rotate, in "
+    "the inspector or a handle's right-click menu, makes it a pin again. A pin added to a bent "
+    "drawing keeps the rest drawing: the art does not jump. Manual rotations: a handle turns "
+    "only when you rotate it, and dragging it stretches the art between the handles.")
+
 REST_AND_POSE = (
     "A handle's transform bends the rest drawing. Reset Pose (Ctrl+R) sets every transform back "
-    "to the identity: the rest drawing again. Adding, removing or re-placing a handle on a bent "
-    "drawing keeps the art where it is: the bent drawing becomes the new rest drawing and every "
+    "to the identity: the rest drawing again. Removing or re-placing a handle on a bent drawing "
+    "(or, under manual rotations, adding one) keeps the art where it is: the bent drawing "
+    "becomes the new rest drawing and every "
     "handle starts again from the identity there, so Reset Pose then returns to that bent "
     "shape. File ▸ Revert to Original goes back to the drawing as in its file, in one undoable "
     "step, with every handle (those added since too) at its place on the original art. "
@@ -88,6 +101,7 @@ def gestures_html() -> str:
         rows += [f"<tr><td style='white-space:nowrap; padding-right:16px'><b>{g}</b></td>"
                  f"<td>{w}</td></tr>" for g, w in items]
     return ("<table cellspacing='2'>" + "".join(rows) + "</table>"
+            f"<h3>Pins, posed and starch</h3><p>{PINS}</p>"
             f"<h3>Rest and pose</h3><p>{REST_AND_POSE}</p>")
 
 

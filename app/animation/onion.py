@@ -57,7 +57,7 @@ class OnionSkin:
 
     def refresh(self, *_) -> None:
         d = self.doc
-        d_solve = d._usable() if d.source is not None and d.has_keys else None
+        d_solve = d.solver.usable() if d.source is not None and d.has_keys else None
         if not self.enabled or d_solve is None:
             for item in self.items:
                 item.setVisible(False)
@@ -82,7 +82,7 @@ class OnionSkin:
 
     def _path(self, X: np.ndarray, offsets: np.ndarray):
         """One path of the art's curves of ``X`` (S,4,2) (splines by ``offsets``)."""
-        key = (self.doc._serial, offsets.tobytes())
+        key = (self.doc.serial, offsets.tobytes())
         if self._built[0] != key:     # the builder is cached: playback refreshes every frame
             drawn = self.canvas.drawn_splines()
             counts = np.diff(offsets)

@@ -71,6 +71,7 @@ class Canvas(QGraphicsView):
     exactShown = Signal()
     #: Space pressed and released without a pan (the timeline's play / pause)
     spaceTapped = Signal()
+    kindChosen = Signal(str)   # the handle menu: the selection becomes this kind
 
     def __init__(self, doc: EditorDocument, undo_stack, parent=None):
         super().__init__(parent)
@@ -131,6 +132,7 @@ class Canvas(QGraphicsView):
         doc.pointsChanged.connect(self.update_paths)
         doc.handlesChanged.connect(self.rebuild_handles)
         doc.transformsChanged.connect(self.update_handles)
+        doc.settingsChanged.connect(self.update_handles)   # rotations: the handles' kinds show
         doc.deformerChanged.connect(self.overlays.refresh)
         doc.operatorReady.connect(self.drag.prepare_moments)   # drag steps from the transforms
         doc.jointsChanged.connect(self.overlays.update_badges)
@@ -141,6 +143,7 @@ class Canvas(QGraphicsView):
             source.errorRaised.connect(self.errorRaised)
         self.gestures.jointMenuShown.connect(self.jointMenuShown)
         self.gestures.spaceTapped.connect(self.spaceTapped)
+        self.gestures.kindChosen.connect(self.kindChosen)
         self.exact.shown.connect(self.exactShown)
 
     # ------------------------------------------------------------------ coordinates
@@ -252,11 +255,14 @@ class Canvas(QGraphicsView):
         self.overlays.refresh()
 
     def update_handles(self) -> None:
-        pos = self.doc.handle_positions()
+        doc = self.doc
+        pos = doc.handle_positions()
         chosen = set(self.selection)
+        kinds = doc.kinds if doc.puppet.auto else ()   # manual: every handle is posed by hand
         for h, (x, y) in zip(self._handles, pos.tolist()):
             h.setPos(x, y)
             h.selected = h.index in chosen
+            h.kind = kinds[h.index] if h.index < len(kinds) else "pin"
             h.update()
         self._update_ring()
 

@@ -62,6 +62,10 @@ class Drag:
         self.center_view = np.zeros(2)  # the centre in viewport pixels at the press
         self.click = None               # on release without motion: ("toggle", i) | ("clear",)
         self.add = False                # rubber band adds to the selection
+        #: automatic rotations for this whole drag (the puppet was ready at the press: a drag
+        #: keeps its mode, so nothing jumps when the puppet arrives mid-drag)
+        self.auto = False
+        self.pose0 = None               # (k,2,3) every transform and the kinds at the press
 
 
 def drag_transform(drag: Drag, user: np.ndarray) -> np.ndarray:
@@ -125,6 +129,8 @@ class GestureController(QObject):
     jointMenuShown = Signal(object)
     #: Space pressed and released without a pan
     spaceTapped = Signal()
+    #: the handle menu chose a kind for the selection (pin | posed | starch)
+    kindChosen = Signal(str)
 
     def __init__(self, view):
         super().__init__(view)
@@ -134,6 +140,7 @@ class GestureController(QObject):
         self._space = False
         self._space_panned = True
         self.joint_menu: QMenu | None = None   # the last joint menu shown
+        self.handle_menu: QMenu | None = None  # the last handle menu shown
 
     @property
     def dragging(self) -> bool:
@@ -156,6 +163,8 @@ class GestureController(QObject):
             self.view.viewport().setCursor(Qt.ClosedHandCursor)
             event.accept()
             return
+        if button == Qt.RightButton and self.view.tool != "joint":
+            self._handle_menu(pos, event.globalPosition().toPoint())
         if button != Qt.LeftButton:
             event.accept()
             return
@@ -205,6 +214,14 @@ class GestureController(QObject):
         P = doc.handle_positions()
         center = P[i] if len(indices) == 1 else P[indices].mean(axis=0)
         drag = Drag(mode, i, doc.transforms[indices], center, user, indices)
+        drag.pose0 = (doc.transforms.copy(), doc.kinds)
+        if mode in ("rotate", "scale") and doc.puppet.auto:
+            # a rotated or scaled handle gives its whole affine: it becomes posed
+            kinds = list(doc.kinds)
+            for j in indices:
+                kinds[j] = "posed"
+            doc.set_pose(doc.transforms, tuple(kinds))
+        drag.auto = mode != "rest" and doc.puppet.ready()
         drag.click = click
         drag.start_view = np.array([pos.x(), pos.y()])
         drag.view = drag.start_view.copy()
@@ -247,7 +264,10 @@ class GestureController(QObject):
                 view.show_rest_move(drag.index, drag.rest_pos)
             else:
                 drag.T = drag_transform(drag, user)
-                view.doc.preview_transforms(drag.indices, drag.T)
+                if drag.auto:
+                    view.doc.preview_pinned(drag.indices, drag.T)
+                else:
+                    view.doc.preview_transforms(drag.indices, drag.T)
         except SplineSkinError as err:
             self.errorRaised.emit(str(err))
         event.accept()
@@ -287,11 +307,28 @@ class GestureController(QObject):
                 n = len(drag.indices)
                 what = {"translate": "Move", "rotate": "Rotate", "scale": "Scale"}[drag.mode]
                 text = f"{what} Handle" if n == 1 else f"{what} {n} Handles"
-                view.undo.push(commands.TransformHandlesCommand(view.doc, drag.indices,
-                                                                drag.T0, drag.T, text))
+                self._push_drag(drag, text)
+            elif drag.pose0[1] != view.doc.kinds:   # a rotate press without motion
+                view.doc.set_pose(*drag.pose0)
         except SplineSkinError as err:
             self.errorRaised.emit(str(err))
         view.drag_ended()
+
+    def _push_drag(self, drag: Drag, text: str) -> None:
+        """The drag's undo command: the selection's transforms, or under automatic rotations
+        (or with kinds changed at the press) the whole pose, settled, and the kinds."""
+        doc = self.view.doc
+        if not drag.auto and drag.pose0[1] == doc.kinds:
+            self.view.undo.push(commands.TransformHandlesCommand(doc, drag.indices, drag.T0,
+                                                                 drag.T, text))
+            return
+        if drag.auto:
+            doc.preview_pinned(drag.indices, drag.T, settle=True)
+        else:
+            doc.preview_transforms(drag.indices, drag.T)
+        T0, kinds0 = drag.pose0
+        self.view.undo.push(commands.SetPoseCommand(doc, doc.transforms.copy(), doc.kinds, text,
+                                                    old=T0, old_kinds=kinds0))
 
     def _finish_band(self, drag: Drag) -> None:
         view = self.view
@@ -320,6 +357,8 @@ class GestureController(QObject):
             view.hide_band()
         elif drag.mode == "rest":
             view.update_handles()
+        elif drag.auto or drag.pose0[1] != view.doc.kinds:
+            view.doc.set_pose(*drag.pose0)
         else:
             view.doc.preview_transforms(drag.indices, drag.T0)
             view.doc.drag_finished()
@@ -376,6 +415,31 @@ class GestureController(QObject):
             view.undo.push(commands.RemoveHandlesCommand(view.doc, chosen))
         except SplineSkinError as err:
             self.errorRaised.emit(str(err))
+
+    def _handle_menu(self, pos: QPointF, global_pos) -> QMenu | None:
+        """Right-click on a handle: its kind (under automatic rotations) and Delete."""
+        view = self.view
+        i = view.handle_at(pos)
+        if i < 0:
+            return None
+        if i not in view.selection:
+            view.select(i)
+        menu = QMenu(view)
+        auto = view.doc.puppet.auto
+        kind = view.doc.kinds[i] if i < len(view.doc.kinds) else "pin"
+        for k, label in (("pin", "Auto-rotate (pin)"), ("posed", "Posed (keep its rotation)"),
+                         ("starch", "Starch (stiffen, not pinned)")):
+            act = menu.addAction(label)
+            act.setCheckable(True)
+            act.setChecked(auto and kind == k)
+            act.setEnabled(auto)
+            act.setData(k)
+            act.triggered.connect(lambda _=False, k=k: self.kindChosen.emit(k))
+        menu.addSeparator()
+        menu.addAction("Delete").triggered.connect(self.delete_selected)
+        self.handle_menu = menu
+        menu.popup(global_pos)
+        return menu
 
     # ------------------------------------------------------------------ joints
     def _joint_click(self, pos: QPointF, global_pos) -> None:

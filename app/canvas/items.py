@@ -55,29 +55,47 @@ def make_art_item(paint, parent: QGraphicsItem) -> QGraphicsPathItem:
 
 
 class HandleItem(QGraphicsItem):
-    """A handle (pin) at a fixed on-screen size: white disc, accent outline; filled if selected."""
+    """A handle at a fixed on-screen size, drawn by its ``kind``: a *pin* is a white disc with an
+    accent outline and a centre dot, a *posed* handle (its whole affine given) a square, a
+    *starch* handle (stiffens the art, constrains nothing) a dashed diamond; filled if
+    selected."""
 
     def __init__(self, index: int, parent: QGraphicsItem | None = None):
         super().__init__(parent)
         self.index = index
         self.selected = False
+        self.kind = "pin"
         self.setFlag(QGraphicsItem.ItemIgnoresTransformations, True)
         self.setAcceptedMouseButtons(Qt.NoButton)  # the view does the hit testing
         self.setZValue(100)
 
     def boundingRect(self) -> QRectF:
-        r = HANDLE_RADIUS + 3
+        r = HANDLE_RADIUS * 1.5 + 3
         return QRectF(-r, -r, 2 * r, 2 * r)
+
+    def _outline(self, painter: QPainter, r: float) -> None:
+        if self.kind == "posed":
+            painter.drawRect(QRectF(-r, -r, 2 * r, 2 * r))
+        elif self.kind == "starch":
+            painter.drawPolygon(QPolygonF([QPointF(0, -r), QPointF(r, 0), QPointF(0, r),
+                                           QPointF(-r, 0)]))
+        else:
+            painter.drawEllipse(QPointF(0, 0), r, r)
 
     def paint(self, painter: QPainter, option, widget=None) -> None:
         painter.setRenderHint(QPainter.Antialiasing, True)
-        accent = QColor("#e67e22") if self.selected else QColor("#1f5fbf")
+        accent = QColor("#e67e22") if self.selected else QColor(
+            "#2e8b57" if self.kind == "starch" else "#1f5fbf")
+        r = HANDLE_RADIUS * (1.4 if self.kind == "starch" else 1.0)
         painter.setPen(QPen(QColor(255, 255, 255, 220), 4.0))
         painter.setBrush(Qt.NoBrush)
-        painter.drawEllipse(QPointF(0, 0), HANDLE_RADIUS, HANDLE_RADIUS)
-        painter.setPen(QPen(accent, 2.0))
+        self._outline(painter, r)
+        pen = QPen(accent, 2.0)
+        if self.kind == "starch":
+            pen.setStyle(Qt.DashLine)
+        painter.setPen(pen)
         painter.setBrush(QBrush(accent if self.selected else QColor(255, 255, 255)))
-        painter.drawEllipse(QPointF(0, 0), HANDLE_RADIUS, HANDLE_RADIUS)
+        self._outline(painter, r)
         painter.setBrush(QBrush(QColor(255, 255, 255) if self.selected else accent))
         painter.setPen(Qt.NoPen)
         painter.drawEllipse(QPointF(0, 0), 2.0, 2.0)

@@ -170,6 +170,30 @@ class TransformHandlesCommand(QUndoCommand):
         self._doc.set_transforms_of(self._indices, self._old)
 
 
+class SetPoseCommand(QUndoCommand):
+    """The whole pose and the handles' kinds go from ``old`` (k,2,3) / ``old_kinds`` (default:
+    the document's now) to ``new`` / ``kinds``: a drag under automatic rotations (every
+    transform is solved), a handle made posed, starch or a pin again (Auto-rotate)."""
+
+    def __init__(self, doc: EditorDocument, new, kinds, text: str, old=None, old_kinds=None):
+        super().__init__(text)
+        self._doc = doc
+        self._old = np.array(doc.transforms if old is None else old, dtype=np.float64)
+        self._old_kinds = tuple(doc.kinds if old_kinds is None else old_kinds)
+        self._new = np.array(new, dtype=np.float64)
+        self._kinds = tuple(kinds)
+        k = doc.handle_count
+        for name, T in (("old", self._old), ("new", self._new)):
+            if T.shape != (k, 2, 3):
+                raise ValueError(f"{name} transforms must be ({k},2,3), got {T.shape}")
+
+    def redo(self) -> None:
+        self._doc.set_pose(self._new, self._kinds)
+
+    def undo(self) -> None:
+        self._doc.set_pose(self._old, self._old_kinds)
+
+
 class SetAnimationCommand(QUndoCommand):
     """The animation goes from the document's current one to ``new`` (a key set or deleted, an
     ease, the timing, a saved / renamed / deleted pose). Both are private copies; undo and redo

@@ -1,38 +1,35 @@
 """The editor's document: the single source of truth of an editing session.
 
-It owns the file ``path``, the handles (rest positions ``handles`` (k,2) and affine
-``transforms`` (k,2,3)), the joint ``overrides`` (a :data:`splineskin.core.rig.JointMap`, the
-form the rig file and the solver use too) and the ``settings``, and it owns the parts that hold
-the rest, each the single owner of its state (the document calls their methods and forwards
-their signals):
+It owns the file ``path``, the handles (rest positions ``handles`` (k,2), affine ``transforms``
+(k,2,3), ``kinds`` pin | posed | starch), the joint ``overrides`` (a
+:data:`splineskin.core.rig.JointMap`) and the ``settings``, and the parts that hold the rest,
+each the single owner of its state (the document calls their methods, forwards their signals):
 
-* ``solver`` — :class:`~splineskin.app.model.solving.DocumentSolver`: the operator in use and its
-  cache, the deformed control points (S,4,2) the canvas draws, the regular / flexible / preview
-  solves, a drag step's deferred solve, the background worker and its jobs;
+* ``solver`` — :class:`~splineskin.app.model.solving.DocumentSolver`: the operator and its
+  cache, the deformed control points (S,4,2), the regular / flexible / preview solves, the
+  deferred drag step, the background worker and its jobs;
 * ``track`` — :class:`~splineskin.app.model.animation.AnimationTrack`: keys, poses, the frame;
-* ``rest`` — :class:`~splineskin.app.model.rest.RestDrawing`: the rest drawing (``source``, a
-  :class:`splineskin.core.svg.document.Document`; ``baked``), what is derived from it, the
-  drawing as in its file, the handles' places on it and the bakes since;
+* ``rest`` — :class:`~splineskin.app.model.rest.RestDrawing`: the rest drawing (``source``;
+  ``baked``), what is derived from it, the drawing as in its file, the handles' places on it
+  and the bakes since;
 * ``edits`` — :class:`~splineskin.app.model.rest_edits.RestEditor` (no state): adding, removing
-  or moving a handle (on a bent drawing the pose is first baked as the new rest drawing, so the
-  art never jumps), Revert to Original, adopting a saved drawing.
+  or moving a handle (the art never jumps), Revert to Original, adopting a saved drawing;
+* ``puppet`` — :class:`~splineskin.app.model.puppet.PuppetPose`: automatic rotations, the pose
+  solved around the pins (:meth:`EditorDocument.preview_pinned`).
 
 Canvas items, panels and the shell mirror the document through its signals and send edits back
-through its methods — ``points``, ``deformer``, ``frame``, ``set_frame``, ``add_handles`` ... are
-thin delegates to the owning part, so the document is the one object other rooms talk to; undo
-commands (``app/model/commands.py``) only call :meth:`EditorDocument.snapshot`,
-:meth:`EditorDocument.restore` and the edit methods.
+through its methods (``points``, ``frame``, ``add_handles`` ... are thin delegates to the
+owning part: the document is the one object other rooms talk to); undo commands
+(``app/model/commands.py``) only call ``snapshot``, ``restore`` and the edit methods.
 
-Harmonic weights need the handles to form a simple cage: below 3 handles nothing is computed and
-``note`` says what is missing (no error); a click order whose cage crosses itself is replaced by
-the handles' angular order around their centroid (``handlesPermuted`` tells the canvas).
+Harmonic weights need a simple cage: below 3 handles nothing is computed and ``note`` says
+what is missing; a click order whose cage crosses itself is replaced by the angular order
+(``handlesPermuted`` tells the canvas).
 
-Threading: every method runs on the UI thread. The precompute, flexible solve and adaptive
+Threading: every method runs on the UI thread; the precompute, flexible solve and adaptive
 refinement run on :class:`splineskin.app.model.workers.Worker` from requests that capture
-copies; results are applied only when they still match the current state ("latest request
-wins"). Companions: the immutable values (:class:`EditorSettings`, :class:`Snapshot`,
-:data:`IDENTITY`) in ``values.py``, the worker requests in ``jobs.py``, the rig conversions in
-``rigs.py``.
+copies, applied only while they still match ("latest request wins"). Companions: values
+(``values.py``), worker requests (``jobs.py``), rig conversions (``rigs.py``).
 """
 from __future__ import annotations
 
@@ -43,7 +40,9 @@ import numpy as np
 from PySide6.QtCore import QObject, Signal
 
 from splineskin.app.model import rigs
+from splineskin.app.model.parts import forward as _forward, frozen as _frozen, view as _view
 from splineskin.app.model.animation import AnimationTrack
+from splineskin.app.model.puppet import KINDS, PuppetPose
 from splineskin.app.model.rest import RestDrawing, cage_order
 from splineskin.app.model.rest_edits import RestEditor
 from splineskin.app.model.solving import DocumentSolver
@@ -53,29 +52,6 @@ from splineskin.core.errors import SolverError
 from splineskin.core.skin2d.joints import Joint
 from splineskin.core.skin2d.operator import per_spline
 from splineskin.core.svg import document as svgdoc
-
-
-def _frozen(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, dtype=np.float64, copy=True)
-    a.setflags(write=False)
-    return a
-
-
-def _view(owner: str, name: str, doc: str) -> property:
-    """A read-only view of ``self.<owner>.<name>``: the owned part holds that state."""
-    return property(lambda self: getattr(getattr(self, owner), name), doc=doc)
-
-
-def _forward(owner: str, fn):
-    """A document method that calls ``fn`` (a method of the owned part ``self.<owner>``, whose
-    docstring it takes) with its arguments: the part holds the state, the document is the one
-    other rooms talk to."""
-    name = fn.__name__
-
-    def method(self, *args, **kwargs):
-        return getattr(getattr(self, owner), name)(*args, **kwargs)
-    method.__name__, method.__qualname__, method.__doc__ = name, name, fn.__doc__
-    return method
 
 
 class EditorDocument(QObject):
@@ -124,6 +100,8 @@ class EditorDocument(QObject):
         self.path: Path | None = None
         self.handles = np.zeros((0, 2))
         self.transforms = np.zeros((0, 2, 3))
+        #: each handle's kind: pin | posed | starch (app/model/puppet.py)
+        self.kinds: tuple[str, ...] = ()
         self.overrides: crig.JointMap = {}
         self.settings = EditorSettings()
         #: the operator, the points, the solves and the jobs (app/model/solving.py)
@@ -139,6 +117,9 @@ class EditorDocument(QObject):
         self.rest = RestDrawing()
         #: add, remove, move handles, bake, revert, adopt (app/model/rest_edits.py; no state)
         self.edits = RestEditor(self, self.rest, self.track, self.solver)
+        #: automatic rotations: the pose solved around the pins (app/model/puppet.py)
+        self.puppet = PuppetPose(self)
+        self.solver.operatorReady.connect(self.puppet.prepare)
 
     # ------------------------------------------------------------------ the solver's state
     deformer = _view("solver", "deformer", "The operator in use (a core Deformer) or None.")
@@ -158,10 +139,6 @@ class EditorDocument(QObject):
 
     deferred = _forward("solver", DocumentSolver.deferred)
     solve_deferred = _forward("solver", DocumentSolver.solve_deferred)
-
-    def _usable(self):
-        # kept for app/animation/onion.py (another room), which solves the onion skins with it
-        return self.solver.usable()
 
     live_flexible = _forward("solver", DocumentSolver.live_flexible)
     require_final = _forward("solver", DocumentSolver.require_final)
@@ -212,7 +189,6 @@ class EditorDocument(QObject):
     closed = _view("rest", "closed", "(S,) bool per spline: closed.")
     element_of_spline = _view("rest", "element_of_spline", "(S,) int64 each spline's element.")
     serial = _view("rest", "serial", "Counts the rest drawings (open, bake, revert).")
-    _serial = serial   # kept for app/animation/onion.py (another room)
     original = _view("rest", "original", "The drawing as in its file.")
 
     @property
@@ -266,6 +242,7 @@ class EditorDocument(QObject):
         self.path = Path(path) if path is not None else None
         self.handles = np.zeros((0, 2))
         self.transforms = np.zeros((0, 2, 3))
+        self.kinds = ()
         self.overrides = {}
         self.rest.start(source, np.zeros((0, 2)))
         self.track.reset()
@@ -292,6 +269,7 @@ class EditorDocument(QObject):
         self.rest.forget_joints()
         self.handles = rig.rest_handles()
         self.transforms = rig.transforms()
+        self.kinds = rig.kinds()
         self.overrides = dict(rig.joints)
         self.rest.start(self.rest.original, self.handles)   # the rig's handles: no bakes
         self.track.reset(getattr(rig, "animation", None))
@@ -307,7 +285,7 @@ class EditorDocument(QObject):
         """The session as a :class:`splineskin.core.rig.Rig` (handles, transforms, joints,
         settings, source)."""
         return rigs.rig_of(self.handles, self.transforms, self.settings, self.overrides,
-                           self.source, source_info, self.animation)
+                           self.source, source_info, self.animation, self.kinds)
 
     # ------------------------------------------------------------------ undo support
     def snapshot(self) -> Snapshot:
@@ -316,7 +294,8 @@ class EditorDocument(QObject):
                         _frozen(self.transforms), tuple(sorted(self.overrides.items())),
                         self.settings, self.deformer, self.solver.deformer_key,
                         _frozen(self.points), self.offsets.copy(),
-                        h.original, _frozen(h.origins), h.bakes, self.track.copy(), self.frame)
+                        h.original, _frozen(h.origins), h.bakes, self.track.copy(), self.frame,
+                        tuple(self.kinds))
 
     def restore(self, snap: Snapshot) -> None:
         """Put the document back exactly as in ``snap`` (control points included)."""
@@ -331,6 +310,8 @@ class EditorDocument(QObject):
             self.rest.forget_joints()
         self.handles = np.array(snap.handles)
         self.transforms = np.array(snap.transforms)
+        self.kinds = tuple(snap.kinds) if len(snap.kinds) == len(self.handles) \
+            else ("pin",) * len(self.handles)
         self.overrides = dict(snap.overrides)
         self.settings = snap.settings
         self.rest.restore(snap.original, snap.origins if snap.origins is not None else self.handles,
@@ -347,6 +328,7 @@ class EditorDocument(QObject):
             self.request_precompute()
         elif self.handle_count == 0:
             self.solver.set_note("")
+        self.puppet.prepare()
 
     def _announce(self, *signals: str) -> None:
         """Emit the document's signals named ``signals`` (without arguments), in that order."""
@@ -363,12 +345,13 @@ class EditorDocument(QObject):
     move_handle_rest = _forward("edits", RestEditor.move_handle_rest)
     revert_to_original = _forward("edits", RestEditor.revert_to_original)
 
-    def set_handles(self, handles: np.ndarray, transforms: np.ndarray) -> np.ndarray | None:
+    def set_handles(self, handles: np.ndarray, transforms: np.ndarray,
+                    kinds: tuple) -> np.ndarray | None:
         """A rest edit's step (``app/model/rest_edits.py``): the handles are now ``handles``
-        (k,2) with ``transforms`` (k,2,3) (the rest drawing's places and the keys already follow);
-        reorder a harmonic cage if needed, tell the views, rebuild. Returns the cage
-        permutation applied (or None)."""
-        self.handles, self.transforms = handles, transforms
+        (k,2) with ``transforms`` (k,2,3) and ``kinds`` (k,) (the rest drawing's places and the
+        keys already follow); reorder a harmonic cage if needed, tell the views, rebuild.
+        Returns the cage permutation applied (or None)."""
+        self.handles, self.transforms, self.kinds = handles, transforms, tuple(kinds)
         return self._structure_changed()
 
     def set_rest_pose(self, handles: np.ndarray, overrides: dict, *, structure: bool = True,
@@ -388,16 +371,6 @@ class EditorDocument(QObject):
         if structure:
             self.pointsChanged.emit()
             self._structure_changed()
-
-    def move_handle_rest(self, index: int, position) -> None:
-        """Move handle ``index``'s rest position (the art does not move; weights change)."""
-        if not 0 <= index < self.handle_count:
-            raise IndexError(f"handle index must be in [0, {self.handle_count}), got {index}")
-        self.bake()
-        self.handles = self.handles.copy()
-        self.handles[index] = np.asarray(position, dtype=np.float64).reshape(2)
-        self.rest.move(index, self.handles[index])
-        self._structure_changed()
 
     def _structure_changed(self) -> np.ndarray | None:
         """After handles were added/removed/moved: reorder a harmonic cage if needed, tell the
@@ -422,6 +395,7 @@ class EditorDocument(QObject):
         if perm is None:
             return None
         self.handles, self.transforms = self.handles[perm], self.transforms[perm]
+        self.kinds = tuple(self.kinds[i] for i in perm)
         self.rest.permute(perm)
         self.track.permuted(perm)
         self.handlesPermuted.emit(perm)
@@ -448,6 +422,7 @@ class EditorDocument(QObject):
             self.rest.forget_joints()
         self.settings = settings
         self.settingsChanged.emit()
+        self.puppet.prepare()
         if rebuild:
             if self._order_cage() is not None:
                 self.handlesChanged.emit()
@@ -472,6 +447,31 @@ class EditorDocument(QObject):
         self.solver.cancel_refinements()
         self.transformsChanged.emit()
         self.solver.drag_step()
+
+    def preview_pinned(self, indices, T, *, settle: bool = False) -> None:
+        """A drag step under automatic rotations (``puppet.ready()``): handles ``indices`` (n,)
+        are given ``T`` (n,2,3) — a pin its position, a posed handle its affine — and the whole
+        pose is solved around them (``settle``: until converged, on release)."""
+        want = self.transforms.copy()
+        want[np.asarray(indices, dtype=np.int64).reshape(-1)] = T
+        self.preview_transforms(np.arange(self.handle_count),
+                                self.puppet.solve(want, self.transforms, settle=settle))
+
+    def set_pose(self, T, kinds: tuple) -> None:
+        """A finished edit of the whole pose ``T`` (k,2,3) and the handles' ``kinds`` (k,) of
+        pin | posed | starch (undo, redo, Auto-rotate); the puppet of new kinds is rebuilt in
+        the background."""
+        kinds = tuple(kinds)
+        if len(kinds) != self.handle_count or not set(kinds) <= set(KINDS):
+            raise SolverError(f"kinds must be {self.handle_count} of {', '.join(KINDS)}, "
+                              f"got {kinds!r}")
+        if kinds != self.kinds:
+            self.kinds = kinds
+            self.handlesChanged.emit()
+            self.puppet.prepare()
+        if not np.array_equal(T, self.transforms):
+            self._pose(np.array(T, dtype=np.float64))
+        self.drag_finished()
 
     def set_transform(self, index: int, T) -> None:
         """Set a transform as a finished edit (undo/redo, typed values): solve and refine."""

@@ -83,13 +83,20 @@ class RestEditor:
         if P.ndim != 2 or P.shape[1] != 2 or not np.all(np.isfinite(P)):
             raise SolverError(f"handle positions must be (k,2) finite numbers, got {positions!r}")
         doc = self._doc
-        self.bake()
+        # automatic rotations on a posed drawing: the rest drawing stays (Puppet Warp), the
+        # clicks map back to it and each new pin starts with the pose's own map there
+        rest = doc.puppet.pull_back(P)
+        if rest is None:
+            self.bake()
+            rest, new_T = P, np.repeat(IDENTITY[None], len(P), axis=0)
+        else:
+            new_T = np.einsum("qk,kij->qij", doc.deformer.field.evaluate(rest), doc.transforms)
         first = doc.handle_count
-        self._rest.add(P)
+        self._rest.add(rest)
         self._track.handles_added(len(P))
-        identity = np.repeat(IDENTITY[None], len(P), axis=0)
-        perm = doc.set_handles(np.vstack([doc.handles, P]),
-                               np.concatenate([doc.transforms, identity]))
+        perm = doc.set_handles(np.vstack([doc.handles, rest]),
+                               np.concatenate([doc.transforms, new_T]),
+                               doc.kinds + ("pin",) * len(P))
         new = list(range(first, doc.handle_count))
         if perm is not None:   # the cage was reordered: where did the new handles go?
             where = np.argsort(perm)
@@ -112,7 +119,8 @@ class RestEditor:
         self.bake()
         self._rest.delete(idx)
         self._track.handles_removed(idx)
-        doc.set_handles(np.delete(doc.handles, idx, axis=0), np.delete(doc.transforms, idx, axis=0))
+        doc.set_handles(np.delete(doc.handles, idx, axis=0), np.delete(doc.transforms, idx, axis=0),
+                        tuple(k for i, k in enumerate(doc.kinds) if i not in set(idx)))
 
     def move_handle_rest(self, index: int, position) -> None:
         """Move handle ``index``'s rest position (the art does not move; weights change)."""
@@ -123,7 +131,7 @@ class RestEditor:
         H = doc.handles.copy()
         H[index] = np.asarray(position, dtype=np.float64).reshape(2)
         self._rest.move(index, H[index])
-        doc.set_handles(H, doc.transforms)
+        doc.set_handles(H, doc.transforms, doc.kinds)
 
     def revert_to_original(self) -> bool:
         """The drawing as in its file, every handle at its place on it with the identity (one

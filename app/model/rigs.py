@@ -27,7 +27,8 @@ def settings_of_rig(settings: EditorSettings, rig) -> EditorSettings:
     settings = replace(settings, weights=kind, vertex_budget=budget,
                        region=w.get("region", "shape"),
                        expand=float(w.get("expand", settings.expand)),
-                       flexible=(rig.solve == "flexible"), measure=rig.measure)
+                       flexible=(rig.solve == "flexible"), measure=rig.measure,
+                       rotations=rig.rotations)
     if adaptive.get("max_error") is not None:
         settings = replace(settings, adaptive=True,
                            max_error=float(adaptive["max_error"]),
@@ -37,16 +38,19 @@ def settings_of_rig(settings: EditorSettings, rig) -> EditorSettings:
 
 def rig_of(handles: np.ndarray, transforms: np.ndarray, settings: EditorSettings,
            overrides: crig.JointMap, source=None, source_info: dict | None = None,
-           animation=None) -> crig.Rig:
-    """The rig of a session: ``handles`` (k,2) rest positions, ``transforms`` (k,2,3), joint
+           animation=None, kinds=None) -> crig.Rig:
+    """The rig of a session: ``handles`` (k,2) rest positions, ``transforms`` (k,2,3) (under
+    automatic rotations the solved ones, so a manual replay reproduces the pose), joint
     ``overrides``, ``settings``, the drawing ``source`` (named in the rig unless
-    ``source_info`` is given) and ``animation`` (copied)."""
+    ``source_info`` is given), ``animation`` (copied) and the handles' ``kinds``."""
+    kinds = tuple(kinds) if kinds is not None else ("pin",) * len(handles)
     src = source_info
     if src is None and source is not None:
         src = {"name": Path(source.name or "drawing.svg").name, "sha256": source.sha256}
     return crig.Rig(
-        handles=[crig.Handle(position=handles[j].copy(), transform=transforms[j].copy())
-                 for j in range(len(handles))],
+        handles=[crig.Handle(position=handles[j].copy(), transform=transforms[j].copy(),
+                             kind=kinds[j]) for j in range(len(handles))],
+        rotations=settings.rotations,
         weights={"kind": settings.weights, "vertex_budget": int(settings.vertex_budget),
                  "region": settings.region, "expand": float(settings.expand)},
         solve="flexible" if settings.flexible else "regular",

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from splineskin.core.rig import ROTATIONS
 from splineskin.core.skin2d.operator import MEASURES
 from splineskin.core.weights.fields import REGIONS, WEIGHT_KINDS
 
@@ -40,6 +41,9 @@ class EditorSettings:
     max_curves: int = 20000
     #: the flexible solve during a drag: "auto" (live when it fits a frame), "live", "release"
     flexible_live: str = "auto"
+    #: "auto": dragged pins bend the art as rigidly as it can (puppet, app/model/puppet.py);
+    #: "manual": a handle's transform is what the artist gives it. New drawings start in auto.
+    rotations: str = "auto"
 
     def __post_init__(self) -> None:
         if self.weights not in WEIGHT_KINDS:
@@ -54,6 +58,8 @@ class EditorSettings:
             raise ValueError(f"vertex_budget must be >= 50, got {self.vertex_budget}")
         if not float(self.max_error) > 0:
             raise ValueError(f"max_error must be > 0, got {self.max_error}")
+        if self.rotations not in ROTATIONS:
+            raise ValueError(f"rotations must be one of {ROTATIONS}, got {self.rotations!r}")
         if self.flexible_live not in FLEXIBLE_LIVE:
             raise ValueError(f"flexible_live must be one of {FLEXIBLE_LIVE}, "
                              f"got {self.flexible_live!r}")
@@ -86,6 +92,8 @@ class Snapshot:
     #: the animation (a private copy: core's Animation is mutable) and the current frame
     animation: Any = None
     frame: int = 0
+    #: each handle's kind (pin | posed | starch; app/model/puppet.py)
+    kinds: tuple = ()
 
 
 def similarity_transform(rest: np.ndarray, position: np.ndarray, angle: float,

@@ -61,6 +61,12 @@ class SettingsPanel(QDockWidget):
         self.setObjectName("SettingsDock")
         w = QWidget(self)
         form = QFormLayout(w)
+        self.rotations = QComboBox()
+        self.rotations.addItem("Automatic (puppet)", "auto")
+        self.rotations.addItem("Manual", "manual")
+        self.rotations.setToolTip("Automatic: a dragged pin bends the art as rigidly as it can "
+                                  "and every handle's rotation is solved (as in Puppet Warp); "
+                                  "Manual: a handle turns only when you rotate it")
         self.weights = QComboBox()
         for k, label in zip(WEIGHT_KINDS, ("Bounded biharmonic (BBW)", "Shepard (inverse distance)",
                                            "Harmonic coordinates (handles = cage)")):
@@ -103,6 +109,7 @@ class SettingsPanel(QDockWidget):
         self.max_curves = QSpinBox()
         self.max_curves.setRange(1, 10_000_000)
         self.max_curves.setSingleStep(1000)
+        form.addRow("Rotations", self.rotations)
         form.addRow("Weights", self.weights)
         form.addRow("Region", self.region)
         form.addRow("Expand", self.expand)
@@ -117,6 +124,7 @@ class SettingsPanel(QDockWidget):
         self.setWidget(w)
         self._updating = False
         self.show_settings(EditorSettings())
+        self.rotations.currentIndexChanged.connect(self._edited)
         self.weights.currentIndexChanged.connect(self._edited)
         self.budget.editingFinished.connect(self._edited)
         self.region.currentIndexChanged.connect(self._edited)
@@ -131,6 +139,7 @@ class SettingsPanel(QDockWidget):
     def show_settings(self, s: EditorSettings) -> None:
         self._updating = True
         try:
+            self.rotations.setCurrentIndex(self.rotations.findData(s.rotations))
             self.weights.setCurrentIndex(self.weights.findData(s.weights))
             self.budget.setValue(int(s.vertex_budget))
             self.region.setCurrentIndex(self.region.findData(s.region))
@@ -153,6 +162,7 @@ class SettingsPanel(QDockWidget):
 
     def current(self) -> EditorSettings:
         return replace(self._shown, weights=self.weights.currentData(),
+                       rotations=self.rotations.currentData(),
                        vertex_budget=int(self.budget.value()),
                        region=self.region.currentData(), expand=float(self.expand.value()),
                        flexible=bool(self.solve.currentData()),

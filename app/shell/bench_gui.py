@@ -10,7 +10,9 @@ region) and reports the median, as a table or as one JSON object. It then switch
 to the flexible solve (``flexible_live="auto"``), waits for its operator and replays the same
 drag: the ``flexible_*`` keys (:func:`measure_flexible`).
 
-Goals (DESIGN/issue): ≤ 16 ms for the octopus (1,706 curves), ≤ 50 ms for 10,000 curves.
+Goals (DESIGN/issue): ≤ 16 ms for the octopus (1,706 curves), ≤ 50 ms for 10,000 curves, in
+both rotation modes (``--rotations manual``, the default here, or ``auto``: each move then
+solves the puppet's pose too; the drag starts once the puppet is built).
 """
 from __future__ import annotations
 
@@ -137,7 +139,8 @@ def run(args) -> int:
     """Entry for ``splineskin bench FILE --handles K --gui [--json]``; returns the exit code."""
     k = int(getattr(args, "handles", 3) or 3)
     weights = getattr(args, "weights", None) or "bbw"
-    win, qapp, load_s = _open_editor(str(args.file), weights)
+    rotations = getattr(args, "rotations", None) or "manual"
+    win, qapp, load_s = _open_editor(str(args.file), weights, rotations)
     spread = spread_handles(win.doc.source.rest_points(), k, weights)
     t1 = time.perf_counter()
     if k > 1:
@@ -148,12 +151,15 @@ def run(args) -> int:
     qapp.processEvents()
     click = measure_click(win, spread[-1])
     _wait_ready(win)
+    if rotations == "auto" and not wait_until(win.doc.puppet.ready, 600):
+        raise SplineSkinError("the puppet of the handles was not built (timed out)")
     win.canvas.fit()
     qapp.processEvents()
     regular = {key: v for key, v in measure(win).items() if not key.startswith("_")}
     res = {**click, **regular, **measure_flexible(win)}
     out = {"file": os.path.basename(str(args.file)), "curves": win.doc.curve_count,
            "elements": len(win.doc.source.elements), "handles": k, "weights": weights,
+           "rotations": rotations,
            "load_s": round(load_s, 3), "precompute_s": round(pre_s, 3),
            **{key: round(v, 3) if isinstance(v, float) else v for key, v in res.items()}}
     win.doc.shutdown()
@@ -206,9 +212,10 @@ def _wait_ready(win) -> None:
                                  " (timed out)" if not ready else ""))
 
 
-def _open_editor(path: str, weights: str):
+def _open_editor(path: str, weights: str, rotations: str = "manual"):
     """(window, QApplication, load seconds): the editor offscreen on ``path`` (an SVG, or a
-    reference rig carrying its drawing, as ``bench``), weight kind ``weights``."""
+    reference rig carrying its drawing, as ``bench``), weight kind ``weights``, ``rotations``
+    auto (puppet pins: the drags then solve the pose) or manual."""
     if not os.environ.get("DISPLAY"):
         os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
     qapp = application()
@@ -221,7 +228,7 @@ def _open_editor(path: str, weights: str):
     win.doc.set_source(doc, path if path.endswith(".svg") else None)
     win.opened()
     load_s = time.perf_counter() - t0
-    win.doc.set_settings(replace(win.doc.settings, weights=weights))
+    win.doc.set_settings(replace(win.doc.settings, weights=weights, rotations=rotations))
     return win, qapp, load_s
 
 

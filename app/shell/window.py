@@ -32,9 +32,9 @@ from splineskin.app.animation.timeline import TimelineDock
 from splineskin.app.canvas.canvas import Canvas
 from splineskin.app.model import commands
 from splineskin.app.model.document import EditorDocument
-from splineskin.app.model.values import decompose, similarity_transform
 from splineskin.app.panels.gestures import GesturesDialog
 from splineskin.app.panels.inspector import InspectorPanel
+from splineskin.app.shell.handles import HandleEditing
 from splineskin.app.panels.problems import ProblemsDock
 from splineskin.app.panels.settings import SettingsPanel, add_recent_file
 from splineskin.app.shell import files
@@ -114,14 +114,13 @@ class MainWindow(QMainWindow):
         for sig in (d.pointsChanged, d.handlesChanged, d.deformerChanged, d.noteChanged):
             sig.connect(status.update_stats)
         d.operatorReady.connect(self._on_operator_ready)
-        d.transformsChanged.connect(self._update_inspector)
-        d.handlesChanged.connect(self._update_inspector)
-        self.canvas.selectionChanged.connect(lambda i: self._update_inspector())
         self.canvas.errorRaised.connect(lambda text: self.report("error", text))
         self.canvas.framePainted.connect(status.on_frame)
         self.settings_panel.settingsEdited.connect(self._settings_edited)
-        self.inspector.valuesEdited.connect(self._inspector_edited)
         self.undo.cleanChanged.connect(self._on_clean_changed)
+        #: the inspector bound to the selected handle (app/shell/handles.py)
+        self.handle_edits = HandleEditing(d, self.canvas, self.inspector, self.undo, self._guard)
+        self.canvas.kindChosen.connect(self.handle_edits.set_kind)
 
     # ------------------------------------------------------------------ views of the owners
     # Read-only: each piece is owned (and changed) by the object named.
@@ -237,25 +236,6 @@ class MainWindow(QMainWindow):
 
     def _on_clean_changed(self, clean: bool) -> None:
         self.setWindowModified(not clean)
-
-    def _update_inspector(self) -> None:
-        i = self.canvas.selected
-        d = self.doc
-        if 0 <= i < d.handle_count:
-            pos, ang, sc = decompose(d.transforms[i], d.handles[i])
-            self.inspector.show_values((i, float(pos[0]), float(pos[1]),
-                                        float(np.degrees(ang)), sc))
-        else:
-            self.inspector.show_values(None)
-
-    def _inspector_edited(self, x: float, y: float, angle_deg: float, scale: float) -> None:
-        i = self.canvas.selected
-        d = self.doc
-        if not 0 <= i < d.handle_count:
-            return
-        T = similarity_transform(d.handles[i], [x, y], np.radians(angle_deg), scale)
-        self._guard(lambda: self.undo.push(commands.TransformHandleCommand(
-            d, i, d.transforms[i], T, "Edit Handle")))
 
     def _settings_edited(self, s) -> None:
         self._guard(lambda: self.undo.push(commands.SetSettingsCommand(self.doc, s)))

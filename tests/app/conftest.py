@@ -29,12 +29,18 @@ def temp_settings(tmp_path, monkeypatch):
 
 @pytest.fixture
 def make_window(qtbot):
-    """``make_window(path=shell.svg, synchronous=True)`` → an open, shown, fitted MainWindow."""
+    """``make_window(path=shell.svg, synchronous=True, rotations="manual")`` → an open, shown,
+    fitted MainWindow. ``rotations``: the mode a new drawing starts in (a rig opens in its
+    own); the tests written before puppet pins assert what manual rotations do, so that is
+    their default; None keeps the editor's own default (automatic)."""
     from splineskin.app.shell.window import MainWindow
     made = []
 
-    def make(path=SAMPLES / "shell.svg", synchronous=True):
+    def make(path=SAMPLES / "shell.svg", synchronous=True, rotations="manual"):
         win = MainWindow(synchronous=synchronous, quiet=True)
+        if rotations is not None:
+            from dataclasses import replace
+            win.doc.set_settings(replace(win.doc.settings, rotations=rotations))
         made.append(win)
         from PySide6.QtWidgets import QMessageBox
         # pytest-qt closes the window before fixture teardown: never block on a question

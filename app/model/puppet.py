@@ -1,0 +1,130 @@
+"""Puppet pins in the editor: the pose solved as rigidly as the art allows around the pins.
+
+Under Settings ▸ Rotations ▸ Automatic (``EditorSettings.rotations == "auto"``) a dragged pin
+does not only translate: FAST (:mod:`splineskin.core.skin2d.puppet`; Jacobson, Baran, Kavan,
+Popović, Sorkine, SIGGRAPH 2012) solves every handle's transform so that the pins land where
+the artist put them and the art between them bends as rigidly as it can; the spline fit then
+follows that pose as always. Each handle has a *kind* (the document's ``kinds``): a ``pin``
+gives its position (its linear part is solved), a ``posed`` handle its whole affine (rotating
+or scaling a handle makes it posed), a ``starch`` handle constrains nothing and stiffens the
+art around it.
+
+:class:`PuppetPose` is the document's part for this (``doc.puppet``). It owns no per-handle
+state — the document owns the handles, transforms and kinds — only the request of a puppet
+build in flight. The puppet itself (its reduced energy and prefactored system, ~0.1 s for 18
+handles on the octopus) is cached on the operator (``Deformer.puppet``) per kind list and built
+on :func:`splineskin.core.parallel.build_thread`, never on the UI thread; until it is ready a
+drag runs as manual, and a drag keeps the mode it started in (no jump mid-drag).
+
+:func:`pull_back` maps a click on a posed drawing back to the rest drawing (Newton on the LBS
+map), so a pin added there keeps the rest drawing, as Puppet Warp does.
+
+Thread: UI thread (the solve is a few small products: ~1 ms for 18 handles).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from splineskin.core import parallel
+from splineskin.core.errors import SplineSkinError
+from splineskin.core.skin2d import puppet as cpuppet
+
+KINDS = cpuppet.KINDS
+
+
+class PuppetPose:
+    """Automatic rotations of one document (module docstring). ``doc`` is the document: it
+    reads ``settings``, ``kinds``, ``transforms`` and ``solver.usable_deformer()``."""
+
+    def __init__(self, doc) -> None:
+        self._doc = doc
+        self._building: tuple | None = None   # (deformer id, kinds) submitted to the build thread
+
+    @property
+    def auto(self) -> bool:
+        """Settings ▸ Rotations is Automatic."""
+        return self._doc.settings.rotations == "auto"
+
+    def _deformer(self):
+        """The final operator of the current handles (a preview has no puppet), or None."""
+        solver = self._doc.solver
+        d = solver.usable_deformer()
+        return d if d is not None and solver.operator_ready else None
+
+    def ready(self) -> bool:
+        """Automatic rotations and the puppet of the current kinds is built: a drag that starts
+        now solves the pose (else it runs as manual)."""
+        d = self._deformer() if self.auto else None
+        return d is not None and d.has_puppet(self._doc.kinds)
+
+    def prepare(self) -> None:
+        """Build the puppet of the current operator and kinds on the build thread (no-op when
+        it is built, building, or rotations are manual). Called when the operator or the kinds
+        change."""
+        d = self._deformer() if self.auto else None
+        kinds = tuple(self._doc.kinds)
+        if d is None or d.has_puppet(kinds) or self._building == (id(d), kinds):
+            return
+        self._building = (id(d), kinds)
+        if self._doc.solver.worker.synchronous:   # tests: as the worker, in the caller
+            _build(d, kinds)
+        else:
+            parallel.build_thread().submit(_build, d, kinds)
+
+    def solve(self, T: np.ndarray, previous: np.ndarray, *, settle: bool = False) -> np.ndarray:
+        """The whole pose (k,2,3) for handle transforms ``T`` (k,2,3) as the drag gives them: a
+        pin's target is ``T_j`` applied to its rest position, a posed handle keeps ``T_j``.
+        Warm-started from ``previous`` (k,2,3) with the drag budget; ``settle`` iterates until
+        converged (a drag's release). Only when :meth:`ready`."""
+        pp = self._deformer().puppet(self._doc.kinds)
+        if settle:
+            return pp.solve_pose(T, previous, max_iterations=cpuppet.COLD_ITERATIONS,
+                                 tol=cpuppet.TOLERANCE)
+        return pp.solve_pose(T, previous)
+
+    def pull_back(self, P: np.ndarray) -> np.ndarray | None:
+        """Rest positions (q,2) that the current pose carries to ``P`` (q,2), or None when
+        there is nothing to map through (rotations manual, no operator, the rest pose)."""
+        d = self._deformer()
+        doc = self._doc
+        if not self.auto or d is None or doc.is_identity():
+            return None
+        return pull_back(d.field.evaluate, doc.transforms, P)
+
+
+def _build(deformer, kinds) -> None:
+    try:
+        deformer.puppet(kinds)
+    except SplineSkinError:
+        pass   # a drag then runs as manual; the weights' own messages already said why
+
+
+def lbs(weights_at, T: np.ndarray, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The LBS image of points ``X`` (q,2) under transforms ``T`` (k,2,3) with weights from
+    ``weights_at`` ((q,2) → (q,k)), and its blended linear parts (q,2,2) (the Jacobian with the
+    weights' own gradient left out)."""
+    W = weights_at(X)
+    A = np.einsum("qk,kij->qij", W, T)                     # (q,2,3) blended maps
+    return np.einsum("qij,qj->qi", A[:, :, :2], X) + A[:, :, 2], A[:, :, :2]
+
+
+def pull_back(weights_at, T: np.ndarray, P: np.ndarray, iterations: int = 30,
+              tol: float = 1e-9) -> np.ndarray:
+    """Points ``X`` (q,2) with ``lbs(X) = P`` (q,2): Newton steps with the blended linear part
+    as the Jacobian, from the points ``P`` pulled back by their own blended map. Points where
+    it does not converge keep their best iterate (a handle a little off is harmless)."""
+    P = np.asarray(P, dtype=np.float64).reshape(-1, 2)
+    X = P.copy()
+    for _ in range(iterations):
+        Y, J = lbs(weights_at, T, X)
+        r = P - Y
+        if float(np.abs(r).max(initial=0.0)) <= tol * (1.0 + float(np.abs(P).max(initial=0.0))):
+            break
+        det = J[:, 0, 0] * J[:, 1, 1] - J[:, 0, 1] * J[:, 1, 0]
+        ok = np.abs(det) > 1e-12
+        inv = np.empty_like(J)
+        inv[:, 0, 0], inv[:, 1, 1] = J[:, 1, 1], J[:, 0, 0]
+        inv[:, 0, 1], inv[:, 1, 0] = -J[:, 0, 1], -J[:, 1, 0]
+        step = np.einsum("qij,qj->qi", inv, r) / np.where(ok, det, 1.0)[:, None]
+        X = X + np.where(ok[:, None], step, 0.0)
+    return X
