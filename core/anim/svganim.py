@@ -35,13 +35,11 @@ from splineskin.core.svg.document import Document
 from splineskin.core.svg.numbers import format_number
 from splineskin.core.svg.style import parse_declarations
 from splineskin.core.svg.transform import parse_transform
+from splineskin.core.svg.xmltree import TOKEN_RE
 
 #: Attributes that hold a transform list (animated with ``<animateTransform>``).
 TRANSFORM_ATTRIBUTES = ("transform", "gradientTransform", "patternTransform")
 
-_TOKEN_RE = re.compile(
-    rb"<!--.*?-->|<!\[CDATA\[.*?\]\]>|<\?.*?\?>|<!.*?>"
-    rb"|<(/?)([^\s/>!?]+)((?:\s+[^\s=/>]+\s*=\s*(?:\"[^\"]*\"|'[^']*'))*)\s*(/?)>", re.S)
 _ATTR_RE = re.compile(rb"""([^\s=/>]+)\s*=\s*("[^"]*"|'[^']*')""")
 _NUMBERS_ONLY = re.compile(r"^[\s,0-9eE+\-.]*$")
 
@@ -102,7 +100,7 @@ def _union_box(doc: Document, frames) -> tuple[float, float, float, float] | Non
 # -- one edit over all frames -----------------------------------------------------------------
 def _start_tags(fragment: bytes) -> list[re.Match]:
     """The start tags (self-closing too) of an XML fragment, comments and CDATA skipped."""
-    return [m for m in _TOKEN_RE.finditer(fragment) if m.group(2) and not m.group(1)]
+    return [m for m in TOKEN_RE.finditer(fragment) if m.group(2) and not m.group(1)]
 
 
 def animate_fragment(fragments: list[bytes], timing: Timing) -> bytes:

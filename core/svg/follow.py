@@ -12,9 +12,13 @@ because that is the space in which its paint servers are defined.
 
 * Gradients (linear, radial; ``userSpaceOnUse`` and ``objectBoundingBox``; ``href`` chains;
   ``gradientTransform``; ``spreadMethod``) and patterns (``patternTransform``): the element gets
-  its own copy of the server, ``<linearGradient id="g-e3" href="#g" gradientTransform="L·G"/>``,
-  which inherits stops and every attribute it does not override through ``href``; elements that
-  share a server and move alike share one copy; untouched elements keep the original. A server in
+  its own copy of the server, ``<linearGradient id="g-ss0" gradientTransform="L·G" …>``, which is
+  self-contained: every attribute its ``href`` chain gives it is written out, with the stops (a
+  pattern's content) of the first server in the chain that has them — Inkscape 1.2 inherits no
+  ``x1``/``cx``… through ``href`` and Chromium draws nothing for an animated pattern copy that is
+  only an ``href``. Ids inside a copy are left out, or renamed where the copy refers to them.
+  Elements that share a server and move alike share one copy; untouched elements keep the
+  original. A server in
   ``objectBoundingBox`` units is copied in ``userSpaceOnUse`` units, with the rest bounding box
   ``B`` folded into its transform (``L·B·G``) and its coordinates resolved to numbers, so the new
   (deformed) bounding box does not move it a second time.
@@ -55,6 +59,19 @@ _COORDS = {
     "radialGradient": {"cx": "50%", "cy": "50%", "r": "50%", "fx": None, "fy": None, "fr": "0%"},
     "pattern": {"x": "0", "y": "0", "width": "0", "height": "0"},
 }
+#: What a server's copy takes over from its ``href`` chain (SVG 1.1 §13.2.4, §13.3): every
+#: attribute of these, from a server of its own kind, or of any kind for :data:`_ANY_KIND`.
+_INHERITED = {
+    "linearGradient": ("x1", "y1", "x2", "y2", "gradientUnits", "gradientTransform",
+                       "spreadMethod"),
+    "radialGradient": ("cx", "cy", "r", "fx", "fy", "fr", "gradientUnits", "gradientTransform",
+                       "spreadMethod"),
+    "pattern": ("x", "y", "width", "height", "patternUnits", "patternContentUnits",
+                "patternTransform", "viewBox", "preserveAspectRatio"),
+}
+_ANY_KIND = frozenset({"gradientUnits", "gradientTransform", "spreadMethod"})
+#: A reference to an element by id inside an attribute value (``#id``, ``url(#id)``).
+_REF_RE = re.compile(r"#([^\s)'\";,]+)")
 _UNITS = {"linearGradient": ("gradientUnits", "gradientTransform"),
           "radialGradient": ("gradientUnits", "gradientTransform"),
           "pattern": ("patternUnits", "patternTransform")}
@@ -234,10 +251,33 @@ class PaintFollower:
             return self._copies[key], None
         new_id = self.fresh_id(server_id)
         self._copies[key] = new_id
-        body = "".join(f' {k}="{v}"' for k, v in attrs.items())
-        xml = (f'<{tag} xmlns="{SVG_NS}" xmlns:xlink="http://www.w3.org/1999/xlink" '
-               f'id="{new_id}" xlink:href="#{server_id}"{body}/>')
-        return new_id, xml.encode("utf-8")
+        copy = _self_contained(chain, tag, attrs)
+        head = {"id": new_id, **copy.attrib}
+        return new_id, _serialise(copy, head, self._content_attrs(copy))
+
+    def _content_attrs(self, copy: ET.Element):
+        """``attrs_of`` for :func:`_serialise` of a copied server's content: ids nobody inside
+        refers to left out (they would repeat the original's), the others renamed, with the
+        references to them; attributes in other namespaces than SVG's and XLink's left out."""
+        refs = {m.group(1) for el in copy.iter() if el is not copy
+                for v in el.attrib.values() for m in _REF_RE.finditer(v)}
+        rename = {i: self.fresh_id(i) for el in copy.iter() if el is not copy
+                  if (i := el.get("id")) and i in refs}
+
+        def attrs_of(el: ET.Element) -> dict[str, str]:
+            out = {}
+            for k, v in el.attrib.items():
+                if k.startswith("{") and not k.startswith(("{http://www.w3.org/1999/xlink}",
+                                                           "{http://www.w3.org/XML/1998/")):
+                    continue
+                if k == "id":
+                    if v in rename:
+                        out[k] = rename[v]
+                    continue
+                out[k] = _REF_RE.sub(lambda m: "#" + rename.get(m.group(1), m.group(1)), v) \
+                    if rename else v
+            return out
+        return attrs_of
 
     def _filter_copy(self, server_id: str, L: np.ndarray,
                      owner: int | None = None) -> tuple[str, bytes | None]:
@@ -257,8 +297,9 @@ class PaintFollower:
         attrs["id"] = new_id
         if (node.get("filterUnits") or "").strip() == "userSpaceOnUse":
             attrs.update(_mapped_region(node, L))
-        return new_id, _serialise(node, attrs, lambda el: _filter_lengths(el, lin, s)
-                                  if user_prims else dict(el.attrib))
+        content = self._content_attrs(node)
+        return new_id, _serialise(node, attrs, lambda el: _filter_lengths(el, lin, s, content(el))
+                                  if user_prims else content(el))
 
     def _follows(self, server_id: str) -> bool:
         """False for a pattern whose content is in bounding-box units: its content would need
@@ -287,6 +328,32 @@ class PaintFollower:
         new_id = f"{base}-ss{n}"
         self._ids.add(new_id)
         return new_id
+
+
+def _self_contained(chain: list[ET.Element], tag: str, attrs: dict[str, str]) -> ET.Element:
+    """A copy of the server ``chain[0]`` that needs no ``href``: its own presentation
+    attributes, every attribute its chain gives it (``attrs`` first: the copy's units, transform
+    and resolved coordinates), and the children of the first server of the chain that has any
+    (stops, a pattern's content). Inkscape 1.2 inherits no geometry through ``href`` and Chromium
+    draws nothing for an animated pattern copy that is only an ``href``."""
+    own = [n for n in chain if _local(n.tag) == tag]   # geometry inherits within one kind
+    out = {k: v for k, v in chain[0].attrib.items()
+           if not k.startswith("{") and k not in ("id", "href")}
+    for attr in _INHERITED[tag]:
+        v = _inherited(chain if attr in _ANY_KIND else own, attr)
+        if v is not None:
+            out[attr] = v
+    out.update(attrs)
+    copy = ET.Element(chain[0].tag, out)
+    want = "stop" if tag != "pattern" else None
+    for node in chain:
+        kids = [c for c in node if isinstance(c.tag, str)
+                and (c.tag.startswith(f"{{{SVG_NS}}}") or not c.tag.startswith("{"))
+                and (want is None or _local(c.tag) == want)]
+        if kids:
+            copy.extend(kids)
+            break
+    return copy
 
 
 def _local(tag) -> str:
@@ -364,9 +431,11 @@ def _length(text: str | None) -> float | None:
     return v if v is not None and np.isfinite(v) else None
 
 
-def _filter_lengths(el: ET.Element, lin: np.ndarray, s: float) -> dict[str, str]:
-    """Attributes of filter primitive ``el`` with its lengths mapped (see ``_filter_copy``)."""
-    out = dict(el.attrib)
+def _filter_lengths(el: ET.Element, lin: np.ndarray, s: float,
+                    attrs: dict[str, str]) -> dict[str, str]:
+    """Attributes ``attrs`` of filter primitive ``el`` with its lengths mapped (see
+    ``_filter_copy``)."""
+    out = dict(attrs)
     local = _local(el.tag)
     for attr in ("stdDeviation", "radius"):
         if attr in out and local in ("feGaussianBlur", "feDropShadow", "feMorphology"):
@@ -431,6 +500,8 @@ def _serialise(node: ET.Element, root_attrs: dict, attrs_of) -> bytes:
 
 
 def _attr_name(key: str) -> str:
+    if key.startswith("{http://www.w3.org/XML/1998/namespace}"):
+        return "xml:" + key.split("}", 1)[1]
     return "xlink:" + key.split("}", 1)[1] if key.startswith("{http://www.w3.org/1999/xlink}") \
         else key.rsplit("}", 1)[-1]
 
@@ -439,14 +510,15 @@ def _escape(v: str) -> str:
     return v.replace("&", "&amp;").replace("<", "&lt;").replace('"', "&quot;")
 
 
-def merge_style(old: str | None, overrides: dict[str, str]) -> str:
+def merge_style(old: str | None, overrides: dict[str, str | None]) -> str:
     """``old`` style attribute text with ``overrides`` set (replacing earlier declarations of
-    those properties, keeping every other declaration and its order)."""
+    those properties, keeping every other declaration and its order; a ``None`` value removes
+    the property)."""
     kept = []
     for decl in (old or "").split(";"):
         if ":" in decl and decl.split(":", 1)[0].strip().lower() in overrides:
             continue
         if decl.strip():
             kept.append(decl.strip())
-    kept += [f"{k}:{v}" for k, v in overrides.items()]
+    kept += [f"{k}:{v}" for k, v in overrides.items() if v is not None]
     return ";".join(kept)

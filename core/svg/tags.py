@@ -21,6 +21,7 @@ import re
 
 from splineskin.core.errors import SvgError
 from splineskin.core.svg import follow
+from splineskin.core.svg.inkscape_attrs import shape_parameter
 from splineskin.core.svg.document import Document, ElementRef
 from splineskin.core.svg.xmltree import tag_end
 
@@ -154,7 +155,7 @@ def rewrite_element(doc: Document, ref: ElementRef, d: str,
         attr = m.group(2)
         if to_path and attr.decode("utf-8", "replace") in GEOMETRY_ATTRIBUTES:
             continue
-        if drop_id and attr == b"id":
+        if (drop_id and attr == b"id") or shape_parameter(attr):   # Inkscape rebuilds from these
             continue
         if set_attrs and attr.decode("utf-8", "replace") in set_attrs:
             continue

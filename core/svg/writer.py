@@ -33,7 +33,7 @@ from splineskin.core.errors import SvgError
 from splineskin.core.fileio import refuse_overwrite, write_atomic
 from splineskin.core.geometry import affine, bezier
 from splineskin.core.progress import IsCancelled, checkpoint
-from splineskin.core.svg import follow, numbers, pathdata, transform
+from splineskin.core.svg import follow, numbers, pathdata, portable, transform
 from splineskin.core.svg.xmltree import SVG_NS, tag_end
 from splineskin.core.svg.document import Document, ElementRef
 from splineskin.core.svg.tags import (NAME_RE, ROOT_RE, drop_first_id, retag, rewrite_element,
@@ -184,7 +184,7 @@ class _Writer:
                                      for i in idx])
             return rewrite_element(doc, ref, d, self.tag_style.pop(ref._start, {}),
                                     drop_id=drop_id,
-                                    set_attrs={"transform":
+                                    set_attrs={**self.tag_attrs.pop(ref._start, {}), "transform":
                                                follow.matrix_text(affine.compose(own, L))})
         d = pathdata.format_path([(affine.apply(inv, self.per[i]), doc.splines[i].closepath)
                                  for i in idx])
@@ -194,7 +194,8 @@ class _Writer:
             box = bezier.tight_bbox(affine.apply(inv, np.concatenate(rest)))
             paint = self.follower.edit(ref.style, L, box, ref._start)
         style = {**paint.style, **self.tag_style.pop(ref._start, {})}
-        edits = rewrite_element(doc, ref, d, style, drop_id=drop_id)
+        edits = rewrite_element(doc, ref, d, style, drop_id=drop_id,
+                                set_attrs=self.tag_attrs.pop(ref._start, None))
         if paint.inserts:
             edits.append((ref._start, ref._start, b"".join(paint.inserts)))
         return edits
@@ -279,16 +280,18 @@ class _Writer:
         frame = follow.matrix_text(owner.frame)
         inner = self._copy((tag_end, e0), refs) if e0 > tag_end else b""
         if kind == "clipPath":
-            head = (f'<clipPath xmlns="{SVG_NS}" id="{new_id}" clipPathUnits="userSpaceOnUse" '
-                    f'transform="{frame}"').encode() + keep + b">"
-            body = inner
+            head = (f'<clipPath xmlns="{SVG_NS}" id="{new_id}" clipPathUnits="userSpaceOnUse"'
+                    ).encode() + keep + b">"
+            body = portable.frame_on_children(inner, frame)   # Inkscape ignores it on clipPath
         else:
             head = (f'<mask xmlns="{SVG_NS}" id="{new_id}" maskContentUnits="userSpaceOnUse"'
                     ).encode() + keep + b">"
             body = f'<g transform="{frame}">'.encode() + inner + b"</g>"
         self.edits.append((owner.span[0], owner.span[0], head + body + f"</{kind}>".encode()))
-        prop = "clip-path" if owner.kind == "clip" else "mask"
-        self.tag_style.setdefault(owner.span[0], {})[prop] = f"url(#{new_id})"
+        style, attrs = portable.reference(owner.node, "clip-path" if owner.kind == "clip"
+                                          else "mask", f"url(#{new_id})", self.doc.stylesheet)
+        self.tag_style.setdefault(owner.span[0], {}).update(style)
+        self.tag_attrs.setdefault(owner.span[0], {}).update(attrs)
 
     def _expanded_clone(self, owner, refs: list[ElementRef]) -> None:
         """Replace the ``<use>`` with a group holding a deformed copy of what it draws."""
@@ -297,6 +300,8 @@ class _Writer:
             "href", "xlink:href", "x", "y", "width", "height"})
         ts, t_end, t0, t1 = owner.server_span
         target = self._target_local(owner)
+        clip = portable.symbol_clip(self.doc, self.per, owner, refs, self.follower.fresh_id) \
+            if target == "symbol" else None   # the symbol's viewport clip, kept
         if target == "symbol":
             inner = self._copy((t_end, t0), refs) if t0 > t_end else b""
             inner = (f'<g transform="{follow.matrix_text(self._symbol_map(owner, refs))}">'
@@ -305,8 +310,10 @@ class _Writer:
             inner = self._copy((ts, t1), refs)
             inner = drop_first_id(inner)
         frame = follow.matrix_text(owner.frame)
-        text = (b"<g" + keep + b">" + f'<g transform="{frame}">'.encode() + inner
+        viewport = f' clip-path="url(#{clip[1]})"' if clip else ""
+        text = (b"<g" + keep + b">" + f'<g transform="{frame}"{viewport}>'.encode() + inner
                 + b"</g></g>")
+        text = clip[0] + text if viewport else text
         self.edits.append((s, e1, text))
 
     def _target_local(self, owner) -> str:

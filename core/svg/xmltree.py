@@ -252,3 +252,10 @@ def tag_end(src: bytes, start: int) -> int:
 
 #: What ends a start tag or opens a quoted attribute value in it.
 _TAG_STOP_RE = re.compile(rb"[\"'>]")
+
+#: One token of an XML fragment: a comment, CDATA, processing instruction or declaration
+#: (group 2 empty), or a tag: group 1 ``/`` for an end tag, group 2 its name, group 3 its
+#: attribute text, group 4 ``/`` for an empty-element tag.
+TOKEN_RE = re.compile(
+    rb"<!--.*?-->|<!\[CDATA\[.*?\]\]>|<\?.*?\?>|<!.*?>"
+    rb"|<(/?)([^\s/>!?]+)((?:\s+[^\s=/>]+\s*=\s*(?:\"[^\"]*\"|'[^']*'))*)\s*(/?)>", re.S)
