@@ -167,8 +167,8 @@ def test_deform_turns_the_shells_gradient_with_the_art(tmp_path, sample_dir, cap
     assert rc == 0, err
     data = out.read_bytes()
     # a self-contained copy of the gradient (no href), turned by its transform
-    assert re.search(rb'<linearGradient id="shellFill-ss\d+"[^>]*gradientTransform=', data)
-    assert not re.search(rb'<linearGradient id="shellFill-ss\d+"[^>]*href=', data)
+    assert re.search(rb'<linearGradient[^>]* id="shellFill-ss\d+"[^>]*gradientTransform=', data)
+    assert not re.search(rb'<linearGradient[^>]* id="shellFill-ss\d+"[^>]*href=', data)
     # the reference: the input's content wrapped in the same map, on the same grown page
     source = src.read_text()
     m = re.search(r"<svg\b[^>]*>", source)
