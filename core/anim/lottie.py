@@ -44,7 +44,8 @@ What is exported, and how (``to_lottie`` never fails on these; it draws the near
 Dropped (Lottie shape layers have no counterpart, or rlottie does not draw it): clip paths,
 masks, patterns (the fallback colour after ``url(...)``, else nothing), filters, text,
 images and ``foreignObject`` (their proxy boxes are not drawn), markers, ``vector-effect``,
-``paint-order``, ``display:none`` and ``visibility:hidden`` elements.
+``paint-order``, ``display:none`` and ``visibility:hidden`` elements. :func:`write_lottie`
+announces each kind the drawing uses (:mod:`splineskin.core.anim.lottiedrops`).
 
 Known rlottie behaviours this module writes around (see the tests):
 
@@ -98,6 +99,7 @@ from splineskin.core.geometry import affine
 from splineskin.core.svg.document import Document, ElementRef
 from splineskin.core.svg.paint import GradientResolver, resolve_paint
 from splineskin.core.svg.style import compute_style
+from splineskin.core.anim import lottiedrops
 from splineskin.core.anim.lottiepaint import FrameMaps, fill_item, stroke_item
 from splineskin.core.anim.lottievalues import identity_transform, keyframes, rounded, static
 
@@ -157,9 +159,11 @@ def write_lottie(doc: Document, frames, fps: float, path, **kw) -> None:
     """Write :func:`to_lottie`'s animation to ``path`` as compact JSON, atomically.
 
     Numbers are rounded to :data:`~splineskin.core.anim.lottievalues.DECIMALS` decimals; NaN and infinity are never written
-    (``to_lottie`` refuses them in its input). ``kw`` goes to :func:`to_lottie`.
+    (``to_lottie`` refuses them in its input). ``kw`` goes to :func:`to_lottie`. What the
+    export leaves out is warned, one :class:`~.lottiedrops.LottieDropWarning` per kind.
     """
     data = rounded(to_lottie(doc, frames, fps, **kw))
+    lottiedrops.warn_dropped(doc)
     text = json.dumps(data, separators=(",", ":"), allow_nan=False, ensure_ascii=False)
     write_atomic(path, text.encode("utf-8"))
 

@@ -17,7 +17,7 @@ writer (:mod:`splineskin.core.svg.writer`, :mod:`splineskin.core.svg.tags`) asks
 Example
 -------
 >>> frame_on_children(b'<path d="M0 0"/><path transform="scale(2)" d="M1 1"/>', "translate(1)")
-b'<path d="M0 0" transform="translate(1)"/><path transform="translate(1) scale(2)" d="M1 1"/>'
+b'<path d="M0 0" transform="translate(1)"/><path d="M1 1" transform="translate(1) scale(2)"/>'
 """
 from __future__ import annotations
 
