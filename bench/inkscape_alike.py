@@ -115,6 +115,11 @@ def reasons(out: bytes) -> list[str]:
         if re.search(r'id="[^"]*-ss\d+"', m.group(2)) and "href=" in m.group(2):
             found.append("paint copy leans on href")
             break
+    for m in re.finditer(r'<pattern\b[^>]*?patternTransform="matrix\(([^)]*)\)"', text):
+        a, b, c, d = (float(v) for v in m.group(1).split()[:4])
+        if abs(abs(a * d - b * c) - 1) > 1e-3:
+            found.append("pattern tile scaled (Inkscape draws tiles at whole pixels)")
+            break
     if re.search(r'sodipodi:type="(arc|star|spiral)"', text):
         found.append("sodipodi:type kept")
     if re.search(r"<clipPath\b[^>]*\stransform=", text):
