@@ -43,9 +43,10 @@ import numpy as np
 from splineskin.core.geometry import affine, bezier
 from splineskin.core.svg import numbers
 from splineskin.core.svg.numbers import format_number
+from splineskin.core.svg.servercopy import (content_attrs, inherited as _inherited, local as _local,
+                                            self_contained, serialise)
 from splineskin.core.svg.transform import parse_transform
 
-SVG_NS = "http://www.w3.org/2000/svg"
 XLINK_HREF = "{http://www.w3.org/1999/xlink}href"
 #: Curve parameters sampled per cubic when fitting an element's local map (ends included, so
 #: a single straight segment still gives two distinct points per curve).
@@ -59,19 +60,6 @@ _COORDS = {
     "radialGradient": {"cx": "50%", "cy": "50%", "r": "50%", "fx": None, "fy": None, "fr": "0%"},
     "pattern": {"x": "0", "y": "0", "width": "0", "height": "0"},
 }
-#: What a server's copy takes over from its ``href`` chain (SVG 1.1 §13.2.4, §13.3): every
-#: attribute of these, from a server of its own kind, or of any kind for :data:`_ANY_KIND`.
-_INHERITED = {
-    "linearGradient": ("x1", "y1", "x2", "y2", "gradientUnits", "gradientTransform",
-                       "spreadMethod"),
-    "radialGradient": ("cx", "cy", "r", "fx", "fy", "fr", "gradientUnits", "gradientTransform",
-                       "spreadMethod"),
-    "pattern": ("x", "y", "width", "height", "patternUnits", "patternContentUnits",
-                "patternTransform", "viewBox", "preserveAspectRatio"),
-}
-_ANY_KIND = frozenset({"gradientUnits", "gradientTransform", "spreadMethod"})
-#: A reference to an element by id inside an attribute value (``#id``, ``url(#id)``).
-_REF_RE = re.compile(r"#([^\s)'\";,]+)")
 _UNITS = {"linearGradient": ("gradientUnits", "gradientTransform"),
           "radialGradient": ("gradientUnits", "gradientTransform"),
           "pattern": ("patternUnits", "patternTransform")}
@@ -251,33 +239,9 @@ class PaintFollower:
             return self._copies[key], None
         new_id = self.fresh_id(server_id)
         self._copies[key] = new_id
-        copy = _self_contained(chain, tag, attrs)
+        copy = self_contained(chain, tag, attrs)
         head = {"id": new_id, **copy.attrib}
-        return new_id, _serialise(copy, head, self._content_attrs(copy))
-
-    def _content_attrs(self, copy: ET.Element):
-        """``attrs_of`` for :func:`_serialise` of a copied server's content: ids nobody inside
-        refers to left out (they would repeat the original's), the others renamed, with the
-        references to them; attributes in other namespaces than SVG's and XLink's left out."""
-        refs = {m.group(1) for el in copy.iter() if el is not copy
-                for v in el.attrib.values() for m in _REF_RE.finditer(v)}
-        rename = {i: self.fresh_id(i) for el in copy.iter() if el is not copy
-                  if (i := el.get("id")) and i in refs}
-
-        def attrs_of(el: ET.Element) -> dict[str, str]:
-            out = {}
-            for k, v in el.attrib.items():
-                if k.startswith("{") and not k.startswith(("{http://www.w3.org/1999/xlink}",
-                                                           "{http://www.w3.org/XML/1998/")):
-                    continue
-                if k == "id":
-                    if v in rename:
-                        out[k] = rename[v]
-                    continue
-                out[k] = _REF_RE.sub(lambda m: "#" + rename.get(m.group(1), m.group(1)), v) \
-                    if rename else v
-            return out
-        return attrs_of
+        return new_id, serialise(copy, head, content_attrs(copy, self.fresh_id))
 
     def _filter_copy(self, server_id: str, L: np.ndarray,
                      owner: int | None = None) -> tuple[str, bytes | None]:
@@ -297,8 +261,8 @@ class PaintFollower:
         attrs["id"] = new_id
         if (node.get("filterUnits") or "").strip() == "userSpaceOnUse":
             attrs.update(_mapped_region(node, L))
-        content = self._content_attrs(node)
-        return new_id, _serialise(node, attrs, lambda el: _filter_lengths(el, lin, s, content(el))
+        content = content_attrs(node, self.fresh_id)
+        return new_id, serialise(node, attrs, lambda el: _filter_lengths(el, lin, s, content(el))
                                   if user_prims else content(el))
 
     def _follows(self, server_id: str) -> bool:
@@ -328,45 +292,6 @@ class PaintFollower:
         new_id = f"{base}-ss{n}"
         self._ids.add(new_id)
         return new_id
-
-
-def _self_contained(chain: list[ET.Element], tag: str, attrs: dict[str, str]) -> ET.Element:
-    """A copy of the server ``chain[0]`` that needs no ``href``: its own presentation
-    attributes, every attribute its chain gives it (``attrs`` first: the copy's units, transform
-    and resolved coordinates), and the children of the first server of the chain that has any
-    (stops, a pattern's content). Inkscape 1.2 inherits no geometry through ``href`` and Chromium
-    draws nothing for an animated pattern copy that is only an ``href``."""
-    own = [n for n in chain if _local(n.tag) == tag]   # geometry inherits within one kind
-    out = {k: v for k, v in chain[0].attrib.items()
-           if not k.startswith("{") and k not in ("id", "href")}
-    for attr in _INHERITED[tag]:
-        v = _inherited(chain if attr in _ANY_KIND else own, attr)
-        if v is not None:
-            out[attr] = v
-    out.update(attrs)
-    copy = ET.Element(chain[0].tag, out)
-    want = "stop" if tag != "pattern" else None
-    for node in chain:
-        kids = [c for c in node if isinstance(c.tag, str)
-                and (c.tag.startswith(f"{{{SVG_NS}}}") or not c.tag.startswith("{"))
-                and (want is None or _local(c.tag) == want)]
-        if kids:
-            copy.extend(kids)
-            break
-    return copy
-
-
-def _local(tag) -> str:
-    return tag.rsplit("}", 1)[-1] if isinstance(tag, str) else ""
-
-
-def _inherited(chain: list[ET.Element], attr: str) -> str | None:
-    """An attribute's value along an ``href`` chain: the first server that sets it."""
-    for node in chain:
-        v = node.get(attr)
-        if v is not None and v.strip():
-            return v
-    return None
 
 
 def _resolved_coords(chain: list[ET.Element], tag: str) -> dict[str, str]:
@@ -470,44 +395,6 @@ def _numbers(text: str | None) -> list[float] | None:
     """A comma-wsp number list, or None when it holds anything else."""
     values, bad = numbers.scan_numbers(text)
     return None if bad is not None else values
-
-
-def _serialise(node: ET.Element, root_attrs: dict, attrs_of) -> bytes:
-    """``node``'s subtree as SVG text in the default namespace: ``root_attrs`` on the root,
-    ``attrs_of(el)`` on every other element. Iterative (no recursion on depth)."""
-    out: list[str] = []
-    stack: list = [node]
-    while stack:
-        el = stack.pop()
-        if isinstance(el, str):
-            out.append(el)             # a closing tag or a tail text
-            continue
-        tag = _local(el.tag)
-        attrs = root_attrs if el is node else attrs_of(el)
-        body = "".join(f' {_attr_name(k)}="{_escape(v)}"' for k, v in attrs.items())
-        ns = f' xmlns="{SVG_NS}" xmlns:xlink="http://www.w3.org/1999/xlink"' if el is node else ""
-        children = [c for c in el if isinstance(c.tag, str)]
-        text = _escape(el.text or "")
-        if not children and not text.strip():
-            out.append(f"<{tag}{ns}{body}/>")
-        else:
-            out.append(f"<{tag}{ns}{body}>{text}")
-            stack.append(f"</{tag}>")
-            for c in reversed(children):
-                stack.append(_escape(c.tail or ""))
-                stack.append(c)
-    return "".join(out).encode("utf-8")
-
-
-def _attr_name(key: str) -> str:
-    if key.startswith("{http://www.w3.org/XML/1998/namespace}"):
-        return "xml:" + key.split("}", 1)[1]
-    return "xlink:" + key.split("}", 1)[1] if key.startswith("{http://www.w3.org/1999/xlink}") \
-        else key.rsplit("}", 1)[-1]
-
-
-def _escape(v: str) -> str:
-    return v.replace("&", "&amp;").replace("<", "&lt;").replace('"', "&quot;")
 
 
 def merge_style(old: str | None, overrides: dict[str, str | None]) -> str:
