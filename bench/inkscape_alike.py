@@ -126,6 +126,13 @@ def reasons(out: bytes) -> list[str]:
         found.append("transform on clipPath")
     if re.search(r'style="[^"]*(clip-path|mask):url', text):
         found.append("clip-path/mask in style")
+    for m in re.finditer(r'<text\b[^>]*?transform="matrix\(([^)]*)\)"', text):
+        a, b, c, d = (float(v) for v in m.group(1).split()[:4])
+        if abs(a * c + b * d) > 1e-3 * (a * a + b * b):
+            # glyphs drawn sheared: Inkscape and librsvg rasterise them otherwise (an input
+            # file with the same text transform agrees as little: text.svg 98.55% both ways)
+            found.append("sheared text (renderers' glyph rasterisation)")
+            break
     return found or ["other"]
 
 
