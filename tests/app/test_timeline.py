@@ -235,6 +235,9 @@ def test_set_key_without_handles_is_one_line(make_window):
     assert level == "error" and "handles" in text and "\n" not in text
 
 
+# the shell's caption is text, which the Lottie export announces it leaves out (a
+# LottieDropWarning: shown by the editor's warning routing, an error under pytest's filter)
+@pytest.mark.filterwarnings("ignore::splineskin.core.anim.lottiedrops.LottieDropWarning")
 @pytest.mark.parametrize("name, magic", [("shell-anim.svg", b"<animate"),
                                          ("shell-anim.json", b'"layers"')])
 def test_export_animation_writes_a_file(make_window, mouse_for, tmp_path, name, magic):
