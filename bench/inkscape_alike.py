@@ -127,11 +127,12 @@ def reasons(out: bytes) -> list[str]:
     if re.search(r'style="[^"]*(clip-path|mask):url', text):
         found.append("clip-path/mask in style")
     for m in re.finditer(r'<text\b[^>]*?transform="matrix\(([^)]*)\)"', text):
-        a, b, c, d = (float(v) for v in m.group(1).split()[:4])
-        if abs(a * c + b * d) > 1e-3 * (a * a + b * b):
-            # glyphs drawn sheared: Inkscape and librsvg rasterise them otherwise (an input
-            # file with the same text transform agrees as little: text.svg 98.55% both ways)
-            found.append("sheared text (renderers' glyph rasterisation)")
+        sv = np.linalg.svd(np.array([float(v) for v in m.group(1).split()[:4]]).reshape(2, 2),
+                           compute_uv=False)
+        if sv[1] < (1 - 1e-3) * sv[0]:
+            # librsvg 2.54 draws text under a non-uniform scale otherwise than Inkscape and
+            # resvg (which agree): an input file with the same text transform differs as much
+            found.append("text under a non-uniform scale (librsvg's own)")
             break
     return found or ["other"]
 
