@@ -126,8 +126,8 @@ def test_a_written_clip_path_has_no_transform_its_children_carry_it():
     out = svgwriter.save(doc, affine.apply(TURN, doc.rest_points())).decode()
     clip = re.search(r"<clipPath\b[^>]*>(.*?)</clipPath>", out.split("</defs>", 1)[1], re.S)
     assert clip and "transform=" not in clip.group(0)[:clip.group(0).index(">")]
-    assert re.search(r'<path[^>]*transform="matrix\([^)]*\) rotate\(10 0.5 0.5\)', clip.group(1)) \
-        or re.search(r'<path[^>]*transform="matrix\(', clip.group(1))
+    # the clip's own rotate(10 0.5 0.5) and its bounding box, on the ellipse (now a path)
+    assert re.search(r'<path[^>]*transform="matrix\(', clip.group(1))
     agree = pixel_agreement(render_independent(out.encode()),
                             render_independent(wrapped(doc.source, TURN)))
     assert agree > 0.99, agree
