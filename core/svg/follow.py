@@ -12,9 +12,13 @@ because that is the space in which its paint servers are defined.
 
 * Gradients (linear, radial; ``userSpaceOnUse`` and ``objectBoundingBox``; ``href`` chains;
   ``gradientTransform``; ``spreadMethod``) and patterns (``patternTransform``): the element gets
-  its own copy of the server, ``<linearGradient id="g-e3" href="#g" gradientTransform="L·G"/>``,
-  which inherits stops and every attribute it does not override through ``href``; elements that
-  share a server and move alike share one copy; untouched elements keep the original. A server in
+  its own copy of the server, ``<linearGradient id="g-ss0" gradientTransform="L·G" …>``, which is
+  self-contained: every attribute its ``href`` chain gives it is written out, with the stops (a
+  pattern's content) of the first server in the chain that has them — Inkscape 1.2 inherits no
+  ``x1``/``cx``… through ``href`` and Chromium draws nothing for an animated pattern copy that is
+  only an ``href``. Ids inside a copy are left out, or renamed where the copy refers to them.
+  Elements that share a server and move alike share one copy; untouched elements keep the
+  original. A server in
   ``objectBoundingBox`` units is copied in ``userSpaceOnUse`` units, with the rest bounding box
   ``B`` folded into its transform (``L·B·G``) and its coordinates resolved to numbers, so the new
   (deformed) bounding box does not move it a second time.
@@ -39,9 +43,10 @@ import numpy as np
 from splineskin.core.geometry import affine, bezier
 from splineskin.core.svg import numbers
 from splineskin.core.svg.numbers import format_number
+from splineskin.core.svg.servercopy import (content_attrs, inherited as _inherited, local as _local,
+                                            self_contained, serialise)
 from splineskin.core.svg.transform import parse_transform
 
-SVG_NS = "http://www.w3.org/2000/svg"
 XLINK_HREF = "{http://www.w3.org/1999/xlink}href"
 #: Curve parameters sampled per cubic when fitting an element's local map (ends included, so
 #: a single straight segment still gives two distinct points per curve).
@@ -234,10 +239,9 @@ class PaintFollower:
             return self._copies[key], None
         new_id = self.fresh_id(server_id)
         self._copies[key] = new_id
-        body = "".join(f' {k}="{v}"' for k, v in attrs.items())
-        xml = (f'<{tag} xmlns="{SVG_NS}" xmlns:xlink="http://www.w3.org/1999/xlink" '
-               f'id="{new_id}" xlink:href="#{server_id}"{body}/>')
-        return new_id, xml.encode("utf-8")
+        copy = self_contained(chain, tag, attrs)
+        head = {"id": new_id, **copy.attrib}
+        return new_id, serialise(copy, head, content_attrs(copy, self.fresh_id))
 
     def _filter_copy(self, server_id: str, L: np.ndarray,
                      owner: int | None = None) -> tuple[str, bytes | None]:
@@ -257,8 +261,9 @@ class PaintFollower:
         attrs["id"] = new_id
         if (node.get("filterUnits") or "").strip() == "userSpaceOnUse":
             attrs.update(_mapped_region(node, L))
-        return new_id, _serialise(node, attrs, lambda el: _filter_lengths(el, lin, s)
-                                  if user_prims else dict(el.attrib))
+        content = content_attrs(node, self.fresh_id)
+        return new_id, serialise(node, attrs, lambda el: _filter_lengths(el, lin, s, content(el))
+                                  if user_prims else content(el))
 
     def _follows(self, server_id: str) -> bool:
         """False for a pattern whose content is in bounding-box units: its content would need
@@ -287,19 +292,6 @@ class PaintFollower:
         new_id = f"{base}-ss{n}"
         self._ids.add(new_id)
         return new_id
-
-
-def _local(tag) -> str:
-    return tag.rsplit("}", 1)[-1] if isinstance(tag, str) else ""
-
-
-def _inherited(chain: list[ET.Element], attr: str) -> str | None:
-    """An attribute's value along an ``href`` chain: the first server that sets it."""
-    for node in chain:
-        v = node.get(attr)
-        if v is not None and v.strip():
-            return v
-    return None
 
 
 def _resolved_coords(chain: list[ET.Element], tag: str) -> dict[str, str]:
@@ -364,9 +356,11 @@ def _length(text: str | None) -> float | None:
     return v if v is not None and np.isfinite(v) else None
 
 
-def _filter_lengths(el: ET.Element, lin: np.ndarray, s: float) -> dict[str, str]:
-    """Attributes of filter primitive ``el`` with its lengths mapped (see ``_filter_copy``)."""
-    out = dict(el.attrib)
+def _filter_lengths(el: ET.Element, lin: np.ndarray, s: float,
+                    attrs: dict[str, str]) -> dict[str, str]:
+    """Attributes ``attrs`` of filter primitive ``el`` with its lengths mapped (see
+    ``_filter_copy``)."""
+    out = dict(attrs)
     local = _local(el.tag)
     for attr in ("stdDeviation", "radius"):
         if attr in out and local in ("feGaussianBlur", "feDropShadow", "feMorphology"):
@@ -403,50 +397,15 @@ def _numbers(text: str | None) -> list[float] | None:
     return None if bad is not None else values
 
 
-def _serialise(node: ET.Element, root_attrs: dict, attrs_of) -> bytes:
-    """``node``'s subtree as SVG text in the default namespace: ``root_attrs`` on the root,
-    ``attrs_of(el)`` on every other element. Iterative (no recursion on depth)."""
-    out: list[str] = []
-    stack: list = [node]
-    while stack:
-        el = stack.pop()
-        if isinstance(el, str):
-            out.append(el)             # a closing tag or a tail text
-            continue
-        tag = _local(el.tag)
-        attrs = root_attrs if el is node else attrs_of(el)
-        body = "".join(f' {_attr_name(k)}="{_escape(v)}"' for k, v in attrs.items())
-        ns = f' xmlns="{SVG_NS}" xmlns:xlink="http://www.w3.org/1999/xlink"' if el is node else ""
-        children = [c for c in el if isinstance(c.tag, str)]
-        text = _escape(el.text or "")
-        if not children and not text.strip():
-            out.append(f"<{tag}{ns}{body}/>")
-        else:
-            out.append(f"<{tag}{ns}{body}>{text}")
-            stack.append(f"</{tag}>")
-            for c in reversed(children):
-                stack.append(_escape(c.tail or ""))
-                stack.append(c)
-    return "".join(out).encode("utf-8")
-
-
-def _attr_name(key: str) -> str:
-    return "xlink:" + key.split("}", 1)[1] if key.startswith("{http://www.w3.org/1999/xlink}") \
-        else key.rsplit("}", 1)[-1]
-
-
-def _escape(v: str) -> str:
-    return v.replace("&", "&amp;").replace("<", "&lt;").replace('"', "&quot;")
-
-
-def merge_style(old: str | None, overrides: dict[str, str]) -> str:
+def merge_style(old: str | None, overrides: dict[str, str | None]) -> str:
     """``old`` style attribute text with ``overrides`` set (replacing earlier declarations of
-    those properties, keeping every other declaration and its order)."""
+    those properties, keeping every other declaration and its order; a ``None`` value removes
+    the property)."""
     kept = []
     for decl in (old or "").split(";"):
         if ":" in decl and decl.split(":", 1)[0].strip().lower() in overrides:
             continue
         if decl.strip():
             kept.append(decl.strip())
-    kept += [f"{k}:{v}" for k, v in overrides.items()]
+    kept += [f"{k}:{v}" for k, v in overrides.items() if v is not None]
     return ";".join(kept)
