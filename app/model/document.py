@@ -47,11 +47,11 @@ from splineskin.app.model.rest import RestDrawing, cage_order
 from splineskin.app.model.rest_edits import RestEditor
 from splineskin.app.model.solving import DocumentSolver
 from splineskin.app.model.values import IDENTITY, EditorSettings, Snapshot
+from splineskin.core import resume
 from splineskin.core import rig as crig
 from splineskin.core.errors import SolverError
 from splineskin.core.skin2d.joints import Joint
 from splineskin.core.skin2d.operator import per_spline
-from splineskin.core.svg import document as svgdoc
 
 
 class EditorDocument(QObject):
@@ -237,7 +237,7 @@ class EditorDocument(QObject):
 
     # ------------------------------------------------------------------ loading
     def set_source(self, source, path: str | Path | None = None, *, baked: bool = False) -> None:
-        """Start a session on ``source`` (a loaded svgdoc.Document): no handles, rest pose."""
+        """Start a session on ``source`` (a loaded core svg Document): no handles, rest pose."""
         self.rest.new_source(source, baked)
         self.path = Path(path) if path is not None else None
         self.handles = np.zeros((0, 2))
@@ -252,15 +252,17 @@ class EditorDocument(QObject):
         self.frameChanged.emit(0)
 
     def load_svg(self, path: str | Path):
-        """Load an SVG file (raises SvgError) and start a session on it; the loader's notes and
-        Python warnings become ``message("warning", ...)`` (never the terminal)."""
+        """Load an SVG file (raises SvgError, RigError) and start a session on its rest drawing;
+        returns the :class:`splineskin.core.resume.Resumed` (its embedded rig and notes are
+        the caller's to apply); loader notes and warnings become ``message("warning", ...)``."""
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            doc = svgdoc.load(str(path))
+            resumed = resume.load(str(path))   # a deformed export: its rest drawing and rig
+        doc = resumed.doc
         self.set_source(doc, path)
         for w in list(getattr(doc, "warnings", []) or []) + [c.message for c in caught]:
             self.message.emit("warning", str(w))
-        return doc
+        return resumed
 
     def apply_rig(self, rig) -> None:
         """Take handles, transforms, joints and settings from a :class:`splineskin.core.rig.Rig`."""

@@ -88,8 +88,12 @@ def open_path(doc, path, ask_svg: AskSvg) -> Opened | None:
         if rig.reference_paths:
             return import_reference(doc, p, rig)
         return open_rig(doc, p, rig, ask_svg)
-    doc.load_svg(p)
-    return Opened(svg_path=p, recent=[p])
+    resumed = doc.load_svg(p)    # a deformed export resumes on its rest drawing and rig
+    notes = list(resumed.notes)
+    if resumed.rig is not None:
+        doc.apply_rig(resumed.rig)
+        notes.append(f"{p.name}: resumed its embedded rig ({len(resumed.rig.handles)} handles)")
+    return Opened(svg_path=p, recent=[p], warnings=notes)
 
 
 def drawing_candidates(rig, rig_file: Path) -> list[Path]:
@@ -185,12 +189,15 @@ def write_rig(doc, path: Path) -> None:
 
 
 def export_svg(doc, path, *, allow_overwrite_input: bool = False, fit_page: bool = False,
-               **paint) -> None:
+               plain: bool = False, **paint) -> None:
     """Write the deformed drawing to ``path`` (never over the input unless allowed; ``.svgz``
     is gzip-compressed; with ``fit_page`` the page grows to hold the art; ``paint``:
-    ``scale_strokes``, ``expand_clones`` as :func:`splineskin.core.svg.writer.save`)."""
+    ``scale_strokes``, ``expand_clones`` as :func:`splineskin.core.svg.writer.save`). With
+    handles and not ``plain`` the file carries its rig and rest state (docs/RIG.md), so opening
+    it again resumes the pose."""
     doc.require_final()     # never export a preview's points
-    svgwriter.export(doc.source, doc.per_spline(), str(path),
+    rig = None if plain or doc.handle_count == 0 else doc.to_rig()
+    svgwriter.export(doc.source, doc.per_spline(), str(path), rig=rig,
                      allow_overwrite_input=allow_overwrite_input, fit_page=fit_page, **paint)
 
 

@@ -43,6 +43,7 @@ class WindowCommands(Protocol):
     def save_rig_as(self) -> bool: ...
     def save_drawing_as_dialog(self) -> bool: ...
     def export_dialog(self) -> bool: ...
+    def export_plain_dialog(self) -> bool: ...
     def export_animation_dialog(self) -> bool: ...
     def set_onion(self, on: bool) -> None: ...
     def revert_to_original(self) -> None: ...
@@ -107,7 +108,11 @@ class Actions:
             "Save Drawing A&s…", w.save_drawing_as_dialog, K.SaveAs,
             tip="Write the deformed drawing (SVG or SVGZ) and continue on that file")
         self.act_export = self._action("&Export Deformed SVG…", w.export_dialog, "Ctrl+E",
-                                       "export", tip="Write the deformed drawing as SVG")
+                                       "export", tip="Write the deformed drawing as SVG; it "
+                                       "carries its rig, so opening it again resumes the pose")
+        self.act_export_plain = self._action(
+            "Export &Plain SVG…", w.export_plain_dialog,
+            tip="Write the deformed drawing without the rig and rest state it would carry")
         self.act_fit_page = self._action("&Grow Page to Fit Art on Export", None,
                                          checkable=True,
                                          tip="Export grows the page (viewBox, size) so art "
@@ -210,7 +215,8 @@ class Menus:
         self.recent_menu = m.addMenu("Open &Recent")
         self.recent_menu.aboutToShow.connect(self.fill_recent)
         add_actions(m, [a.act_import, None, a.act_save, a.act_save_as, a.act_save_drawing_as,
-                        a.act_export, a.act_export_anim, a.act_fit_page, a.act_scale_strokes,
+                        a.act_export, a.act_export_plain, a.act_export_anim, a.act_fit_page,
+                        a.act_scale_strokes,
                         a.act_keep_clones, None, a.act_revert, None, a.act_quit])
         add_actions(menubar.addMenu("&Edit"), [a.act_undo, a.act_redo, None, a.act_select_all,
                                                a.act_deselect, a.act_delete, None, a.act_reset,

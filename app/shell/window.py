@@ -372,8 +372,17 @@ class MainWindow(QMainWindow):
         path = self.ask_path("save", "Export deformed SVG", str(start), SVG_FILTER)
         return bool(path) and self.export_svg(path)
 
-    def export_svg(self, path) -> bool:
-        """Write the deformed drawing; asks before overwriting the input file."""
+    def export_plain_dialog(self) -> bool:
+        """File ▸ Export Plain SVG: the deformed drawing without its embedded rig."""
+        if self.doc.source is None:
+            return False
+        start = files.default_export_path(self.doc)
+        path = self.ask_path("save", "Export plain SVG", str(start), SVG_FILTER)
+        return bool(path) and self.export_svg(path, plain=True)
+
+    def export_svg(self, path, *, plain: bool = False) -> bool:
+        """Write the deformed drawing, carrying its rig unless ``plain``; asks before
+        overwriting the input file."""
         p = Path(path)
         allow = files.is_input(self.doc, p)
         if allow:
@@ -384,7 +393,7 @@ class MainWindow(QMainWindow):
             if answer != QMessageBox.Yes:
                 return False
         try:
-            files.export_svg(self.doc, p, allow_overwrite_input=allow,
+            files.export_svg(self.doc, p, allow_overwrite_input=allow, plain=plain,
                              fit_page=self.acts.fit_page(), **self.canvas.export_options)
         except (SplineSkinError, OSError) as err:
             self.report("error", str(err))

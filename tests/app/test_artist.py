@@ -389,7 +389,8 @@ def test_flexible_solve_live_or_after_release(make_window, mouse_for, mode, live
     win = make_window()
     mouse = mouse_for(win.canvas)
     add_three(win, mouse)
-    win.doc.set_settings(EditorSettings(flexible=True, flexible_live=mode))
+    # manual rotations: the pose a release settles to is the one the drag left
+    win.doc.set_settings(EditorSettings(flexible=True, flexible_live=mode, rotations="manual"))
     assert win.doc.operator_ready
     start = mouse.press(HANDLES[0])
     mouse.move_px(start + (15, 0))

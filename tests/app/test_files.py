@@ -1,6 +1,8 @@
 """The editor's file flows (:mod:`splineskin.app.shell.files`) on a document, without a window."""
 from __future__ import annotations
 
+from dataclasses import replace
+
 import json
 import shutil
 from pathlib import Path
@@ -20,6 +22,7 @@ SAMPLES = Path(__file__).resolve().parents[2] / "sample_svgs"
 @pytest.fixture
 def doc(qapp, tmp_path):
     d = EditorDocument(synchronous=True)
+    d.set_settings(replace(d.settings, rotations="manual"))   # the bakes these tests assert
     svg = tmp_path / "shell.svg"
     shutil.copy(SAMPLES / "shell.svg", svg)
     assert files.open_path(d, svg, ask_svg=lambda *a: "").svg_path == svg
