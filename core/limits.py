@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 
+from splineskin.core.geometry import affine
 from splineskin.core.errors import RigError, SolverError, SvgError
 
 #: Deepest element nesting an SVG may have (the reader refuses deeper documents while
@@ -31,6 +32,11 @@ MAX_ELEMENTS = 100_000
 #: Largest absolute coordinate, in user units after every transform: beyond it, squared
 #: distances and areas lose all precision (and overflow near 1e154).
 MAX_COORDINATE = 1e12
+#: Smallest scale of an element's CTM (its smallest singular value): an element shrunk more
+#: draws nothing a renderer can show, and the inverse that maps its deformed points back into
+#: its own coordinates would take them beyond 1e112 (overflowing near 1e308 for ``scale(1e-310)``
+#: or two nested ``scale(1e-160)``). The reader skips such elements with a warning.
+MIN_CTM_SCALE = 1e-100
 #: Smallest extent (bounding-box diagonal, user units) of a drawing that can be deformed.
 MIN_EXTENT = 1e-6
 #: Most cubic curves a drawing may have to be deformed (``deform``, ``bench``, the editor):
@@ -78,6 +84,21 @@ def check_coordinates(points: np.ndarray, label: str, element: str) -> None:
     if not big <= MAX_COORDINATE:
         raise SvgError(f"{label}: {element} has coordinates beyond ±{MAX_COORDINATE:g} user "
                        "units after applying its transforms")
+
+
+def ctm_degenerate(ctm: np.ndarray) -> str | None:
+    """Why an element with CTM ``ctm`` (2,3) draws nothing and cannot be written back (its
+    transform is singular, or shrinks it below :data:`MIN_CTM_SCALE`), or None when it can.
+
+    >>> ctm_degenerate(np.array([[1e-310, 0, 0], [0, 1e-310, 0]]))
+    'its transform shrinks it by 1e-310, below 1e-100 (it draws nothing)'
+    """
+    if affine.is_singular(ctm):
+        return "its transform is singular (it draws nothing)"
+    s = affine.min_scale(ctm)
+    if s < MIN_CTM_SCALE:
+        return f"its transform shrinks it by {s:.3g}, below {MIN_CTM_SCALE:g} (it draws nothing)"
+    return None
 
 
 def check_drawing(rest: np.ndarray, n_handles: int) -> None:

@@ -141,6 +141,19 @@ def max_scale(T: np.ndarray) -> float:
     return float(max_scales(np.asarray(T, dtype=np.float64)[None, :, :2])[0])
 
 
+def min_scale(T: np.ndarray) -> float:
+    """Smallest singular value of the linear part of ``T`` (how much it can shrink a length),
+    computed scale-free so that subnormal entries (``scale(1e-310)``) give their true size
+    instead of 0 or an overflowing inverse; 0 for a zero or non-finite matrix."""
+    L = np.asarray(T, dtype=np.float64)[:, :2]
+    size = float(np.abs(L).max())
+    if size == 0.0 or not math.isfinite(size):
+        return 0.0
+    Ln = L / size
+    big = float(max_scales(Ln[None])[0])
+    return size * abs(float(Ln[0, 0] * Ln[1, 1] - Ln[0, 1] * Ln[1, 0])) / big
+
+
 def max_scales(L: np.ndarray) -> np.ndarray:
     """(e,) the largest singular value of each 2×2 matrix of ``L`` (e,2,2) in closed form,
     √((s + √(s² − 4 det²)) / 2) with s the sum of the squared entries (at most the Frobenius

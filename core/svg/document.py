@@ -15,7 +15,9 @@ Conventions (see also :mod:`splineskin.core.svg.pathdata`):
 - Skipped (not drawn directly): everything inside ``defs``, ``clipPath``, ``mask``,
   ``symbol``, ``marker``, ``pattern``, ``text``, ``foreignObject`` and foreign-namespace
   elements. ``<use>`` is left untouched and reported in :attr:`Document.warnings`.
-- Elements whose CTM is singular (``scale(0)``) draw nothing: skipped with a warning.
+- Elements whose CTM is singular (``scale(0)``) or shrinks them below
+  :data:`~splineskin.core.limits.MIN_CTM_SCALE` (``scale(1e-310)``) draw nothing: skipped with
+  a warning, so that the rest of the drawing deforms and exports as usual.
 - Elements with ``display:none`` (or inside a hidden group) are loaded and deformed like
   the rest so that showing them later stays consistent; :attr:`ElementRef.hidden` flags them.
 - Security: XML is parsed by expat with DTD loading off; a DOCTYPE internal subset may only
@@ -116,6 +118,10 @@ class Document:
     root: ET.Element | None = field(default=None, repr=False)
     stylesheet: StyleSheet | None = field(default=None, repr=False)
     owners: list = field(default_factory=list, repr=False)   # companions.Owner
+    #: The file's bytes as read, when :attr:`source` is their UTF-8 transcoding (UTF-16 or
+    #: another declared encoding, see :func:`~splineskin.core.svg.xmltree.to_utf8`); an
+    #: identity export writes them back unchanged.
+    original: bytes | None = field(default=None, repr=False)
 
     def rest_points(self) -> np.ndarray:
         """All splines' control points concatenated → (S,4,2) float64 (a copy)."""
@@ -306,9 +312,9 @@ class _Loader:
         """Record ``node`` with sub-paths ``subs`` (local coordinates) as an element of the
         loader's current role (art, or a companion while :mod:`.companions` reads one)."""
         label = label or _label(local, node, len(self.elements))
-        if affine.is_singular(ctm):
-            self.warnings.append(f"{label}: skipped, its transform is singular (it draws "
-                                 "nothing)")
+        degenerate = limits.ctm_degenerate(ctm)
+        if degenerate:
+            self.warnings.append(f"{label}: skipped, {degenerate}")
             return
         index = len(self.elements)
         limits.check_elements(index + 1, self.label)
@@ -377,7 +383,7 @@ class _Loader:
         inside = {id(n) for n in node.iter()}
         pts = [self.splines[r.first_spline + j].points for r in self.elements
                if r.role == "art" and id(r.node) in inside for j in range(len(r.subpaths))]
-        if not pts or affine.is_singular(ctm):
+        if not pts or limits.ctm_degenerate(ctm):
             return None
         local = affine.apply(affine.invert(ctm), np.concatenate(pts))
         return bezier.tight_bbox(local)
@@ -424,8 +430,10 @@ def load(path_or_bytes, name: str | None = None) -> Document:
     """
     data, label, path = read_input(path_or_bytes, name, MAX_BYTES)
     source = data
-    data = to_utf8(data)
+    data = to_utf8(data, label)
     parser, root, notes = parse_lenient(data, label)
+    # the input as read stays the identity export when only its encoding was changed
+    original = source if parser.data is not source and parser.data is data else None
     data = parser.data
     ns, local = split_tag(root.tag)
     if local != "svg" or ns not in (SVG_NS, ""):
@@ -461,4 +469,5 @@ def load(path_or_bytes, name: str | None = None) -> Document:
         splines=loader.splines, elements=loader.elements, viewbox_transform=vbt,
         width=float(w), height=float(h), warnings=loader.warnings,
         segment_counts=loader.counts, sha256=hashlib.sha256(source).hexdigest(), name=label,
-        source=data, path=path, root=root, stylesheet=loader.sheet, owners=owners)
+        source=data, path=path, root=root, stylesheet=loader.sheet, owners=owners,
+        original=original)

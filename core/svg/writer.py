@@ -96,7 +96,9 @@ def save(document: Document, control_points, *, scale_strokes: bool = True,
         The original file with only changed elements rewritten (as ``path`` with new ``d``;
         shapes drop their geometry attributes, keep everything else), their paint following
         them (:mod:`.follow`), and deformed copies of the clip paths, masks and clones of
-        moved companions (:mod:`.companions`). Unchanged input gives the input bytes exactly.
+        moved companions (:mod:`.companions`). Unchanged input gives the input bytes exactly;
+        changed input declared in another encoding than UTF-8 is written as UTF-8, its
+        declaration saying so.
 
     Raises
     ------
@@ -105,8 +107,8 @@ def save(document: Document, control_points, *, scale_strokes: bool = True,
     """
     edits = plan_edits(document, control_points, scale_strokes=scale_strokes,
                        expand_clones=expand_clones, fit_page=fit_page, cancelled=cancelled)
-    if not edits:
-        return document.source
+    if not edits:   # the input itself (in its own encoding: see Document.original)
+        return document.original if document.original is not None else document.source
     return splice(document.source, edits)
 
 

@@ -9,6 +9,7 @@ the original bytes.
 """
 from __future__ import annotations
 
+import codecs
 import os
 import re
 import zlib
@@ -103,15 +104,40 @@ def gunzip_bounded(data: bytes, label: str, max_bytes: int) -> bytes:
     return out
 
 
-def to_utf8(data: bytes) -> bytes:
-    """UTF-16 input is transcoded so that byte offsets and spliced ASCII text agree."""
+#: The XML declaration's encoding name (after an optional UTF-8 byte order mark).
+_DECLARED_ENCODING_RE = re.compile(
+    rb"""(?:\xef\xbb\xbf)?<\?xml[^>]*?encoding\s*=\s*["']([A-Za-z][\w.:-]*)["']""")
+_DECLARATION_RE = re.compile(r"""(<\?xml[^>]*encoding\s*=\s*)["'][^"']*["']""")
+
+
+def to_utf8(data: bytes, label: str = "<bytes>") -> bytes:
+    """``data`` as UTF-8, its XML declaration saying so: UTF-16 input (a byte order mark, or
+    ``<`` followed by a zero byte) and input declared in any other encoding Python knows
+    (``ISO-8859-1``, ``windows-1252``, ``Shift_JIS``, ...) are transcoded, so that every byte
+    edit of the writer works on UTF-8 and spliced text needs no encoding of its own. UTF-8
+    input (declared or not) is returned as it is; an encoding nobody knows is left to the
+    parser to refuse. SvgError when the bytes are not valid in the declared encoding.
+    """
     if data[:2] in (b"\xff\xfe", b"\xfe\xff") or (len(data) > 1 and data[0:1] == b"<"
                                                   and data[1:2] == b"\x00"):
         text = data.decode("utf-16")
-        text = re.sub(r"""(<\?xml[^>]*encoding\s*=\s*)["'][^"']*["']""", r'\1"UTF-8"', text,
-                      count=1)
-        return text.encode("utf-8")
-    return data
+    else:
+        m = _DECLARED_ENCODING_RE.match(data)
+        if m is None:
+            return data
+        name = m.group(1).decode("ascii")
+        try:
+            codec = codecs.lookup(name).name
+        except LookupError:
+            return data            # the parser refuses it with its own message
+        if codec in ("utf-8", "utf-8-sig") or codec.startswith(("utf-16", "utf-32")):
+            return data            # UTF-8 already; a UTF-16/32 declaration on 8-bit bytes lies
+        try:
+            text = data.decode(codec)
+        except UnicodeDecodeError as err:
+            raise SvgError(f"{label}: not valid {name} text (byte {err.start}: "
+                           f"{err.reason})") from None
+    return _DECLARATION_RE.sub(r'\1"UTF-8"', text, count=1).encode("utf-8")
 
 
 class TreeParser:
