@@ -29,6 +29,11 @@ from splineskin.core.errors import RigError, SolverError, SvgError
 MAX_DEPTH = 500
 #: Most drawable elements (paths and shapes, companions included) one SVG may hold.
 MAX_ELEMENTS = 100_000
+#: Most cubics the arcs of one drawing may become (path ``A`` commands, circles, ellipses,
+#: rounded corners): an arc of huge radius needs up to 4,096 pieces to stay within the arc
+#: tolerance, so 20,000 of them in a 440 KB file would ask for 80 M (7 GB). The reader refuses
+#: a drawing before the arc that would pass it is drawn.
+MAX_ARC_CUBICS = 1_000_000
 #: Largest absolute coordinate, in user units after every transform: beyond it, squared
 #: distances and areas lose all precision (and overflow near 1e154).
 MAX_COORDINATE = 1e12

@@ -6,7 +6,9 @@ points, radii, rotation, flags) into cubics (n,4,2) with exact end points, and
 ``<ellipse>`` / rounded ``<rect>`` shapes use it, :mod:`splineskin.core.svg.shapes`). Pieces are
 at most 90°, more when the radius is large, so that every cubic stays within ``tolerance`` of
 the true arc (:func:`_arc_piece_count`); radii beyond float arithmetic's reach draw the chord
-(:func:`_extreme_radii`). Path data itself is parsed in :mod:`splineskin.core.svg.pathdata`.
+(:func:`_extreme_radii`). A drawing's arcs share one :class:`ArcBudget` of cubics
+(:data:`~splineskin.core.limits.MAX_ARC_CUBICS`), taken before each arc is drawn, so that a
+small file of huge arcs is refused at once instead of filling memory. Path data itself is parsed in :mod:`splineskin.core.svg.pathdata`.
 
 Example
 -------
@@ -20,6 +22,8 @@ import math
 
 import numpy as np
 
+from splineskin.core import limits
+from splineskin.core.errors import SvgError
 from splineskin.core.geometry import bezier
 
 #: Default largest distance (local units) between an arc and its cubic approximation.
@@ -41,12 +45,41 @@ def _arc_piece_count(sweep: float, radius: float, tolerance: float) -> int:
     return min(n, 4096)
 
 
+class ArcBudget:
+    """How many more cubics the arcs of one drawing may become (one per :func:`load
+    <splineskin.core.svg.document.load>`): :meth:`take` refuses an arc, before it is drawn,
+    when the drawing's arcs together would pass ``limit``.
+
+    >>> budget = ArcBudget("art.svg", limit=10)
+    >>> budget.element = "<circle id='c'>"
+    >>> budget.take(8); budget.left
+    2
+    >>> budget.take(4)
+    Traceback (most recent call last):
+    splineskin.core.errors.SvgError: art.svg: <circle id='c'>: the drawing's arcs need more than 10 cubics to stay within the arc tolerance (the reader's limit; huge radii need many pieces)
+    """
+
+    def __init__(self, label: str, limit: int = limits.MAX_ARC_CUBICS):
+        self.label, self.limit, self.left = label, int(limit), int(limit)
+        self.element = "an element"   # how the refusal names the element being read
+
+    def take(self, n: int) -> None:
+        if n > self.left:
+            raise SvgError(f"{self.label}: {self.element}: the drawing's arcs need more than "
+                           f"{self.limit} cubics to stay within the arc tolerance (the reader's "
+                           "limit; huge radii need many pieces)")
+        self.left -= n
+
+
 def ellipse_arc_cubics(center, rx: float, ry: float, phi: float, theta0: float, dtheta: float,
-                       tolerance: float = ARC_TOLERANCE) -> np.ndarray:
+                       tolerance: float = ARC_TOLERANCE,
+                       budget: ArcBudget | None = None) -> np.ndarray:
     """Cubics (n,4,2) of the arc of ellipse (center, rx, ry, rotation ``phi`` radians) from
-    parameter angle ``theta0`` over ``dtheta`` radians (signed)."""
+    parameter angle ``theta0`` over ``dtheta`` radians (signed); ``budget`` pays for them."""
     cx, cy = float(center[0]), float(center[1])
     n = _arc_piece_count(dtheta, max(abs(rx), abs(ry)), tolerance)
+    if budget is not None:
+        budget.take(n)
     step = dtheta / n
     k = 4.0 / 3.0 * math.tan(step / 4.0)
     thetas = theta0 + step * np.arange(n + 1)
@@ -95,12 +128,14 @@ def _extreme_radii(rx: float, ry: float, half_chord: float,
 
 
 def arc_to_cubics(p0, rx: float, ry: float, rotation_deg: float, large_arc: bool, sweep: bool,
-                  p1, tolerance: float = ARC_TOLERANCE) -> np.ndarray:
+                  p1, tolerance: float = ARC_TOLERANCE,
+                  budget: ArcBudget | None = None) -> np.ndarray:
     """SVG ``A`` from ``p0`` to ``p1`` as cubics (n,4,2), endpoints exact.
 
     Follows SVG 1.1 Appendix F.6: zero radii give a line, radii too small are scaled up
     (F.6.6), the centre and angles come from F.6.5. ``tolerance`` bounds the distance to the
-    true arc in the same units as the points.
+    true arc in the same units as the points; ``budget`` (:class:`ArcBudget`), when given,
+    pays for the pieces before they are drawn.
     """
     p0 = np.asarray(p0, dtype=np.float64)
     p1 = np.asarray(p1, dtype=np.float64)
@@ -143,7 +178,7 @@ def arc_to_cubics(p0, rx: float, ry: float, rotation_deg: float, large_arc: bool
         dtheta -= 2 * math.pi
     elif sweep and dtheta < 0:
         dtheta += 2 * math.pi
-    cubics = ellipse_arc_cubics(center, rx, ry, phi, theta0, dtheta, tolerance)
+    cubics = ellipse_arc_cubics(center, rx, ry, phi, theta0, dtheta, tolerance, budget)
     cubics[0, 0] = p0  # exact endpoints (the trigonometry is off by rounding)
     cubics[-1, 3] = p1
     return cubics

@@ -45,7 +45,7 @@ import numpy as np
 from splineskin.core import limits
 from splineskin.core.geometry import affine, bezier
 from splineskin.core.svg import pathdata, shapes
-from splineskin.core.svg.arcs import ARC_TOLERANCE
+from splineskin.core.svg.arcs import ARC_TOLERANCE, ArcBudget
 from splineskin.core.svg.subpaths import SEGMENT_KINDS
 from splineskin.core.svg import companions, transform
 from splineskin.core.errors import SvgError
@@ -208,6 +208,7 @@ class _Loader:
         # companions (clip, mask, clone, proxy): recorded during the walk, expanded after it
         self.role, self.owner = "art", -1
         self.pending: list[companions.Pending] = []
+        self.arcs = ArcBudget(label)   # the drawing's arc cubics (limits.MAX_ARC_CUBICS)
 
     def collect_styles(self) -> None:
         for node in self.root.iter():
@@ -266,21 +267,23 @@ class _Loader:
         def L(attr, ref, default=0.0):
             return _length(node.get(attr), attr, label, default, ref)
 
+        self.arcs.element = label
         if local == "path":
-            parsed = pathdata.parse_path(node.get("d"), element=label, tolerance=tol)
+            parsed = pathdata.parse_path(node.get("d"), element=label, tolerance=tol,
+                                         budget=self.arcs)
             subs, counts = parsed.subpaths, parsed.segments
             self.zero_length += parsed.zero_length
         elif local == "rect":
             rx = L("rx", pw, None)
             ry = L("ry", ph, None)
             subs, counts = shapes.rect_subpaths(L("x", pw), L("y", ph), L("width", pw),
-                                                 L("height", ph), rx, ry, tol)
+                                                 L("height", ph), rx, ry, tol, self.arcs)
         elif local == "circle":
             r = L("r", pd)
-            subs, counts = shapes.ellipse_subpaths(L("cx", pw), L("cy", ph), r, r, tol)
+            subs, counts = shapes.ellipse_subpaths(L("cx", pw), L("cy", ph), r, r, tol, self.arcs)
         elif local == "ellipse":
             subs, counts = shapes.ellipse_subpaths(L("cx", pw), L("cy", ph), L("rx", pw),
-                                                    L("ry", ph), tol)
+                                                    L("ry", ph), tol, self.arcs)
         elif local == "line":
             pts = np.array([[L("x1", pw), L("y1", ph)], [L("x2", pw), L("y2", ph)]])
             subs, counts = shapes.poly_subpaths(pts, closed=False)

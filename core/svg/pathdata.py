@@ -76,7 +76,7 @@ import math
 import numpy as np
 
 from splineskin.core.errors import SvgError
-from splineskin.core.svg.arcs import ARC_TOLERANCE, arc_to_cubics
+from splineskin.core.svg.arcs import ARC_TOLERANCE, ArcBudget, arc_to_cubics
 from splineskin.core.svg.numbers import NUMBER_RE, format_numbers
 from splineskin.core.svg.pathtokens import (ARGS, LONG_ARGS, RUN_RE, SEPARATORS_RE, SPLIT_RE,
                                             PathReader, long_run_numbers)
@@ -90,8 +90,9 @@ class _PathParser:
     """One run of :func:`parse_path`: the cursor, the builder, the current point and the
     control point that ``S`` / ``T`` reflect. Each command letter has one method."""
 
-    def __init__(self, d: str, element: str, tolerance: float):
+    def __init__(self, d: str, element: str, tolerance: float, budget: ArcBudget | None):
         self.rd = PathReader(d, element)
+        self.budget = budget
         self.result = ParsedPath([])
         self.b = SubPathBuilder()
         self.tolerance = tolerance
@@ -252,7 +253,7 @@ class _PathParser:
             if rel:
                 x, y = x + self.cur[0], y + self.cur[1]
             self.b.cubics(arc_to_cubics(self.cur, rx, ry, rot, large, sweep, (x, y),
-                                        self.tolerance))
+                                        self.tolerance, self.budget))
             self.result.segments["arc"] += 1
             self.cur = (x, y)
             self.last_kind = ""
@@ -275,7 +276,7 @@ class _PathParser:
 
 
 def parse_path(d: str | None, *, element: str = "<path>",
-               tolerance: float = ARC_TOLERANCE) -> ParsedPath:
+               tolerance: float = ARC_TOLERANCE, budget: ArcBudget | None = None) -> ParsedPath:
     """Parse SVG path data into cubic sub-paths (local coordinates).
 
     Parameters
@@ -286,6 +287,8 @@ def parse_path(d: str | None, *, element: str = "<path>",
         How errors name the element, e.g. ``"<path id='leaf'>"``.
     tolerance : float
         Largest allowed distance between an arc and its cubics, in local units.
+    budget : ArcBudget, optional
+        The drawing's budget of arc cubics (:class:`~splineskin.core.svg.arcs.ArcBudget`).
 
     Returns
     -------
@@ -297,7 +300,7 @@ def parse_path(d: str | None, *, element: str = "<path>",
     """
     if d is None or not d.strip():
         return ParsedPath([])
-    result = _PathParser(d, element, tolerance).parse()
+    result = _PathParser(d, element, tolerance, budget).parse()
     for sub in result.subpaths:
         if not np.isfinite(sub.points).all():
             raise SvgError(f"bad path data in {element}: coordinates overflow to infinity")

@@ -18,16 +18,18 @@ import math
 import numpy as np
 
 from splineskin.core.geometry import bezier
-from splineskin.core.svg.arcs import ARC_TOLERANCE, ellipse_arc_cubics
+from splineskin.core.svg.arcs import ARC_TOLERANCE, ArcBudget, ellipse_arc_cubics
 from splineskin.core.svg.subpaths import SEGMENT_KINDS, SubPath
 
 
 # --- basic shapes -----------------------------------------------------------------------
 
 def rect_subpaths(x: float, y: float, w: float, h: float, rx: float | None, ry: float | None,
-                  tolerance: float = ARC_TOLERANCE) -> tuple[list[SubPath], dict[str, int]]:
+                  tolerance: float = ARC_TOLERANCE, budget: ArcBudget | None = None
+                  ) -> tuple[list[SubPath], dict[str, int]]:
     """``<rect>`` as one closed sub-path; rx/ry follow SVG's auto rules (a missing one copies
-    the other, both are clamped to half the width/height). Zero width or height draws nothing."""
+    the other, both are clamped to half the width/height). Zero width or height draws nothing.
+    ``budget`` pays for the corners' arc pieces."""
     counts = dict.fromkeys(SEGMENT_KINDS, 0)
     if w <= 0 or h <= 0:
         return [], counts
@@ -52,7 +54,8 @@ def rect_subpaths(x: float, y: float, w: float, h: float, rx: float | None, ry: 
             counts["line"] += 1
 
     def corner(cx, cy, theta0):
-        segs.extend(ellipse_arc_cubics((cx, cy), rx, ry, 0.0, theta0, half_pi, tolerance))
+        segs.extend(ellipse_arc_cubics((cx, cy), rx, ry, 0.0, theta0, half_pi, tolerance,
+                                       budget))
         counts["arc"] += 1
 
     # Clockwise on screen (y down) from the top edge, like Inkscape's rect→path.
@@ -71,13 +74,15 @@ def rect_subpaths(x: float, y: float, w: float, h: float, rx: float | None, ry: 
 
 
 def ellipse_subpaths(cx: float, cy: float, rx: float, ry: float,
-                     tolerance: float = ARC_TOLERANCE) -> tuple[list[SubPath], dict[str, int]]:
+                     tolerance: float = ARC_TOLERANCE, budget: ArcBudget | None = None
+                     ) -> tuple[list[SubPath], dict[str, int]]:
     """``<circle>``/``<ellipse>`` as one closed sub-path starting at (cx+rx, cy), clockwise on
-    screen (SVG 2's direction). A zero or negative radius draws nothing."""
+    screen (SVG 2's direction). A zero or negative radius draws nothing. ``budget`` pays for
+    the arc pieces."""
     counts = dict.fromkeys(SEGMENT_KINDS, 0)
     if rx <= 0 or ry <= 0:
         return [], counts
-    pts = ellipse_arc_cubics((cx, cy), rx, ry, 0.0, 0.0, 2 * math.pi, tolerance)
+    pts = ellipse_arc_cubics((cx, cy), rx, ry, 0.0, 0.0, 2 * math.pi, tolerance, budget)
     pts[-1, 3] = pts[0, 0]
     counts["arc"] = 1
     return [SubPath(pts, True, True)], counts
