@@ -62,6 +62,10 @@ MIN_RELATIVE_TOLERANCE = 1e-7
 MAX_QUADRATURE_POINTS = 4_000_000
 #: Most drag steps of ``bench`` (``--steps``) and random updates of ``bench3d`` (``--updates``).
 MAX_STEPS = 100_000
+#: Longest attribute value an export may hold (bytes, exclusive): libxml2 — librsvg, Inkscape,
+#: most of the SVG ecosystem — refuses longer ones ("Couldn't find end of Start Tag") unless
+#: told to read huge files. The writer writes long path data short and refuses what still is not.
+MAX_ATTRIBUTE_BYTES = 10_000_000
 #: Largest magnitude of a number in a rig file (positions, transform entries).
 MAX_RIG_NUMBER = 1e12
 
@@ -124,6 +128,15 @@ def check_drawing(rest: np.ndarray, n_handles: int) -> None:
         if extent < MIN_EXTENT:
             raise SolverError(f"the drawing is {extent:.3g} user units across; deforming needs "
                               f"at least {MIN_EXTENT:g}")
+
+
+def check_attribute(size: int, what: str) -> None:
+    """SvgError when an attribute value of ``size`` bytes (``what``: which, of which element)
+    would reach :data:`MAX_ATTRIBUTE_BYTES`."""
+    if size >= MAX_ATTRIBUTE_BYTES:
+        raise SvgError(f"{what} would be {size} bytes, and other programs (libxml2: librsvg, "
+                       f"Inkscape) refuse attributes of {MAX_ATTRIBUTE_BYTES} bytes or more; "
+                       "split the element into several or simplify it")
 
 
 def check_vertex_budget(value, name: str = "vertex_budget", error=RigError) -> int:

@@ -28,6 +28,7 @@ import re
 
 import numpy as np
 
+from splineskin.core import limits
 from splineskin.core.errors import SvgError
 from splineskin.core.geometry import affine
 from splineskin.core.svg import tags as svgtags, writer as svgwriter
@@ -166,6 +167,8 @@ def _animate(name: str, vals: list[str], timing: Timing) -> str:
         raise SvgError(f"cannot animate {name}: a value holds ';'")
     mode = "linear" if numeric else "discrete"
     text = svgtags.escape_attribute(timing.values(vals)).decode("utf-8")
+    limits.check_attribute(len(text.encode("utf-8")), f"cannot animate {name}: its values over "
+                           f"{len(vals)} frames")
     return (f'<animate attributeName="{name}" calcMode="{mode}" values="{text}" '
             f'{timing.attrs}/>')
 

@@ -340,3 +340,88 @@ def format_path(subpaths, digits: int = 10) -> str:
             parts.append("Z")
         out.append(" ".join(parts))
     return " ".join(out)
+
+
+def format_path_compact(subpaths, relative: float = 1e-7) -> str:
+    """Short path data for the same cubic sub-paths as :func:`format_path`, for elements
+    whose data would be long: every point on a grid of ``relative`` times the sub-paths'
+    extent (a power of ten, ``q``), so that each number has only the digits that grid needs;
+    relative commands (``c``, ``l``) between points of that grid, so that rounding never
+    accumulates; a cubic whose control points lie on its chord, in order, written as ``l``
+    (the same points drawn, the same length dashed). Every point moves by at most ``q/√2``.
+
+    >>> P = np.array([[[0, 0], [1, 0], [2, 0], [3, 0]], [[3, 0], [3, 1], [4, 2], [5, 5]]])
+    >>> format_path_compact([(P, True)])
+    'M0 0l3 0c0 1 1 2 2 5z'
+    """
+    out = []
+    for points, closepath in subpaths:
+        P = np.asarray(points, dtype=np.float64)
+        if P.ndim != 3 or P.shape[1:] != (4, 2) or len(P) == 0:
+            raise ValueError(f"sub-path points must be (s,4,2) with s >= 1, got {P.shape}")
+        if not np.isfinite(P).all():
+            raise ValueError("sub-path points must be finite, got NaN or infinity")
+        out.append(_compact_subpath(P, closepath, relative))
+    return "".join(out)
+
+
+def _compact_subpath(P: np.ndarray, closepath: bool, relative: float) -> str:
+    extent = float(np.ptp(P.reshape(-1, 2), axis=0).max())
+    big = float(np.abs(P).max())
+    # the grid: relative to the extent, never finer than float64 resolves at this offset
+    step = max(relative * extent, 1e-15 * big, 1e-300)
+    p = -math.floor(math.log10(step))
+    q = 10.0 ** -p
+    K = np.rint(P / q).astype(np.int64)                                    # (s,4,2)
+    straight = _straight(P, q)
+    gap = np.zeros(len(P), dtype=bool)
+    gap[1:] = (K[1:, 0] != K[:-1, 3]).any(axis=-1)
+    parts = ["M" + " ".join(_decimals(K[0, 0], p))]
+    rel_c = (K[:, 1:] - K[:, :1]).reshape(-1, 6)
+    rel_l = K[:, 3] - K[:, 0]
+    bridge = K[:, 0] - np.roll(K[:, 3], 1, axis=0)
+    cs = _decimals(rel_c, p)
+    ls = _decimals(rel_l, p)
+    bs = _decimals(bridge, p)
+    for i in range(len(P)):
+        if gap[i]:
+            parts.append("l" + " ".join(bs[2 * i:2 * i + 2]))
+        if straight[i]:
+            parts.append("l" + " ".join(ls[2 * i:2 * i + 2]))
+        else:
+            parts.append("c" + " ".join(cs[6 * i:6 * i + 6]))
+    if closepath:
+        parts.append("z")
+    return "".join(parts).replace(" -", "-")
+
+
+def _straight(P: np.ndarray, q: float) -> np.ndarray:
+    """(s,) cubics whose control points lie within ``q/2`` of their chord, at chord parameters
+    0 ≤ t₁ ≤ t₂ ≤ 1 (so the curve runs along the chord, forwards only)."""
+    chord = P[:, 3] - P[:, 0]
+    length2 = (chord ** 2).sum(axis=-1)
+    ok = length2 > 0
+    safe = np.where(ok, length2, 1.0)
+    rel = P[:, 1:3] - P[:, :1]                                             # (s,2,2)
+    t = (rel * chord[:, None]).sum(axis=-1) / safe[:, None]               # (s,2)
+    off = np.abs(rel[..., 0] * chord[:, None, 1] - rel[..., 1] * chord[:, None, 0])
+    near = (off <= 0.5 * q * np.sqrt(safe)[:, None]).all(axis=-1)
+    return ok & near & (t[:, 0] >= 0) & (t[:, 0] <= t[:, 1]) & (t[:, 1] <= 1)
+
+
+def _decimals(k: np.ndarray, p: int) -> list[str]:
+    """The integers ``k`` (any shape, flattened) times 10⁻ᵖ as short decimals (``.5``, ``-12``)."""
+    vals = np.asarray(k).ravel().tolist()
+    if p <= 0:
+        zeros = "0" * -p
+        return [str(v) + zeros if v else "0" for v in vals]
+    out = []
+    for v in vals:
+        if not v:
+            out.append("0")
+            continue
+        s = str(abs(v)).rjust(p + 1, "0")
+        whole, frac = s[:-p].lstrip("0"), s[-p:].rstrip("0")
+        text = whole + "." + frac if frac else whole
+        out.append("-" + text if v < 0 else text)
+    return out

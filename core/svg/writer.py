@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from splineskin.core import limits
 from splineskin.core.errors import SvgError
 from splineskin.core.fileio import refuse_overwrite, write_atomic
 from splineskin.core.geometry import affine, bezier
@@ -38,6 +39,13 @@ from splineskin.core.svg.xmltree import SVG_NS, tag_end
 from splineskin.core.svg.document import Document, ElementRef
 from splineskin.core.svg.tags import (NAME_RE, ROOT_RE, drop_first_id, retag, rewrite_element,
                                       splice, start_tag_attrs)
+
+
+#: Elements with more curves than this get short path data
+#: (:func:`~splineskin.core.svg.pathdata.format_path_compact`; the usual form takes about 90
+#: bytes a curve), so that no export holds an attribute of
+#: :data:`~splineskin.core.limits.MAX_ATTRIBUTE_BYTES` or more.
+COMPACT_CURVES = 10_000
 
 
 def split_points(doc: Document, control_points) -> list[np.ndarray]:
@@ -182,14 +190,14 @@ class _Writer:
             # for an affine map) and the path keeps only the rest of the deformation.
             own = transform.parse_transform(ref.node.get("transform"))
             inv = affine.invert(affine.compose(ref.ctm, L))
-            d = pathdata.format_path([(affine.apply(inv, self.per[i]), doc.splines[i].closepath)
-                                     for i in idx])
+            d = self._path_data(ref, [(affine.apply(inv, self.per[i]), doc.splines[i].closepath)
+                                      for i in idx])
             return rewrite_element(doc, ref, d, self.tag_style.pop(ref._start, {}),
                                     drop_id=drop_id,
                                     set_attrs={"transform":
                                                follow.matrix_text(affine.compose(own, L))})
-        d = pathdata.format_path([(affine.apply(inv, self.per[i]), doc.splines[i].closepath)
-                                 for i in idx])
+        d = self._path_data(ref, [(affine.apply(inv, self.per[i]), doc.splines[i].closepath)
+                                  for i in idx])
         if L is None:
             paint = follow.FollowEdit()
         else:
@@ -200,6 +208,17 @@ class _Writer:
         if paint.inserts:
             edits.append((ref._start, ref._start, b"".join(paint.inserts)))
         return edits
+
+    def _path_data(self, ref: ElementRef, subpaths: list) -> str:
+        """``ref``'s new path data: as :func:`~.pathdata.format_path` writes it, or short
+        (:data:`COMPACT_CURVES`) — never for the frames of an animation, which must all have
+        the same commands; SvgError when even short it reaches the attribute limit."""
+        if self.stable or sum(len(P) for P, _ in subpaths) <= COMPACT_CURVES:
+            return pathdata.format_path(subpaths)
+        d = pathdata.format_path_compact(subpaths)
+        limits.check_attribute(len(d), f"cannot write {ref.label} of {self.doc.name}: its path "
+                               "data, written short,")
+        return d
 
     def _inverse(self, ctm: np.ndarray) -> np.ndarray | None:
         """The inverse of ``ctm`` (2,3), or None when it is singular; kept per matrix (the
