@@ -52,7 +52,7 @@ from splineskin.core.skin2d import baselines
 from splineskin.core.skin2d.joints import JOINT_KINDS, Joint, joint_count
 from splineskin.core.skin2d.operator import MEASURES
 from splineskin.core.svg import document as svgdoc
-from splineskin.core.weights.fields import REGIONS, WEIGHT_KINDS
+from splineskin.core.weights.fields import REGIONS, WEIGHT_KINDS, close_handles
 
 FORMAT = "splineskin-rig"
 VERSION = 1
@@ -428,12 +428,28 @@ def load_drawing(path: str | None, rig_path: str | None = None):
         ref = load_rig(path)
         if ref.svg_text is None:
             raise RigError(f"{path}: this rig does not carry its input SVG")
-        return svgdoc.load(ref.svg_text.encode("utf-8"), name=Path(path).stem + ".svg"), rig or ref
-    if path:
-        return svgdoc.load(path), rig
-    if rig is None or rig.svg_text is None:
+        doc, rig, rig_path = svgdoc.load(ref.svg_text.encode("utf-8"),
+                                         name=Path(path).stem + ".svg"), rig or ref, rig_path or path
+    elif path:
+        doc = svgdoc.load(path)
+    elif rig is None or rig.svg_text is None:
         raise SvgError("no input SVG given (and the rig does not carry one)")
-    return svgdoc.load(rig.svg_text.encode("utf-8"), name=Path(rig_path).stem + ".svg"), rig
+    else:
+        doc = svgdoc.load(rig.svg_text.encode("utf-8"), name=Path(rig_path).stem + ".svg")
+    if rig is not None:
+        check_handles(doc, rig, Path(rig_path).name)
+    return doc, rig
+
+
+def check_handles(doc, rig: Rig, where: str = "rig") -> None:
+    """RigError (one line) when two of ``rig``'s handles are closer than the weights allow on
+    ``doc`` (:func:`splineskin.core.weights.fields.close_handles`): refused on load, before any
+    work, rather than merged — a merge would have to drop a handle from every pose and key."""
+    close = close_handles(rig.rest_handles(), doc.rest_points().reshape(-1, 2))
+    if close is not None:
+        i, j, dist, tol = close
+        raise RigError(f"{where}: handles {i} and {j} are {dist:.3g} apart (minimum {tol:.3g}); "
+                       "move one away or remove it")
 
 
 def source_mismatch(doc, rig: Rig) -> str | None:

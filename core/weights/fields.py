@@ -200,14 +200,33 @@ def _check_inputs(kind, handles, art_points, vertex_budget) -> tuple[np.ndarray,
         raise WeightsError(f"handle {bad[0]} has a non-finite position {H[bad[0]].tolist()}")
     if not np.isfinite(A).all():
         raise WeightsError("the drawing has non-finite (NaN or inf) control points")
-    tol = HANDLE_SEPARATION * _extent(H, A)
-    pairs = sorted(cKDTree(H).query_pairs(tol)) if len(H) > 1 else []
-    if pairs:
-        i, j = pairs[0]
-        dist = float(np.hypot(*(H[i] - H[j])))
+    close = close_handles(H, A)
+    if close is not None:
+        i, j, dist, tol = close
         raise WeightsError(f"handles {i} and {j} are {dist:.3g} apart (at {H[i, 0]:.6g},"
                            f"{H[i, 1]:.6g}); handles must be at least {tol:.3g} apart")
     return H, A
+
+
+def close_handles(handles: np.ndarray, art_points: np.ndarray):
+    """The first pair of handles closer than the weights allow, as (i, j, distance, minimum),
+    or None. The minimum is :data:`HANDLE_SEPARATION` of the diagonal of handles (k,2) and art
+    points (p,2) together; the weights refuse closer handles, and a rig loader can say so
+    before any work (:func:`splineskin.core.rig.load_drawing`).
+
+    >>> close_handles(np.array([[0.0, 0], [5e-4, 0], [1, 1]]), np.zeros((0, 2)))[:2]
+    (0, 1)
+    """
+    H = np.asarray(handles, dtype=np.float64).reshape(-1, 2)
+    if len(H) < 2 or not np.isfinite(H).all():
+        return None
+    A = np.asarray(art_points, dtype=np.float64).reshape(-1, 2)
+    tol = HANDLE_SEPARATION * _extent(H, A if np.isfinite(A).all() else np.zeros((0, 2)))
+    pairs = sorted(cKDTree(H).query_pairs(tol))
+    if not pairs:
+        return None
+    i, j = pairs[0]
+    return i, j, float(np.hypot(*(H[i] - H[j]))), tol
 
 
 def _extent(H: np.ndarray, A: np.ndarray) -> float:
