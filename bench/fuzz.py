@@ -7,9 +7,10 @@ reference rig for each, the small cages of ``resources/cages/`` with a 2-handle 
 Mutations: truncation, byte flips, number replacement (hostile values: 1e300, -1e300, 1e-300,
 0, nan, a 400-digit integer, ...), duplication of an element or a line. Each case mutates one
 input of one command (``info``, ``deform`` with a rig or a reference rig, ``bench``,
-``deform3d``, ``bench3d``) and runs it in-process in a worker under a memory cap (3 GiB) and a
+``deform3d``, ``bench3d``, ``animate`` with a keyed rig) and runs it in-process in a worker under a memory cap (3 GiB) and a
 time limit. Outcomes: ok, clear error (exit 2, one ``splineskin: error:`` line), traceback,
-hang (over the time limit), memory (MemoryError), other (any other exit). Prints the counts
+hang (over the time limit), memory (MemoryError), unreadable (exit 0, but libxml2 — lxml with
+its default limits — cannot read the SVG written), other (any other exit). Prints the counts
 per command and the first few of each bad outcome. Not part of the test suite.
 """
 from __future__ import annotations
@@ -64,6 +65,16 @@ def rig_for(svg: bytes, kind: str) -> bytes:
                        "weights": {"kind": kind}}, indent=1).encode()
 
 
+def animated_rig_for(svg: bytes, kind: str) -> bytes:
+    """:func:`rig_for` with a 5-frame animation: rest at frame 0, the rig's pose at frame 4."""
+    rig = json.loads(rig_for(svg, kind))
+    pose = [h.get("transform", [1, 0, 0, 1, 0, 0]) for h in rig["handles"]]
+    rig["animation"] = {"fps": 24, "frames": 5, "keys": [
+        {"frame": 0, "transforms": [[1, 0, 0, 1, 0, 0]] * len(pose)},
+        {"frame": 4, "transforms": pose}]}
+    return json.dumps(rig, indent=1).encode()
+
+
 def reference_for(svg: bytes) -> bytes:
     rig = json.loads(rig_for(svg, "shepard"))
     return json.dumps({"gInputSVGText": svg.decode("utf-8", "replace"), "weightFunction": "shepard",
@@ -113,13 +124,13 @@ def make_cases(n: int, seed: int) -> list[dict]:
     plans = []
     for i in range(n):
         cmd = rnd.choice(["info", "deform", "deform-rig", "deform-ref", "bench", "deform3d",
-                          "deform3d-rig", "bench3d"])
+                          "deform3d-rig", "bench3d", "animate"])
         svg = rnd.choice(sd["svg"])
         cage = rnd.choice(sd["obj"])
         files, argv = {}, []
-        if cmd in ("info", "deform", "deform-rig", "bench", "deform-ref"):
+        if cmd in ("info", "deform", "deform-rig", "bench", "deform-ref", "animate"):
             kind = rnd.choice(["shepard", "shepard", "bbw"])
-            rig = rig_for(svg, kind)
+            rig = animated_rig_for(svg, kind) if cmd == "animate" else rig_for(svg, kind)
             if cmd == "deform-rig":
                 rig, how = mutate(rig, rnd)
             elif cmd == "deform-ref":
@@ -132,6 +143,8 @@ def make_cases(n: int, seed: int) -> list[dict]:
                     "deform-rig": ["deform", "{d}/art.svg", "--rig", "{d}/rig.json", "-o",
                                    "{d}/o.svg"],
                     "deform-ref": ["deform", "--rig", "{d}/rig.json", "-o", "{d}/o.svg"],
+                    "animate": ["animate", "{d}/art.svg", "--rig", "{d}/rig.json", "-o",
+                                "{d}/o.svg", "--jobs", "1"],
                     "bench": ["bench", "{d}/art.svg", "--handles", "3", "--weights", kind,
                               "--steps", "1", "--no-flexible", "--vertex-budget", "500"]}[cmd]
         else:
@@ -183,15 +196,31 @@ def run(plan: dict) -> tuple[int, str, str, str]:
             return plan["i"], plan["cmd"], "traceback", traceback.format_exc(limit=-3)
         finally:
             signal.setitimer(signal.ITIMER_REAL, 0)
+        unreadable = _unreadable(Path(d, "o.svg")) if rc == 0 else ""
     text = err.getvalue()
     lines = [ln for ln in text.splitlines() if ln.startswith("splineskin: error:")]
     if "Traceback (most recent" in text:
         return plan["i"], plan["cmd"], "traceback", text[-1500:]
+    if rc == 0 and unreadable:
+        return plan["i"], plan["cmd"], "unreadable", f"{plan['how']}: {unreadable}"
     if rc == 0:
         return plan["i"], plan["cmd"], "ok", ""
     if rc == 2 and len(lines) == 1:
         return plan["i"], plan["cmd"], "clear error", lines[0][:200]
     return plan["i"], plan["cmd"], "other", f"exit {rc}: {text[-600:]}"
+
+
+def _unreadable(path: Path) -> str:
+    """Why libxml2 (lxml, default limits: no attribute of 10 MB or more) cannot read the SVG
+    at ``path``, or "" (also when there is none)."""
+    if not path.exists():
+        return ""
+    from lxml import etree
+    try:
+        etree.parse(str(path), etree.XMLParser(resolve_entities=False, no_network=True))
+    except etree.XMLSyntaxError as exc:
+        return str(exc)[:300]
+    return ""
 
 
 def main(argv=None) -> int:
@@ -210,9 +239,9 @@ def main(argv=None) -> int:
                   maxtasksperchild=200) as pool:
         for i, cmd, outcome, detail in pool.imap_unordered(run, plans, chunksize=8):
             per_cmd[cmd][outcome] += 1
-            if outcome in ("traceback", "hang", "memory", "other"):
+            if outcome in ("traceback", "hang", "memory", "unreadable", "other"):
                 bad[outcome].append((i, cmd, detail))
-    kinds = ("ok", "clear error", "traceback", "hang", "memory", "other")
+    kinds = ("ok", "clear error", "traceback", "hang", "memory", "unreadable", "other")
     print("| command | cases | " + " | ".join(kinds) + " |")
     print("|---" * (len(kinds) + 2) + "|")
     total = Counter()
@@ -224,7 +253,7 @@ def main(argv=None) -> int:
     for outcome, items in bad.items():
         for i, cmd, detail in sorted(items)[:args.show]:
             print(f"\n{outcome} #{i} ({cmd}):\n{detail}")
-    return 1 if any(total[k] for k in ("traceback", "hang", "memory")) else 0
+    return 1 if any(total[k] for k in ("traceback", "hang", "memory", "unreadable")) else 0
 
 
 if __name__ == "__main__":
