@@ -4,8 +4,11 @@ subprocess under a time and memory limit.
 A :class:`Case` is a set of input files (bytes, written into a fresh folder), a command line
 (``{d}`` stands for that folder) and what must happen: ``"error"`` (exit code 2, exactly one
 ``splineskin: error:`` line, containing each of ``says``) or ``"ok"`` (exit code 0). Either
-way: no traceback, every input file byte-identical afterwards, and on an error no new file.
-:func:`run_case` returns an :class:`Outcome`; :func:`problems` lists what went wrong with it.
+way: no traceback, every input file byte-identical afterwards, on an error no new file, and
+every SVG written readable by an independent reader (libxml2 through lxml, with its default
+limits: no attribute of 10 MB or more); a case's own ``check`` can look at what was written.
+:func:`run_case` returns an :class:`Outcome`; :func:`problems` lists what went wrong with it,
+:func:`failures` sorts it into the columns of the suite's table.
 """
 from __future__ import annotations
 
@@ -42,6 +45,8 @@ class Case:
     subprocess: bool = False
     setup: Callable | None = None    # setup(folder) after the files are written
     keep: tuple = ()                 # files the command may legitimately change (none so far)
+    check: Callable | None = None    # check(folder) -> problems with what was written
+    memory: int = 0                  # a subprocess case's own memory cap (default MEMORY_LIMIT)
 
     @property
     def id(self) -> str:
@@ -58,14 +63,18 @@ class Outcome:
     timed_out: bool = False
     changed: list = field(default_factory=list)   # input files not byte-identical afterwards
     new_files: list = field(default_factory=list)
+    unreadable: list = field(default_factory=list)  # SVGs written that libxml2 refuses
+    checked: list = field(default_factory=list)     # what the case's own check found
 
     @property
     def error_lines(self) -> list[str]:
         return [ln for ln in self.err.splitlines() if ln.startswith("splineskin: error:")]
 
 
-def _limit_memory() -> None:  # pragma: no cover - runs in the child
-    resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
+def _limit_memory(limit: int = MEMORY_LIMIT):
+    def preexec() -> None:  # pragma: no cover - runs in the child
+        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+    return preexec
 
 
 def _in_process(argv: list[str]) -> tuple[int | None, str, str, str]:
@@ -85,12 +94,13 @@ def _in_process(argv: list[str]) -> tuple[int | None, str, str, str]:
     return rc, out.getvalue(), err.getvalue(), tb
 
 
-def _in_subprocess(argv: list[str], folder: Path) -> tuple[int | None, str, str, bool]:
+def _in_subprocess(argv: list[str], folder: Path,
+                   memory: int = MEMORY_LIMIT) -> tuple[int | None, str, str, bool]:
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", QT_QPA_PLATFORM="offscreen")
     try:
         p = subprocess.run([sys.executable, "-c", _ENTRY, *argv], cwd=folder, env=env,
                            capture_output=True, text=True, timeout=TIME_LIMIT,
-                           preexec_fn=_limit_memory)
+                           preexec_fn=_limit_memory(memory))
     except subprocess.TimeoutExpired as exc:
         return None, _text(exc.stdout), _text(exc.stderr), True
     return p.returncode, p.stdout, p.stderr, False
@@ -115,7 +125,7 @@ def run_case(case: Case, folder: Path) -> Outcome:
     argv = [a.format(d=folder) for a in case.argv]
     t0 = time.perf_counter()
     if case.subprocess:
-        rc, out, err, timed_out = _in_subprocess(argv, folder)
+        rc, out, err, timed_out = _in_subprocess(argv, folder, case.memory or MEMORY_LIMIT)
         tb = err if "Traceback (most recent call last)" in err else ""
     else:
         rc, out, err, tb = _in_process(argv)
@@ -127,7 +137,21 @@ def run_case(case: Case, folder: Path) -> Outcome:
     changed = [n for n, data in before.items()
                if n not in case.keep and (n not in after or _read(after[n]) != data)]
     new = sorted(n for n in after if n not in before)
-    return Outcome(rc, out, err, seconds, tb, timed_out, changed, new)
+    written = [n for n in new + changed if n in after and n.endswith((".svg", ".svgz"))]
+    unreadable = [f"{n}: {why}" for n in written if (why := unreadable_svg(after[n]))]
+    checked = list(case.check(folder)) if case.check is not None and rc == 0 else []
+    return Outcome(rc, out, err, seconds, tb, timed_out, changed, new, unreadable, checked)
+
+
+def unreadable_svg(path: Path) -> str:
+    """Why libxml2 (lxml with its default limits, entities off) cannot read the SVG at
+    ``path``, or "" when it can."""
+    from lxml import etree
+    try:
+        etree.parse(str(path), etree.XMLParser(resolve_entities=False, no_network=True))
+    except etree.XMLSyntaxError as exc:
+        return str(exc)[:300]
+    return ""
 
 
 def _read(p: Path) -> bytes | None:
@@ -167,7 +191,31 @@ def problems(case: Case, o: Outcome) -> list[str]:
             bad.append(f"exit code {o.rc}, expected 0; stderr: {o.err[-800:]!r}")
     if o.rc is not None and o.rc < 0:
         bad.append(f"killed by signal {-o.rc} (memory limit?)")
+    if o.unreadable:
+        bad.append(f"unreadable output (libxml2): {o.unreadable}")
+    bad.extend(o.checked)
     return bad
+
+
+#: The failure columns of the suite's table, in order.
+FAILURES = ("traceback", "hang", "memory", "lost input", "unreadable output")
+
+
+def failures(case: Case, o: Outcome) -> set[str]:
+    """Which of :data:`FAILURES` ``o`` shows (a memory failure is a MemoryError or a child
+    killed by a signal, as the address-space limit does)."""
+    out = set()
+    if o.traceback:
+        out.add("memory" if "MemoryError" in o.traceback else "traceback")
+    if o.timed_out:
+        out.add("hang")
+    if o.rc is not None and o.rc < 0:
+        out.add("memory")
+    if o.changed:
+        out.add("lost input")
+    if o.unreadable:
+        out.add("unreadable output")
+    return out
 
 
 def outcome_class(case: Case, o: Outcome) -> str:

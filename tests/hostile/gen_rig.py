@@ -124,7 +124,39 @@ def handle_cases():
         _deform("rig-handles", "outside-bbox-bbw", json.dumps(outside).encode(), "ok"),
         _deform("rig-handles", "no-handles", json.dumps(empty).encode(), "error", ("handle",)),
         _deform("rig-handles", "text-contains-gHandles", json.dumps(gh).encode(), "ok"),
-    ]
+    ] + close_handle_cases()
+
+
+def close_handle_cases():
+    """Issue 27: handles closer than the weights' minimum (a thousandth of the drawing's
+    diagonal, about 0.22 on base.SVG) are refused on load in one line naming both, for every
+    weight kind, in our rigs and the reference's, by deform and animate alike."""
+    out = []
+    for gap in (1e-3, 1e-9, 0.1):
+        for kind in ("shepard", "bbw", "harmonic"):
+            d = base.rig_dict(kind)
+            x, y = d["handles"][0]["position"]
+            d["handles"].insert(2, {"position": [x + gap, y]})     # handles 0 and 2
+            out.append(_deform("rig-close-handles", f"ours-{gap:g}-{kind}",
+                               json.dumps(d).encode(), "error", ("0 and 2", "apart", "minimum")))
+        ref = json.loads(base.reference_rig())
+        ref["gHandles"].append({"pos": [ref["gHandles"][1]["pos"][0], 50 + gap]})
+        out.append(Case("rig-close-handles", f"reference-{gap:g}",
+                        {"ref.json": json.dumps(ref).encode()},
+                        ["deform", "--rig", "{d}/ref.json", "-o", "{d}/out.svg"], "error",
+                        ("1 and 3", "apart", "minimum")))
+    keyed = base.rig_dict(animation={"fps": 24, "frames": 3, "keys": [
+        {"frame": 0, "transforms": [[1, 0, 0, 1, 0, 0]] * 4},
+        {"frame": 2, "transforms": [[1, 0, 0, 1, 9, 0]] * 4}]})
+    keyed["handles"].append({"position": [150, 50.0005]})
+    out.append(Case("rig-close-handles", "animate", {"art.svg": base.SVG,
+                                                     "rig.json": json.dumps(keyed).encode()},
+                    ["animate", "{d}/art.svg", "--rig", "{d}/rig.json", "-o", "{d}/out.svg",
+                     "--jobs", "1"], "error", ("1 and 3", "apart")))
+    far = base.rig_dict()
+    far["handles"].append({"position": [150.5, 50]})          # 0.5 apart: more than the minimum
+    out.append(_deform("rig-close-handles", "half-unit-apart-ok", json.dumps(far).encode(), "ok"))
+    return out
 
 
 REFERENCE_ERRORS = {

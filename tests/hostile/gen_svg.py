@@ -116,10 +116,15 @@ def float_limit_cases():
     for name, data in err.items():
         out += _both("svg-float", name, data, "error", rig_kind="bbw")
     # too small to deform, but info describes them
-    for name in ("nested-scale1e-160-x2", "coords-1e-300-only"):
+    for name in ("coords-1e-300-only",):
         out = [c for c in out if c.name != f"{name}/info"]
         out.append(Case("svg-float", f"{name}/info", {"art.svg": err[name]},
                         ["info", "{d}/art.svg"], "ok"))
+    # a CTM of 1e-320 draws nothing: the element is skipped (issue 27), as scale(0) is, and
+    # then the drawing has nothing left
+    out = [c for c in out if c.name != "nested-scale1e-160-x2/info"]
+    out.append(Case("svg-float", "nested-scale1e-160-x2/info", {"art.svg": err[
+        "nested-scale1e-160-x2"]}, ["info", "{d}/art.svg"], "error", ("no paths",)))
     for name, data in ok.items():
         files = {"art.svg": data}
         out.append(Case("svg-float", f"{name}/info", files, ["info", "{d}/art.svg"], "ok"))

@@ -6,7 +6,7 @@ import tempfile
 from collections import Counter, defaultdict
 from pathlib import Path
 
-from tests.hostile.case import outcome_class, problems, run_case
+from tests.hostile.case import FAILURES, failures, outcome_class, problems, run_case
 from tests.hostile.test_hostile import CASES
 
 
@@ -25,16 +25,19 @@ def main(argv=None) -> int:
             if verbose:
                 print(f"{o.seconds:7.2f}s {kind:12s} {case.id}", file=sys.stderr, flush=True)
             counts[case.cls][kind] += 1
+            for f in failures(case, o):
+                counts[case.cls][f] += 1
             if kind == "other":
                 fails.append((case.id, problems(case, o)))
-    print("| class | cases | clear error | ok | other |\n|---|---|---|---|---|")
+    cols = ("clear error", "ok", "other") + FAILURES
+    print("| class | cases | " + " | ".join(cols) + " |\n" + "|---" * (len(cols) + 2) + "|")
     total = Counter()
     for cls, c in counts.items():
-        n = sum(c.values())
         total.update(c)
-        print(f"| {cls} | {n} | {c['clear error']} | {c['ok']} | {c['other']} |")
-    print(f"| all | {sum(total.values())} | {total['clear error']} | {total['ok']} | "
-          f"{total['other']} |")
+        print(f"| {cls} | {sum(c[k] for k in cols[:3])} | " + " | ".join(str(c[k]) for k in cols)
+              + " |")
+    print(f"| all | {sum(total[k] for k in cols[:3])} | "
+          + " | ".join(str(total[k]) for k in cols) + " |")
     for cid, bad in fails:
         print(f"\n--- {cid}")
         for b in bad:
