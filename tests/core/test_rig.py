@@ -163,3 +163,20 @@ def test_source_mismatch_is_one_warning(tmp_path):
         rigmod.check_source(doc, r)
     r.source["sha256"] = doc.sha256
     assert rigmod.source_mismatch(doc, r) is None
+
+
+def test_close_handles_are_refused_on_load_in_one_line(tmp_path):
+    """Issue 27: two handles closer than the weights allow — ours or the reference's."""
+    art = tmp_path / "art.svg"
+    art.write_bytes(b'<svg xmlns="http://www.w3.org/2000/svg"><path d="M0 0 L200 0 L200 100 Z"/>'
+                    b'</svg>')
+    rig = {"format": "splineskin-rig", "version": 1, "handles": [
+        {"position": [30, 30]}, {"position": [150, 50]}, {"position": [30.001, 30]}]}
+    (tmp_path / "rig.json").write_text(json.dumps(rig))
+    with pytest.raises(RigError, match=r"^rig.json: handles 0 and 2 are 0.001 apart "
+                                       r"\(minimum 0.224\); move one away or remove it$"):
+        rigmod.load_drawing(str(art), str(tmp_path / "rig.json"))
+    rig["handles"][2]["position"] = [31, 30]
+    (tmp_path / "rig.json").write_text(json.dumps(rig))
+    doc, loaded = rigmod.load_drawing(str(art), str(tmp_path / "rig.json"))
+    assert len(loaded.handles) == 3

@@ -29,3 +29,12 @@ def test_invert_round_trips_and_identity_is_neutral():
     np.testing.assert_allclose(affine.compose(T, affine.IDENTITY), T)
     with pytest.raises(ValueError, match="singular"):
         affine.invert(affine.scale(0.0, 1.0))
+
+
+def test_min_scale_is_scale_free():
+    """Subnormal entries give their true size, not 0 or an overflowing inverse (issue 27)."""
+    from splineskin.core.geometry import affine
+    for s in (1.0, 1e-160, 1e-310, 1e200):
+        assert affine.min_scale(affine.scale(s)) == pytest.approx(s, rel=1e-6)
+    assert affine.min_scale(affine.scale(2.0, 1e-5)) == pytest.approx(1e-5)
+    assert affine.min_scale(np.zeros((2, 3))) == 0.0

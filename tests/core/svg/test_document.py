@@ -236,3 +236,18 @@ def test_file_errors(tmp_path, monkeypatch):
         svgdoc.load(f)
     with pytest.raises(TypeError, match="path or bytes"):
         svgdoc.load(42)
+
+
+@pytest.mark.parametrize("transform", ["scale(1e-310)", "scale(1e-160) scale(1e-160)",
+                                       "matrix(1e-101 0 0 1e-101 5 5)"])
+def test_elements_shrunk_to_nothing_are_skipped_where_the_ctm_is_made(transform):
+    """Issue 27: an element whose CTM underflows is skipped with a warning (as scale(0) is), and
+    the rest of the drawing deforms and exports; the skipped element stays as written."""
+    src = (f'<svg xmlns="http://www.w3.org/2000/svg"><path id="t" transform="{transform}" '
+           'd="M0 0 L1 1 L0 1 Z"/><path id="a" d="M0 0 L9 0 L9 9 Z"/></svg>').encode()
+    doc = svgdoc.load(src)
+    assert [e.id for e in doc.elements] == ["a"]
+    assert any("<path id='t'>: skipped" in w and "1e-100" in w for w in doc.warnings)
+    out = svgwriter.save(doc, doc.rest_points() + 1)
+    assert f'<path id="t" transform="{transform}" d="M0 0 L1 1 L0 1 Z"/>'.encode() in out
+    np.testing.assert_allclose(svgdoc.load(out).rest_points(), doc.rest_points() + 1)

@@ -247,3 +247,58 @@ def test_format_path_bridges_gaps_and_rejects_bad_input():
 def test_long_bad_runs_fail_fast(d, token):
     with pytest.raises(SvgError, match=token):
         pathdata.parse_path(d)
+
+
+# --- short path data (issue 27) -----------------------------------------------------------
+
+def _walk(n: int, seed: int, offset: float = 0.0) -> np.ndarray:
+    """A joined random walk of ``n`` cubics (n,4,2)."""
+    rng = np.random.default_rng(seed)
+    P = np.cumsum(rng.normal(size=(n, 4, 2)), axis=0) * 0.37 + offset
+    P[1:, 0] = P[:-1, 3]
+    return P
+
+
+@pytest.mark.parametrize("offset", [0.0, 1234.5, -3e7])   # near the origin, and far from it
+def test_compact_path_data_reads_back_within_its_grid(offset):
+    P = _walk(5000, 1, offset)
+    d = pathdata.format_path_compact([(P, False)])
+    (back,) = curves(d)
+    extent = float(np.ptp(P.reshape(-1, 2), axis=0).max())
+    grid = 10.0 ** math.floor(math.log10(max(1e-7 * extent, 1e-15 * abs(P).max())))
+    # every point within half a grid step on each axis: relative steps never accumulate
+    assert back.shape == P.shape
+    assert np.abs(back - P).max() <= 0.5 * grid * (1 + 1e-9) + 1e-12 * abs(P).max()
+    assert len(d) < len(pathdata.format_path([(P, False)]))
+
+
+def test_compact_path_data_writes_straight_cubics_as_lines_and_keeps_gaps_and_z():
+    line = bezier.line_to_cubic(np.array([0.0, 0.0]), np.array([3.0, 3.0]))
+    back_and_forth = np.array([[3.0, 3.0], [4.0, 4.0], [3.5, 3.5], [5.0, 5.0]])  # t₁ > t₂
+    bulge = np.array([[5.0, 5.0], [5.0, 6.0], [6.0, 6.0], [6.0, 5.0]])
+    apart = bulge + 10.0                                              # a gap before it
+    d = pathdata.format_path_compact([(np.stack([line, back_and_forth, bulge, apart]), True)])
+    assert d.startswith("M0 0l3 3c") and d.endswith("z") and d.count("l") == 2
+    (back,) = curves(d)
+    np.testing.assert_allclose(back[0, 3], [3, 3])
+    np.testing.assert_allclose(back[1], back_and_forth)     # not a line: it runs back
+    np.testing.assert_allclose(back[-2], apart)            # then Z's closing line
+    np.testing.assert_allclose(back[-1, 3], [0, 0])
+
+
+def test_compact_path_data_refuses_what_format_path_refuses():
+    with pytest.raises(ValueError, match="finite"):
+        pathdata.format_path_compact([(np.full((1, 4, 2), np.nan), False)])
+    with pytest.raises(ValueError, match="s,4,2"):
+        pathdata.format_path_compact([(np.zeros((0, 4, 2)), False)])
+
+
+def test_arc_budget_refuses_before_drawing():
+    budget = arcs.ArcBudget("art.svg", limit=100)
+    budget.element = "<path id='big'>"
+    # a nearly full circle of radius 1e11 needs hundreds of pieces at the default tolerance
+    with pytest.raises(SvgError, match=r"art.svg: <path id='big'>: .*more than 100 cubics"):
+        pathdata.parse_path("M0 0 A1e11 1e11 0 1 1 1 0", budget=budget)
+    assert budget.left == 100      # nothing was taken by the arc refused
+    small = pathdata.parse_path("M0 0 A5 5 0 1 1 1 0", budget=budget)
+    assert 100 - budget.left == len(small.subpaths[0].points)

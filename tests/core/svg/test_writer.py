@@ -195,3 +195,32 @@ def test_only_elements_whose_paint_follows_fit_a_local_map(monkeypatch):
     fitted.clear()
     out_no_scale = svgwriter.save(doc, doc.rest_points() + 1.0, scale_strokes=False)
     assert len(fitted) == 1 and b"gradientTransform" in out_no_scale   # strokes stay put
+
+
+def _long_path(n: int) -> bytes:
+    rng = np.random.default_rng(3)
+    steps = " ".join("l%.4f %.4f" % tuple(v) for v in rng.normal(size=(n, 2)))
+    return (f'<svg xmlns="http://www.w3.org/2000/svg"><path id="long" d="M0 0 {steps}"/>'
+            '<path id="short" d="M0 0 L5 5"/></svg>').encode()
+
+
+def test_long_elements_get_short_path_data_with_the_same_geometry():
+    """Issue 27: past COMPACT_CURVES an element's data is written short (on a grid of 1e-7 of
+    its extent); a moved short element keeps the usual form."""
+    doc = svgdoc.load(_long_path(svgwriter.COMPACT_CURVES + 1))
+    moved = doc.rest_points() * 1.5 + 0.25
+    out = svgwriter.save(doc, moved)
+    d = re.search(rb'id="long" d="([^"]*)"', out).group(1)
+    assert d.startswith(b"M") and b"l" in d and b"C" not in d     # lines stayed lines
+    assert b'id="short" d="M0.25,0.25 C' in out
+    again = svgdoc.load(out)
+    extent = float(np.ptp(moved.reshape(-1, 2), axis=0).max())
+    np.testing.assert_allclose(again.rest_points(), moved, atol=1e-7 * extent)
+
+
+def test_an_attribute_that_would_reach_the_limit_is_refused(monkeypatch):
+    from splineskin.core import limits
+    doc = svgdoc.load(_long_path(svgwriter.COMPACT_CURVES + 1))
+    monkeypatch.setattr(limits, "MAX_ATTRIBUTE_BYTES", 50_000)
+    with pytest.raises(SvgError, match=r"<path id='long'>.*written short.*50000 bytes or more"):
+        svgwriter.save(doc, doc.rest_points() * 1.5)

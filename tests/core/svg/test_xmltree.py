@@ -59,3 +59,27 @@ def test_tag_end_skips_quoted_angle_brackets_and_refuses_an_open_tag():
     for broken in (b'<path d="M0 0', b"<path d='x'", b'<path d="x" '):
         with pytest.raises(SvgError, match="start tag"):
             tag_end(broken, 0)
+
+
+@pytest.mark.parametrize("encoding, text", [("ISO-8859-1", "Café"), ("windows-1252", "€uro"),
+                                            ("KOI8-R", "Привет"), ("Shift_JIS", "日本語")])
+def test_declared_encodings_are_read_and_a_rewrite_writes_utf8(encoding, text):
+    """Issue 27: a style the writer rewrites (a rect styled by a CSS rule) keeps its text; the
+    identity export is the input's own bytes."""
+    src = (f'<?xml version="1.0" encoding="{encoding}"?><svg {NS}><style>rect {{ font-family: '
+           f'"{text}" }}</style><rect id="{text}" width="4" height="2" style="stroke:#000"/>'
+           '</svg>').encode(encoding)
+    doc = svgdoc.load(src)
+    assert doc.elements[0].id == text
+    assert svgwriter.save(doc, doc.rest_points()) == src
+    out = svgwriter.save(doc, doc.rest_points() * 2)
+    assert out.startswith(b'<?xml version="1.0" encoding="UTF-8"?>')
+    again = svgdoc.load(out)
+    assert again.elements[0].id == text and text in again.elements[0].node.get("style")
+
+
+def test_bytes_invalid_in_the_declared_encoding_are_refused():
+    src = b'<?xml version="1.0" encoding="windows-1252"?><svg ' + NS.encode() + \
+        b'><path id="\x81" d="M0 0 L1 1"/></svg>'
+    with pytest.raises(SvgError, match="not valid windows-1252"):
+        svgdoc.load(src)
