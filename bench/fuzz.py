@@ -211,16 +211,14 @@ def run(plan: dict) -> tuple[int, str, str, str]:
 
 
 def _unreadable(path: Path) -> str:
-    """Why libxml2 (lxml, default limits: no attribute of 10 MB or more) cannot read the SVG
-    at ``path``, or "" (also when there is none)."""
+    """Why libxml2 cannot read the SVG at ``path`` (the hostile suite's reader,
+    :func:`tests.hostile.case.unreadable_svg`), or "" (also when there is none)."""
     if not path.exists():
         return ""
-    from lxml import etree
-    try:
-        etree.parse(str(path), etree.XMLParser(resolve_entities=False, no_network=True))
-    except etree.XMLSyntaxError as exc:
-        return str(exc)[:300]
-    return ""
+    if str(ROOT) not in sys.path:
+        sys.path.insert(0, str(ROOT))
+    from tests.hostile.case import unreadable_svg
+    return unreadable_svg(path)
 
 
 def main(argv=None) -> int:
