@@ -316,12 +316,7 @@ def format_path(subpaths, digits: int = 10) -> str:
     to ``digits`` significant digits with trailing zeros stripped.
     """
     out = []
-    for points, closepath in subpaths:
-        P = np.asarray(points, dtype=np.float64)
-        if P.ndim != 3 or P.shape[1:] != (4, 2) or len(P) == 0:
-            raise ValueError(f"sub-path points must be (s,4,2) with s >= 1, got {P.shape}")
-        if not np.isfinite(P).all():
-            raise ValueError("sub-path points must be finite, got NaN or infinity")
+    for P, closepath in _checked(subpaths):
         f = format_numbers(P, digits)
         parts = [f"M{f[0]},{f[1]}"]
         # A curve that does not start where the previous one ended (free joints can let the
@@ -354,15 +349,20 @@ def format_path_compact(subpaths, relative: float = 1e-7) -> str:
     >>> format_path_compact([(P, True)])
     'M0 0l3 0c0 1 1 2 2 5z'
     """
-    out = []
+    return "".join(_compact_subpath(P, closepath, relative)
+                   for P, closepath in _checked(subpaths))
+
+
+def _checked(subpaths):
+    """(points (s,4,2) float64, closepath) of each sub-path; ValueError for another shape, an
+    empty sub-path or a non-finite point."""
     for points, closepath in subpaths:
         P = np.asarray(points, dtype=np.float64)
         if P.ndim != 3 or P.shape[1:] != (4, 2) or len(P) == 0:
             raise ValueError(f"sub-path points must be (s,4,2) with s >= 1, got {P.shape}")
         if not np.isfinite(P).all():
             raise ValueError("sub-path points must be finite, got NaN or infinity")
-        out.append(_compact_subpath(P, closepath, relative))
-    return "".join(out)
+        yield P, closepath
 
 
 def _compact_subpath(P: np.ndarray, closepath: bool, relative: float) -> str:
