@@ -7,11 +7,12 @@ reference rig for each, the small cages of ``resources/cages/`` with a 2-handle 
 Mutations: truncation, byte flips, number replacement (hostile values: 1e300, -1e300, 1e-300,
 0, nan, a 400-digit integer, ...), duplication of an element or a line. Each case mutates one
 input of one command (``info``, ``deform`` with a rig or a reference rig, ``bench``,
-``deform3d``, ``bench3d``, ``animate`` with a keyed rig) and runs it in-process in a worker under a memory cap (3 GiB) and a
-time limit. Outcomes: ok, clear error (exit 2, one ``splineskin: error:`` line), traceback,
-hang (over the time limit), memory (MemoryError), unreadable (exit 0, but libxml2 — lxml with
-its default limits — cannot read the SVG written), other (any other exit). Prints the counts
-per command and the first few of each bad outcome. Not part of the test suite.
+``deform3d``, ``bench3d``, ``animate`` with a keyed rig) and runs it in-process in a worker of
+its own under a memory cap (3 GiB) and a time limit. Outcomes: ok, clear error (exit 2, one
+``splineskin: error:`` line), traceback, hang (over the time limit), memory (MemoryError),
+unreadable (exit 0, but libxml2 — lxml with its default limits — cannot read the SVG
+written), other (any other exit). Prints the counts per command and the first few of each bad
+outcome. Not part of the test suite.
 """
 from __future__ import annotations
 
@@ -233,9 +234,14 @@ def main(argv=None) -> int:
     per_cmd: dict = defaultdict(Counter)
     bad = defaultdict(list)
     ctx = multiprocessing.get_context("fork")
+    # one fresh worker per case, forked from this process with the package imported (so it
+    # starts at once): a case's memory cap is its own, not what earlier cases left mapped in
+    # a long-lived worker (address space that a worker's allocators keep grows by hundreds of
+    # MB per big drawing while its resident memory stays flat)
+    import splineskin.app.shell.launch  # noqa: F401
     with ctx.Pool(args.jobs, initializer=_init, initargs=(args.timeout,),
-                  maxtasksperchild=200) as pool:
-        for i, cmd, outcome, detail in pool.imap_unordered(run, plans, chunksize=8):
+                  maxtasksperchild=1) as pool:
+        for i, cmd, outcome, detail in pool.imap_unordered(run, plans, chunksize=1):
             per_cmd[cmd][outcome] += 1
             if outcome in ("traceback", "hang", "memory", "unreadable", "other"):
                 bad[outcome].append((i, cmd, detail))

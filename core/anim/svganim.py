@@ -189,6 +189,9 @@ def _transform_animation(name: str, vals: list[str], timing: Timing) -> str:
     """Four ``<animateTransform>``: translate · rotate · skewX · scale, the rotation unwrapped."""
     M = np.array([parse_transform(v) for v in vals])                 # (F,2,3)
     theta, sx, sy, kappa = affine.decompose(M)
+    if not all(np.isfinite(v).all() for v in (theta, sx, sy, kappa)):
+        raise SvgError(f"cannot animate {name}: in some frame the map is singular or not "
+                       "finite, so it has no rotation, skew and scale to interpolate")
     parts = {
         "translate": [f"{format_number(e)},{format_number(f)}" for e, f in M[:, :, 2]],
         "rotate": [format_number(a) for a in np.degrees(np.unwrap(theta))],

@@ -160,6 +160,7 @@ class TreeParser:
         p.CharacterDataHandler = self._data
         p.EntityDeclHandler = self._entity
         p.ExternalEntityRefHandler = self._external
+        p.XmlDeclHandler = self._declaration
         p.buffer_text = True
         self.parser = p
 
@@ -201,6 +202,13 @@ class TreeParser:
                 or self.entities > _MAX_ENTITIES):
             raise SvgError(f"{self.label}: refusing DOCTYPE entity {name!r} (only short plain "
                            "text entities are allowed)")
+
+    def _declaration(self, version, encoding, standalone):
+        # expat reads any version; libxml2 (librsvg, Inkscape) refuses all but 1.x, and an
+        # export keeps the declaration as written
+        if version is not None and not re.fullmatch(r"1\.[0-9]+", version):
+            raise SvgError(f"{self.label}: unsupported XML version {version[:20]!r} in the XML "
+                           "declaration (only 1.x)")
 
     def _external(self, context, base, system_id, public_id):
         raise SvgError(f"{self.label}: refusing external entity {system_id!r}")
