@@ -157,7 +157,16 @@ atexit.register(WORKER.close)
 
 
 def _serve(modules: list[str]) -> None:
-    """The helper's loop: answer requests on stdin until it closes."""
+    """The helper's loop: answer requests on stdin until it closes (or, when its parent is
+    gone without closing it — a process that ended with ``os._exit`` — until an answer finds
+    no reader: then it ends quietly)."""
+    try:
+        _answer(modules)
+    except BrokenPipeError:
+        os._exit(0)        # nobody reads stderr's traceback either; flushing would fail again
+
+
+def _answer(modules: list[str]) -> None:
     out = os.fdopen(os.dup(1), "wb")
     os.dup2(2, 1)                # stray prints go to stderr, not into the answers
     for name in modules:
