@@ -39,6 +39,9 @@ def xml_cases():
         "parameter-entity": (b'<?xml version="1.0"?><!DOCTYPE svg [<!ENTITY % p SYSTEM '
                              b'"http://example.com/p.dtd"> %p;]><svg xmlns="http://www.w3.org/'
                              b'2000/svg"><path d="M0 0 L1 1"/></svg>', ()),
+        # expat reads it, libxml2 does not, and an export would keep it (found by bench/fuzz.py)
+        "xml-version-0.000001": (b'<?xml version="0.000001"?>' + _S('<path d="M0 0 L9 9"/>'),
+                                 ("version",)),
         "latin1-undeclared": (_S('<path style="fill:#000;font-family:Caf\xe9" d="M0 0 L9 9"/>')
                               .replace("\xe9".encode(), b"\xe9"), ()),
     }
