@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 
+from splineskin.core.geometry import affine
 from splineskin.core.errors import RigError, SolverError, SvgError
 
 #: Deepest element nesting an SVG may have (the reader refuses deeper documents while
@@ -28,9 +29,19 @@ from splineskin.core.errors import RigError, SolverError, SvgError
 MAX_DEPTH = 500
 #: Most drawable elements (paths and shapes, companions included) one SVG may hold.
 MAX_ELEMENTS = 100_000
+#: Most cubics the arcs of one drawing may become (path ``A`` commands, circles, ellipses,
+#: rounded corners): an arc of huge radius needs up to 4,096 pieces to stay within the arc
+#: tolerance, so 20,000 of them in a 440 KB file would ask for 80 M (7 GB). The reader refuses
+#: a drawing before the arc that would pass it is drawn.
+MAX_ARC_CUBICS = 1_000_000
 #: Largest absolute coordinate, in user units after every transform: beyond it, squared
 #: distances and areas lose all precision (and overflow near 1e154).
 MAX_COORDINATE = 1e12
+#: Smallest scale of an element's CTM (its smallest singular value): an element shrunk more
+#: draws nothing a renderer can show, and the inverse that maps its deformed points back into
+#: its own coordinates would take them beyond 1e112 (overflowing near 1e308 for ``scale(1e-310)``
+#: or two nested ``scale(1e-160)``). The reader skips such elements with a warning.
+MIN_CTM_SCALE = 1e-100
 #: Smallest extent (bounding-box diagonal, user units) of a drawing that can be deformed.
 MIN_EXTENT = 1e-6
 #: Most cubic curves a drawing may have to be deformed (``deform``, ``bench``, the editor):
@@ -51,6 +62,10 @@ MIN_RELATIVE_TOLERANCE = 1e-7
 MAX_QUADRATURE_POINTS = 4_000_000
 #: Most drag steps of ``bench`` (``--steps``) and random updates of ``bench3d`` (``--updates``).
 MAX_STEPS = 100_000
+#: Longest attribute value an export may hold (bytes, exclusive): libxml2 — librsvg, Inkscape,
+#: most of the SVG ecosystem — refuses longer ones ("Couldn't find end of Start Tag") unless
+#: told to read huge files. The writer writes long path data short and refuses what still is not.
+MAX_ATTRIBUTE_BYTES = 10_000_000
 #: Largest magnitude of a number in a rig file (positions, transform entries).
 MAX_RIG_NUMBER = 1e12
 
@@ -80,6 +95,21 @@ def check_coordinates(points: np.ndarray, label: str, element: str) -> None:
                        "units after applying its transforms")
 
 
+def ctm_degenerate(ctm: np.ndarray) -> str | None:
+    """Why an element with CTM ``ctm`` (2,3) draws nothing and cannot be written back (its
+    transform is singular, or shrinks it below :data:`MIN_CTM_SCALE`), or None when it can.
+
+    >>> ctm_degenerate(np.array([[1e-310, 0, 0], [0, 1e-310, 0]]))
+    'its transform shrinks it by 1e-310, below 1e-100 (it draws nothing)'
+    """
+    if affine.is_singular(ctm):
+        return "its transform is singular (it draws nothing)"
+    s = affine.min_scale(ctm)
+    if s < MIN_CTM_SCALE:
+        return f"its transform shrinks it by {s:.3g}, below {MIN_CTM_SCALE:g} (it draws nothing)"
+    return None
+
+
 def check_drawing(rest: np.ndarray, n_handles: int) -> None:
     """Before the weights: curves (s,4,2) within :data:`MAX_CURVES`, extent at least
     :data:`MIN_EXTENT`, coordinates within :data:`MAX_COORDINATE`, handles within
@@ -98,6 +128,15 @@ def check_drawing(rest: np.ndarray, n_handles: int) -> None:
         if extent < MIN_EXTENT:
             raise SolverError(f"the drawing is {extent:.3g} user units across; deforming needs "
                               f"at least {MIN_EXTENT:g}")
+
+
+def check_attribute(size: int, what: str) -> None:
+    """SvgError when an attribute value of ``size`` bytes (``what``: which, of which element)
+    would reach :data:`MAX_ATTRIBUTE_BYTES`."""
+    if size >= MAX_ATTRIBUTE_BYTES:
+        raise SvgError(f"{what} would be {size} bytes, and other programs (libxml2: librsvg, "
+                       f"Inkscape) refuse attributes of {MAX_ATTRIBUTE_BYTES} bytes or more; "
+                       "split the element into several or simplify it")
 
 
 def check_vertex_budget(value, name: str = "vertex_budget", error=RigError) -> int:

@@ -28,6 +28,7 @@ import re
 
 import numpy as np
 
+from splineskin.core import limits
 from splineskin.core.errors import SvgError
 from splineskin.core.geometry import affine
 from splineskin.core.svg import tags as svgtags, writer as svgwriter
@@ -164,6 +165,8 @@ def _animate(name: str, vals: list[str], timing: Timing) -> str:
         raise SvgError(f"cannot animate {name}: a value holds ';'")
     mode = "linear" if numeric else "discrete"
     text = svgtags.escape_attribute(timing.values(vals)).decode("utf-8")
+    limits.check_attribute(len(text.encode("utf-8")), f"cannot animate {name}: its values over "
+                           f"{len(vals)} frames")
     return (f'<animate attributeName="{name}" calcMode="{mode}" values="{text}" '
             f'{timing.attrs}/>')
 
@@ -184,6 +187,9 @@ def _transform_animation(name: str, vals: list[str], timing: Timing) -> str:
     """Four ``<animateTransform>``: translate · rotate · skewX · scale, the rotation unwrapped."""
     M = np.array([parse_transform(v) for v in vals])                 # (F,2,3)
     theta, sx, sy, kappa = affine.decompose(M)
+    if not all(np.isfinite(v).all() for v in (theta, sx, sy, kappa)):
+        raise SvgError(f"cannot animate {name}: in some frame the map is singular or not "
+                       "finite, so it has no rotation, skew and scale to interpolate")
     parts = {
         "translate": [f"{format_number(e)},{format_number(f)}" for e, f in M[:, :, 2]],
         "rotate": [format_number(a) for a in np.degrees(np.unwrap(theta))],

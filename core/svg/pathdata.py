@@ -76,7 +76,7 @@ import math
 import numpy as np
 
 from splineskin.core.errors import SvgError
-from splineskin.core.svg.arcs import ARC_TOLERANCE, arc_to_cubics
+from splineskin.core.svg.arcs import ARC_TOLERANCE, ArcBudget, arc_to_cubics
 from splineskin.core.svg.numbers import NUMBER_RE, format_numbers
 from splineskin.core.svg.pathtokens import (ARGS, LONG_ARGS, RUN_RE, SEPARATORS_RE, SPLIT_RE,
                                             PathReader, long_run_numbers)
@@ -90,8 +90,9 @@ class _PathParser:
     """One run of :func:`parse_path`: the cursor, the builder, the current point and the
     control point that ``S`` / ``T`` reflect. Each command letter has one method."""
 
-    def __init__(self, d: str, element: str, tolerance: float):
+    def __init__(self, d: str, element: str, tolerance: float, budget: ArcBudget | None):
         self.rd = PathReader(d, element)
+        self.budget = budget
         self.result = ParsedPath([])
         self.b = SubPathBuilder()
         self.tolerance = tolerance
@@ -252,7 +253,7 @@ class _PathParser:
             if rel:
                 x, y = x + self.cur[0], y + self.cur[1]
             self.b.cubics(arc_to_cubics(self.cur, rx, ry, rot, large, sweep, (x, y),
-                                        self.tolerance))
+                                        self.tolerance, self.budget))
             self.result.segments["arc"] += 1
             self.cur = (x, y)
             self.last_kind = ""
@@ -275,7 +276,7 @@ class _PathParser:
 
 
 def parse_path(d: str | None, *, element: str = "<path>",
-               tolerance: float = ARC_TOLERANCE) -> ParsedPath:
+               tolerance: float = ARC_TOLERANCE, budget: ArcBudget | None = None) -> ParsedPath:
     """Parse SVG path data into cubic sub-paths (local coordinates).
 
     Parameters
@@ -286,6 +287,8 @@ def parse_path(d: str | None, *, element: str = "<path>",
         How errors name the element, e.g. ``"<path id='leaf'>"``.
     tolerance : float
         Largest allowed distance between an arc and its cubics, in local units.
+    budget : ArcBudget, optional
+        The drawing's budget of arc cubics (:class:`~splineskin.core.svg.arcs.ArcBudget`).
 
     Returns
     -------
@@ -297,7 +300,7 @@ def parse_path(d: str | None, *, element: str = "<path>",
     """
     if d is None or not d.strip():
         return ParsedPath([])
-    result = _PathParser(d, element, tolerance).parse()
+    result = _PathParser(d, element, tolerance, budget).parse()
     for sub in result.subpaths:
         if not np.isfinite(sub.points).all():
             raise SvgError(f"bad path data in {element}: coordinates overflow to infinity")
@@ -313,12 +316,7 @@ def format_path(subpaths, digits: int = 10) -> str:
     to ``digits`` significant digits with trailing zeros stripped.
     """
     out = []
-    for points, closepath in subpaths:
-        P = np.asarray(points, dtype=np.float64)
-        if P.ndim != 3 or P.shape[1:] != (4, 2) or len(P) == 0:
-            raise ValueError(f"sub-path points must be (s,4,2) with s >= 1, got {P.shape}")
-        if not np.isfinite(P).all():
-            raise ValueError("sub-path points must be finite, got NaN or infinity")
+    for P, closepath in _checked(subpaths):
         f = format_numbers(P, digits)
         parts = [f"M{f[0]},{f[1]}"]
         # A curve that does not start where the previous one ended (free joints can let the
@@ -337,3 +335,93 @@ def format_path(subpaths, digits: int = 10) -> str:
             parts.append("Z")
         out.append(" ".join(parts))
     return " ".join(out)
+
+
+def format_path_compact(subpaths, relative: float = 1e-7) -> str:
+    """Short path data for the same cubic sub-paths as :func:`format_path`, for elements
+    whose data would be long: every point on a grid of ``relative`` times the sub-paths'
+    extent (a power of ten, ``q``), so that each number has only the digits that grid needs;
+    relative commands (``c``, ``l``) between points of that grid, so that rounding never
+    accumulates; a cubic whose control points lie on its chord, in order, written as ``l``
+    (the same points drawn, the same length dashed). Every point moves by at most ``q/√2``.
+
+    >>> P = np.array([[[0, 0], [1, 0], [2, 0], [3, 0]], [[3, 0], [3, 1], [4, 2], [5, 5]]])
+    >>> format_path_compact([(P, True)])
+    'M0 0l3 0c0 1 1 2 2 5z'
+    """
+    return "".join(_compact_subpath(P, closepath, relative)
+                   for P, closepath in _checked(subpaths))
+
+
+def _checked(subpaths):
+    """(points (s,4,2) float64, closepath) of each sub-path; ValueError for another shape, an
+    empty sub-path or a non-finite point."""
+    for points, closepath in subpaths:
+        P = np.asarray(points, dtype=np.float64)
+        if P.ndim != 3 or P.shape[1:] != (4, 2) or len(P) == 0:
+            raise ValueError(f"sub-path points must be (s,4,2) with s >= 1, got {P.shape}")
+        if not np.isfinite(P).all():
+            raise ValueError("sub-path points must be finite, got NaN or infinity")
+        yield P, closepath
+
+
+def _compact_subpath(P: np.ndarray, closepath: bool, relative: float) -> str:
+    extent = float(np.ptp(P.reshape(-1, 2), axis=0).max())
+    big = float(np.abs(P).max())
+    # the grid: relative to the extent, never finer than float64 resolves at this offset
+    step = max(relative * extent, 1e-15 * big, 1e-300)
+    p = -math.floor(math.log10(step))
+    q = 10.0 ** -p
+    K = np.rint(P / q).astype(np.int64)                                    # (s,4,2)
+    straight = _straight(P, q)
+    gap = np.zeros(len(P), dtype=bool)
+    gap[1:] = (K[1:, 0] != K[:-1, 3]).any(axis=-1)
+    parts = ["M" + " ".join(_decimals(K[0, 0], p))]
+    rel_c = (K[:, 1:] - K[:, :1]).reshape(-1, 6)
+    rel_l = K[:, 3] - K[:, 0]
+    bridge = K[:, 0] - np.roll(K[:, 3], 1, axis=0)
+    cs = _decimals(rel_c, p)
+    ls = _decimals(rel_l, p)
+    bs = _decimals(bridge, p)
+    for i in range(len(P)):
+        if gap[i]:
+            parts.append("l" + " ".join(bs[2 * i:2 * i + 2]))
+        if straight[i]:
+            parts.append("l" + " ".join(ls[2 * i:2 * i + 2]))
+        else:
+            parts.append("c" + " ".join(cs[6 * i:6 * i + 6]))
+    if closepath:
+        parts.append("z")
+    return "".join(parts).replace(" -", "-")
+
+
+def _straight(P: np.ndarray, q: float) -> np.ndarray:
+    """(s,) cubics whose control points lie within ``q/2`` of their chord, at chord parameters
+    0 ≤ t₁ ≤ t₂ ≤ 1 (so the curve runs along the chord, forwards only)."""
+    chord = P[:, 3] - P[:, 0]
+    length2 = (chord ** 2).sum(axis=-1)
+    ok = length2 > 0
+    safe = np.where(ok, length2, 1.0)
+    rel = P[:, 1:3] - P[:, :1]                                             # (s,2,2)
+    t = (rel * chord[:, None]).sum(axis=-1) / safe[:, None]               # (s,2)
+    off = np.abs(rel[..., 0] * chord[:, None, 1] - rel[..., 1] * chord[:, None, 0])
+    near = (off <= 0.5 * q * np.sqrt(safe)[:, None]).all(axis=-1)
+    return ok & near & (t[:, 0] >= 0) & (t[:, 0] <= t[:, 1]) & (t[:, 1] <= 1)
+
+
+def _decimals(k: np.ndarray, p: int) -> list[str]:
+    """The integers ``k`` (any shape, flattened) times 10⁻ᵖ as short decimals (``.5``, ``-12``)."""
+    vals = np.asarray(k).ravel().tolist()
+    if p <= 0:
+        zeros = "0" * -p
+        return [str(v) + zeros if v else "0" for v in vals]
+    out = []
+    for v in vals:
+        if not v:
+            out.append("0")
+            continue
+        s = str(abs(v)).rjust(p + 1, "0")
+        whole, frac = s[:-p].lstrip("0"), s[-p:].rstrip("0")
+        text = whole + "." + frac if frac else whole
+        out.append("-" + text if v < 0 else text)
+    return out
