@@ -79,6 +79,8 @@ def run_editor(file=None, rig=None, screenshot=None, size="1280x800") -> int:
         win.report("warning", f"the sample drawing {path} is missing; use File ▸ Open")
     if ok and rig:
         ok = win.load_rig_onto_current(rig)
+    if not screenshot:
+        win.recovery.offer()   # a session that crashed: restore or discard (non-modal)
     if screenshot:
         app.processEvents()
         if win.doc.handle_count:

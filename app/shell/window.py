@@ -40,6 +40,7 @@ from splineskin.app.panels.settings import SettingsPanel, add_recent_file
 from splineskin.app.shell import files
 from splineskin.app.shell.menus import Actions, Menus, build_toolbar
 from splineskin.app.shell.messages import Reporter
+from splineskin.app.shell.recovery import Recovery
 from splineskin.app.shell.status import StatusLine
 from splineskin.core.errors import SplineSkinError
 
@@ -82,6 +83,9 @@ class MainWindow(QMainWindow):
         self.resize(1280, 800)
         self._connect()
         self._update_title()
+        #: the session's recovery copy (app/shell/recovery.py): written after changes, removed
+        #: on a clean close, offered by the next start after a crash
+        self.recovery = Recovery(self)
 
     def _build_docks(self) -> None:
         self.settings_panel = SettingsPanel(self)
@@ -454,4 +458,5 @@ class MainWindow(QMainWindow):
         self.timeline.player.timer.stop()
         self.exporter.shutdown()
         self.doc.shutdown()
+        self.recovery.close()
         event.accept()

@@ -27,6 +27,14 @@ def temp_settings(tmp_path, monkeypatch):
     return folder
 
 
+@pytest.fixture(autouse=True)
+def temp_state(tmp_path, monkeypatch):
+    """Recovery copies go to tmp_path/state (XDG_STATE_HOME), never the user's own."""
+    folder = tmp_path / "state"
+    monkeypatch.setenv("XDG_STATE_HOME", str(folder))
+    return folder / "splineskin"
+
+
 @pytest.fixture
 def make_window(qtbot):
     """``make_window(path=shell.svg, synchronous=True, rotations="manual")`` → an open, shown,
