@@ -260,7 +260,8 @@ class GestureController(QObject):
             if drag.mode == "band":
                 view.show_band(drag.start_view, drag.view)
             elif drag.mode == "rest":
-                drag.rest_pos = drag.center + (user - drag.start)
+                drag.rest_pos = view.doc.clear_of_others(drag.index,
+                                                         drag.center + (user - drag.start))[0]
                 view.show_rest_move(drag.index, drag.rest_pos)
             else:
                 drag.T = drag_transform(drag, user)

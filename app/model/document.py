@@ -70,11 +70,11 @@ class EditorDocument(QObject):
     busyChanged(bool, str) : background work started/stopped, with its label
     progress(float, str) : background progress
     message(str level, str text) : "info" | "warning" | "error" for the window to show
+    notice(str) : an edit was changed to keep the drawing usable (a handle stopped short)
     noteChanged(str) : what keeps the weights from being computed ("" when nothing)
     handlesPermuted(object) : handles were reordered; new index i was old index perm[i]
     frameChanged(int) : the current frame changed (scrub, playback, a shorter animation)
     keysChanged : the animation changed (keys, eases, timing, poses; app/model/animation.py)
-
     The solver's signals (points, operator, jobs, note) and the track's (keys, frame) are
     forwarded as the signals of the same names.
     """
@@ -94,6 +94,7 @@ class EditorDocument(QObject):
     handlesPermuted = Signal(object)
     frameChanged = Signal(int)
     keysChanged = Signal()
+    notice = Signal(str)
 
     def __init__(self, parent: QObject | None = None, *, synchronous: bool = False):
         super().__init__(parent)
@@ -337,6 +338,7 @@ class EditorDocument(QObject):
 
     # ------------------------------------------------------------------ rest edits
     bake = _forward("edits", RestEditor.bake)
+    clear_of_others = _forward("edits", RestEditor.clear_of_others)
     adopt_file = _forward("edits", RestEditor.adopt_file)
     add_handle = _forward("edits", RestEditor.add_handle)
     add_handles = _forward("edits", RestEditor.add_handles)

@@ -37,6 +37,12 @@ import numpy as np
 from splineskin.app.model.values import IDENTITY
 from splineskin.core import rig as crig
 from splineskin.core.errors import SolverError
+from splineskin.core.weights.fields import min_handle_distance
+
+#: How far a moved handle stops from another, in units of the weights' minimum distance
+#: (:func:`splineskin.core.weights.fields.min_handle_distance`; the margin keeps the pair
+#: apart when the move itself changes the drawing's extent a little).
+CLEARANCE = 2.0
 
 
 class RestEditor:
@@ -122,14 +128,46 @@ class RestEditor:
         doc.set_handles(np.delete(doc.handles, idx, axis=0), np.delete(doc.transforms, idx, axis=0),
                         tuple(k for i, k in enumerate(doc.kinds) if i not in set(idx)))
 
+    def clear_of_others(self, index: int, position) -> tuple[np.ndarray, int | None]:
+        """Where a rest move of handle ``index`` to ``position`` (2,) stops: ``position``, or
+        the point :data:`CLEARANCE` minimum distances from the nearest other handle on the
+        way out from it towards the handle's own rest (as a Puppet Warp pin cannot be
+        dropped onto another). Returns (position (2,), the handle it stopped at or None).
+        Cost O(k + curves)."""
+        doc = self._doc
+        P = np.asarray(position, dtype=np.float64).reshape(2).copy()
+        others = np.delete(doc.handles, index, axis=0)
+        if len(others) == 0 or doc.source is None:
+            return P, None
+        r = CLEARANCE * min_handle_distance(np.vstack([others, P]),
+                                            doc.source.rest_points().reshape(-1, 2))
+        home = doc.handles[index]
+        stopped = None
+        for _ in range(4):   # a few handles in a cluster: step out of each in turn
+            d = np.hypot(*(others - P).T)
+            j = int(np.argmin(d))
+            if d[j] >= r:
+                break
+            away = P - others[j] if d[j] > 0 else home - others[j]
+            n = float(np.hypot(*away))
+            away = away / n if n > 0 else np.array([1.0, 0.0])
+            P = others[j] + away * r
+            stopped = j + (j >= index) if stopped is None else stopped
+        return P, stopped
+
     def move_handle_rest(self, index: int, position) -> None:
-        """Move handle ``index``'s rest position (the art does not move; weights change)."""
+        """Move handle ``index``'s rest position (the art does not move; weights change). The
+        move stops short of another handle (:meth:`clear_of_others`; ``notice`` says so)."""
         doc = self._doc
         if not 0 <= index < doc.handle_count:
             raise IndexError(f"handle index must be in [0, {doc.handle_count}), got {index}")
+        P, near = self.clear_of_others(index, position)
+        if near is not None:
+            doc.notice.emit(f"handle {index + 1} stopped next to handle {near + 1}: two handles "
+                            "cannot share a place (the weights need them apart)")
         self.bake()
         H = doc.handles.copy()
-        H[index] = np.asarray(position, dtype=np.float64).reshape(2)
+        H[index] = P
         self._rest.move(index, H[index])
         doc.set_handles(H, doc.transforms, doc.kinds)
 

@@ -21,19 +21,18 @@ which the document forwards as its signals of the same names (``pointsChanged``,
 ``noteChanged``).
 
 Solves: the regular one on the UI thread on every drag step; the flexible one live during a drag
-when ``settings.flexible_live`` says "live", or in "auto" while recent flexible solves took at
-most :data:`~splineskin.app.model.values.FRAME_MS`, else in the worker after release. Jobs
-(precompute, flexible, adaptive refinement) are requests built in ``app/model/jobs.py``; their
-results are applied here only when they still match the current state ("latest request wins").
+when ``settings.flexible_live`` says "live", or in "auto" while recent flexible solves took at most
+:data:`~splineskin.app.model.values.FRAME_MS`, else in the worker after release. Jobs (precompute,
+flexible, adaptive refinement) are requests built in ``app/model/jobs.py``; their results are
+applied here only when they still match the current state ("latest request wins").
 
-A click that adds a handle makes it draggable at once: while the worker computes the final
-weights, drags solve with a *preview* operator built on the UI thread in milliseconds from the
-largest cached operator whose handles are a prefix of the current ones
+A click that adds a handle makes it draggable at once: while the worker computes the final weights,
+drags solve with a *preview* operator built on the UI thread in milliseconds from the largest
+cached operator whose handles are a prefix of the current ones
 (:mod:`splineskin.core.skin2d.preview`; its weights reproduce the rest exactly, so the swap to the
-final operator at rest shows no jump). A preview is never final: ``operator_ready`` stays False
-(no flexible solve, no overlays from it) and :meth:`DocumentSolver.require_final` makes export
-wait. The drawing's shape region does not depend on the handles and is reused by later
-precomputes.
+final operator at rest shows no jump). A preview is never final: ``operator_ready`` stays False (no
+flexible solve, no overlays from it) and :meth:`DocumentSolver.require_final` makes export wait.
+The drawing's shape region does not depend on the handles and is reused by later precomputes.
 
 Thread: UI thread only (the jobs' functions run on the worker).
 """
@@ -101,7 +100,7 @@ class DocumentSolver(QObject):
         self._points = np.zeros((0, 4, 2))
         self._deferred: tuple | None = None   # (deformer, T): a drag step's solve, not run yet
         self.offsets = np.zeros(1, dtype=np.int64)
-        self.note = ""
+        self.note = self._failed = ""   # the note; the last failure said (once per cause)
         self.last_solve_ms = float("nan")
         self.last_precompute_s = float("nan")
         self.last_preview_ms = float("nan")
@@ -445,7 +444,7 @@ class DocumentSolver(QObject):
     def _precompute_finished(self, req: Request, result) -> None:
         if req.context != self._doc.rest_key():
             return
-        self.last_precompute_s = req.seconds
+        self.last_precompute_s, self._failed = req.seconds, ""
         self._keep(req.context, result)
         self._adopt(result, req.context)
         # what the weights want the user to know: a fallback to the rectangle, a handle
@@ -469,13 +468,17 @@ class DocumentSolver(QObject):
             return
         self._job = None
         self.busyChanged.emit(False, "")
-        if req.kind == "precompute":
-            self.set_note(f"weights not computed: {text.splitlines()[0] if text else ''}")
-        self.message.emit("error", f"{req.label} failed: {text}")
+        if req.kind == "precompute":   # the note stays; the Problems dock: once per cause
+            note = f"weights not computed: {text.splitlines()[0] if text else ''}"
+            self.set_note(note)
+            if note == self._failed and not req.bug:
+                return
+            self._failed = note
+        level = "error" if req.bug or req.kind != "precompute" else "warning"   # box: bugs
+        self.message.emit(level, f"{req.label} failed: {text}")
 
     def _on_job_cancelled(self, req: Request) -> None:
-        # A superseded job says nothing: its successor owns the progress bar.
-        if req is self._job:
+        if req is self._job:   # a superseded job says nothing: its successor owns the bar
             self._job = None
             self.busyChanged.emit(False, "")
 
@@ -487,8 +490,7 @@ class DocumentSolver(QObject):
         self.message.emit("info", "background computation cancelled")
 
     def shutdown(self) -> None:
-        """Stop the worker thread (the window closes)."""
-        self.worker.shutdown()
+        self.worker.shutdown()   # the window closes: stop the worker thread
 
 
 def _prepare_flexible(deformer) -> None:

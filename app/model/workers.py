@@ -58,6 +58,8 @@ class Request:
         Anything the UI needs to apply the result (e.g. the rest-state key it was built for).
     id : int
         Unique, increasing; assigned on creation.
+    bug : bool
+        Set when the job failed with an unexpected exception (not a SplineSkinError).
     """
 
     kind: str
@@ -66,6 +68,7 @@ class Request:
     context: Any = None
     id: int = field(default_factory=lambda: next(_ids))
     seconds: float = 0.0
+    bug: bool = False
 
 
 class _Thread(QThread):
@@ -192,6 +195,7 @@ class Worker(QObject):
         except Exception as err:  # a library bug: report it, keep the editor alive
             req.seconds = time.perf_counter() - t0
             tb = traceback.format_exc(limit=6)
+            req.bug = True
             self.failed.emit(req, f"{type(err).__name__}: {err}\n\n{tb}")
         else:
             req.seconds = time.perf_counter() - t0

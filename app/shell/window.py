@@ -30,6 +30,7 @@ from splineskin.app.animation import export as animexport
 from splineskin.app.animation.onion import OnionSkin
 from splineskin.app.animation.timeline import TimelineDock
 from splineskin.app.canvas.canvas import Canvas
+from splineskin.app.canvas.note import CanvasNote
 from splineskin.app.model import commands
 from splineskin.app.model.document import EditorDocument
 from splineskin.app.panels.gestures import GesturesDialog
@@ -118,6 +119,11 @@ class MainWindow(QMainWindow):
         for sig in (d.pointsChanged, d.handlesChanged, d.deformerChanged, d.noteChanged):
             sig.connect(status.update_stats)
         d.operatorReady.connect(self._on_operator_ready)
+        #: why the drawing does not deform, or what an edit changed, on the canvas itself
+        self.note = CanvasNote(self.canvas)
+        d.noteChanged.connect(self.note.set_note)
+        d.notice.connect(self.note.flash)
+        d.notice.connect(lambda text: self.report("info", text))
         self.canvas.errorRaised.connect(lambda text: self.report("error", text))
         self.canvas.framePainted.connect(status.on_frame)
         self.settings_panel.settingsEdited.connect(self._settings_edited)

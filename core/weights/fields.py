@@ -180,6 +180,19 @@ class WeightField:
         return out
 
 
+def min_handle_distance(handles, art_points) -> float:
+    """The least distance two of ``handles`` (k,2) may be apart on a drawing whose control
+    points are ``art_points`` (p,2): :data:`HANDLE_SEPARATION` times the diagonal of the
+    bounding box of both (:func:`compute_weights` refuses closer pairs). Cost O(k + p).
+
+    >>> min_handle_distance(np.array([[0.0, 0.0], [3.0, 4.0]]), np.zeros((0, 2)))
+    0.005
+    """
+    H = np.asarray(handles, dtype=np.float64).reshape(-1, 2)
+    A = np.asarray(art_points, dtype=np.float64).reshape(-1, 2)
+    return HANDLE_SEPARATION * _extent(H, A)
+
+
 def _check_inputs(kind, handles, art_points, vertex_budget) -> tuple[np.ndarray, np.ndarray]:
     if kind not in WEIGHT_KINDS:
         raise WeightsError(f"unknown weight kind {kind!r}; expected one of {', '.join(WEIGHT_KINDS)}")
@@ -200,7 +213,7 @@ def _check_inputs(kind, handles, art_points, vertex_budget) -> tuple[np.ndarray,
         raise WeightsError(f"handle {bad[0]} has a non-finite position {H[bad[0]].tolist()}")
     if not np.isfinite(A).all():
         raise WeightsError("the drawing has non-finite (NaN or inf) control points")
-    tol = HANDLE_SEPARATION * _extent(H, A)
+    tol = min_handle_distance(H, A)
     pairs = sorted(cKDTree(H).query_pairs(tol)) if len(H) > 1 else []
     if pairs:
         i, j = pairs[0]
