@@ -14,6 +14,7 @@ import numpy as np
 from PySide6.QtGui import QUndoCommand
 
 from splineskin.app.model.document import EditorDocument
+from splineskin.core.errors import SplineSkinError
 from splineskin.app.model.values import EditorSettings
 
 
@@ -31,7 +32,15 @@ class _SnapshotCommand(QUndoCommand):
 
     def redo(self) -> None:
         if self._after is None:
-            self.apply()
+            try:
+                self.apply()
+            except SplineSkinError as err:
+                # Qt swallows what redo raises: put the document back, drop this step
+                # (obsolete: the stack deletes it) and say why
+                self._doc.restore(self._before)
+                self.setObsolete(True)
+                self._doc.message.emit("error", str(err))
+                return
             self._after = self._doc.snapshot()
         else:
             self._doc.restore(self._after)
