@@ -12,7 +12,6 @@ Seeds that once failed stay in :data:`SEEDS` (with what they found).
 """
 from __future__ import annotations
 
-import os
 import sys
 import threading
 import time
@@ -57,10 +56,9 @@ class Watch:
         self.problems.append(f"{exc_type.__name__}: {exc}\n{where}")
 
     def _qt(self, mode, context, message):
-        if not any(b in message for b in BENIGN_QT) and "Warning" in str(mode) \
-                or "Critical" in str(mode) or "Fatal" in str(mode):
-            if not any(b in message for b in BENIGN_QT):
-                self.problems.append(f"Qt {mode}: {message}")
+        serious = any(w in str(mode) for w in ("Warning", "Critical", "Fatal"))
+        if serious and not any(b in message for b in BENIGN_QT):
+            self.problems.append(f"Qt {mode}: {message}")
 
     def close(self):
         qInstallMessageHandler(self._previous)
@@ -102,7 +100,7 @@ class Monkey:
 
     def _ask_path(self, kind, caption, start, filters):
         self.asked += 1
-        if kind == "open" and "rig" not in caption.lower() and self.rng.random() < 0.5:
+        if kind == "open" and caption.startswith("Open drawing") and self.rng.random() < 0.5:
             return str(PAINT[self.rng.integers(len(PAINT))])
         return ""      # the user cancelled the dialog
 
@@ -265,10 +263,6 @@ def test_monkey(make_window, qtbot, monkeypatch, seed, count):
                 fn()
                 continue
             watch.timed(f"event {monkey.events} ({fn.__name__})", fn)
-            if os.environ.get("MONKEY_DEBUG") and monkey.events > 4000:
-                print(fn.__name__, win.canvas.tool, win.doc.handle_count, win.undo.index(),
-                      win.doc.busy, win.canvas.dragging, QApplication.activePopupWidget(),
-                      QApplication.focusWidget(), win.canvas.gestures.drag)
             found = _unexpected_dialogs(win)
             assert not found, f"seed {seed}, after {monkey.events} events: {found}"
         _wait_idle(qtbot, win)
