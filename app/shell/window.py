@@ -30,6 +30,7 @@ from splineskin.app.animation import export as animexport
 from splineskin.app.animation.onion import OnionSkin
 from splineskin.app.animation.timeline import TimelineDock
 from splineskin.app.canvas.canvas import Canvas
+from splineskin.app.canvas.note import CanvasNote
 from splineskin.app.model import commands
 from splineskin.app.model.document import EditorDocument
 from splineskin.app.panels.gestures import GesturesDialog
@@ -40,6 +41,7 @@ from splineskin.app.panels.settings import SettingsPanel, add_recent_file
 from splineskin.app.shell import files
 from splineskin.app.shell.menus import Actions, Menus, build_toolbar
 from splineskin.app.shell.messages import Reporter
+from splineskin.app.shell.recovery import Recovery
 from splineskin.app.shell.status import StatusLine
 from splineskin.core.errors import SplineSkinError
 
@@ -82,6 +84,9 @@ class MainWindow(QMainWindow):
         self.resize(1280, 800)
         self._connect()
         self._update_title()
+        #: the session's recovery copy (app/shell/recovery.py): written after changes, removed
+        #: on a clean close, offered by the next start after a crash
+        self.recovery = Recovery(self)
 
     def _build_docks(self) -> None:
         self.settings_panel = SettingsPanel(self)
@@ -114,6 +119,11 @@ class MainWindow(QMainWindow):
         for sig in (d.pointsChanged, d.handlesChanged, d.deformerChanged, d.noteChanged):
             sig.connect(status.update_stats)
         d.operatorReady.connect(self._on_operator_ready)
+        #: why the drawing does not deform, or what an edit changed, on the canvas itself
+        self.note = CanvasNote(self.canvas)
+        d.noteChanged.connect(self.note.set_note)
+        d.notice.connect(self.note.flash)
+        d.notice.connect(lambda text: self.report("info", text))
         self.canvas.errorRaised.connect(lambda text: self.report("error", text))
         self.canvas.framePainted.connect(status.on_frame)
         self.settings_panel.settingsEdited.connect(self._settings_edited)
@@ -463,4 +473,5 @@ class MainWindow(QMainWindow):
         self.timeline.player.timer.stop()
         self.exporter.shutdown()
         self.doc.shutdown()
+        self.recovery.close()
         event.accept()

@@ -180,6 +180,19 @@ class WeightField:
         return out
 
 
+def min_handle_distance(handles, art_points) -> float:
+    """The least distance two of ``handles`` (k,2) may be apart on a drawing whose control
+    points are ``art_points`` (p,2): :data:`HANDLE_SEPARATION` times the diagonal of the
+    bounding box of both (:func:`compute_weights` refuses closer pairs). Cost O(k + p).
+
+    >>> min_handle_distance(np.array([[0.0, 0.0], [3.0, 4.0]]), np.zeros((0, 2)))
+    0.005
+    """
+    H = np.asarray(handles, dtype=np.float64).reshape(-1, 2)
+    A = np.asarray(art_points, dtype=np.float64).reshape(-1, 2)
+    return HANDLE_SEPARATION * _extent(H, A)
+
+
 def _check_inputs(kind, handles, art_points, vertex_budget) -> tuple[np.ndarray, np.ndarray]:
     if kind not in WEIGHT_KINDS:
         raise WeightsError(f"unknown weight kind {kind!r}; expected one of {', '.join(WEIGHT_KINDS)}")
@@ -221,7 +234,7 @@ def close_handles(handles: np.ndarray, art_points: np.ndarray):
     if len(H) < 2 or not np.isfinite(H).all():
         return None
     A = np.asarray(art_points, dtype=np.float64).reshape(-1, 2)
-    tol = HANDLE_SEPARATION * _extent(H, A if np.isfinite(A).all() else np.zeros((0, 2)))
+    tol = min_handle_distance(H, A if np.isfinite(A).all() else np.zeros((0, 2)))
     pairs = sorted(cKDTree(H).query_pairs(tol))
     if not pairs:
         return None
