@@ -16,15 +16,14 @@ Our format (``*.skin.json``)::
      "animation": {"fps": 24, "frames": 48, "keys": [...]}}    # optional, core.anim.keys
 
 Only ``format``, ``version`` and ``handles`` are required. ``rotations`` (absent: ``manual``,
-so older rigs replay as they did, and a manual rig is written without it): under ``auto`` the
-handles' transforms are solved as puppet pins (:mod:`splineskin.core.skin2d.puppet`) — a
-``pin``'s transform says only where its position goes (the writer stores the solved transform,
-so a manual replay reproduces the pose), a ``posed`` handle keeps its whole transform, a
-``starch`` handle constrains nothing and stiffens the art around it. ``kind`` (default
-``pin``) is written under ``auto`` and wherever it is not ``pin``. ``weights.region`` is BBW's domain
-(the drawing's painted shape or a padded rectangle, :mod:`core.weights.fields`); a rig saved
-before regions existed has no ``region`` and loads as ``"rectangle"``, so it deforms as it did.
-Reference rigs (``*-deformation.json``) get ``"shape"``, as the reference meshed the drawing. Transforms are in SVG matrix order
+so older rigs replay as they did; a manual rig is written without it): under ``auto`` the
+transforms are solved as puppet pins (:mod:`splineskin.core.skin2d.puppet`) — a ``pin``'s
+says only where its position goes (the writer stores the solved one, so a manual replay
+reproduces the pose), a ``posed`` handle keeps its whole transform, ``starch`` constrains
+nothing and stiffens the art around it. ``kind`` (default ``pin``) is written under ``auto``
+and wherever it is not ``pin``. ``weights.region`` is BBW's domain (painted shape or padded
+rectangle); a rig saved before regions existed loads as ``"rectangle"``, reference rigs get
+``"shape"``. Transforms are in SVG matrix order
 (x' = a x + c y + e, y' = b x + d y + f) and apply to rest positions. The ``animation``
 block (keyframed poses, :mod:`splineskin.core.anim.keys`) is for ``splineskin animate`` and
 the editor's timeline; ``deform`` uses the handles' own transforms. Joint indices follow
@@ -37,9 +36,8 @@ is the one place that turns an SVG path and/or a rig path into a drawing and its
 the benchmarks and the editor's bench use it).
 
 Joint settings have one form from file to solver: a :data:`JointMap`, ``{(spline, joint):
-Joint}`` of the joints that differ from what the drawing's shape implies. The rig carries it,
-the editor's document holds it, :func:`apply_joint_overrides` lays it over the inferred joints
-(per spline lists of :class:`~splineskin.core.skin2d.joints.Joint`, what the solver takes).
+Joint}`` of the joints that differ from those the shape implies; :func:`apply_joint_overrides`
+lays it over the inferred joints (per spline lists of Joint, what the solver takes).
 """
 from __future__ import annotations
 

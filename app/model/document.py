@@ -60,13 +60,12 @@ class EditorDocument(QObject):
     Signals
     -------
     sourceChanged : a new rest drawing (file opened, bake, undo across a bake) → rebuild items
-    handlesChanged : handles added/removed/moved in the rest pose
+    handlesChanged : handles added/removed/moved in the rest pose, or their kinds changed
     transformsChanged : one or more transforms changed (a drag step, undo, typed values)
     pointsChanged : the deformed control points changed → update path items
     deformerChanged : a new operator is in use (overlays, joint badges)
     operatorReady : the operator for the current rest state was adopted
-    jointsChanged : joint overrides changed
-    settingsChanged : the settings changed
+    jointsChanged, settingsChanged : the joint overrides, the settings changed
     busyChanged(bool, str) : background work started/stopped, with its label
     progress(float, str) : background progress
     message(str level, str text) : "info" | "warning" | "error" for the window to show
@@ -75,8 +74,7 @@ class EditorDocument(QObject):
     handlesPermuted(object) : handles were reordered; new index i was old index perm[i]
     frameChanged(int) : the current frame changed (scrub, playback, a shorter animation)
     keysChanged : the animation changed (keys, eases, timing, poses; app/model/animation.py)
-    The solver's signals (points, operator, jobs, note) and the track's (keys, frame) are
-    forwarded as the signals of the same names.
+    The solver's signals (points, operator, jobs, note) and the track's are forwarded as such.
     """
 
     sourceChanged = Signal()
