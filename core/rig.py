@@ -44,7 +44,7 @@ from __future__ import annotations
 import json
 import math
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Dict, Tuple
 
@@ -421,9 +421,7 @@ def native_rig(doc, rig: Rig) -> Rig:
         # ours. Its extra end entry is dropped; a missing one leaves our open end free.
         if j < joint_count(int(offsets[sp + 1] - offsets[sp]), bool(closed[sp])):
             joints[(sp, j)] = jt
-    return Rig(handles=rig.handles, weights=dict(rig.weights), solve=rig.solve, joints=joints,
-               measure=rig.measure, source=rig.source, adaptive=rig.adaptive, engine=rig.engine,
-               animation=rig.animation, rotations=rig.rotations)
+    return replace(rig, weights=dict(rig.weights), joints=joints)
 
 
 def apply_joint_overrides(default_joints, overrides: JointMap) -> list[list[Joint]]:
