@@ -301,8 +301,8 @@ class _Writer:
         s, tag_end, e0, e1 = owner.server_span
         kind = "clipPath" if owner.kind == "clip" else "mask"
         new_id = self.follower.fresh_id(owner.server or kind)
-        keep = start_tag_attrs(self.doc.source[s:tag_end], drop={
-            "id", "transform", "clipPathUnits", "maskContentUnits"})
+        keep = start_tag_attrs(self.doc.source[s:tag_end], drop={   # (xmlns: written here;
+            "id", "transform", "clipPathUnits", "maskContentUnits", "xmlns"})  # a copy's own)
         frame = follow.matrix_text(owner.frame)
         inner = self._copy((tag_end, e0), refs) if e0 > tag_end else b""
         if kind == "clipPath":

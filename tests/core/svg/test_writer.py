@@ -224,3 +224,23 @@ def test_an_attribute_that_would_reach_the_limit_is_refused(monkeypatch):
     monkeypatch.setattr(limits, "MAX_ATTRIBUTE_BYTES", 50_000)
     with pytest.raises(SvgError, match=r"<path id='long'>.*written short.*50000 bytes or more"):
         svgwriter.save(doc, doc.rest_points() * 1.5)
+
+
+@pytest.mark.parametrize("name", ["mask.svg", "clip-user.svg", "clip-bbox-group.svg",
+                                  "symbol-clone.svg"])
+def test_an_export_deformed_again_stays_well_formed(name):
+    """A clip or mask copy is written with its own xmlns: deforming that export again must not
+    carry the first copy's xmlns into the second (a duplicate attribute: not XML)."""
+    from splineskin.core import pipeline
+    data = (SAMPLES / "paint" / name).read_bytes()
+    for _ in range(2):
+        doc = svgdoc.load(data, name=name)
+        P = doc.rest_points().reshape(-1, 2)
+        lo, hi = P.min(axis=0), P.max(axis=0)
+        H = lo + (hi - lo) * np.array([[0.2, 0.2], [0.8, 0.3], [0.5, 0.8]])
+        d = pipeline.build(doc, H, weights="shepard")
+        T = np.repeat(np.eye(2, 3)[None], 3, axis=0)
+        T[2, :, 2] = (hi - lo) * 0.05
+        data = svgwriter.save(doc, d.per_spline(d.solve(T)))
+        again = svgdoc.load(data, name=name)       # well-formed (the reader refuses duplicates)
+        assert len(again.splines) >= len(doc.splines)  # (expanded clones add their copies)
