@@ -111,9 +111,10 @@ def _rest_record(old: bytes, new: bytes, spans: dict[int, tuple[int, int]], star
                for k in sorted(set(old_attrs) | set(new_attrs))
                if old_attrs.get(k) != new_attrs.get(k)}
     rec: dict = {"a": changed}
-    if old_name != new_name:     # a shape written as a path: its start tag as it was
+    if old_name != new_name:     # a shape written as a path
         rec["t"] = old_name.decode("utf-8")
-        rec["o"] = old.decode("utf-8")
+    if old_name != new_name or set(old_attrs) - set(new_attrs):
+        rec["o"] = old.decode("utf-8")   # its start tag as it was (renamed, or attributes dropped)
     if start in spans:
         rec["s"] = list(spans[start])
     return rec
@@ -252,7 +253,7 @@ class _Restorer:
         tail = self.data[s:te][-2:] if self.data[s:te].endswith(b"/>") else b">"
         body = "".join(f' {k}="{escape(v)}"' for k, v in keep.items()).encode("utf-8")
         tag = b"<" + name + body + tail
-        if rec is not None and "o" in rec and name != raw and _attrs(rec["o"].encode())[1] == keep:
+        if rec is not None and "o" in rec and _attrs(rec["o"].encode())[1] == keep:
             tag = rec["o"].encode("utf-8")      # nothing changed elsewhere: the tag as it was
         self.edits.append((s, te, tag))
         e = self.ends[id(el)]

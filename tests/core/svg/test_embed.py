@@ -28,6 +28,20 @@ def test_export_carries_rig_and_rest_exactly():
     assert r.notes == []
 
 
+def test_inkscape_shape_parameters_come_back_with_the_rest():
+    """The writer drops ``sodipodi:type`` and the like where it rewrote ``d`` (Inkscape would
+    rebuild the shape undeformed); the rest state keeps the start tag as it was."""
+    svg = (b'<svg xmlns="http://www.w3.org/2000/svg" xmlns:sodipodi="http://sodipodi.sourceforge'
+           b'.net/DTD/sodipodi-0.dtd" width="100" height="100"><path sodipodi:type="arc" '
+           b'sodipodi:cx="50" sodipodi:cy="50" sodipodi:rx="20" sodipodi:ry="10" '
+           b'd="M70,50 A20,10 0 1 1 30,50 A20,10 0 1 1 70,50 Z" fill="red"/></svg>')
+    doc = document.load(svg)
+    out = writer.save(doc, doc.rest_points() + 5.0, rig=_rig())
+    body = out.split(b"<metadata")[0]
+    assert b'sodipodi:type="arc"' not in body.split(b"splineskin:rest")[0]
+    assert embed.restore(out).rest == svg
+
+
 def test_no_rig_no_metadata():
     doc = document.load(SVG)
     assert writer.save(doc, doc.rest_points()) == SVG
