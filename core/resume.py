@@ -83,6 +83,8 @@ def load_drawing(path: str | None, rig_path: str | None = None):
     if path and not path.endswith(".json"):
         r = load(path)
         rig = rigs.load_rig(rig_path) if rig_path else r.rig
+        if rig is not None:     # refused before any work, as rigs.load_drawing does
+            rigs.check_handles(r.doc, rig, Path(rig_path or path).name)
         return r.doc, rig, r.notes
     doc, rig = rigs.load_drawing(path, rig_path)
     return doc, rig, []

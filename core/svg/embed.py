@@ -25,12 +25,16 @@ Cost: one expat pass and a splice, linear in the file size. Thread: any.
 """
 from __future__ import annotations
 
+import base64
 import hashlib
 import json
 import re
+import warnings
+import zlib
 from dataclasses import dataclass, field
 
-from splineskin.core.errors import SvgError
+from splineskin.core.errors import SplineSkinWarning, SvgError
+from splineskin.core.limits import MAX_ATTRIBUTE_BYTES
 from splineskin.core.svg.tags import ATTR_RE, NAME_RE, ROOT_RE, retag, splice, unescape_attribute
 from splineskin.core.svg.xmltree import TreeParser, tag_end, to_utf8
 
@@ -120,6 +124,37 @@ def _rest_record(old: bytes, new: bytes, spans: dict[int, tuple[int, int]], star
     return rec
 
 
+#: A rest record longer than this is stored zlib-compressed (base64): a path of 200k segments
+#: must not carry its rest ``d`` as an attribute other programs refuse (libxml2: 10 MB).
+COMPRESS_ABOVE = 1 << 16
+
+
+def _rest_value(rec: dict) -> str:
+    """The ``splineskin:rest`` attribute value of ``rec``: JSON, or ``{"z": base64(zlib(JSON))}``
+    when long."""
+    text = json.dumps(rec, separators=(",", ":"))
+    if len(text) > COMPRESS_ABOVE:
+        packed = base64.b64encode(zlib.compress(text.encode("utf-8"), 9)).decode("ascii")
+        text = json.dumps({"z": packed}, separators=(",", ":"))
+    return escape(text)
+
+
+def _rest_record_of(value: str | None) -> dict | None:
+    """The rest record of a ``splineskin:rest`` attribute value (:func:`_rest_value`)."""
+    if not value:
+        return None
+    try:
+        rec = json.loads(value)
+        if isinstance(rec, dict) and "z" in rec:
+            rec = json.loads(zlib.decompress(base64.b64decode(rec["z"])).decode("utf-8"))
+    except (ValueError, zlib.error) as err:
+        raise SvgError(f"a damaged splineskin:rest attribute ({err}); "
+                       "open the file with --plain tools or remove it") from None
+    if not isinstance(rec, dict) or not isinstance(rec.get("a"), dict):
+        raise SvgError("a damaged splineskin:rest attribute (not a rest record)")
+    return rec
+
+
 def annotate(document, edits: list[tuple[int, int, bytes]], rig) -> bytes:
     """The writer's output with the rest state and ``rig`` embedded (see the module docstring).
 
@@ -148,10 +183,18 @@ def annotate(document, edits: list[tuple[int, int, bytes]], rig) -> bytes:
         elif e == tag_end(src, s) and text.startswith(b"<"):
             te = tag_end(text, 0)
             rec = _rest_record(src[s:e], text[:te], spans, s)
-            attrs = {f"{PREFIX}:rest": escape(json.dumps(rec, separators=(",", ":")))}
+            value = _rest_value(rec)
+            attrs = {} if value is None else {f"{PREFIX}:rest": value}
+            if value is not None and te + len(value) >= MAX_ATTRIBUTE_BYTES:
+                # libxml2 refuses a start tag of 10 MB: this element gives up its rest state
+                # (reopened, its current shape is its rest, like art added elsewhere)
+                warnings.warn(SplineSkinWarning(
+                    f"element at byte {s}: too large to carry its rest state; the export stays "
+                    "editable, but this element's rest is its deformed shape"))
+                attrs = {}
             if s == root:
                 attrs[f"xmlns:{PREFIX}"], root_done = NS, True
-            records += 1
+            records += bool(attrs.get(f"{PREFIX}:rest"))
             out.append((s, e, retag(text[:te], {}, attrs) + text[te:]))
         else:
             out.append((s, e, _mark_copies(text, src[s:e])))
@@ -236,7 +279,7 @@ class _Restorer:
         raw, attrs = _attrs(self.data[s:te])
         if not any(self.ours(k) for k in attrs):
             return
-        rec = json.loads(el.get(_REST)) if el.get(_REST) else None
+        rec = _rest_record_of(el.get(_REST))
         keep = {k: v for k, v in attrs.items() if not self.ours(k)}
         name = raw
         if rec is not None:

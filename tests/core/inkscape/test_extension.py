@@ -27,6 +27,16 @@ RIG = ('{"format": "splineskin-rig", "version": 1, "weights": {"kind": "shepard"
 INKSCAPE = shutil.which("inkscape")
 
 
+def _inkex():
+    """inkex, imported without its side effect on this process: importing it sets numpy's
+    ``invalid`` errors to raise, which would turn every later test's NaN into a traceback."""
+    saved = np.geterr()
+    try:
+        return pytest.importorskip("inkex")
+    finally:
+        np.seterr(**saved)
+
+
 def test_install_writes_valid_inx_and_uninstall_removes_exactly_those(tmp_path):
     (tmp_path / "other.inx").write_text("<x/>")
     paths = install.install(tmp_path, python="/opt/py/bin/python")
@@ -43,7 +53,7 @@ def test_install_writes_valid_inx_and_uninstall_removes_exactly_those(tmp_path):
 
 
 def test_arguments_as_inkex_parses_them(tmp_path):
-    inkex = pytest.importorskip("inkex")
+    inkex = _inkex()
     doc = tmp_path / "d.svg"
     doc.write_bytes(SVG)
     argv = ["--action=reapply", "--id=sel", "--id=keep", "--selected-nodes=sel:0:1", str(doc)]
@@ -63,7 +73,7 @@ def test_arguments_as_inkex_parses_them(tmp_path):
 
 
 def test_selection_round_trip_keeps_the_rest_of_the_page(tmp_path):
-    inkex = pytest.importorskip("inkex")
+    inkex = _inkex()
     part = extension.selection_document(SVG, ["sel"])
     assert b'id="keep"' not in part and b'id="sel"' in part
     rig = tmp_path / "r.skin.json"
