@@ -75,7 +75,10 @@ class PuppetPose:
         """The whole pose (k,2,3) for handle transforms ``T`` (k,2,3) as the drag gives them: a
         pin's target is ``T_j`` applied to its rest position, a posed handle keeps ``T_j``.
         Warm-started from ``previous`` (k,2,3) with the drag budget; ``settle`` iterates until
-        converged (a drag's release). Only when :meth:`ready`."""
+        converged (a drag's release). Not :meth:`ready` (the operator changed under the drag):
+        ``T`` itself, as a manual drag step."""
+        if not self.ready():
+            return np.array(T, dtype=np.float64)
         pp = self._deformer().puppet(self._doc.kinds)
         if settle:
             return pp.solve_pose(T, previous, max_iterations=cpuppet.COLD_ITERATIONS,
