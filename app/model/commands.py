@@ -18,6 +18,17 @@ from splineskin.core.errors import SplineSkinError
 from splineskin.app.model.values import EditorSettings
 
 
+
+def _pair(old, new, shape: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """``old`` and ``new`` transforms as float64 copies, each checked to have ``shape``."""
+    out = []
+    for name, T in (("old", old), ("new", new)):
+        T = np.array(T, dtype=np.float64)
+        if T.shape != shape:
+            raise ValueError(f"{name} transforms must be {shape}, got {T.shape}")
+        out.append(T)
+    return out[0], out[1]
+
 class _SnapshotCommand(QUndoCommand):
     """Runs an edit once, then flips between the before/after snapshots."""
 
@@ -106,11 +117,7 @@ class TransformHandleCommand(QUndoCommand):
         super().__init__(text)
         self._doc = doc
         self._index = int(index)
-        self._old = np.array(old, dtype=np.float64)
-        self._new = np.array(new, dtype=np.float64)
-        for name, T in (("old", self._old), ("new", self._new)):
-            if T.shape != (2, 3):
-                raise ValueError(f"{name} transform must be (2,3), got {T.shape}")
+        self._old, self._new = _pair(old, new, (2, 3))
 
     def redo(self) -> None:
         self._doc.set_transform(self._index, self._new)
@@ -165,12 +172,7 @@ class TransformHandlesCommand(QUndoCommand):
         super().__init__(text)
         self._doc = doc
         self._indices = [int(i) for i in indices]
-        self._old = np.array(old, dtype=np.float64)
-        self._new = np.array(new, dtype=np.float64)
-        for name, T in (("old", self._old), ("new", self._new)):
-            if T.shape != (len(self._indices), 2, 3):
-                raise ValueError(f"{name} transforms must be ({len(self._indices)},2,3), "
-                                 f"got {T.shape}")
+        self._old, self._new = _pair(old, new, (len(self._indices), 2, 3))
 
     def redo(self) -> None:
         self._doc.set_transforms_of(self._indices, self._new)
@@ -187,14 +189,10 @@ class SetPoseCommand(QUndoCommand):
     def __init__(self, doc: EditorDocument, new, kinds, text: str, old=None, old_kinds=None):
         super().__init__(text)
         self._doc = doc
-        self._old = np.array(doc.transforms if old is None else old, dtype=np.float64)
+        self._old, self._new = _pair(doc.transforms if old is None else old, new,
+                                     (doc.handle_count, 2, 3))
         self._old_kinds = tuple(doc.kinds if old_kinds is None else old_kinds)
-        self._new = np.array(new, dtype=np.float64)
         self._kinds = tuple(kinds)
-        k = doc.handle_count
-        for name, T in (("old", self._old), ("new", self._new)):
-            if T.shape != (k, 2, 3):
-                raise ValueError(f"{name} transforms must be ({k},2,3), got {T.shape}")
 
     def redo(self) -> None:
         self._doc.set_pose(self._new, self._kinds)
