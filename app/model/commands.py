@@ -18,7 +18,6 @@ from splineskin.core.errors import SplineSkinError
 from splineskin.app.model.values import EditorSettings
 
 
-
 def _pair(old, new, shape: tuple) -> tuple[np.ndarray, np.ndarray]:
     """``old`` and ``new`` transforms as float64 copies, each checked to have ``shape``."""
     out = []
@@ -28,6 +27,7 @@ def _pair(old, new, shape: tuple) -> tuple[np.ndarray, np.ndarray]:
             raise ValueError(f"{name} transforms must be {shape}, got {T.shape}")
         out.append(T)
     return out[0], out[1]
+
 
 class _SnapshotCommand(QUndoCommand):
     """Runs an edit once, then flips between the before/after snapshots."""
