@@ -70,6 +70,7 @@ def _window(args) -> int:
             win.doc.require_final()
             svgwriter.export(win.doc.source, win.doc.per_spline(), args.result,
                              allow_overwrite_input=True, rig=win.doc.to_rig())
+            win.undo.setClean()   # the work went back to Inkscape, rig included: nothing to ask
             win.close()
 
         act.triggered.connect(apply)
