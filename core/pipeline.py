@@ -14,7 +14,7 @@ Example
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field as dc_field
+from dataclasses import dataclass, field as dc_field, replace
 
 import numpy as np
 
@@ -26,6 +26,7 @@ from splineskin.core.skin2d import baselines, puppet as puppets
 from splineskin.core.skin2d.joints import infer_all_joints
 from splineskin.core.skin2d.operator import (SkinningOperator, per_spline, precompute,
                                              same_curves, structure)
+from splineskin.core.svg import outlines
 from splineskin.core.weights.fields import compute_weights
 
 
@@ -249,6 +250,38 @@ def deform(doc, rig: Rig, *, mode: str | None = None, deformer: Deformer | None 
     """
     d = deformer or build_from_rig(doc, rig)
     return d.per_spline(solve_checked(d, rig, rig_transforms(d, rig), mode))
+
+
+def with_text_outlines(doc, rig: Rig | None, *, mode: str | None = None):
+    """(drawing, per-spline points): ``doc`` read again with its text as glyph outlines
+    (:func:`splineskin.core.svg.outlines.load`) and deformed by ``rig`` (None or no handles:
+    its rest) — a new precompute, as the outlines are curves of their own. What the editor
+    exports with File ▸ Text as Outlines on Export. Thread: any; slow (weights, precompute)."""
+    drawing = outlines.load(doc.source, name=doc.name)
+    drawing.path = doc.path
+    if rig is None or not rig.handles:
+        return drawing, [s.points for s in drawing.splines]
+    rig = replace(rig, joints=moved_joints(doc, drawing, rig.joints))
+    return drawing, deform(drawing, rig, mode=mode)
+
+
+def moved_joints(old, new, joints: dict) -> dict:
+    """``joints`` (a JointMap on the splines of ``old``) on the splines of ``new``, the same
+    drawing read with its text as outlines: each element found by its tag and rest points
+    (the joints of elements not found are dropped). Cost: linear in the elements."""
+    where: dict = {}
+    for r in new.elements:
+        if r.subpaths:
+            key = (r.tag, new.splines[r.first_spline].points.tobytes())
+            where.setdefault(key, []).append(r.first_spline)
+    moved = {}
+    for r in old.elements:
+        hits = where.get((r.tag, old.splines[r.first_spline].points.tobytes())) \
+            if r.subpaths else None
+        if hits:
+            first = hits.pop(0)
+            moved.update({r.first_spline + j: first + j for j in range(len(r.subpaths))})
+    return {(moved[s], j): jt for (s, j), jt in joints.items() if s in moved}
 
 
 def solve_checked(d: Deformer, rig: Rig, T: np.ndarray, mode: str | None = None) -> np.ndarray:

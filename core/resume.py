@@ -20,7 +20,7 @@ from pathlib import Path
 
 from splineskin.core import rig as rigs
 from splineskin.core.errors import RigError
-from splineskin.core.svg import document as svgdoc, embed
+from splineskin.core.svg import document as svgdoc, embed, outlines
 from splineskin.core.svg.document import MAX_BYTES
 from splineskin.core.svg.xmltree import read_input
 
@@ -37,19 +37,21 @@ class Resumed:
     rest: bytes | None = None
 
 
-def load(path_or_bytes, name: str | None = None) -> Resumed:
+def load(path_or_bytes, name: str | None = None, *, text_to_paths: bool = False) -> Resumed:
     """Open an SVG (path or bytes): resumed on its rest drawing and rig when it carries one.
+    ``text_to_paths``: its text as glyph outlines (:func:`splineskin.core.svg.outlines.load`).
 
     Raises SvgError (the drawing) or RigError (a damaged embedded rig).
     Cost: the document load plus one more pass over the file.
     """
     data, label, path = read_input(path_or_bytes, name, MAX_BYTES)
     restored = embed.restore(data) if embed.has_rig(data) else None
+    read = outlines.load if text_to_paths else svgdoc.load
     if restored is None:
-        doc = svgdoc.load(data, name=label)
+        doc = read(data, name=label)
         doc.path = path
         return Resumed(doc)
-    doc = svgdoc.load(restored.rest, name=label)
+    doc = read(restored.rest, name=label)
     doc.path = path
     rig = None
     if restored.rig is not None:
@@ -76,15 +78,16 @@ def _mapped_joints(doc, joints: rigs.JointMap, kept: dict[int, tuple[int, int]])
     return {(old_to_new[s], j): jt for (s, j), jt in joints.items() if s in old_to_new}
 
 
-def load_drawing(path: str | None, rig_path: str | None = None):
+def load_drawing(path: str | None, rig_path: str | None = None, *,
+                 text_to_paths: bool = False):
     """(Document, Rig | None, notes): :func:`splineskin.core.rig.load_drawing`, except that an
     SVG carrying its rig is opened on its rest drawing, with its embedded rig unless
-    ``rig_path`` gives another one."""
+    ``rig_path`` gives another one. ``text_to_paths``: as :func:`load`'s."""
     if path and not path.endswith(".json"):
-        r = load(path)
+        r = load(path, text_to_paths=text_to_paths)
         rig = rigs.load_rig(rig_path) if rig_path else r.rig
         return r.doc, rig, r.notes
-    doc, rig = rigs.load_drawing(path, rig_path)
+    doc, rig = rigs.load_drawing(path, rig_path, text_to_paths=text_to_paths)
     return doc, rig, []
 
 

@@ -32,8 +32,7 @@ the editor's timeline; ``deform`` uses the handles' own transforms. Joint indice
 The reference implementation's ``*-deformation.json`` (``../shared/paper/README.md``) is the
 other format; :func:`load_rig` tells them apart (:func:`is_reference_rig`) and reads both, and
 :func:`native_rig` maps the reference's joint indices onto our splines. :func:`load_drawing`
-is the one place that turns an SVG path and/or a rig path into a drawing and its rig (the CLI,
-the benchmarks and the editor's bench use it).
+turns an SVG path and/or a rig path into a drawing and its rig (CLI, benchmarks, editor bench).
 
 Joint settings have one form from file to solver: a :data:`JointMap`, ``{(spline, joint):
 Joint}`` of the joints that differ from those the shape implies; :func:`apply_joint_overrides`
@@ -58,7 +57,7 @@ from splineskin.core.skin2d import baselines
 from splineskin.core.skin2d.joints import JOINT_KINDS, Joint, joint_count
 from splineskin.core.skin2d.operator import MEASURES
 from splineskin.core.skin2d.puppet import KINDS as HANDLE_KINDS
-from splineskin.core.svg import document as svgdoc
+from splineskin.core.svg import document as svgdoc, outlines
 from splineskin.core.weights.fields import REGIONS, WEIGHT_KINDS, close_handles
 
 FORMAT = "splineskin-rig"
@@ -446,25 +445,27 @@ def joint_map(joints) -> JointMap:
 
 
 # -- a drawing and its rig --------------------------------------------------------------------
-def load_drawing(path: str | None, rig_path: str | None = None):
+def load_drawing(path: str | None, rig_path: str | None = None, *, text_to_paths=False):
     """(Document, Rig | None) from an SVG path and/or a rig path of either format.
 
     ``path`` may itself be a reference ``*-deformation.json`` that carries its drawing; with no
-    ``path``, the rig must carry one. Raises SvgError / RigError.
+    ``path``, the rig must carry one. ``text_to_paths``: text as glyph outlines
+    (:func:`splineskin.core.svg.outlines.load`). Raises SvgError / RigError.
     """
     rig = load_rig(rig_path) if rig_path else None
+    read = outlines.load if text_to_paths else svgdoc.load
     if path and path.endswith(".json"):
         ref = load_rig(path)
         if ref.svg_text is None:
             raise RigError(f"{path}: this rig does not carry its input SVG")
-        doc, rig, rig_path = svgdoc.load(ref.svg_text.encode("utf-8"),
-                                         name=Path(path).stem + ".svg"), rig or ref, rig_path or path
+        doc, rig, rig_path = read(ref.svg_text.encode("utf-8"),
+                                  name=Path(path).stem + ".svg"), rig or ref, rig_path or path
     elif path:
-        doc = svgdoc.load(path)
+        doc = read(path)
     elif rig is None or rig.svg_text is None:
         raise SvgError("no input SVG given (and the rig does not carry one)")
     else:
-        doc = svgdoc.load(rig.svg_text.encode("utf-8"), name=Path(rig_path).stem + ".svg")
+        doc = read(rig.svg_text.encode("utf-8"), name=Path(rig_path).stem + ".svg")
     if rig is not None:
         check_handles(doc, rig, Path(rig_path).name)
     return doc, rig

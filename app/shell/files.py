@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from splineskin.core import fileio
+from splineskin.core import fileio, pipeline
 from splineskin.core import rig as crig
 from splineskin.core.errors import RigError, SplineSkinError
 from splineskin.core.svg import document as svgdoc
@@ -189,15 +189,20 @@ def write_rig(doc, path: Path) -> None:
 
 
 def export_svg(doc, path, *, allow_overwrite_input: bool = False, fit_page: bool = False,
-               plain: bool = False, **paint) -> None:
+               plain: bool = False, text_to_paths: bool = False, **paint) -> None:
     """Write the deformed drawing to ``path`` (never over the input unless allowed; ``.svgz``
     is gzip-compressed; with ``fit_page`` the page grows to hold the art; ``paint``:
     ``scale_strokes``, ``expand_clones`` as :func:`splineskin.core.svg.writer.save`). With
     handles and not ``plain`` the file carries its rig and rest state (docs/RIG.md), so opening
-    it again resumes the pose."""
+    it again resumes the pose. ``text_to_paths``: text as glyph outlines deformed with the art
+    (:func:`splineskin.core.pipeline.with_text_outlines`: the pose solved again, UI thread)."""
     doc.require_final()     # never export a preview's points
     rig = None if plain or doc.handle_count == 0 else doc.to_rig()
-    svgwriter.export(doc.source, doc.per_spline(), str(path), rig=rig,
+    drawing, points = doc.source, doc.per_spline()
+    if text_to_paths:
+        drawing, points = pipeline.with_text_outlines(
+            doc.source, doc.to_rig() if doc.handle_count else None)
+    svgwriter.export(drawing, points, str(path), rig=rig,
                      allow_overwrite_input=allow_overwrite_input, fit_page=fit_page, **paint)
 
 

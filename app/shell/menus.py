@@ -127,6 +127,10 @@ class Actions:
                                             checkable=True,
                                             tip="A <use> stays a <use>, placed by its local map, "
                                             "instead of becoming its own deformed copy")
+        self.act_text_outlines = self._action(
+            "&Text as Outlines on Export", None, checkable=True,
+            tip="Export writes <text> as paths of its glyph outlines, bent with the art (the "
+            "pose is solved again for the outlines; the view shows the text as text)")
         self.act_export_anim = self._action(
             "Export &Animation…", w.export_animation_dialog, "Ctrl+Shift+E",
             tip="Write the timeline's frames: animated SVG, Lottie JSON, GIF, WebP or a folder "
@@ -195,6 +199,10 @@ class Actions:
         """File ▸ Grow Page to Fit Art on Export is on."""
         return self.act_fit_page.isChecked()
 
+    def text_outlines(self) -> bool:
+        """File ▸ Text as Outlines on Export is on."""
+        return self.act_text_outlines.isChecked()
+
     def _apply_export_options(self) -> None:
         """The paint options shape the window's exact view as they shape the export."""
         self._canvas.set_export_options(scale_strokes=self.act_scale_strokes.isChecked(),
@@ -217,7 +225,7 @@ class Menus:
         add_actions(m, [a.act_import, None, a.act_save, a.act_save_as, a.act_save_drawing_as,
                         a.act_export, a.act_export_plain, a.act_export_anim, a.act_fit_page,
                         a.act_scale_strokes,
-                        a.act_keep_clones, None, a.act_revert, None, a.act_quit])
+                        a.act_keep_clones, a.act_text_outlines, None, a.act_revert, None, a.act_quit])
         add_actions(menubar.addMenu("&Edit"), [a.act_undo, a.act_redo, None, a.act_select_all,
                                                a.act_deselect, a.act_delete, None, a.act_reset,
                                                a.act_recompute])

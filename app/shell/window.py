@@ -404,7 +404,9 @@ class MainWindow(QMainWindow):
                 return False
         try:
             files.export_svg(self.doc, p, allow_overwrite_input=allow, plain=plain,
-                             fit_page=self.acts.fit_page(), **self.canvas.export_options)
+                             fit_page=self.acts.fit_page(),
+                             text_to_paths=self.acts.text_outlines(),
+                             **self.canvas.export_options)
         except (SplineSkinError, OSError) as err:
             self.report("error", str(err))
             return False

@@ -19,7 +19,7 @@ from splineskin.core.rig import MEASURES, ROTATIONS, SOLVE_MODES, check_source, 
 from splineskin.core.skin2d import adaptive
 from splineskin.core.skin2d.integrals import drawing_scale
 from splineskin.core import resume
-from splineskin.core.svg import writer as svgwriter
+from splineskin.core.svg import outlines, writer as svgwriter
 from splineskin.core.weights.fields import REGIONS, WEIGHT_KINDS
 
 
@@ -42,6 +42,10 @@ def register(sub) -> None:
                    help="write IN.svg's rest drawing (IN.svg must carry its rig)")
     p.add_argument("--plain", action="store_true",
                    help="leave the embedded rig and rest state out of OUT.svg")
+    p.add_argument("--text-to-paths", action="store_true",
+                   help="turn <text> into paths of its glyph outlines (the fonts fontconfig "
+                   "finds) when IN.svg is read, so the words bend with the art; a text that "
+                   "cannot be laid out stays text, with a warning")
     p.set_defaults(func=cmd_deform)
 
     b = sub.add_parser("bench", help="time precompute and drag updates on a drawing",
@@ -146,7 +150,11 @@ def cmd_deform(args) -> int:
             if source:
                 refuse_overwrite(out, source, error=SvgError, what=what,
                                  hint="pass --force or choose another -o")
-    doc, rig, notes = resume.load_drawing(args.input, args.rig)
+    doc, rig, notes = resume.load_drawing(args.input, args.rig,
+                                          text_to_paths=args.text_to_paths)
+    for w in doc.warnings if args.text_to_paths else ():
+        if outlines.LEFT_AS_TEXT in w:
+            print(f"warning: {w}", file=sys.stderr)
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
     if args.rest:

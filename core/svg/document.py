@@ -52,7 +52,7 @@ from splineskin.core.errors import SvgError
 from splineskin.core.svg.numbers import parse_length, scan_numbers
 from splineskin.core.svg.style import StyleSheet, compute_style
 from splineskin.core.svg.xmltree import (SVG_NS, TreeParser, parse_lenient, read_input, split_tag,
-                                         tag_end, to_utf8)
+                                         to_utf8)
 
 #: Largest input accepted, in bytes (50 MiB): bigger files are refused with an SvgError.
 MAX_BYTES = 50 * 1024 * 1024
@@ -192,6 +192,22 @@ def _label(local: str, node: ET.Element, index: int) -> str:
     return f"<{local} id={el_id!r}>" if el_id else f"<{local}> (drawable element #{index + 1})"
 
 
+def read_stylesheet(root: ET.Element) -> tuple[StyleSheet, list[str]]:
+    """The rules of every ``<style type="text/css">`` under ``root``, and a warning when
+    some of their selectors are not supported (:meth:`StyleSheet.unsupported`)."""
+    sheet = StyleSheet()
+    for node in root.iter():
+        ns, local = split_tag(node.tag)
+        if local == "style" and ns in (SVG_NS, "") and (node.get("type") or "text/css") \
+                .strip().lower() == "text/css":
+            sheet.add_css("".join(node.itertext()))
+    bad = sheet.unsupported()
+    if not bad:
+        return sheet, []
+    return sheet, [f"ignored {len(bad)} CSS rule(s) with selectors other than tag/.class/#id, "
+                   f"e.g. {bad[0]!r}"]
+
+
 class _Loader:
     def __init__(self, root: ET.Element, label: str, parser: TreeParser):
         self.root = root
@@ -211,15 +227,8 @@ class _Loader:
         self.arcs = ArcBudget(label)   # the drawing's arc cubics (limits.MAX_ARC_CUBICS)
 
     def collect_styles(self) -> None:
-        for node in self.root.iter():
-            ns, local = split_tag(node.tag)
-            if local == "style" and ns in (SVG_NS, "") and (node.get("type") or "text/css") \
-                    .strip().lower() == "text/css":
-                self.sheet.add_css("".join(node.itertext()))
-        bad = self.sheet.unsupported()
-        if bad:
-            self.warnings.append(f"ignored {len(bad)} CSS rule(s) with selectors other than "
-                                 f"tag/.class/#id, e.g. {bad[0]!r}")
+        self.sheet, notes = read_stylesheet(self.root)
+        self.warnings.extend(notes)
 
     def walk(self, node: ET.Element, ctm: np.ndarray, parent_style: dict | None,
              hidden: bool, is_root: bool = False) -> None:
@@ -369,17 +378,8 @@ class _Loader:
         return transform.viewbox_transform(vb, w, h, symbol.get("preserveAspectRatio"))
 
     def span(self, node: ET.Element) -> tuple:
-        """Byte offsets of ``node``: start, end of its start tag, start and end of its end tag
-        (the last three equal for an empty-element tag); () when it cannot be located."""
-        src = self.parser.data
-        s = self.parser.starts.get(id(node), -1)
-        if s < 0 or src[s:s + 1] != b"<":
-            return ()
-        e_tag = tag_end(src, s)
-        if src[s:e_tag].rstrip(b">").rstrip().endswith(b"/"):   # an empty-element tag
-            return (s, e_tag, e_tag, e_tag)
-        e0 = self.parser.ends.get(id(node), -1)
-        return (s, e_tag, e0, src.index(b">", e0) + 1)
+        """:meth:`~splineskin.core.svg.xmltree.TreeParser.span` of ``node``."""
+        return self.parser.span(node)
 
     def rest_box(self, node: ET.Element, ctm: np.ndarray) -> np.ndarray | None:
         """Bounding box (4,) in ``node``'s user space of the art elements inside ``node``."""

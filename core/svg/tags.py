@@ -104,10 +104,17 @@ def retag(tag: bytes, style: dict[str, str], attrs: dict[str, str],
 def inline_tag_rules(doc: Document, ref: ElementRef, old_style: str | None) -> str | None:
     """When a shape becomes a path, rules selected by its old tag name would stop (and
     ``path`` rules start) applying: write the old matching rules into ``style`` instead."""
-    sheet = doc.stylesheet
-    if sheet is None or not any(r.tag in (ref.tag, "path") for r in sheet.rules):
+    return inline_rules(doc.stylesheet, ref.tag, ref.node, old_style)
+
+
+def inline_rules(sheet, tag: str, node, old_style: str | None,
+                 new_tag: str = "path") -> str | None:
+    """The ``style`` text of element ``node`` (``tag``) renamed ``new_tag`` that keeps what
+    ``sheet``'s rules gave it (their declarations before ``old_style``); None when no rule
+    names either tag, or none matches ``node``."""
+    if sheet is None or not any(r.tag in (tag, new_tag) for r in sheet.rules):
         return None
-    normal, _ = sheet.matching(ref.tag, ref.node.get("class"), ref.node.get("id"))
+    normal, _ = sheet.matching(tag, node.get("class"), node.get("id"))
     if not normal:
         return None
     decls = "; ".join(f"{k}: {v}" for k, v in normal.items())

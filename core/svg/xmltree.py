@@ -213,6 +213,19 @@ class TreeParser:
     def _external(self, context, base, system_id, public_id):
         raise SvgError(f"{self.label}: refusing external entity {system_id!r}")
 
+    def span(self, node: ET.Element) -> tuple:
+        """Byte offsets of ``node``: start, end of its start tag, start and end of its end tag
+        (the last three equal for an empty-element tag); () when it cannot be located."""
+        src = self.data
+        s = self.starts.get(id(node), -1)
+        if s < 0 or src[s:s + 1] != b"<":
+            return ()
+        e_tag = tag_end(src, s)
+        if src[s:e_tag].rstrip(b">").rstrip().endswith(b"/"):   # an empty-element tag
+            return (s, e_tag, e_tag, e_tag)
+        e0 = self.ends.get(id(node), -1)
+        return (s, e_tag, e0, src.index(b">", e0) + 1)
+
     def parse(self) -> ET.Element:
         try:
             self.parser.Parse(self.data, True)

@@ -90,6 +90,21 @@ def test_export_can_grow_the_page_to_hold_the_art(make_window, qtbot, tmp_path):
     assert b'viewBox="0 0 ' in grown.read_bytes() and b'viewBox="0 0 200 200"' not in grown.read_bytes()
 
 
+def test_export_can_write_text_as_outlines(make_window, qtbot, tmp_path):
+    win = make_window(SAMPLE_DIR / "paint" / "text.svg")
+    win.doc.add_handles([[60.0, 100.0], [140.0, 100.0]])
+    qtbot.waitUntil(lambda: win.doc.operator_ready, timeout=60_000)
+    win.doc.set_transforms(np.stack([np.eye(2, 3), affine.rotate(20, 140.0, 100.0)]))
+    kept = tmp_path / "text.svg"
+    assert win.export_svg(kept), win.messages
+    assert b"<text" in kept.read_bytes()                        # off by default: text stays
+    win.acts.act_text_outlines.setChecked(True)
+    outlined = tmp_path / "outlined.svg"
+    assert win.export_svg(outlined), win.messages
+    data = outlined.read_bytes()
+    assert b"<text" not in data and b'aria-label="Skin"' in data
+
+
 def test_the_exact_view_is_rendered_off_the_ui_thread_and_never_shows_a_stale_pose(
         make_window, qtbot, monkeypatch):
     import threading
