@@ -2,6 +2,7 @@
 like the text, judged by resvg, which lays text out itself (an independent judge)."""
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -60,9 +61,11 @@ CASES = {
     "tspans, dx, dy, x lists": '<text x="10 40 70" y="50" font-family="DejaVu Sans" '
                                'font-size="24">abcd<tspan dx="6" dy="20" fill="red">efg'
                                '</tspan><tspan x="150" y="100">h i</tspan></text>',
+    # (the space before the tspan: resvg drops the advance of a space that starts a tspan,
+    # where browsers and Inkscape keep it, as we do)
     "bold, italic, serif, em": '<g font-size="20"><text x="10" y="40" font-family="DejaVu Serif"'
-                               ' font-weight="bold">Bold<tspan font-style="italic" '
-                               'font-size="1.5em"> Italic</tspan></text></g>',
+                               ' font-weight="bold">Bold <tspan font-style="italic" '
+                               'font-size="1.5em">Italic</tspan></text></g>',
     "white space collapse": '<text x="10" y="60" font-family="DejaVu Sans" font-size="24">'
                             '\n   two    words\t\n </text>',
     "css class and transform": '<style>.t { fill: #080; font-size: 26px }</style><text '
@@ -131,7 +134,7 @@ def test_what_is_not_laid_out_stays_text_with_one_warning(body, why):
     data = _svg('<text id="ok" x="5" y="110" font-family="DejaVu Sans">fine</text>' + body)
     out, notes = outlines.convert(data)
     assert len(notes) == 1 and why in notes[0] and outlines.LEFT_AS_TEXT in notes[0]
-    assert out.count(b"<text") == 1 and b'<path id="ok"' in out
+    assert len(re.findall(rb"<text[\s>]", out)) == 1 and b'<path id="ok"' in out
     start = data.index(body.encode())
     assert body.encode() in out and out.endswith(data[start:])   # the rest as it was
 
