@@ -38,16 +38,21 @@ def agreement(a: np.ndarray, b: np.ndarray, tolerance: int = 24) -> tuple[float,
     return float(close.mean()), float(close[ink].mean())
 
 
+def _turn(degrees: float, centre, shift=(0.0, 0.0)) -> np.ndarray:
+    """The (2,3) map turning by ``degrees`` about ``centre``, then moving by ``shift``."""
+    t = np.deg2rad(degrees)
+    m = np.array([[np.cos(t), -np.sin(t), 0.0], [np.sin(t), np.cos(t), 0.0]])
+    m[:, 2] = np.asarray(centre) - m[:, :2] @ centre + shift
+    return m
+
+
 def bend_rig() -> Rig:
-    """Three handles across the drawing; the right one turned 35° and lifted."""
-    eye = np.eye(2, 3)
-    c = np.array([165.0, 105.0])
-    t = np.deg2rad(-35.0)
-    turn = np.array([[np.cos(t), -np.sin(t), 0.0], [np.sin(t), np.cos(t), 0.0]])
-    turn[:, 2] = c - turn[:, :2] @ c + [0.0, -30.0]
-    return Rig(handles=[Handle(np.array([35.0, 105.0]), eye), Handle(np.array([100.0, 105.0]),
-                                                                       eye),
-                        Handle(c, turn)])
+    """Three handles across the word: the middle one lowered, the outer ones turned up (a
+    smile)."""
+    left, mid, right = np.array([45.0, 100.0]), np.array([100.0, 100.0]), np.array([155.0, 100.0])
+    return Rig(handles=[Handle(left, _turn(-25.0, left, (4.0, -8.0))),
+                        Handle(mid, _turn(0.0, mid, (0.0, 10.0))),
+                        Handle(right, _turn(25.0, right, (-4.0, -8.0)))])
 
 
 def main(argv: list[str]) -> int:
