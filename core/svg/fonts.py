@@ -18,6 +18,7 @@ Example
 """
 from __future__ import annotations
 
+import io
 import shutil
 import subprocess
 import threading
@@ -46,12 +47,28 @@ class Face:
         font = self._cache.get("font")
         if font is None:
             from fontTools.ttLib import TTFont
-            font = TTFont(self.path, fontNumber=self.index, lazy=True)
+            # read into memory: a lazy font on a file would hold it open for the session
+            with open(self.path, "rb") as f:
+                font = TTFont(io.BytesIO(f.read()), fontNumber=self.index, lazy=True)
             self._cache["font"] = font
             self._cache["cmap"] = font.getBestCmap() or {}
             self._cache["glyphs"] = font.getGlyphSet()
             self._cache["outlines"] = {}
         return font
+
+    def usable(self) -> bool:
+        """Whether the file reads as a font with the tables text needs (cached)."""
+        with _LOCK:
+            if "usable" not in self._cache:
+                try:
+                    font = self._font()
+                    ok = all(t in font for t in ("head", "hmtx", "cmap"))
+                # a broken or truncated file fails in many ways inside fontTools (struct,
+                # key, assertion, TTLibError …): any of them means "no face here"
+                except Exception:   # noqa: BLE001
+                    ok = False
+                self._cache["usable"] = ok
+            return self._cache["usable"]
 
     @property
     def units_per_em(self) -> int:

@@ -132,6 +132,7 @@ def text_spans(node, style: dict, sheet, parent_size: float = DEFAULT_FONT_SIZE,
         weight = fonts.css_weight(own.get("font-weight"), pweight)
         face = fonts.resolve(st.get("font-family") or "serif", weight,
                              (st.get("font-style") or "normal").strip().lower())
+        face = face if face is not None and face.usable() else None
         out[id(el)] = Span(st, size, weight, _spacing(st.get("letter-spacing"), size),
                            _spacing(st.get("word-spacing"), size), face)
         for child in el:

@@ -185,3 +185,10 @@ def test_joints_move_with_their_elements():
     moved = pipeline.moved_joints(old, new, {(old_path.first_spline, 1): "kept",
                                              (99, 0): "gone"})
     assert moved == {(new_path.first_spline, 1): "kept"}
+
+
+def test_a_broken_font_file_means_no_face(tmp_path):
+    bad = tmp_path / "broken.ttf"
+    bad.write_bytes(b"\x00\x01\x00\x00" + b"\x00" * 40)
+    assert not fonts.Face(str(bad), 0, "Broken").usable()
+    assert fonts.resolve("DejaVu Sans").usable()
