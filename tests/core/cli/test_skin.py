@@ -208,3 +208,28 @@ def test_bench_region_flag(sample_dir, capsys):
                          "--no-flexible", "--region", "rectangle", "--json"], capsys)
     assert rc == 0, err
     assert json.loads(text)["region"] == "rectangle"
+
+
+def test_deform_text_to_paths_writes_the_words_as_bent_outlines(tmp_path, sample_dir, capsys):
+    src = sample_dir / "paint" / "text.svg"
+    rig = write_rig(tmp_path / "r.skin.json", [
+        {"position": [45, 100], "transform": [1, 0, 0, 1, 0, 0]},
+        {"position": [155, 100], "transform": affine.to_abcdef(affine.rotate(20, 155, 100))}],
+        weights={"kind": "shepard"})
+    out, kept = tmp_path / "out.svg", tmp_path / "kept.svg"
+    rc, _, err = run(["deform", str(src), "--rig", str(rig), "--text-to-paths", "-o", str(out)],
+                     capsys)
+    assert rc == 0, err
+    assert b"<text" not in out.read_bytes() and b'aria-label="Skin"' in out.read_bytes()
+    rc, _, err = run(["deform", str(src), "--rig", str(rig), "-o", str(kept)], capsys)
+    assert rc == 0 and b"<text" in kept.read_bytes()          # off by default: text stays
+
+
+def test_deform_text_to_paths_says_once_which_text_stays_text(tmp_path, capsys):
+    src, out = tmp_path / "in.svg", tmp_path / "out.svg"
+    src.write_bytes(b'<svg xmlns="http://www.w3.org/2000/svg" width="100" height="50"><rect '
+                    b'width="100" height="50"/><text id="t1" x="5" y="30" '
+                    b'font-family="No Such Family">x</text></svg>')
+    rc, _, err = run(["deform", str(src), "--text-to-paths", "-o", str(out)], capsys)
+    assert rc == 0 and err.count("left as text") == 1 and "<text id='t1'>" in err
+    assert out.read_bytes() == src.read_bytes()
