@@ -66,6 +66,15 @@ MAX_STEPS = 100_000
 #: most of the SVG ecosystem — refuses longer ones ("Couldn't find end of Start Tag") unless
 #: told to read huge files. The writer writes long path data short and refuses what still is not.
 MAX_ATTRIBUTE_BYTES = 10_000_000
+#: Largest picture an ``<image>`` may carry to be warped (bytes of the file or of the decoded
+#: data URI), and most pixels its source may have (a small PNG can declare 100k × 100k pixels:
+#: refused from its header, before it is decoded). Beyond either the picture keeps its affine map.
+MAX_PICTURE_BYTES = 50 * 1024 * 1024
+MAX_PICTURE_PIXELS = 50_000_000
+#: Most pixels a warped picture is drawn at (4096²): a larger one is drawn at a lower
+#: resolution (a warning says so), as is one whose PNG data URI would reach
+#: :data:`MAX_ATTRIBUTE_BYTES`.
+MAX_WARPED_PIXELS = 16_777_216
 #: Largest magnitude of a number in a rig file (positions, transform entries).
 MAX_RIG_NUMBER = 1e12
 

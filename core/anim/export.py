@@ -21,6 +21,7 @@ from splineskin.core.errors import SvgError
 from splineskin.core.fileio import write_atomic
 from splineskin.core.progress import subrange
 from splineskin.core.skin2d import adaptive
+from splineskin.core.svg import picture
 
 #: (label, file-dialog pattern) of each format, in menu order.
 EXPORT_FORMATS = (
@@ -61,11 +62,14 @@ def export_animation(doc, deformer, poses, path, *, fps: float, mode: str = "reg
                      scale_strokes: bool = True, expand_clones: bool = True,
                      fit_page: bool = False, max_error: float | None = None,
                      max_curves: int | None = None, overwrite: bool = False, progress=None,
-                     cancelled=None) -> str:
+                     cancelled=None, image_dpi: float | None = None) -> str:
     """Solve every pose of ``poses`` (F,k,2,3) and write the animation to ``path``.
 
     ``max_error``: adaptive refinement over all frames (a curve splits where any frame misses;
     one topology for all). ``size``: longer side of rendered frames in px (default: the page).
+    Frames and movies warp every picture that bends per frame (``image_dpi``: as
+    :class:`~splineskin.core.svg.picture.Pictures`' ``dpi``); animated SVG and Lottie cannot
+    animate pixels and give pictures their affine map (docs/CLI.md).
     Returns a one-line description of what was written. Raises SvgError, SolverError, Cancelled.
     """
     kind = check_request(path, png=png, fps=fps)
@@ -95,12 +99,17 @@ def export_animation(doc, deformer, poses, path, *, fps: float, mode: str = "reg
     if fit_page:
         raise SvgError("--fit-page is for animated SVG; frames and movies keep the page")
     options.pop("fit_page")
+    field = res.deformer.field if max_error is not None else deformer.field
+    pictures = (picture.Pictures(field.evaluate, poses[0], dpi=image_dpi,
+                                 base=doc.path.parent if doc.path is not None else None), poses)
     if kind == "frames":
         written = framesmod.write_sequence(doc, points, path, png=png, pixels=pixels, jobs=jobs,
                                            writer_options=options, overwrite=overwrite,
-                                           progress=writing, cancelled=cancelled)
+                                           progress=writing, cancelled=cancelled,
+                                           pictures=pictures)
         what = "SVG and PNG" if png else "SVG"
         return f"wrote {len(written)} files to {path} ({F} frames, {what}{note})"
     framesmod.write_movie(doc, points, path, fps, pixels=pixels, jobs=jobs,
-                          writer_options=options, progress=writing, cancelled=cancelled)
+                          writer_options=options, progress=writing, cancelled=cancelled,
+                          pictures=pictures)
     return f"wrote {path} ({kind.upper()}, {F} frames at {fps:g} fps, {pixels[0]}×{pixels[1]} px{note})"

@@ -7,6 +7,10 @@ from a threaded editor): they get the drawing's bytes and their frames' control 
 the initializer, and return only the encoded frames, so the parent's share of the work is small
 (``--jobs 2`` is close to twice as fast on two cores). ``jobs=1`` runs in this process.
 
+Pictures that bend are warped per frame (:mod:`splineskin.core.svg.picture`): the workers get
+the LBS field (the weights, pickled once with the initializer) and every frame's pose, and
+keep each picture's decoded pixels and grid weights between their frames.
+
 Frame files are ``frame_0000.svg`` … (``.png`` of the same names); each is written atomically,
 and a folder that already holds frame files is refused unless the caller allows overwriting.
 """
@@ -103,8 +107,10 @@ def _work(indices: list[int]) -> list[tuple[int, bytes | None, bytes | None]]:
     """(frame, SVG bytes or None, encoded image or None) for each frame of ``indices``."""
     doc, frames, opt = _STATE["doc"], _STATE["frames"], _STATE["options"]
     out = []
+    field = opt.get("pictures")
     for f in indices:
-        svg = svgwriter.save(doc, frames[f], **opt["writer"])
+        pictures = field[0].at(field[1][f]) if field is not None else None
+        svg = svgwriter.save(doc, frames[f], pictures=pictures, **opt["writer"])
         image = None
         if opt["image"]:
             png = render_png(svg, *opt["pixels"])
@@ -128,18 +134,19 @@ def _movie_frame(png: bytes, kind: str) -> bytes:
 
 def run_frames(doc, frames, *, image: str | None, keep_svg: bool, pixels=(0, 0),
                writer_options: dict | None = None, jobs: int | None = None, progress=None,
-               cancelled=None):
+               cancelled=None, pictures=None):
     """Yield (frame, SVG bytes | None, image bytes | None) for every frame, in frame order.
 
     ``frames``: (F,S,4,2) or a list of per-spline lists. ``image``: None, ``"png"``, ``"gif"``
     or ``"webp"`` (what each frame is drawn into). ``jobs``: worker processes (default: the
-    cores); 1 runs here.
+    cores); 1 runs here. ``pictures``: (:class:`~splineskin.core.svg.picture.Pictures`, poses
+    (F,k,2,3)) to warp pictures per frame, or None.
     """
     jobs = default_jobs() if jobs is None else jobs
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise SvgError(f"--jobs must be a whole number ≥ 1, got {jobs!r}")
     options = {"writer": dict(writer_options or {}), "image": image, "keep_svg": keep_svg,
-               "pixels": tuple(pixels)}
+               "pixels": tuple(pixels), "pictures": pictures}
     F = len(frames)
     chunks = [list(range(a, min(F, a + CHUNK))) for a in range(0, F, CHUNK)]
     done = 0
@@ -184,7 +191,7 @@ def check_folder(folder: Path, frames: int, exts: tuple[str, ...], overwrite: bo
 
 def write_sequence(doc, frames, folder, *, png: bool = False, pixels=(0, 0), jobs=None,
                    writer_options=None, overwrite: bool = False, progress=None,
-                   cancelled=None) -> list[Path]:
+                   cancelled=None, pictures=None) -> list[Path]:
     """Write ``folder/frame_0000.svg`` … (and ``.png`` of the same names with ``png``).
 
     Returns the written paths. The folder is made when missing.
@@ -196,7 +203,7 @@ def write_sequence(doc, frames, folder, *, png: bool = False, pixels=(0, 0), job
     written = []
     for f, svg, image in run_frames(doc, frames, image="png" if png else None, keep_svg=True,
                                     pixels=pixels, writer_options=writer_options, jobs=jobs,
-                                    progress=progress, cancelled=cancelled):
+                                    progress=progress, cancelled=cancelled, pictures=pictures):
         write_atomic(folder / frame_name(f, "svg"), svg)
         written.append(folder / frame_name(f, "svg"))
         if png:
@@ -206,7 +213,7 @@ def write_sequence(doc, frames, folder, *, png: bool = False, pixels=(0, 0), job
 
 
 def write_movie(doc, frames, path, fps: float, *, pixels, jobs=None, writer_options=None,
-                progress=None, cancelled=None) -> None:
+                progress=None, cancelled=None, pictures=None) -> None:
     """Write an animated GIF or WebP (from ``path``'s extension) that loops forever."""
     from PIL import Image
     kind = Path(path).suffix.lower().lstrip(".")
@@ -214,7 +221,7 @@ def write_movie(doc, frames, path, fps: float, *, pixels, jobs=None, writer_opti
         raise SvgError(f"{path}: a movie must end in .gif or .webp")
     images = [Image.open(io.BytesIO(img)) for _f, _svg, img in run_frames(
         doc, frames, image=kind, keep_svg=False, pixels=pixels, writer_options=writer_options,
-        jobs=jobs, progress=progress, cancelled=cancelled)]
+        jobs=jobs, progress=progress, cancelled=cancelled, pictures=pictures)]
     # GIF counts time in hundredths of a second: round each frame's time, keep the total right
     ms = [int(round((f + 1) * 1000 / fps, -1 if kind == "gif" else 0))
           - int(round(f * 1000 / fps, -1 if kind == "gif" else 0)) for f in range(len(images))]

@@ -18,6 +18,7 @@ from splineskin.core.cli.skin import apply_overrides, check_adaptive, deform_opt
 from splineskin.core.errors import RigError, SvgError
 from splineskin.core.fileio import check_writable, refuse_overwrite
 from splineskin.core.rig import check_source, load_drawing
+from splineskin.core.svg import picture
 
 
 def register(sub) -> None:
@@ -87,6 +88,7 @@ def cmd_animate(args) -> int:
         raise RigError(f"--frames must be in 1 … {MAX_FRAMES}, got {args.frames}")
     if args.jobs is not None and args.jobs < 1:
         raise RigError(f"--jobs must be ≥ 1, got {args.jobs}")
+    picture.check_dpi(args.image_dpi)
     doc, rig = load_drawing(args.input, args.rig)
     if rig.animation is None:
         raise RigError(f"{args.rig} has no 'animation' block (keyframed poses): set keys in the "
@@ -110,7 +112,7 @@ def cmd_animate(args) -> int:
             doc, d, poses, out, fps=anim.fps, mode=rig.solve, png=args.png, jobs=args.jobs,
             size=args.size, scale_strokes=args.scale_strokes, expand_clones=not args.keep_clones,
             fit_page=args.fit_page, max_error=max_error, max_curves=max_curves,
-            overwrite=args.force, progress=bar)
+            overwrite=args.force, progress=bar, image_dpi=args.image_dpi)
     finally:
         bar.done()
     print(f"{text}; {d.n_curves} curves, {len(rig.handles)} handles, {rig.solve}, "

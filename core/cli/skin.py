@@ -19,7 +19,7 @@ from splineskin.core.rig import MEASURES, ROTATIONS, SOLVE_MODES, check_source, 
 from splineskin.core.skin2d import adaptive
 from splineskin.core.skin2d.integrals import drawing_scale
 from splineskin.core import resume
-from splineskin.core.svg import writer as svgwriter
+from splineskin.core.svg import picture, writer as svgwriter
 from splineskin.core.weights.fields import REGIONS, WEIGHT_KINDS
 
 
@@ -83,6 +83,12 @@ def deform_options(p, *, animation: bool = False) -> None:
     p.add_argument("--keep-clones", action="store_true",
                    help="keep <use> clones as <use>, placed by their local map (default: each "
                    "becomes its own deformed copy)")
+    p.add_argument("--image-dpi", type=float, metavar="DPI",
+                   help="pixels per inch of the page for pictures that bend (default: each "
+                   "picture's own resolution, at least 96; capped at "
+                   f"{limits.MAX_WARPED_PIXELS} pixels a picture)"
+                   + ("; animated SVG and Lottie give pictures their affine map" if animation
+                      else ""))
 
 
 def apply_overrides(args, rig) -> None:
@@ -116,6 +122,13 @@ def _region_settings(args) -> dict:
     return out
 
 
+def pictures_of(args, doc, field, T) -> picture.Pictures:
+    """The LBS field of pose ``T`` (k,2,3) for the export's pictures (:mod:`..svg.picture`):
+    ``field``'s weights, ``--image-dpi``, linked files read beside ``doc``."""
+    return picture.Pictures(field.evaluate, T, dpi=args.image_dpi,
+                            base=doc.path.parent if doc.path is not None else None)
+
+
 def print_messages(field) -> None:
     for m in getattr(field, "messages", []) or []:
         print(f"note: {m}", file=sys.stderr)
@@ -146,6 +159,7 @@ def cmd_deform(args) -> int:
             if source:
                 refuse_overwrite(out, source, error=SvgError, what=what,
                                  hint="pass --force or choose another -o")
+    picture.check_dpi(args.image_dpi)
     doc, rig, notes = resume.load_drawing(args.input, args.rig)
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
@@ -175,7 +189,7 @@ def cmd_deform(args) -> int:
         splines = d.per_spline(pipeline.solve_checked(d, rig, T))
         note = ""
     svgwriter.export(doc, splines, out, allow_overwrite_input=args.force, **options,
-                     rig=None if args.plain else rig)
+                     rig=None if args.plain else rig, pictures=pictures_of(args, doc, d.field, T))
     dt = time.perf_counter() - t0
     region = f" on the {d.field.region} region" if getattr(d.field, "region", None) else ""
     print(f"wrote {args.output} ({d.n_curves} curves, {len(rig.handles)} handles, "

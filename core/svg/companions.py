@@ -64,6 +64,7 @@ class Owner:
     elements: list[int] = field(default_factory=list)   # its companion ElementRefs
     span: tuple = ()          # the owner's (start, end of start tag, start of end tag, end)
     server_span: tuple = ()   # the same for the server (clipPath, mask, the <use>'s target)
+    clone: int = -1           # a proxy read inside a clone: that clone owner's index
 
 
 @dataclass
@@ -76,6 +77,7 @@ class Pending:
     style: dict
     hidden: bool
     depth: int = 0
+    clone: int = -1    # read inside the clone owner of this index (its proxies are its copy's)
 
 
 def wants(local: str, style: dict) -> bool:
@@ -164,6 +166,7 @@ def _clone(loader, item: Pending, ids: dict, owners: list[Owner], start: int, qu
     # nested <use> inside the clone: expanded in turn, one level deeper
     for p in loader.pending[before:]:
         p.depth = item.depth + 1
+        p.clone = index
         queue.append(p)
     del loader.pending[before:]
 
@@ -179,7 +182,8 @@ def _proxy(loader, item: Pending, owners: list[Owner], start: int) -> None:
         return
     x0, y0, w, h = box
     owner = Owner("proxy", item.node, item.ctm, None, start,
-                  box=np.array([x0, y0, x0 + w, y0 + h]), span=loader.span(item.node))
+                  box=np.array([x0, y0, x0 + w, y0 + h]), span=loader.span(item.node),
+                  clone=item.clone)
     owners.append(owner)
     subs = loader.box_subpaths(x0, y0, w, h)
     owner.elements = _run(loader, len(owners) - 1, "proxy",

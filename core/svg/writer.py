@@ -34,7 +34,7 @@ from splineskin.core.errors import SvgError
 from splineskin.core.fileio import refuse_overwrite, write_atomic
 from splineskin.core.geometry import affine, bezier
 from splineskin.core.progress import IsCancelled, checkpoint
-from splineskin.core.svg import embed, follow, numbers, pathdata, portable, transform
+from splineskin.core.svg import embed, follow, numbers, pathdata, picture, portable, transform
 from splineskin.core.svg.xmltree import SVG_NS, tag_end
 from splineskin.core.svg.document import Document, ElementRef
 from splineskin.core.svg.tags import (NAME_RE, ROOT_RE, drop_first_id, retag, rewrite_element,
@@ -77,7 +77,7 @@ def split_points(doc: Document, control_points) -> list[np.ndarray]:
 
 def save(document: Document, control_points, *, scale_strokes: bool = True,
          expand_clones: bool = True, fit_page: bool = False,
-         cancelled: IsCancelled | None = None, rig=None) -> bytes:
+         cancelled: IsCancelled | None = None, rig=None, pictures=None) -> bytes:
     """The SVG bytes of ``document`` with its splines replaced by ``control_points``.
 
     Parameters
@@ -100,6 +100,9 @@ def save(document: Document, control_points, *, scale_strokes: bool = True,
     rig : splineskin.core.rig.Rig, optional
         Embed it and every rewritten element's rest state (:mod:`.embed`), so the file can be
         resumed; None (the plain export) writes neither.
+    pictures : splineskin.core.svg.picture.Pictures, optional
+        The pose's LBS field: every ``<image>`` that bends is written as a warped copy
+        (:mod:`.picture`); None: images get their affine map only.
 
     Returns
     -------
@@ -117,7 +120,8 @@ def save(document: Document, control_points, *, scale_strokes: bool = True,
         Wrong shapes or non-finite values, or a changed element has a singular CTM.
     """
     edits = plan_edits(document, control_points, scale_strokes=scale_strokes,
-                       expand_clones=expand_clones, fit_page=fit_page, cancelled=cancelled)
+                       expand_clones=expand_clones, fit_page=fit_page, cancelled=cancelled,
+                       pictures=pictures)
     if rig is not None:
         return embed.annotate(document, edits, rig)
     if not edits:   # the input itself (in its own encoding: see Document.original)
@@ -127,7 +131,7 @@ def save(document: Document, control_points, *, scale_strokes: bool = True,
 
 def plan_edits(document: Document, control_points, *, scale_strokes: bool = True,
                expand_clones: bool = True, fit_page: bool = False, stable: bool = False,
-               page_box=None, cancelled: IsCancelled | None = None
+               page_box=None, cancelled: IsCancelled | None = None, pictures=None
                ) -> list[tuple[int, int, bytes]]:
     """The byte edits (start, end, text) of :func:`save`, sorted.
 
@@ -136,13 +140,14 @@ def plan_edits(document: Document, control_points, *, scale_strokes: bool = True
     elements with other attribute values — the frames of an animation
     (:mod:`splineskin.core.anim.svganim`). ``page_box`` (x0, y0, x1, y1): with ``fit_page``,
     the box the page must hold (an animation's, over all frames) instead of this pose's.
-    ``cancelled``: as :func:`save`'s.
+    ``cancelled``, ``pictures``: as :func:`save`'s.
     """
     per = split_points(document, control_points)
     writer = _Writer(document, per, follow.PaintFollower(document.root, scale_strokes=scale_strokes,
                                                           stable=stable))
     writer.expand_clones = expand_clones
     writer.stable = stable
+    writer.pictures = pictures
     if fit_page:
         writer.fit_page(page_box)
     for owner in document.owners:
@@ -166,6 +171,7 @@ class _Writer:
         self.tag_attrs: dict[int, dict[str, str]] = {}   # owner start → attributes to set
         self.rewritten: set[int] = set()
         self.stable = False
+        self.pictures, self._nested = None, None   # picture.Pictures; see _proxies_of
         self._inverses: dict[bytes, np.ndarray | None] = {}   # ctm bytes → inverse (_inverse)
 
     def changed(self, ref: ElementRef) -> bool:
@@ -252,20 +258,60 @@ class _Writer:
         self.edits.extend(self.geometry(ref))
 
     def owner(self, owner) -> None:
+        if owner.kind == "proxy" and owner.clone >= 0:
+            return      # drawn by its clone: written into the clone's copy (or moved with it)
         refs = [self.doc.elements[i] for i in owner.elements]
-        if not owner.span or not any(self.changed(r) for r in refs):
+        # the boxes of the texts and images a clone draws (a <use> of a bare <image>)
+        nested = [self.doc.elements[i] for o in self._proxies_of(owner) for i in o.elements]
+        if not owner.span or not any(self.changed(r) for r in refs + nested):
             return
-        if owner.kind == "proxy" or (owner.kind == "clone" and not self.expand_clones):
-            idx = [i for r in refs for i in range(r.first_spline, r.first_spline + len(r.subpaths))]
-            L = follow.local_map(self._drawn_by_use(owner, refs), [self.per[i] for i in idx],
-                                 owner.ctm)
-            own = transform.parse_transform(owner.node.get("transform"))
-            self.tag_attrs.setdefault(owner.span[0], {})["transform"] = \
-                follow.matrix_text(affine.compose(own, L))
+        kept = not self.expand_clones or (not refs and self._target_local(owner) == "symbol")
+        if owner.kind == "proxy" or (owner.kind == "clone" and kept):
+            self.tag_attrs.setdefault(owner.span[0], {}).update(
+                self._placed(owner, refs or nested))
         elif owner.kind in ("clip", "mask") and owner.server_span:
             self._server_copy(owner, refs)
         elif owner.kind == "clone" and owner.server_span:
             self._expanded_clone(owner, refs)
+
+    def _placed(self, owner, refs: list[ElementRef]) -> dict[str, str]:
+        """Attributes placing a proxy or kept clone: a ``transform`` (its local map), or an
+        ``<image>`` that bends as its warped copy (:mod:`.picture`)."""
+        idx = [i for r in refs for i in range(r.first_spline, r.first_spline + len(r.subpaths))]
+        L = follow.local_map(self._drawn_by_use(owner, refs), [self.per[i] for i in idx],
+                             owner.ctm)
+        if self.pictures is not None and owner.kind == "proxy" \
+                and owner.node.tag.rsplit("}", 1)[-1] == "image":
+            free = not any(o.kind in ("clip", "mask") and o.node is owner.node for o in self.doc.owners)
+            attrs = picture.warp_attributes(self.pictures, self.doc, owner, L, free)
+            if attrs is not None:
+                return attrs
+        own = transform.parse_transform(owner.node.get("transform"))
+        return {"transform": follow.matrix_text(affine.compose(own, L))}
+
+    def _proxies_of(self, owner) -> list:
+        """The proxies (texts, images) read inside clone ``owner``; [] for other owners."""
+        if owner.kind != "clone":
+            return []
+        if self._nested is None:    # clone owner's index → its proxies, made once
+            self._nested: dict = {}
+            for o in self.doc.owners:
+                if o.kind == "proxy" and o.clone >= 0:
+                    self._nested.setdefault(o.clone, []).append(o)
+            self._index = {id(o): i for i, o in enumerate(self.doc.owners)}
+        return self._nested.get(self._index[id(owner)], [])
+
+    def _clone_proxies(self, owner, span: tuple[int, int]) -> list[tuple[int, int, bytes]]:
+        """Edits placing the texts and images that clone ``owner`` draws, inside its copy of
+        the source bytes ``span`` (ids dropped: the copy's own)."""
+        a, b_ = span
+        out = []
+        for o in self._proxies_of(owner):
+            if o.span and a <= o.span[0] < b_:
+                refs = [self.doc.elements[i] for i in o.elements]
+                out.append((o.span[0], o.span[1], retag(self.doc.source[o.span[0]:o.span[1]], {},
+                                                        self._placed(o, refs), drop={"id"})))
+        return out
 
     def _drawn_by_use(self, owner, refs: list[ElementRef]) -> list[np.ndarray]:
         """Where the owner draws its companions' geometry as written (per spline, document
@@ -287,10 +333,11 @@ class _Writer:
                     out.append(affine.apply(r.ctm, local))
         return out
 
-    def _copy(self, span: tuple[int, int], refs: list[ElementRef]) -> bytes:
-        """Source bytes ``span`` with the companions ``refs`` inside it rewritten (no ids)."""
+    def _copy(self, span: tuple[int, int], refs: list[ElementRef], clone=None) -> bytes:
+        """Source bytes ``span`` with the companions ``refs`` inside it rewritten (no ids), and
+        the texts and images of clone owner ``clone`` placed."""
         a, b_ = span
-        inner = []
+        inner = self._clone_proxies(clone, span) if clone is not None else []
         for r in refs:
             if a <= r._start < b_:
                 inner.extend(self.geometry(r, drop_id=True))
@@ -329,11 +376,11 @@ class _Writer:
         clip = portable.symbol_clip(self.doc, self.per, owner, refs, self.follower.fresh_id) \
             if target == "symbol" else None   # the symbol's viewport clip, kept
         if target == "symbol":
-            inner = self._copy((t_end, t0), refs) if t0 > t_end else b""
+            inner = self._copy((t_end, t0), refs, owner) if t0 > t_end else b""
             inner = (f'<g transform="{follow.matrix_text(self._symbol_map(owner, refs))}">'
                      ).encode() + inner + b"</g>"
         else:
-            inner = self._copy((ts, t1), refs)
+            inner = self._copy((ts, t1), refs, owner)
             inner = drop_first_id(inner)
         frame = follow.matrix_text(owner.frame)
         viewport = f' clip-path="url(#{clip[1]})"' if clip else ""
