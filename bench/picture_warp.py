@@ -80,7 +80,8 @@ def main() -> None:
                            args.repeats)
     img = triangles.draw(src, uv, xy, tris, (args.size + 100,) * 2)
     encode_s = median_time(lambda: codec.encode(img), args.repeats)
-    decode_s = median_time(lambda: codec.decode(codec.encode(src), "bench"), args.repeats)
+    data = codec.encode(src)
+    decode_s = median_time(lambda: codec.decode(data, "bench"), args.repeats)
     print(f"{args.size}×{args.size} picture, 3 handles ({args.weights}), median of "
           f"{args.repeats}; export {len(out) / 1e6:.1f} MB\n")
     print("| what | seconds |")

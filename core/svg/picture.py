@@ -15,9 +15,11 @@ clip path or mask of its own keeps its transform instead (their copies are writt
 user space).
 
 **How.** A grid over the visible part of the picture (``preserveAspectRatio``'s crop for
-``slice``), its cells halved until the piecewise-linear map misses the LBS field by at most
-half an output pixel at every cell's edge midpoints and centre (the vertices of the next
-finer grid, which is the one used); its vertices mapped; the triangles drawn forward
+``slice``), its cells halved until the piecewise-linear map misses the LBS field by less than
+half an output pixel: a grid's error is measured at its edge midpoints (the vertices of the
+grid of half its cells), and the finer grid is used once the coarser one misses by at most
+0.8 px — halving the cells at least halves the error (:data:`SAFETY`; the tests check the
+bound on dense samples); its vertices mapped; the triangles drawn forward
 (:mod:`splineskin.core.raster.triangles`: barycentric, bilinear, premultiplied, antialiased
 rim, no seams) at the picture's own resolution — or ``dpi`` pixels per inch of the page, both
 capped at :data:`~splineskin.core.limits.MAX_WARPED_PIXELS` — into a PNG data URI with the new
@@ -34,6 +36,14 @@ too big, or not found (one line each, :class:`~splineskin.core.errors.SplineSkin
 Cost: the weights at the grid's vertices (cached per picture and grid, so frames of an
 animation reuse them), one (n,k)·(k,6) product per pose, the raster pass and the PNG encode —
 about 0.1–0.3 s per megapixel. Thread: any; a :class:`Pictures` is used by one export at a time.
+
+Example
+-------
+>>> T = np.stack([affine.IDENTITY, affine.translate(4, 0)])
+>>> lbs(np.array([[0.5, 0.5]]), np.array([[2.0, 0.0]]), T)     # halfway between the handles
+array([[4., 0.]])
+>>> placement(np.array([0, 0, 100, 100]), 200, 100, "xMidYMid slice")[1]   # the crop shown
+array([ 50.,   0., 150., 100.])
 """
 from __future__ import annotations
 
@@ -61,6 +71,10 @@ from splineskin.core.svg.transform import parse_transform, viewbox_transform
 AFFINE_TOLERANCE = 0.25
 #: The grid's bound: piecewise-linear map vs the LBS field, in output pixels.
 GRID_TOLERANCE = 0.5
+#: The grid used halves the cells of the one measured (its error is the midpoint error there):
+#: halving a cell at least halves the error (first order across the weights' kinks, a
+#: quarter where they are smooth), so the measured grid may miss by 2·SAFETY·GRID_TOLERANCE.
+SAFETY = 0.8
 #: Largest grid, in cells along the longer side (the finest grid is twice this).
 MAX_CELLS = 256
 #: User units (CSS px) per inch, for ``dpi``.
@@ -192,6 +206,15 @@ def grid_triangles(nx: int, ny: int) -> np.ndarray:
     return np.concatenate([np.stack([a, b, c], 1), np.stack([b, d, c], 1)]).astype(np.int64)
 
 
+def grid_rim(nx: int, ny: int) -> np.ndarray:
+    """(2·(nx+ny), 2) the outer edges of an ``nx`` × ``ny`` cell grid (vertex index pairs)."""
+    i, j = np.arange(nx), np.arange(ny)
+    row, col = nx + 1, (nx + 1) * np.arange(ny + 1)
+    return np.concatenate([np.stack([i, i + 1], 1), np.stack([ny * row + i, ny * row + i + 1], 1),
+                           np.stack([col[j], col[j + 1]], 1),
+                           np.stack([col[j] + nx, col[j + 1] + nx], 1)]).astype(np.int64)
+
+
 def midpoint_error(X: np.ndarray) -> float:
     """Largest distance (X's units) between the values ``X`` (2ny+1, 2nx+1, 2) at the odd
     positions of a grid and the linear interpolation of the even ones (the coarse grid's
@@ -282,7 +305,7 @@ def _fitted_grid(pictures: Pictures, owner, placed: Placed, frame: np.ndarray):
             rest = (affine.apply(placed.P, G.reshape(-1, 2)) * placed.density).reshape(G.shape)
             if np.hypot(*(X - rest).reshape(-1, 2).T).max() <= AFFINE_TOLERANCE:
                 return None, None
-        if midpoint_error(X) <= GRID_TOLERANCE or max(nx, ny) >= MAX_CELLS:
+        if midpoint_error(X) <= 2 * SAFETY * GRID_TOLERANCE or max(nx, ny) >= MAX_CELLS:
             return X.reshape(-1, 2) / placed.density, (2 * ny + 1, 2 * nx + 1)
         cell /= 2.0
 
@@ -303,7 +326,7 @@ def _drawn(pictures: Pictures, owner, placed: Placed, X: np.ndarray, shape, name
         ny, nx = shape[0] - 1, shape[1] - 1
         uv = grid(placed.crop, nx, ny).reshape(-1, 2)
         out = triangles.draw(placed.src, uv, (X - origin) * density, grid_triangles(nx, ny),
-                             (int(size[0]), int(size[1])))
+                             (int(size[0]), int(size[1])), grid_rim(nx, ny))
         uri = "data:image/png;base64," + base64.b64encode(codec.encode(out)).decode("ascii")
         if len(uri) < limits.MAX_ATTRIBUTE_BYTES:
             break

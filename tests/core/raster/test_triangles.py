@@ -9,7 +9,7 @@ from scipy import ndimage
 
 from splineskin.core.geometry import affine
 from splineskin.core.raster import codec, triangles
-from splineskin.core.svg.picture import grid, grid_triangles
+from splineskin.core.svg.picture import grid, grid_rim, grid_triangles
 
 
 def mesh(w: int, h: int, nx: int = 8, ny: int = 6):
@@ -93,7 +93,8 @@ def test_colours_mix_in_premultiplied_alpha():
 
 def test_boundary_edges_of_a_grid_are_its_rim():
     tris = grid_triangles(3, 2)
-    assert len(triangles.boundary_edges(tris)) == 2 * (3 + 2)
+    found = {tuple(sorted(e)) for e in triangles.boundary_edges(tris).tolist()}
+    assert found == {tuple(sorted(e)) for e in grid_rim(3, 2).tolist()} and len(found) == 10
 
 
 def test_bad_shapes_are_refused():

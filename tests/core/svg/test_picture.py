@@ -3,14 +3,12 @@ from __future__ import annotations
 
 import base64
 import importlib.util
-import io
 import re
 
 import numpy as np
 import pytest
 
 from splineskin.core import pipeline
-from splineskin.core.errors import SplineSkinWarning
 from splineskin.core.geometry import affine
 from splineskin.core.raster import codec
 from splineskin.core.svg import document as svgdoc
@@ -23,16 +21,13 @@ cases = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(cases)
 
 
-@pytest.fixture(scope="module")
-def board():
-    """(doc, deformer, handles, bent pose) of the checkerboard-and-grid case (Shepard)."""
-    doc = svgdoc.load(cases.checkerboard_svg(64, 8))
+@pytest.fixture(scope="module", params=["shepard", "bbw"])
+def board(request):
+    """(doc, deformer, handles, bent pose) of the checkerboard-and-grid case: Shepard weights
+    (smooth) and BBW (piecewise linear on a mesh: kinks)."""
+    doc = svgdoc.load(cases.checkerboard_svg())
     H, T = cases.checkerboard_pose()
-    H = H - 96.0   # the 64-unit board starts at ORIGIN too: handles along it
-    H[:, 0] = cases.ORIGIN + np.array([4.0, 32.0, 60.0])
-    H[:, 1] = cases.ORIGIN + 32.0
-    T[2] = affine.compose(affine.translate(0, -12), affine.rotate(30, *H[2]))
-    return doc, pipeline.build(doc, H, weights="shepard"), H, T
+    return doc, pipeline.build(doc, H, weights=request.param), H, T
 
 
 def warped(doc, d, T, **kw) -> bytes:
@@ -59,16 +54,19 @@ def test_a_bend_writes_a_warped_png_with_a_new_box(board):
 
 def test_the_grid_stays_on_the_pictures_edges(board):
     doc, d, _, T = board
-    rest = cases.grid_share(doc.source, 200)
-    before = cases.grid_share(svgwriter.save(doc, d.per_spline(d.solve(T))), 200)
-    after = cases.grid_share(warped(doc, d, T), 200)
+    rest = cases.grid_share(doc.source)
+    before = cases.grid_share(svgwriter.save(doc, d.per_spline(d.solve(T))))
+    after = cases.grid_share(warped(doc, d, T))
     assert after >= 0.95 * rest and after > before + 0.1, (rest, before, after)
 
 
 def test_identity_pose_is_the_input(board):
     doc, d, H, _ = board
     I = np.tile(affine.IDENTITY, (len(H), 1, 1))
-    assert warped(doc, d, I) == doc.source
+    pics = picture.Pictures(d.field.evaluate, I)
+    assert svgwriter.save(doc, doc.rest_points(), pictures=pics) == doc.source
+    # the identity solve (rounding noise in the points) keeps the picture as it was
+    assert image_uris(warped(doc, d, I)) == image_uris(doc.source)
 
 
 def test_one_affine_map_on_every_handle_keeps_the_affine_image():

@@ -44,7 +44,8 @@ def image(href: str, extra: str = "") -> str:
 
 
 def warped_count(svg: bytes) -> int:
-    return len(re.findall(rb'href="data:image/png;base64,', svg))
+    """How many PNG data URIs of ``svg`` are not the input's picture (warped copies)."""
+    return sum(u != PNG.encode() for u in re.findall(rb'href="data:image/png;base64,([^"]*)"', svg))
 
 
 def test_a_linked_file_beside_the_svg_is_read_and_embedded_warped(tmp_path):
