@@ -135,12 +135,17 @@ def sample_svg() -> bytes:
 
 
 def sample_rig() -> dict:
-    """A rig that bends the panel like a flag: left edge held, right edge turned and lifted."""
+    """A rig that bends the panel like a flag: left edge held, right edge turned and lifted;
+    its animation waves it (rest, bent, rest over one second)."""
+    bent = [[1, 0, 0, 1, 0, 0], [1, 0, 0, 1, 0, 18], [0.906, -0.423, 0.423, 0.906, -28.0, 112.0]]
+    rest = [[1, 0, 0, 1, 0, 0]] * 3
     return {"format": "splineskin-rig", "version": 1, "weights": {"kind": "bbw"},
-            "handles": [{"position": [70, 130], "transform": [1, 0, 0, 1, 0, 0]},
-                        {"position": [180, 130], "transform": [1, 0, 0, 1, 0, 18]},
-                        {"position": [290, 130],
-                         "transform": [0.906, -0.423, 0.423, 0.906, -28.0, 112.0]}]}
+            "handles": [{"position": p, "transform": t}
+                        for p, t in zip([[70, 130], [180, 130], [290, 130]], bent)],
+            "animation": {"fps": 12, "frames": 12, "keys": [
+                {"frame": 0, "transforms": rest, "ease": "ease-in-out"},
+                {"frame": 6, "transforms": bent, "ease": "ease-in-out"},
+                {"frame": 11, "transforms": rest}]}}
 
 
 def main() -> None:

@@ -31,3 +31,16 @@ def test_a_bad_image_dpi_is_one_line(tmp_path, sample_dir, capsys):
                       str(sample_dir / "picture.skin.json"), "-o", str(tmp_path / "o.svg"),
                       "--image-dpi", "0"], capsys)
     assert rc == 2 and err.count("\n") == 1 and "--image-dpi must be" in err
+
+
+def test_animate_warps_pictures_in_frames_and_movies(tmp_path, sample_dir, capsys):
+    src, rig = str(sample_dir / "picture.svg"), str(sample_dir / "picture.skin.json")
+    rc, _, err = run(["animate", src, "--rig", rig, "-o", str(tmp_path / "f") + "/",
+                      "--frames", "4", "--jobs", "2"], capsys)
+    assert rc == 0, err
+    frames = sorted((tmp_path / "f").glob("frame_*.svg"))
+    warped = [bool(re.search(rb'<image[^>]*href="data:image/png', f.read_bytes())) for f in frames]
+    assert warped == [False, True, True, True]      # frame 0 is the rest pose
+    rc, _, err = run(["animate", src, "--rig", rig, "-o", str(tmp_path / "a.gif"), "--frames",
+                      "3", "--size", "90", "--jobs", "1", "--image-dpi", "48"], capsys)
+    assert rc == 0 and (tmp_path / "a.gif").stat().st_size > 0, err
