@@ -6,7 +6,7 @@ Decoding reads the header first: a picture of more than
 :data:`~splineskin.core.limits.MAX_PICTURE_BYTES` bytes) is refused before any pixel is
 decoded, with one line naming the limit. A GIF gives its first frame (SVG renderers show that
 one); palette, grey and CMYK pictures become RGBA. Cost: Pillow's decode plus two passes over
-the pixels; encoding (:func:`encode`) takes ~0.15 s a megapixel.
+the pixels; encoding (:func:`encode`) takes ~0.1 s a megapixel.
 Thread: any.
 
 Example
@@ -21,6 +21,7 @@ import io
 import struct
 import warnings
 import zlib
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -59,8 +60,9 @@ def decode(data: bytes, what: str) -> np.ndarray:
         raise
     except (OSError, ValueError, SyntaxError, Image.DecompressionBombError) as err:
         raise SvgError(f"{what} is not a picture that can be read ({err})") from None
-    rgba = np.asarray(im, dtype=np.float32) / np.float32(255.0)
-    rgba[..., :3] *= rgba[..., 3:4]
+    from splineskin.core.raster.triangles import premultiply
+    rgba = np.empty((h, w, 4), np.float32)
+    premultiply(np.asarray(im), rgba)
     return rgba
 
 
@@ -68,27 +70,33 @@ def encode(premultiplied: np.ndarray) -> bytes:
     """PNG bytes of premultiplied RGBA (h,w,4) float in 0…1 (straight alpha in the file).
 
     Written here rather than by Pillow, whose per-row adaptive filter takes ~0.4 s a
-    megapixel even at zlib level 1: every row is filtered *Up* (its difference to the row
-    above: smooth pictures and transparent margins compress well) and deflated at
-    :data:`PNG_LEVEL` — the same size as Pillow's level 1 in half the time.
+    megapixel even at zlib level 1: one compiled pass un-premultiplies, rounds and filters
+    every row *Up* (its difference to the row above: smooth pictures and transparent margins
+    compress well), then the rows are deflated at :data:`PNG_LEVEL` in two halves on two
+    threads (zlib releases the GIL; the first half ends on a sync flush, so the two raw
+    streams join into one) — Pillow's level-1 size in a third of its time.
     """
-    P = np.asarray(premultiplied, dtype=np.float32)
+    P = np.ascontiguousarray(premultiplied, dtype=np.float32)
     if P.ndim != 3 or P.shape[2] != 4 or 0 in P.shape:
         raise ValueError(f"premultiplied must be (h,w,4) with h, w ≥ 1, got {P.shape}")
     h, w = P.shape[:2]
-    a = P[..., 3:4]
-    rgb = P[..., :3] / np.maximum(a, np.float32(1e-6))
-    out = np.empty((h, w, 4), np.uint8)
-    out[..., :3] = np.clip(rgb * 255.0 + 0.5, 0, 255)
-    out[..., 3:] = np.clip(a * 255.0 + 0.5, 0, 255)
-    out[out[..., 3] == 0] = 0
-    rows = out.reshape(h, 4 * w)
+    from splineskin.core.raster.triangles import png_rows
     body = np.empty((h, 4 * w + 1), np.uint8)
-    body[:, 0] = 2                                        # filter type Up
-    body[0, 1:] = rows[0]
-    np.subtract(rows[1:], rows[:-1], out=body[1:, 1:])    # uint8: modulo 256, as PNG wants
+    png_rows(P, body)
+    half = (h // 2) * (4 * w + 1)
+    data = memoryview(body.reshape(-1))
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        first = pool.submit(_deflate, data[:half], zlib.Z_SYNC_FLUSH)
+        rest = _deflate(data[half:], zlib.Z_FINISH)
+        stream = b"\x78\x01" + first.result() + rest + struct.pack(">I", zlib.adler32(data))
     return (b"\x89PNG\r\n\x1a\n" + _chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0))
-            + _chunk(b"IDAT", zlib.compress(body.tobytes(), PNG_LEVEL)) + _chunk(b"IEND", b""))
+            + _chunk(b"IDAT", stream) + _chunk(b"IEND", b""))
+
+
+def _deflate(data, flush: int) -> bytes:
+    """Raw deflate of ``data`` ending with ``flush`` (sync: more follows; finish: the end)."""
+    c = zlib.compressobj(PNG_LEVEL, zlib.DEFLATED, -15)
+    return c.compress(data) + c.flush(flush)
 
 
 def _chunk(kind: bytes, data: bytes) -> bytes:

@@ -188,3 +188,38 @@ def _coverage(out, covered, dist):   # pragma: no cover - compiled
             else:
                 for ch in range(4):
                     out[py, px, ch] = 0.0
+
+
+@njit(cache=True, nogil=True)
+def png_rows(P, body):   # pragma: no cover - compiled
+    """PNG scanlines of premultiplied RGBA ``P`` (h,w,4) float32 into ``body`` (h, 4w+1)
+    uint8: straight alpha rounded to 8 bits (fully transparent pixels all 0), each row
+    filtered *Up* (filter byte 2, the byte-wise difference to the row above, modulo 256)."""
+    h, w = P.shape[0], P.shape[1]
+    prev = np.zeros(4 * w, np.uint8)
+    row = np.empty(4 * w, np.uint8)
+    for y in range(h):
+        body[y, 0] = 2
+        for x in range(w):
+            a = P[y, x, 3]
+            ia = min(max(int(a * 255.0 + 0.5), 0), 255)
+            for c in range(3):
+                v = 0
+                if ia > 0:
+                    v = min(max(int(P[y, x, c] / a * 255.0 + 0.5), 0), 255)
+                row[4 * x + c] = v
+            row[4 * x + 3] = ia
+        for i in range(4 * w):
+            body[y, 1 + i] = (row[i] - prev[i]) & 255
+            prev[i] = row[i]
+
+
+@njit(cache=True, nogil=True)
+def premultiply(rgba, out):   # pragma: no cover - compiled
+    """Straight RGBA ``rgba`` (h,w,4) uint8 → premultiplied ``out`` (h,w,4) float32 in 0…1."""
+    for y in range(rgba.shape[0]):
+        for x in range(rgba.shape[1]):
+            a = rgba[y, x, 3] / 255.0
+            for c in range(3):
+                out[y, x, c] = rgba[y, x, c] / 255.0 * a
+            out[y, x, 3] = a

@@ -148,12 +148,13 @@ def picture_bytes(href: str, base: Path | None, label: str) -> bytes:
     path or one that leaves ``base``, a missing or too big file, a broken data URI.
     """
     href = href.strip()
-    if href.lower().startswith("data:"):
+    if href[:5].lower() == "data:":
         head, sep, body = href[5:].partition(",")
         if not sep:
             raise SvgError(f"{label}: its data URI has no ',' before the data")
         try:
-            return (base64.b64decode(re.sub(r"\s+", "", body)) if head.lower().endswith(";base64")
+            # (b64decode skips white space and every other byte outside the alphabet)
+            return (base64.b64decode(body) if head.lower().endswith(";base64")
                     else unquote_to_bytes(body))
         except ValueError as err:
             raise SvgError(f"{label}: its data URI is not valid base64 ({err})") from None
