@@ -60,7 +60,7 @@ import numpy as np
 from splineskin.core import limits
 from splineskin.core.errors import SplineSkinWarning, SvgError
 from splineskin.core.geometry import affine
-from splineskin.core.raster import codec, triangles
+from splineskin.core.raster import codec   # (triangles loads numba: imported when drawing)
 from splineskin.core.svg.follow import matrix_text
 from splineskin.core.svg.numbers import format_number
 from splineskin.core.svg.tags import ATTR_RE, NAME_RE
@@ -314,6 +314,7 @@ def _fitted_grid(pictures: Pictures, owner, placed: Placed, frame: np.ndarray):
 def _drawn(pictures: Pictures, owner, placed: Placed, X: np.ndarray, shape, names, frame_follows,
            L, label) -> dict[str, str]:
     """Rasterise the grid ``X`` (n,2, frame units) and the attributes that place the result."""
+    from splineskin.core.raster import triangles     # numba: loaded by the first warp only
     density = placed.density.copy()
     lo, hi = X.min(axis=0), X.max(axis=0)
     for _ in range(8):

@@ -3,13 +3,7 @@ from __future__ import annotations
 
 import re
 
-from splineskin.core.cli.main import main
-
-
-def run(argv, capsys):
-    rc = main(argv)
-    out = capsys.readouterr()
-    return rc, out.out, out.err
+from tests.core.cli.test_skin import run
 
 
 def test_deform_warps_the_sample_picture_and_rest_brings_it_back(tmp_path, sample_dir, capsys):

@@ -101,3 +101,13 @@ def test_bad_shapes_are_refused():
     with pytest.raises(ValueError, match="src must be"):
         triangles.draw(np.ones((4, 4, 3)), np.zeros((3, 2)), np.zeros((3, 2)),
                        np.array([[0, 1, 2]]), (4, 4))
+
+
+def test_the_writer_and_the_cli_load_numba_only_for_a_warp():
+    """The kernel's numba stays out of every export without a picture that bends (the hostile
+    suite runs the CLI under a memory limit that numba's LLVM alone would use up)."""
+    import subprocess
+    import sys
+    code = ("import sys, splineskin.core.cli.main, splineskin.core.svg.writer; "
+            "sys.exit('numba' in sys.modules)")
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0
