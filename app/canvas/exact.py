@@ -25,7 +25,7 @@ from splineskin.app.graphics.render import generic_families, render_image
 from splineskin.core import parallel
 from splineskin.core.errors import Cancelled, SplineSkinError
 from splineskin.core.geometry import affine
-from splineskin.core.svg import writer as svgwriter
+from splineskin.core.svg import picture, writer as svgwriter
 
 #: Milliseconds without a change of the deformed points after which the window shows the
 #: exact export (DESIGN.md: "within 100 ms of the last move").
@@ -121,7 +121,8 @@ class ExactView(QObject):
         token = self._stale()
         latest, written, families = self.latest, self.data, generic_families()
         per = None if written is not None else [P.copy() for P in v.doc.per_spline()]
-        options = dict(self.export_options)
+        options = dict(self.export_options)   # pictures bend as in the export (a pose copy)
+        options["pictures"] = picture.for_pose(v.doc.deformer, v.doc.transforms, v.doc.path)
 
         def job():   # on the export thread: no Qt object but the QImage it makes
             cancelled = lambda: latest[0] != token   # noqa: E731 - superseded meanwhile

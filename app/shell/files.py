@@ -33,7 +33,7 @@ from splineskin.core import fileio, pipeline
 from splineskin.core import rig as crig
 from splineskin.core.errors import RigError, SplineSkinError
 from splineskin.core.svg import document as svgdoc
-from splineskin.core.svg import writer as svgwriter
+from splineskin.core.svg import picture, writer as svgwriter
 
 RIG_SUFFIX = ".skin.json"
 #: ``ask_svg(caption, start_folder) -> path or ""``: the window's "where is the drawing?" dialog.
@@ -202,6 +202,8 @@ def export_svg(doc, path, *, allow_overwrite_input: bool = False, fit_page: bool
     if text_to_paths:
         drawing, points = pipeline.with_text_outlines(
             doc.source, doc.to_rig() if doc.handle_count else None)
+    # pictures bend with the LBS field of the pose (core/svg/picture.py), linked ones read here
+    paint.setdefault("pictures", picture.for_pose(doc.deformer, doc.transforms, doc.path))
     svgwriter.export(drawing, points, str(path), rig=rig,
                      allow_overwrite_input=allow_overwrite_input, fit_page=fit_page, **paint)
 

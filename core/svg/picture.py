@@ -118,6 +118,17 @@ class Pictures:
             warnings.warn(SplineSkinWarning(message), stacklevel=3)
 
 
+def for_pose(deformer, transforms, path=None, dpi: float | None = None) -> "Pictures | None":
+    """The :class:`Pictures` of ``deformer``'s weight field at the pose ``transforms`` (k,2,3),
+    copied; linked pictures are read beside ``path`` (the drawing's file). None when there is no
+    field for these handles (no operator yet, or one of another handle count)."""
+    field = getattr(deformer, "field", None)
+    T = np.array(transforms, dtype=np.float64)
+    if field is None or getattr(deformer, "handles", np.zeros((0, 2))).shape[0] != len(T):
+        return None
+    return Pictures(field.evaluate, T, dpi=dpi, base=Path(path).parent if path else None)
+
+
 def check_dpi(dpi: float | None) -> None:
     """SvgError unless ``dpi`` (``--image-dpi``) is None or a number from 1 to 10,000."""
     if dpi is not None and not (isinstance(dpi, (int, float)) and 1.0 <= float(dpi) <= 10_000.0):

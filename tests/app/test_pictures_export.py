@@ -1,0 +1,39 @@
+"""The editor's export and exact view bend pictures as the command line does."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+SAMPLES = Path(__file__).resolve().parents[2] / "sample_svgs"
+
+
+def test_an_exported_picture_follows_the_bend(make_window, mouse_for, tmp_path):
+    win = make_window(SAMPLES / "picture.svg")
+    doc = win.doc
+    P = doc.source.rest_points().reshape(-1, 2)
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    mouse = mouse_for(win.canvas)
+    for f in ((0.2, 0.2), (0.8, 0.2), (0.5, 0.8)):
+        mouse.click(lo + (hi - lo) * np.array(f))
+    assert doc.operator_ready, win.messages
+    mouse.drag(lo + (hi - lo) * np.array((0.5, 0.8)), (60, -40), steps=4)
+    out = tmp_path / "bent.svg"
+    assert win.export_svg(out), win.messages
+    data = out.read_bytes()
+    assert b"data:image/png;base64," in data       # the picture was resampled, not moved
+    assert win.export_svg(tmp_path / "plain.svg", plain=True)
+    assert b"data:image/png;base64," in (tmp_path / "plain.svg").read_bytes()
+
+
+def test_the_exact_view_draws_the_bent_picture(make_window, mouse_for, qtbot):
+    win = make_window(SAMPLES / "picture.svg")
+    doc = win.doc
+    P = doc.source.rest_points().reshape(-1, 2)
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    mouse = mouse_for(win.canvas)
+    for f in ((0.2, 0.2), (0.8, 0.2), (0.5, 0.8)):
+        mouse.click(lo + (hi - lo) * np.array(f))
+    with qtbot.waitSignal(win.canvas.exactShown, timeout=60_000):
+        mouse.drag(lo + (hi - lo) * np.array((0.5, 0.8)), (60, -40), steps=4)
+    assert b"data:image/png;base64," in win.canvas.exact.data
