@@ -16,8 +16,9 @@ handles on the octopus) is cached on the operator (``Deformer.puppet``) per kind
 on :func:`splineskin.core.parallel.build_thread`, never on the UI thread; until it is ready a
 drag runs as manual, and a drag keeps the mode it started in (no jump mid-drag).
 
-:func:`pull_back` maps a click on a posed drawing back to the rest drawing (Newton on the LBS
-map), so a pin added there keeps the rest drawing, as Puppet Warp does.
+:meth:`PuppetPose.pull_back` maps a click on a posed drawing back to the rest drawing (the
+LBS map inverted by :func:`splineskin.app.model.rest.pull_back`), so a pin added there keeps
+the rest drawing, as Puppet Warp does.
 
 Thread: UI thread (the solve is a few small products: ~1 ms for 18 handles).
 """
@@ -25,11 +26,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from splineskin.app.model.rest import pull_back
 from splineskin.core import parallel
 from splineskin.core.errors import SplineSkinError
 from splineskin.core.skin2d import puppet as cpuppet
 
 KINDS = cpuppet.KINDS
+#: Fixed-point rounds mapping a click back to rest (converges to ~1e-9 in well under this)
+PULL_BACK_ITERATIONS = 30
 
 
 class PuppetPose:
@@ -77,9 +81,10 @@ class PuppetPose:
         Warm-started from ``previous`` (k,2,3) with the drag budget; ``settle`` iterates until
         converged (a drag's release). Not :meth:`ready` (the operator changed under the drag):
         ``T`` itself, as a manual drag step."""
-        if not self.ready():
+        d = self._deformer() if self.auto else None
+        if d is None or not d.has_puppet(self._doc.kinds):
             return np.array(T, dtype=np.float64)
-        pp = self._deformer().puppet(self._doc.kinds)
+        pp = d.puppet(self._doc.kinds)
         if settle:
             return pp.solve_pose(T, previous, max_iterations=cpuppet.COLD_ITERATIONS,
                                  tol=cpuppet.TOLERANCE)
@@ -92,7 +97,8 @@ class PuppetPose:
         doc = self._doc
         if not self.auto or d is None or doc.is_identity():
             return None
-        return pull_back(d.field.evaluate, doc.transforms, P)
+        # the LBS map's own inverse, as for handles added after a bake (app/model/rest.py)
+        return pull_back([(d, doc.transforms)], P, iterations=PULL_BACK_ITERATIONS)
 
 
 def _build(deformer, kinds) -> None:
@@ -100,34 +106,3 @@ def _build(deformer, kinds) -> None:
         deformer.puppet(kinds)
     except SplineSkinError:
         pass   # a drag then runs as manual; the weights' own messages already said why
-
-
-def lbs(weights_at, T: np.ndarray, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The LBS image of points ``X`` (q,2) under transforms ``T`` (k,2,3) with weights from
-    ``weights_at`` ((q,2) → (q,k)), and its blended linear parts (q,2,2) (the Jacobian with the
-    weights' own gradient left out)."""
-    W = weights_at(X)
-    A = np.einsum("qk,kij->qij", W, T)                     # (q,2,3) blended maps
-    return np.einsum("qij,qj->qi", A[:, :, :2], X) + A[:, :, 2], A[:, :, :2]
-
-
-def pull_back(weights_at, T: np.ndarray, P: np.ndarray, iterations: int = 30,
-              tol: float = 1e-9) -> np.ndarray:
-    """Points ``X`` (q,2) with ``lbs(X) = P`` (q,2): Newton steps with the blended linear part
-    as the Jacobian, from the points ``P`` pulled back by their own blended map. Points where
-    it does not converge keep their best iterate (a handle a little off is harmless)."""
-    P = np.asarray(P, dtype=np.float64).reshape(-1, 2)
-    X = P.copy()
-    for _ in range(iterations):
-        Y, J = lbs(weights_at, T, X)
-        r = P - Y
-        if float(np.abs(r).max(initial=0.0)) <= tol * (1.0 + float(np.abs(P).max(initial=0.0))):
-            break
-        det = J[:, 0, 0] * J[:, 1, 1] - J[:, 0, 1] * J[:, 1, 0]
-        ok = np.abs(det) > 1e-12
-        inv = np.empty_like(J)
-        inv[:, 0, 0], inv[:, 1, 1] = J[:, 1, 1], J[:, 0, 0]
-        inv[:, 0, 1], inv[:, 1, 0] = -J[:, 0, 1], -J[:, 1, 0]
-        step = np.einsum("qij,qj->qi", inv, r) / np.where(ok, det, 1.0)[:, None]
-        X = X + np.where(ok[:, None], step, 0.0)
-    return X

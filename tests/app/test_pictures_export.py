@@ -8,16 +8,21 @@ import numpy as np
 SAMPLES = Path(__file__).resolve().parents[2] / "sample_svgs"
 
 
-def test_an_exported_picture_follows_the_bend(make_window, mouse_for, tmp_path):
+def pinned_picture(make_window, mouse_for):
+    """The picture sample with three handles; returns the window and a drag of the third."""
     win = make_window(SAMPLES / "picture.svg")
-    doc = win.doc
-    P = doc.source.rest_points().reshape(-1, 2)
+    P = win.doc.source.rest_points().reshape(-1, 2)
     lo, hi = P.min(axis=0), P.max(axis=0)
     mouse = mouse_for(win.canvas)
     for f in ((0.2, 0.2), (0.8, 0.2), (0.5, 0.8)):
         mouse.click(lo + (hi - lo) * np.array(f))
-    assert doc.operator_ready, win.messages
-    mouse.drag(lo + (hi - lo) * np.array((0.5, 0.8)), (60, -40), steps=4)
+    assert win.doc.operator_ready, win.messages
+    return win, lambda: mouse.drag(lo + (hi - lo) * np.array((0.5, 0.8)), (60, -40), steps=4)
+
+
+def test_an_exported_picture_follows_the_bend(make_window, mouse_for, tmp_path):
+    win, bend = pinned_picture(make_window, mouse_for)
+    bend()
     out = tmp_path / "bent.svg"
     assert win.export_svg(out), win.messages
     data = out.read_bytes()
@@ -27,13 +32,7 @@ def test_an_exported_picture_follows_the_bend(make_window, mouse_for, tmp_path):
 
 
 def test_the_exact_view_draws_the_bent_picture(make_window, mouse_for, qtbot):
-    win = make_window(SAMPLES / "picture.svg")
-    doc = win.doc
-    P = doc.source.rest_points().reshape(-1, 2)
-    lo, hi = P.min(axis=0), P.max(axis=0)
-    mouse = mouse_for(win.canvas)
-    for f in ((0.2, 0.2), (0.8, 0.2), (0.5, 0.8)):
-        mouse.click(lo + (hi - lo) * np.array(f))
+    win, bend = pinned_picture(make_window, mouse_for)
     with qtbot.waitSignal(win.canvas.exactShown, timeout=60_000):
-        mouse.drag(lo + (hi - lo) * np.array((0.5, 0.8)), (60, -40), steps=4)
+        bend()
     assert b"data:image/png;base64," in win.canvas.exact.data
