@@ -99,7 +99,7 @@ from splineskin.core.geometry import affine
 from splineskin.core.svg.document import Document, ElementRef
 from splineskin.core.svg.paint import GradientResolver, resolve_paint
 from splineskin.core.svg.style import compute_style
-from splineskin.core.anim import lottiedrops
+from splineskin.core.anim import lottiedrops, lottieimages
 from splineskin.core.anim.lottiepaint import FrameMaps, fill_item, stroke_item
 from splineskin.core.anim.lottievalues import identity_transform, keyframes, rounded, static
 
@@ -139,10 +139,31 @@ def to_lottie(doc: Document, frames, fps: float, *, scale_strokes: bool = True,
     F = len(X)
     label = doc.name if name is None else str(name)
     context = _Context(doc, X, scale_strokes)
-    groups = [g for ref in _paint_order(doc) if (g := context.group(ref)) is not None]
+    assets = lottieimages.Assets()
+    layers: list[dict] = []     # bottom first
+    groups: list[dict] = []     # the shapes drawn since the last picture, bottom first
+    for ref in _paint_order(doc):
+        if lottieimages.is_image(doc, ref):
+            drawn = context.image(ref, assets, 1 + len(layers) + bool(groups))
+            if drawn:
+                if groups:
+                    layers.append(_shape_layer(doc, label, groups, 1 + len(layers), F))
+                    groups = []
+                layers.extend(drawn)
+        elif (g := context.group(ref)) is not None:
+            groups.append(g)
+    if groups or not layers:
+        layers.append(_shape_layer(doc, label, groups, 1 + len(layers), F))
+    return {"v": VERSION, "fr": fps, "ip": 0, "op": F,
+            "w": max(1, int(round(doc.width))), "h": max(1, int(round(doc.height))),
+            "nm": label, "ddd": 0, "assets": assets.items, "layers": layers[::-1]}
+
+
+def _shape_layer(doc: Document, label: str, groups: list[dict], ind: int, F: int) -> dict:
+    """A shape layer of ``groups`` (bottom first) in document coordinates."""
     V = doc.viewbox_transform
-    layer = {
-        "ddd": 0, "ind": 1, "ty": 4, "nm": label, "sr": 1, "ao": 0, "bm": 0,
+    return {
+        "ddd": 0, "ind": ind, "ty": 4, "nm": label, "sr": 1, "ao": 0, "bm": 0,
         "ip": 0, "op": F, "st": 0,
         # the viewport map is a scale and a translation (transform.viewbox_transform)
         "ks": {"a": static([0.0, 0.0]), "p": static([V[0, 2], V[1, 2]]),
@@ -150,9 +171,6 @@ def to_lottie(doc: Document, frames, fps: float, *, scale_strokes: bool = True,
                "o": static(100.0)},
         "shapes": groups[::-1],      # Lottie paints the first item on top
     }
-    return {"v": VERSION, "fr": fps, "ip": 0, "op": F,
-            "w": max(1, int(round(doc.width))), "h": max(1, int(round(doc.height))),
-            "nm": label, "ddd": 0, "assets": [], "layers": [layer]}
 
 
 def write_lottie(doc: Document, frames, fps: float, path, **kw) -> None:
@@ -198,15 +216,33 @@ def _check_fps(fps) -> float:
 # --- what is drawn, in which order --------------------------------------------------------
 
 def _paint_order(doc: Document) -> list[ElementRef]:
-    """Drawn elements (art and clones) in SVG paint order: by the byte offset of the start tag
-    of the element, or for a clone of its ``<use>`` (companions are loaded after the walk)."""
+    """Drawn elements (art, clones, image proxies) in SVG paint order: by the byte offset of
+    the start tag of the element, or for what a clone draws of its ``<use>``, then of the
+    element inside the clone's target (companions are loaded after the walk)."""
     keyed = []
     for index, ref in enumerate(doc.elements):
         if ref.role == "art":
-            keyed.append(((ref._start, 0, index), ref))
+            keyed.append(((ref._start, 0, 0, index), ref))
         elif ref.role == "clone" and 0 <= ref.owner < len(doc.owners):
-            keyed.append(((doc.owners[ref.owner].start, 1, index), ref))
+            keyed.append(((doc.owners[ref.owner].start, 1, ref._start, index), ref))
+        elif lottieimages.is_image(doc, ref):
+            clone = _clone_of(doc, ref)
+            key = (ref._start, 0, 0, index) if clone is None else (clone.start, 1, ref._start, index)
+            keyed.append((key, ref))
     return [ref for _, ref in sorted(keyed, key=lambda kv: kv[0])]
+
+
+def _clone_of(doc: Document, ref: ElementRef):
+    """The clone owner (:class:`~splineskin.core.svg.companions.Owner`) whose ``<use>`` draws
+    ``ref`` (a clone's shape, or a picture read inside a clone), or None."""
+    if not 0 <= ref.owner < len(doc.owners):
+        return None
+    owner = doc.owners[ref.owner]
+    if ref.role == "clone":
+        return owner
+    if ref.role == "proxy" and 0 <= owner.clone < len(doc.owners):
+        return doc.owners[owner.clone]
+    return None
 
 
 class _Context:
@@ -248,14 +284,23 @@ class _Context:
             return _group(ref.label, items)
         return _group(ref.label, paths + [x for x in (st, fl) if x is not None])
 
+    def image(self, ref: ElementRef, assets: lottieimages.Assets, ind: int) -> list[dict]:
+        """The layers of image proxy ``ref`` (:func:`.lottieimages.image_layers`)."""
+        if ref.hidden:
+            return []
+        alpha = resolve_paint(ref.style).opacity * self._ancestor_opacity(ref)
+        splines = range(ref.first_spline, ref.first_spline + len(ref.subpaths))
+        per = [self.X[:, self.offsets[i]:self.offsets[i + 1]] for i in splines]
+        return lottieimages.image_layers(self.doc, ref, per, alpha, assets, ind)
+
     def _ancestor_opacity(self, ref: ElementRef) -> float:
-        """Product of the group opacities above ``ref`` (for a clone: its target's ancestors
-        up to the target, then the ``<use>`` and the ``<use>``'s ancestors)."""
+        """Product of the group opacities above ``ref`` (for what a clone draws: its target's
+        ancestors up to the target, then the ``<use>`` and the ``<use>``'s ancestors)."""
         doc = self.doc
         chain = []
         node = self.parent.get(id(ref.node))
-        if ref.role == "clone":
-            owner = doc.owners[ref.owner]
+        owner = _clone_of(doc, ref)
+        if owner is not None:
             stop = owner.server
             inner = ref.node
             while inner is not None and inner.get("id") != stop:

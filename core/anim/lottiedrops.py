@@ -1,7 +1,9 @@
 """What a Lottie export of a drawing leaves out, announced when it is written (issue 26).
 
-Lottie shape layers have no text, clips, masks, patterns, filters, markers, images, and only
-circular, padded gradients (:mod:`splineskin.core.anim.lottie`, "Dropped"). :func:`dropped`
+Lottie shape layers have no text, clips, masks, patterns, filters, markers, and only
+circular, padded gradients (:mod:`splineskin.core.anim.lottie`, "Dropped"; pictures are image
+layers, :mod:`splineskin.core.anim.lottieimages`, which warns of each picture it cannot read
+when the animation is made). :func:`dropped`
 lists one line per kind the drawing uses — what the editor shows — and
 :func:`warn_dropped` gives each as a :class:`LottieDropWarning` (a
 :class:`~splineskin.core.errors.SplineSkinWarning`: the CLI prints each as
@@ -30,7 +32,7 @@ from splineskin.core.svg.paint import Gradient, GradientResolver, resolve_paint
 
 #: The kinds, in the order they are announced: key → what is left out.
 KINDS = {
-    "text": "text", "image": "images", "foreignObject": "foreignObject content",
+    "text": "text", "foreignObject": "foreignObject content",
     "clip": "clip paths", "mask": "masks", "pattern": "patterns", "filter": "filters",
     "marker": "markers", "elliptical": "elliptical radial gradients (drawn circular)",
     "spread": "reflected or repeated gradients (drawn padded)",
@@ -48,7 +50,7 @@ def dropped(doc: Document) -> list[str]:
     otherwise, with how many elements use it; [] when it draws everything."""
     counts: Counter = Counter()
     for owner in doc.owners:
-        if owner.kind == "proxy":
+        if owner.kind == "proxy" and owner.node.tag.rsplit("}", 1)[-1] != "image":
             counts[owner.node.tag.rsplit("}", 1)[-1]] += 1
         elif owner.kind in ("clip", "mask"):
             counts[owner.kind] += 1

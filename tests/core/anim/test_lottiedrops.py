@@ -19,7 +19,7 @@ PAINT = SAMPLE_DIR / "paint"
 @pytest.mark.parametrize("name, kind", [
     ("text", "text"), ("clip-user", "clip paths"), ("clip-bbox-group", "clip paths"),
     ("mask", "masks"), ("pattern-user", "patterns"), ("filter-blur", "filters"),
-    ("image", "images"), ("linear-bbox", "reflected or repeated gradients"),
+    ("linear-bbox", "reflected or repeated gradients"),
 ])
 def test_each_kind_dropped_is_one_line(name, kind):
     lines = lottiedrops.dropped(load(PAINT / f"{name}.svg"))
@@ -34,6 +34,13 @@ def test_an_elliptical_radial_gradient_is_announced_a_circular_one_not():
     assert any("elliptical" in ln for ln in lottiedrops.dropped(load(ellipse)))
     circle = ellipse.replace(b"V30H0", b"V90H0")
     assert lottiedrops.dropped(load(circle)) == []
+
+
+def test_pictures_are_not_a_dropped_kind():
+    """Pictures are image layers (core/anim/lottieimages.py): only one that cannot be read
+    is left out, warned when the animation is made (tests/core/anim/test_lottieimages.py)."""
+    assert lottiedrops.dropped(load(PAINT / "image.svg")) == []
+    assert lottiedrops.dropped(load(SAMPLE_DIR / "picture.svg")) == []
 
 
 def test_plain_drawings_drop_nothing():
