@@ -8,5 +8,7 @@
 - :mod:`.lottie` — Lottie (bodymovin) JSON: shape layers with path keyframes
 - :mod:`.lottiepaint` — its paint following the deformation: strokes, fills, gradients
 - :mod:`.lottievalues` — its property values: static, animated, keyframes, rounding
+- :mod:`.lottieimages` — its pictures: image layers moved by each picture's affine map
+- :mod:`.lottiedrops` — what it leaves out, announced one line per kind
 - :mod:`.frames` — frame sequences (SVG, PNG), GIF and WebP, rendered in worker processes
 """

@@ -3,15 +3,22 @@
 :func:`to_lottie` turns a document and its deformed control points per frame, ``(F,S,4,2)``
 in document coordinates, into the Lottie JSON object (a plain ``dict``); :func:`write_lottie`
 writes it compactly and atomically. The schema followed is lottie-web's
-(``docs/json``: animation, shape layer ``ty: 4``, group ``gr``, path ``sh``, fill ``fl``,
-stroke ``st``, gradient fill / stroke ``gf`` / ``gs``, transform ``tr``); the output is checked
-against rlottie, an independent renderer (``tests/core/anim/test_lottie.py``).
+(``docs/json``: animation, shape layer ``ty: 4``, image layer ``ty: 2``, null layer ``ty: 3``,
+group ``gr``, path ``sh``, fill ``fl``, stroke ``st``, gradient fill / stroke ``gf`` / ``gs``,
+transform ``tr``, mask); the output is checked against rlottie, an independent renderer
+(``tests/core/anim/test_lottie.py``, ``test_lottieimages.py``).
 
 Layout of the result:
 
 - one shape layer whose transform is the root ``viewBox`` / ``preserveAspectRatio`` map
   (:attr:`~splineskin.core.svg.document.Document.viewbox_transform`: a scale and a
-  translation, never a rotation), so every coordinate inside it is a document coordinate;
+  translation, never a rotation), so every coordinate inside it is a document coordinate —
+  or, when the drawing has pictures, one such layer for each run of shapes between two
+  pictures, and between them each picture's image layer (``ty: 2``, its embedded asset in
+  ``assets``), moved per frame by the picture's best-fit affine map — the map the animated
+  SVG export gives it — with its placement, CTM and ``preserveAspectRatio`` folded in (a
+  ``slice`` crop is a mask; a shear goes to a parent null layer: rlottie reads no skew), at
+  its place in paint order (:mod:`splineskin.core.anim.lottieimages`);
 - one group per drawn element, in reverse paint order (Lottie draws the *first* item on top):
   one ``sh`` per sub-path, then the stroke, then the fill (so the stroke is painted over the
   fill, as in SVG), then an identity ``tr``;
@@ -42,10 +49,12 @@ What is exported, and how (``to_lottie`` never fails on these; it draws the near
   repeat paint as pad (Lottie has only pad).
 
 Dropped (Lottie shape layers have no counterpart, or rlottie does not draw it): clip paths,
-masks, patterns (the fallback colour after ``url(...)``, else nothing), filters, text,
-images and ``foreignObject`` (their proxy boxes are not drawn), markers, ``vector-effect``,
-``paint-order``, ``display:none`` and ``visibility:hidden`` elements. :func:`write_lottie`
-announces each kind the drawing uses (:mod:`splineskin.core.anim.lottiedrops`).
+masks, patterns (the fallback colour after ``url(...)``, else nothing), filters, text and
+``foreignObject`` (their proxy boxes are not drawn), markers, ``vector-effect``,
+``paint-order``, ``display:none`` and ``visibility:hidden`` elements; a picture that cannot be
+read (warned by :func:`to_lottie`, one line each). Pictures do not bend here (frames and movies
+warp them). :func:`write_lottie` announces each kind the drawing uses
+(:mod:`splineskin.core.anim.lottiedrops`).
 
 Known rlottie behaviours this module writes around (see the tests):
 
@@ -68,10 +77,13 @@ Known rlottie behaviours this module writes around (see the tests):
 - not written around: rlottie measures path lengths for dashing with an estimate (alpha max
   plus beta min, exact along the axes, up to 7 % long in between), so its dashes drift along
   curves and slanted lines; lottie-web measures them exactly;
-- not written around: rlottie-python returns premultiplied RGBA (the tests composite it so).
+- not written around: rlottie-python returns premultiplied RGBA (the tests composite it so);
+  rlottie samples an image layer's pixels nearest-neighbour, so a small picture stretched
+  over a large box is drawn blocky where resvg and browsers smooth it.
 
 Cost: O(F·S) for the paths plus one small affine fit per element and frame when strokes scale
-or gradients move; pure, thread-safe (numpy and dicts only).
+or gradients move, plus one decode of each picture; pure but for the warning of a picture that
+cannot be read, thread-safe.
 
 This module owns the animation, its layer, the paint order, the groups and the paths; the
 paint items (local maps, strokes, fills, gradients) are :mod:`splineskin.core.anim.lottiepaint`'s,
@@ -133,6 +145,12 @@ def to_lottie(doc: Document, frames, fps: float, *, scale_strokes: bool = True,
     ------
     SvgError
         ``frames`` of the wrong shape or with NaN / infinity, ``fps`` not a positive number.
+
+    Warns
+    -----
+    LottieDropWarning
+        One line for each picture that cannot be read (linked pictures are read beside
+        ``doc.path``); it is left out.
     """
     X = _check_frames(doc, frames)
     fps = _check_fps(fps)

@@ -171,10 +171,10 @@ def picture_bytes(href: str, base: Path | None, label: str) -> bytes:
             raise SvgError(f"{label}: its data URI is not valid base64 ({err})") from None
     if re.match(r"^[A-Za-z][A-Za-z0-9+.-]*:", href):
         raise SvgError(f"{label}: its picture {href[:60]!r} is not fetched (only data URIs and "
-                       "files beside the SVG are read); it keeps its affine map")
+                       "files beside the SVG are read)")
     if base is None:
         raise SvgError(f"{label}: its picture {href[:60]!r} is a linked file, and the drawing "
-                       "was not read from a folder; it keeps its affine map")
+                       "was not read from a folder")
     rel = Path(unquote(href.split("#", 1)[0].split("?", 1)[0]))
     folder = Path(base).resolve()
     path = (folder / rel).resolve()
@@ -269,7 +269,7 @@ def warp_attributes(pictures: Pictures, doc, owner, L: np.ndarray, frame_follows
     try:
         placed = _placed(pictures, owner, href, frame, label)
     except SvgError as err:
-        pictures.warn(str(err))
+        pictures.warn(f"{err}; it keeps its affine map")
         return None
     uv, shape = _fitted_grid(pictures, owner, placed, frame)
     if uv is None:
