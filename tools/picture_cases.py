@@ -2,6 +2,9 @@
 
     python tools/picture_cases.py        # writes sample_svgs/picture.svg, its rig and
                                          # docs/images/picture-before.png, picture-after.png
+    python tools/picture_cases.py --photo bench/cache/photo1mp.svg
+                                         # the same panel with a 1254×836 (1 MP) picture:
+                                         # the editor's drag benchmark (bench --gui)
 
 The checkerboard case (bench/picture_grid.py, tests/core/svg/test_picture.py): a 256×256 PNG of
 8×8 squares placed as an ``<image>``, a vector grid drawn exactly on its squares' edges (one
@@ -117,11 +120,12 @@ def texture(w: int = 240, h: int = 160, seed: int = 7) -> np.ndarray:
     return np.clip(rgb, 0, 255).astype(np.uint8)
 
 
-def sample_svg() -> bytes:
-    """sample_svgs/picture.svg: a textured panel (JPEG) with an outline and ink drawn on it."""
+def sample_svg(pixels: tuple[int, int] = (240, 160)) -> bytes:
+    """sample_svgs/picture.svg: a textured panel (JPEG) with an outline and ink drawn on it;
+    ``pixels``: the picture's size (its box stays 240 × 160 on the page)."""
     from PIL import Image
     buf = io.BytesIO()
-    Image.fromarray(texture()).save(buf, "JPEG", quality=88)
+    Image.fromarray(texture(*pixels)).save(buf, "JPEG", quality=88)
     uri = "data:image/jpeg;base64," + base64.b64encode(buf.getvalue()).decode()
     return (b'<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" '
             b'width="360" height="260" viewBox="0 0 360 260">\n'
@@ -148,7 +152,16 @@ def sample_rig() -> dict:
                 {"frame": 11, "transforms": rest}]}}
 
 
-def main() -> None:
+def main(argv=None) -> None:
+    import argparse
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--photo", metavar="OUT.svg", help="write the 1-megapixel panel there only")
+    args = ap.parse_args(argv)
+    if args.photo:
+        Path(args.photo).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.photo).write_bytes(sample_svg((1254, 836)))   # 1.05 MP, 3:2 as the box
+        print(f"wrote {args.photo} (a 1254×836 picture)")
+        return
     from splineskin.core import pipeline, rig as rigmod
     from splineskin.core.svg import document, picture, writer
     svg = sample_svg()

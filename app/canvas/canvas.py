@@ -46,7 +46,8 @@ from splineskin.app.canvas.exact import ExactView
 from splineskin.app.canvas.gestures import NEAR_PX, ROTATE_RAD_PER_PX, SCALE_LOG_PER_PX, \
     GestureController
 from splineskin.app.canvas.items import HANDLE_RADIUS, KNOB_RADIUS, HandleItem, RingItem, \
-    RootItem, make_art_item, make_backdrop_item
+    RootItem, make_art_item
+from splineskin.app.canvas.backdrop import Backdrop
 from splineskin.app.canvas.overlays import OVERLAYS, Overlays
 from splineskin.app.graphics.paths import ART_Z_STEP, PathBuilder, cosmetic_pen
 from splineskin.app.graphics.paint import make_paint, qtransform
@@ -85,7 +86,6 @@ class Canvas(QGraphicsView):
         self.art: list = []
         #: the paint each art item was made with (read by the drag sprites)
         self.paints: list = []
-        self._backdrop, self._backdrop_renderer = None, None
         self._handles: list[HandleItem] = []
         self._last_frame = None
         self.gestures = GestureController(self)
@@ -96,6 +96,7 @@ class Canvas(QGraphicsView):
         scene.setItemIndexMethod(QGraphicsScene.NoIndex)  # items move on every drag step
         scene.setBackgroundBrush(QBrush(QColor("#d9dadc")))
         self.setScene(scene)
+        self.backdrop = Backdrop(scene)
         self.page = QGraphicsRectItem()
         self.page.setBrush(QBrush(QColor("white")))
         # the page's edge stays visible: the export (and the exact view) cut art beyond it
@@ -191,19 +192,11 @@ class Canvas(QGraphicsView):
             item.setZValue(i * ART_Z_STEP)  # document order (inside its cluster: dragclusters)
             self.paints.append(paint)
             self.art.append(item)
-        self._rebuild_backdrop(src)
+        self.backdrop.rebuild(src, self.drag.pictures.nodes)
         self._update_scene_rect()
         self.update_paths()
         self.drag.prepare_affines()
         self.drag.prepare_moments()
-
-    def _rebuild_backdrop(self, src) -> None:
-        """Text, images, <use>: not deformed, drawn as they render, behind the art."""
-        if self._backdrop is not None:
-            self.scene().removeItem(self._backdrop)
-        self._backdrop, self._backdrop_renderer = make_backdrop_item(src)
-        if self._backdrop is not None:
-            self.scene().addItem(self._backdrop)
 
     def ensure_builder(self) -> PathBuilder:
         """The path builder of the current topology (rebuilt when the curves changed)."""
@@ -237,8 +230,8 @@ class Canvas(QGraphicsView):
             self.drag.drop_layers()
         for item in self.art:
             item.setVisible(visible)
-        if self._backdrop is not None:
-            self._backdrop.setVisible(visible)
+        self.backdrop.set_visible(visible)
+        self.drag.pictures.set_visible(visible)
 
     def art_transform(self, e: int) -> QTransform:
         """Element ``e``'s item → user coordinates (the drag renderer's maps)."""

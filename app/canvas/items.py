@@ -12,10 +12,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from PySide6.QtCore import QByteArray, QLineF, QPointF, QRectF, Qt
+from PySide6.QtCore import QLineF, QPointF, QRectF, Qt
 from PySide6.QtGui import QBrush, QColor, QFont, QPainter, QPainterPath, QPen, QPolygonF, QTransform
-from PySide6.QtSvg import QSvgRenderer
-from PySide6.QtSvgWidgets import QGraphicsSvgItem
 from PySide6.QtWidgets import QGraphicsItem, QGraphicsPathItem
 
 from splineskin.app.graphics.paths import cosmetic_pen, polyline_path
@@ -372,58 +370,3 @@ class CurveErrorItem(QGraphicsItem):
         for pen, path in self._paths:
             painter.setPen(pen)
             painter.drawPath(path)
-
-
-#: Drawable SVG content the solver does not deform (drawn as a static backdrop).
-STATIC_TAGS = frozenset({"text", "image", "use", "foreignObject"})
-
-
-def static_backdrop_svg(source) -> bytes | None:
-    """The drawing with every deformable element hidden, or None if nothing else is drawn.
-
-    Text, images and ``<use>`` copies are not deformed (they survive the export untouched);
-    the editor shows them as they render, from this variant of the file. ``source`` is a
-    loaded :class:`core.svgdoc.Document`; its tree is restored before returning.
-    """
-    from xml.etree import ElementTree as ET
-
-    root = getattr(source, "root", None)
-    if root is None:
-        return None
-    if not any(el.tag.rsplit("}", 1)[-1] in STATIC_TAGS for el in root.iter()
-               if isinstance(el.tag, str)):
-        return None
-    # hide the art (and what clones draw); text and images stay, their boxes are only proxies
-    saved = [(ref.node, ref.node.get("display")) for ref in source.elements
-             if ref.role in ("art", "clone")]
-    try:
-        for node, _ in saved:
-            node.set("display", "none")
-        ET.register_namespace("", "http://www.w3.org/2000/svg")
-        ET.register_namespace("xlink", "http://www.w3.org/1999/xlink")
-        return ET.tostring(root, encoding="utf-8")
-    finally:
-        for node, old in saved:
-            if old is None:
-                node.attrib.pop("display", None)
-            else:
-                node.set("display", old)
-
-
-def make_backdrop_item(source) -> tuple:
-    """(item, renderer): the static backdrop of ``source`` (:func:`static_backdrop_svg`) as an
-    SVG item over the page, behind the art, or (None, None) when there is none."""
-    data = static_backdrop_svg(source)
-    if data is None:
-        return None, None
-    renderer = QSvgRenderer(QByteArray(data))
-    if not renderer.isValid():
-        return None, None
-    item = QGraphicsSvgItem()
-    item.setSharedRenderer(renderer)
-    size = renderer.defaultSize()
-    if size.width() > 0 and size.height() > 0:
-        item.setTransform(QTransform.fromScale(source.width / size.width(),
-                                               source.height / size.height()))
-    item.setZValue(-5)  # above the page, below the art (the art always stays visible)
-    return item, renderer

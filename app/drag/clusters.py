@@ -87,7 +87,8 @@ class Clusters:
     ``items`` the k :class:`ClusterItem` (children of ``parent``, at their first element's z);
     ``shown`` (k,2,3) the map each cluster item shows (SVG matrix order, identity at rest);
     ``whole`` (k,) bool: the cluster item carries a map and all its elements show their rest
-    path at the identity under it."""
+    path at the identity under it; ``pinned`` (k,) bool: never whole (it holds a live picture,
+    ``app/drag/pictures.py``, which bends inside its box)."""
 
     def __init__(self, starts: np.ndarray, parent: QGraphicsItem):
         self.starts = np.asarray(starts, dtype=np.int64)
@@ -96,6 +97,7 @@ class Clusters:
         self.items = [ClusterItem(parent, a * ART_Z_STEP) for a in self.starts[:-1].tolist()]
         self.shown = np.tile(IDENTITY, (k, 1, 1))
         self.whole = np.zeros(k, dtype=bool)
+        self.pinned = np.zeros(k, dtype=bool)
 
     def __len__(self) -> int:
         return len(self.items)

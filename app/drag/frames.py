@@ -35,6 +35,8 @@ change and when a drag ends. It never imports the canvas (``app.drag`` sits belo
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from PySide6.QtGui import QPainter, QTransform
 
@@ -42,10 +44,11 @@ from splineskin.app.drag import sums as dragsums
 from splineskin.app.drag.affines import ElementAffines, segment_distance
 from splineskin.app.drag.clusters import IDENTITY, Clusters, moved, partition, set_maps
 from splineskin.app.drag.layers import DragLayers
+from splineskin.app.drag.pictures import LivePictures
 from splineskin.app.drag.sprites import Sprites
 from splineskin.app.graphics.paths import PathBuilder
 from splineskin.core import parallel
-from splineskin.core.errors import SolverError
+from splineskin.core.errors import SolverError, SplineSkinWarning
 from splineskin.core.geometry.affine import max_scales
 from splineskin.core.skin2d.moments import GroupMoments
 
@@ -80,6 +83,7 @@ class DragRenderer:
         self.view = view
         self.layers = DragLayers(self)   # still elements painted from images (layers.py)
         self.sprites = Sprites(self)     # whole clusters of heavy drags drawn from images
+        self.pictures = LivePictures(self.picture_pose)   # <image>s as bent meshes
         self.clusters: Clusters | None = None   # cluster items of the art (clusters.py)
         self.reset()
 
@@ -89,6 +93,7 @@ class DragRenderer:
         self.layers = DragLayers(self)
         self.sprites.clear()
         self.sprites = Sprites(self)
+        self.pictures.clear()
         if self.clusters is not None:
             self.clusters.remove()
         self.clusters = None
@@ -120,6 +125,7 @@ class DragRenderer:
         else:
             self._show_maps(builder, *affine)
             self.sprites.step(heavy)   # after the exact paths: their clusters paint live
+        self.pictures.refresh()
 
     def _show_maps(self, builder: PathBuilder, A: np.ndarray, ok: np.ndarray,
                    miss_px: np.ndarray) -> None:
@@ -142,7 +148,7 @@ class DragRenderer:
         whole_was = cl.whole
         keep = whole_was & (np.maximum.reduceat(miss_under(cl.shown[cl.of]), heads) <= tol)
         C, usable = fits.group_fits(cl.starts)
-        fine = usable & (np.maximum.reduceat(miss_under(C[cl.of]), heads) <= tol)
+        fine = usable & ~cl.pinned & (np.maximum.reduceat(miss_under(C[cl.of]), heads) <= tol)
         whole = keep | fine
         refit, left = whole & ~keep, whole_was & ~whole     # (k,) bool
         cl.show_maps(np.flatnonzero(refit), C[refit])
@@ -216,7 +222,22 @@ class DragRenderer:
         self._affines = fits = ElementAffines(rest, offsets, doc.element_of_spline, n_elements)
         self._rest_offsets = offsets
         self.clusters = cl = Clusters(partition(fits.box_lo, fits.box_hi), self.view.root)
-        return [cl.items[k] for k in cl.of.tolist()]
+        parents = [cl.items[k] for k in cl.of.tolist()]
+        for message in self.pictures.build(src, doc.path, parents):   # (the Problems dock)
+            warnings.warn(SplineSkinWarning(message), stacklevel=2)
+        cl.pinned[cl.of[self.pictures.parents(n_elements)]] = True
+        return parents
+
+    def picture_pose(self):
+        """(weight field, transforms (k,2,3)) of the solve the art shows, or None (the live
+        pictures' pose: ``app/drag/pictures.py``)."""
+        doc = self.view.doc
+        deformer = doc.solver.usable() if doc.handle_count else None
+        field = getattr(deformer, "field", None)
+        if field is None or getattr(deformer, "handles", np.zeros((0, 2))).shape[0] != \
+                len(doc.transforms):
+            return None
+        return field, doc.transforms
 
     def art_transform(self, e: int) -> QTransform:
         """Element ``e``'s item → user coordinates (its own map after its cluster's)."""

@@ -83,7 +83,7 @@ def test_polyline_path(qapp):
 
 
 def test_static_backdrop_shows_text_but_hides_the_deformed_art(qapp, make_window):
-    from splineskin.app.canvas.items import static_backdrop_svg
+    from splineskin.app.canvas.backdrop import static_backdrop_svg
     from splineskin.core.svg import document as svgdoc
     from splineskin.core.svg import writer as svgwriter
     from tests.conftest import SAMPLE_DIR
@@ -100,7 +100,7 @@ def test_static_backdrop_shows_text_but_hides_the_deformed_art(qapp, make_window
     assert svgwriter.save(doc, doc.rest_points()) == doc.source
     # the window draws it behind the art; a drawing without text gets no backdrop
     win = make_window(SAMPLE_DIR / "shell.svg")
-    assert win.canvas._backdrop is not None and win.canvas._backdrop.zValue() < 0
+    assert win.canvas.backdrop.item is not None and win.canvas.backdrop.item.zValue() < 0
     plain = svgdoc.load(b'<svg xmlns="http://www.w3.org/2000/svg"><path d="M0 0 L3 0"/></svg>')
     assert static_backdrop_svg(plain) is None
 
