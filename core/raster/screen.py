@@ -16,6 +16,9 @@ the same map at a fraction of that, so this is its 8-bit twin:
    :func:`pyramid` (each level half the one before, a 2×2 box filter), the finest at most twice
    as dense as the screen: bilinear sampling of a picture shrunk further would skip pixels
    (shimmer as it moves).
+4. **Halves.** A big buffer is drawn as two bands of rows, one on the second thread
+   (:data:`SPLIT_PIXELS`): each band clips every triangle to its rows, so no pixel is written
+   twice.
 
 The mesh's outer edge is not antialiased (a drag frame's art is not either on heavy frames; at
 rest the exact view shows the export). Channel order is the caller's (the editor passes BGRA,
@@ -38,12 +41,17 @@ import math
 import numpy as np
 from numba import njit
 
+from splineskin.core import parallel
+
 #: Barycentric slack: a pixel centre on a shared edge is drawn by both triangles (same colour).
 EPS = 1e-9
 #: A level is used while the picture's pixels per screen pixel stay within this factor.
 MAX_DENSITY = 2.0
 #: The coarsest level kept (longer side, pixels).
 MIN_LEVEL_SIDE = 8
+#: A buffer of at least this many pixels is drawn in two halves of its rows, the second on the
+#: process's second thread (:func:`splineskin.core.parallel.in_halves`; the kernel holds no GIL).
+SPLIT_PIXELS = 100_000
 
 
 def pyramid(src: np.ndarray) -> list[np.ndarray]:
@@ -85,9 +93,17 @@ def draw(src: np.ndarray, uv: np.ndarray, xy: np.ndarray, tris: np.ndarray,
     for name, a in (("src", src), ("out", out)):
         if a.dtype != np.uint32 or a.ndim != 2 or not a.flags.c_contiguous:
             raise ValueError(f"{name} must be (h,w) contiguous uint32, got {a.dtype} {a.shape}")
-    _draw(src, np.ascontiguousarray(uv, dtype=np.float64),
-          np.ascontiguousarray(xy, dtype=np.float64), np.ascontiguousarray(tris, dtype=np.int64),
-          out)
+    uv = np.ascontiguousarray(uv, dtype=np.float64)
+    xy = np.ascontiguousarray(xy, dtype=np.float64)
+    tris = np.ascontiguousarray(tris, dtype=np.int64)
+    H = out.shape[0]
+    rows = np.array([0, H // 2, H])
+
+    def run(lo: int, hi: int) -> None:   # rows[lo]:rows[hi] of out, each half its own rows
+        a, b = int(rows[lo]), int(rows[hi])
+        _draw(src, uv, xy - np.array([0.0, a]), tris, out[a:b])
+
+    parallel.in_halves(run, rows * out.shape[1], SPLIT_PIXELS)
 
 
 @njit(cache=True, nogil=True)

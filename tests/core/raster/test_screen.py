@@ -123,3 +123,18 @@ def test_the_pyramid_halves_with_a_box_filter():
     assert screen.level_for(1.0, 4) == 0 and screen.level_for(2.0, 4) == 0
     assert screen.level_for(3.0, 4) == 1 and screen.level_for(5.0, 4) == 2
     assert screen.level_for(1e6, 4) == 3    # the coarsest there is
+
+
+def test_a_big_buffer_drawn_in_two_halves_is_the_same_as_in_one(monkeypatch):
+    w, h = 200, 160
+    rgba = smooth_rgba(w, h, seed=8)
+    uv, tris = mesh(w, h, 10, 8)
+    xy = np.column_stack([uv[:, 0] * 2.1 + 0.3 * uv[:, 1], uv[:, 1] * 2.0 + 9 * np.sin(uv[:, 0] / 30)])
+    halves = np.zeros((360, 520), np.uint32)
+    assert halves.size >= screen.SPLIT_PIXELS
+    screen.draw(screen.packed(rgba), uv, xy, tris, halves)
+    monkeypatch.setattr(screen, "SPLIT_PIXELS", 10**12)
+    whole = np.zeros_like(halves)
+    screen.draw(screen.packed(rgba), uv, xy, tris, whole)
+    assert whole.any()
+    np.testing.assert_array_equal(halves, whole)
