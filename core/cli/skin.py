@@ -6,6 +6,7 @@ precompute and prints.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import sys
@@ -169,6 +170,11 @@ def cmd_deform(args) -> int:
     for w in doc.warnings if args.text_to_paths else ():
         if outlines.LEFT_AS_TEXT in w:
             print(f"warning: {w}", file=sys.stderr)
+    if args.text_to_paths and rig is not None and rig.joints:
+        # the rig's joint overrides name splines of the drawing with its text as text; the
+        # outlines are splines of their own, so each override moves to its element's new index
+        plain = resume.load_drawing(args.input, args.rig)[0]
+        rig = dataclasses.replace(rig, joints=pipeline.moved_joints(plain, doc, rig.joints))
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
     if args.rest:

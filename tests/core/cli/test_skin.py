@@ -225,6 +225,38 @@ def test_deform_text_to_paths_writes_the_words_as_bent_outlines(tmp_path, sample
     assert rc == 0 and b"<text" in kept.read_bytes()          # off by default: text stays
 
 
+def test_deform_text_to_paths_keeps_a_rigs_joint_overrides_on_their_splines(tmp_path, capsys):
+    # the rig names the path's corner by its spline index in the drawing with text as text
+    # (text boxes are splines of their own, before it); as outlines the glyphs take more
+    # splines, and the override must follow the path, not stay at its old index
+    src = tmp_path / "in.svg"
+    src.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="200" height="120">'
+                   '<text x="10" y="30" font-family="DejaVu Sans" font-size="20">Hi</text>'
+                   '<path id="p" d="M20 100 L100 50 L180 100" fill="none" stroke="#000"/></svg>')
+    plain = svgdoc.load(src)
+    path_spline = next(s for s, sp in enumerate(plain.splines)
+                       if plain.elements[sp.element].tag == "path")
+    handles = [{"position": [20, 100], "transform": [1, 0, 0, 1, 0, 0]},
+               {"position": [180, 100], "transform": affine.to_abcdef(affine.rotate(35, 180, 100))}]
+    joints = [{"spline": path_spline, "joint": 1, "kind": "C1", "pinned": False}]
+    outs = {}
+    for name, extra, flags in (("text", {"joints": joints}, []),
+                               ("outlines", {"joints": joints}, ["--text-to-paths"]),
+                               ("no-override", {}, ["--text-to-paths"])):
+        rig = write_rig(tmp_path / f"{name}.skin.json", handles, weights={"kind": "shepard"},
+                        **extra)
+        out = tmp_path / f"{name}.svg"
+        rc, _, err = run(["deform", str(src), "--rig", str(rig), "--plain", "-o", str(out)]
+                         + flags, capsys)
+        assert rc == 0, err
+        doc = svgdoc.load(out)
+        outs[name] = next(sp.points for sp in doc.splines if doc.elements[sp.element].id == "p")
+    # Shepard weights depend on the handles only: the path bends the same with or without
+    # outlines once its override is where it belongs
+    np.testing.assert_allclose(outs["outlines"], outs["text"], atol=1e-6)
+    assert np.abs(outs["no-override"] - outs["text"]).max() > 0.5   # the override matters
+
+
 def test_deform_text_to_paths_says_once_which_text_stays_text(tmp_path, capsys):
     src, out = tmp_path / "in.svg", tmp_path / "out.svg"
     src.write_bytes(b'<svg xmlns="http://www.w3.org/2000/svg" width="100" height="50"><rect '
