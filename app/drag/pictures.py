@@ -44,12 +44,16 @@ from splineskin.core.errors import SvgError
 from splineskin.core.geometry import affine
 from splineskin.core.raster import codec, screen
 from splineskin.core.svg import picture
+from splineskin.core.svg.paint import parse_opacity
 
 #: A picture's grid: about this many source pixels a cell, and from MIN_CELLS to MAX_CELLS
 #: cells along its longer side (a 1024-pixel picture: 32 × 32 cells, 2,048 triangles; the
 #: kernel's cost is its pixels, not its triangles).
 CELL_SOURCE_PX = 32
 MIN_CELLS, MAX_CELLS = 8, 32
+#: The live copy of a picture is at most this many pixels on its longer side (a bigger one is
+#: kept from a level of its pyramid; the export always warps the original).
+LIVE_MAX_SIDE = 4096
 XLINK_HREF = "{http://www.w3.org/1999/xlink}href"
 
 
@@ -130,15 +134,21 @@ def _placed(source, owner, rgba: np.ndarray, slot: int) -> LivePicture:
     nx, ny = grid_cells(crop[2] - crop[0], crop[3] - crop[1])
     uv = picture.grid(crop, nx, ny).reshape(-1, 2)
     rest = affine.apply(affine.compose(owner.ctm, P), uv)
-    # premultiplied RGBA floats → premultiplied BGRA bytes (QImage's ARGB32 on little endian)
-    bgra = np.clip(rgba[..., [2, 1, 0, 3]] * 255.0 + 0.5, 0, 255).astype(np.uint8)
-    style = source.element_style(int(owner.elements[0]))
-    try:
-        opacity = float(np.clip(float(style.get("opacity", 1.0)), 0.0, 1.0))
-    except ValueError:
-        opacity = 1.0
-    return LivePicture(slot, owner.node, [screen.packed(lv) for lv in screen.pyramid(bgra)],
-                       uv, rest, picture.grid_triangles(nx, ny), opacity)
+    # premultiplied RGBA floats → premultiplied BGRA bytes (QImage's ARGB32 on little endian),
+    # a band of rows at a time (a 50-megapixel picture's float temporaries are GBs)
+    bgra = np.empty((ih, iw, 4), np.uint8)
+    for y in range(0, ih, 512):
+        band = rgba[y:y + 512, :, [2, 1, 0, 3]] * np.float32(255.0) + np.float32(0.5)
+        bgra[y:y + 512] = np.clip(band, 0, 255)
+    levels = screen.pyramid(bgra)
+    # a huge picture is kept from the level whose longer side is at most LIVE_MAX_SIDE (the
+    # screen never shows more at once; its uv stay in source pixels, scaled per level)
+    first = next((i for i, lv in enumerate(levels) if max(lv.shape[:2]) <= LIVE_MAX_SIDE),
+                 len(levels) - 1)
+    # the element's opacity as the art items read theirs (percentages, clamping)
+    opacity = parse_opacity(source.element_style(int(owner.elements[0])).get("opacity"))
+    return LivePicture(slot, owner.node, [screen.packed(lv) for lv in levels[first:]],
+                       uv / 2 ** first, rest, picture.grid_triangles(nx, ny), opacity)
 
 
 def _cloned_nodes(root) -> set[int]:

@@ -162,3 +162,20 @@ def test_a_picture_that_cannot_be_read_says_so_once_and_stays_static(make_window
         win = make_window(path)
     assert len([w for w in caught if "missing.png" in str(w.message)]) == 1
     assert win.canvas.drag.pictures.items == [] and win.canvas.backdrop.item is not None
+
+
+def test_a_huge_picture_is_kept_live_from_a_smaller_level(tmp_path, monkeypatch):
+    from splineskin.app.drag import pictures
+    from splineskin.core.svg import document
+    monkeypatch.setattr(pictures, "LIVE_MAX_SIDE", 64)
+    path = picture_only(tmp_path)                   # a 160 × 120 picture
+    (live,), problems = pictures.read_pictures(document.load(path), path)
+    assert problems == [] and max(live.levels[0].shape) <= 64
+    h, w = live.levels[0].shape
+    assert live.uv[:, 0].max() == pytest.approx(w, abs=1) and live.uv[:, 1].max() == \
+        pytest.approx(h, abs=1)                     # the grid in that level's pixels
+    monkeypatch.setattr(pictures, "LIVE_MAX_SIDE", 4096)
+    (full,), _ = pictures.read_pictures(document.load(path), path)
+    assert max(full.levels[0].shape) == 160
+    np.testing.assert_allclose(live.rest, full.rest)         # placed where it was
+    np.testing.assert_allclose(live.uv * 160 / w, full.uv, rtol=0.02)
