@@ -9,7 +9,8 @@ the same map at a fraction of that, so this is its 8-bit twin:
 1. **Spans.** Each triangle is drawn row by row: the pixel centres of a row inside it form one
    span, found from its three edge functions (no test per pixel of its bounding box), and along
    a span the source position moves by a constant step (the triangle's affine map).
-2. **Samples.** Bilinear in premultiplied 8-bit channels (edges clamped), *written*, not
+2. **Samples.** Bilinear in premultiplied 8-bit channels (edges clamped; a span that stays
+   inside the picture steps its position in 16.16 fixed point, unclamped), *written*, not
    composited, as in :mod:`.triangles`: a pixel centre on an edge shared by two triangles gets
    the same sample from both (the map is continuous there), so there are no seams.
 3. **Levels.** A picture shown smaller than its pixels is sampled from a level of its
@@ -21,18 +22,21 @@ the same map at a fraction of that, so this is its 8-bit twin:
    twice.
 
 The mesh's outer edge is not antialiased (a drag frame's art is not either on heavy frames; at
-rest the exact view shows the export). Channel order is the caller's (the editor passes BGRA,
-QImage's ``Format_ARGB32_Premultiplied`` on little-endian machines). Cost: ~2–4 ns a pixel,
-compiled (numba, cached on disk), no GIL held. Thread: any.
+rest the exact view shows the export). Pixels are packed, one uint32 each (:func:`packed`),
+blended two channels at a time in one integer with 8-bit fractions; channel order is the
+caller's (the editor passes BGRA: QImage's ``Format_ARGB32_Premultiplied`` on little-endian
+machines). Cost on this project's 2-core machine: 10–20 ns a drawn pixel on one core (busy
+machine), about half that in two bands (``python bench/picture_live.py``); compiled (numba,
+cached on disk), no GIL held. Thread: any.
 
 Example
 -------
->>> src = np.full((2, 2, 4), 200, np.uint8)
+>>> src = packed(np.full((2, 2, 4), 200, np.uint8))
 >>> uv = np.array([[0, 0], [2, 0], [0, 2], [2, 2]], float)
->>> out = np.zeros((2, 2, 4), np.uint8)
+>>> out = np.zeros((2, 2), np.uint32)
 >>> draw(src, uv, uv, np.array([[0, 1, 2], [1, 3, 2]]), out)
->>> int(out.min()), int(out.max())
-(200, 200)
+>>> out.view(np.uint8).reshape(2, 2, 4)[..., 0].tolist()      # every pixel, every channel 200
+[[200, 200], [200, 200]]
 """
 from __future__ import annotations
 
