@@ -451,9 +451,12 @@ def load(path_or_bytes, name: str | None = None) -> Document:
     loader.collect_styles()
     loader.walk(root, affine.IDENTITY.copy(), None, False, is_root=True)
     owners = companions.expand(loader, loader.pending)
-    if not any(r.role == "art" for r in loader.elements):
+    # a picture alone is something to deform (its box is a spline: the picture bends with it,
+    # as in Photoshop's Puppet Warp); text alone is not (its box only stands for the glyphs)
+    if not any(r.role == "art" or (r.role == "proxy" and r.tag == "image")
+               for r in loader.elements):
         raise SvgError(f"{label}: no paths to deform (no path, rect, circle, ellipse, line, "
-                       "polyline or polygon outside <defs>)")
+                       "polyline, polygon or image outside <defs>)")
     if loader.uses_left:
         loader.warnings.append(f"{loader.uses_left} <use> element(s) left untouched (their "
                                "target is missing or clones itself)")

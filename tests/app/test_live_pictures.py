@@ -27,14 +27,13 @@ def smooth_png(w: int = 160, h: int = 120, seed: int = 4) -> bytes:
 
 
 def picture_only(tmp_path, extra: str = "") -> Path:
-    """A page with one smooth picture (and ``extra`` markup after it), over an invisible
-    rectangle on its box (a drawing needs some art: the weights' region is the art's shape)."""
+    """A page with one smooth picture alone (and ``extra`` markup after it): a picture is a
+    drawing to deform by itself, as a photo in Puppet Warp."""
     uri = "data:image/png;base64," + base64.b64encode(smooth_png()).decode()
     path = tmp_path / "photo.svg"
     path.write_text('<svg xmlns="http://www.w3.org/2000/svg" '
                     'xmlns:xlink="http://www.w3.org/1999/xlink" width="300" height="220" '
-                    f'viewBox="0 0 300 220"><rect x="40" y="30" width="220" height="160" fill="none"/>'
-                    f'<image id="photo" x="40" y="30" width="220" '
+                    f'viewBox="0 0 300 220"><image id="photo" x="40" y="30" width="220" '
                     f'height="160" xlink:href="{uri}"/>{extra}</svg>')
     return path
 

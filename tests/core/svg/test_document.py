@@ -194,6 +194,7 @@ def test_element_style_cascade():
     (b'<svg xmlns="urn:other"/>', "not an SVG document"),
     (svg(""), "no paths to deform"),
     (svg('<text>only text</text><defs><path d="M0 0 L1 1"/></defs>'), "no paths to deform"),
+    (svg('<defs><image width="5" height="5" href="p.png"/></defs>'), "no paths to deform"),
     (svg('<path id="leaf" d="M0 0 L 5 ?"/>'), "bad path data in <path id='leaf'>.*'\\?'"),
     (svg('<path d="M0 0 L 5 Q"/>'), "drawable element #1.*'Q'"),
     (svg('<path d="M0 0 L nan 5"/>'), "'nan'"),
@@ -212,6 +213,14 @@ def test_bad_input_gives_one_line_svg_error(data, message):
     with pytest.raises(SvgError, match=message) as info:
         svgdoc.load(data)
     assert "\n" not in str(info.value)
+
+
+def test_a_picture_alone_is_a_drawing_to_deform():
+    # its box is a spline of its own, which the picture bends with (Puppet Warp on a photo)
+    doc = svgdoc.load(svg('<image x="10" y="20" width="30" height="40" href="p.png"/>'))
+    assert [r.role for r in doc.elements] == ["proxy"]
+    box = doc.rest_points().reshape(-1, 2)
+    np.testing.assert_allclose([box.min(axis=0), box.max(axis=0)], [[10, 20], [40, 60]])
 
 
 def test_file_errors(tmp_path, monkeypatch):
