@@ -91,7 +91,9 @@ class LivePicture:
         W = self._weights[1]
         if W.shape != (len(self.rest), len(T)):
             return self.rest
-        return picture.lbs(W, self.rest, T)
+        X = picture.lbs(W, self.rest, T)
+        # (a pose or field that is not finite draws the rest, as the solver refuses it)
+        return X if np.isfinite(X).all() else self.rest
 
 
 def read_pictures(source, path) -> tuple[list[LivePicture], list[str]]:

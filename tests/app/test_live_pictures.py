@@ -178,3 +178,27 @@ def test_a_huge_picture_is_kept_live_from_a_smaller_level(tmp_path, monkeypatch)
     assert max(full.levels[0].shape) == 160
     np.testing.assert_allclose(live.rest, full.rest)         # placed where it was
     np.testing.assert_allclose(live.uv * 160 / w, full.uv, rtol=0.02)
+
+
+def test_grid_positions_follow_the_lbs_field_and_fall_back_to_rest(tmp_path):
+    from splineskin.app.drag import pictures
+    from splineskin.core.geometry import affine
+    from splineskin.core.svg import document
+    path = picture_only(tmp_path)
+    (live,), _ = pictures.read_pictures(document.load(path), path)
+
+    class Field:      # two handles, weights by x: 1 → 0 across the picture
+        def __init__(self, bad=False):
+            self.bad = bad
+
+        def evaluate(self, P):
+            t = np.clip((P[:, 0] - 40) / 220, 0, 1)
+            W = np.column_stack([1 - t, t])
+            return W * np.nan if self.bad else W
+
+    T = np.stack([affine.IDENTITY, affine.translate(0, 30)])
+    X = live.positions(Field(), T)
+    t = np.clip((live.rest[:, 0] - 40) / 220, 0, 1)
+    np.testing.assert_allclose(X, live.rest + np.column_stack([0 * t, 30 * t]))
+    np.testing.assert_array_equal(live.positions(Field(bad=True), T), live.rest)
+    np.testing.assert_array_equal(live.positions(None, None), live.rest)
