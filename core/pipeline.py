@@ -252,17 +252,55 @@ def deform(doc, rig: Rig, *, mode: str | None = None, deformer: Deformer | None 
     return d.per_spline(solve_checked(d, rig, rig_transforms(d, rig), mode))
 
 
-def with_text_outlines(doc, rig: Rig | None, *, mode: str | None = None):
-    """(drawing, per-spline points): ``doc`` read again with its text as glyph outlines
-    (:func:`splineskin.core.svg.outlines.load`) and deformed by ``rig`` (None or no handles:
-    its rest) — a new precompute, as the outlines are curves of their own. What the editor
-    exports with File ▸ Text as Outlines on Export. Thread: any; slow (weights, precompute)."""
+@dataclass(frozen=True)
+class TextOutlines:
+    """A drawing read again with its text as glyph outlines, and the operator of a rig's
+    handles on it: the slow half of :func:`with_text_outlines` (a new precompute, as the
+    outlines are curves of their own), made once per rest state; :meth:`points` poses it.
+
+    ``drawing`` the outlined document; ``deformer`` its operator (None: the rig has no
+    handles, the outlines stay at rest). Thread: any (immutable once made)."""
+
+    drawing: object
+    deformer: Deformer | None
+
+    def points(self, rig: Rig | None, *, mode: str | None = None) -> list[np.ndarray]:
+        """The outlined drawing's per-spline points [(s_i,4,2)] at ``rig``'s pose (its
+        transforms, rotations and solve; the joints were taken when it was made). Cost: one
+        solve (under automatic rotations, a puppet solve first)."""
+        if self.deformer is None or rig is None or not rig.handles:
+            return [s.points for s in self.drawing.splines]
+        return deform(self.drawing, rig, mode=mode, deformer=self.deformer)
+
+
+def text_outlines(doc, rig: Rig | None, *, cancelled: IsCancelled | None = None
+                  ) -> TextOutlines | None:
+    """``doc`` with its text as glyph outlines (:func:`splineskin.core.svg.outlines.load`) and
+    the operator of ``rig``'s handles on them (its joints moved onto the outlines' splines,
+    :func:`moved_joints`); None when no text of ``doc`` becomes outlines (none, or every one
+    left as text): the drawing is itself. Thread: any; slow (weights, precompute);
+    ``cancelled`` stops the precompute (Cancelled)."""
     drawing = outlines.load(doc.source, name=doc.name)
     drawing.path = doc.path
+    if drawing.source == doc.source:
+        return None
     if rig is None or not rig.handles:
-        return drawing, [s.points for s in drawing.splines]
+        return TextOutlines(drawing, None)
     rig = replace(rig, joints=moved_joints(doc, drawing, rig.joints))
-    return drawing, deform(drawing, rig, mode=mode)
+    return TextOutlines(drawing, build_from_rig(drawing, rig, cancelled=cancelled))
+
+
+def with_text_outlines(doc, rig: Rig | None, *, mode: str | None = None):
+    """(drawing, per-spline points): ``doc`` read again with its text as glyph outlines and
+    deformed by ``rig`` (None or no handles: its rest) — :func:`text_outlines` posed; ``doc``
+    deformed by ``rig`` itself when it has no text to outline. What the editor exports with
+    File ▸ Export Settings ▸ Text as outlines. Thread: any; slow (weights, precompute)."""
+    made = text_outlines(doc, rig)
+    if made is not None:
+        return made.drawing, made.points(rig, mode=mode)
+    if rig is None or not rig.handles:
+        return doc, [s.points for s in doc.splines]
+    return doc, deform(doc, rig, mode=mode)
 
 
 def moved_joints(old, new, joints: dict) -> dict:

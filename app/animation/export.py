@@ -8,7 +8,9 @@ and reports progress, completion and failure as signals the window shows in its 
 (``splineskin.core.anim.export.EXPORT_FORMATS``): the extension picks animated SVG, Lottie JSON,
 GIF, WebP; a name without one of those extensions (or ending in ``/``) is a folder of frames
 (SVG and PNG). The window's export options follow: the paint options, Grow Page (animated
-SVG only), and adaptive refinement when the settings ask for it (not for Lottie, whose layers
+SVG only), the resolution of pictures that bend (File ▸ Export Settings: frames and movies
+warp them per frame; animated SVG and Lottie give them their affine map, as ``splineskin
+animate``), and adaptive refinement when the settings ask for it (not for Lottie, whose layers
 keep the drawing's own curves).
 
 Thread: UI thread; the export itself runs on the worker.
@@ -80,9 +82,11 @@ class AnimationExporter(QObject):
     def running(self) -> bool:
         return self._job is not None
 
-    def start(self, path: str, *, paint: dict, fit_page: bool = False) -> None:
+    def start(self, path: str, *, paint: dict, fit_page: bool = False,
+              image_dpi: float | None = None) -> None:
         """Export the document's animation to ``path``; SplineSkinError when it cannot start
-        (no animation, no keys, no final weights, no export module)."""
+        (no animation, no keys, no final weights, no export module). ``image_dpi``: pixels per
+        inch of the page for pictures that bend (None: each picture's own resolution)."""
         d = self.doc
         if export_module() is None:
             raise SplineSkinError("this build has no animation export (core/anim/export.py)")
@@ -97,7 +101,7 @@ class AnimationExporter(QObject):
         poses = d.animation.all_poses(d.handles, d.transforms)
         s = d.settings
         mode = "flexible" if s.flexible else "regular"
-        options = dict(paint)
+        options = dict(paint, image_dpi=image_dpi)
         if path.endswith("/"):
             options["png"] = True
         if fit_page and path.lower().endswith(".svg"):

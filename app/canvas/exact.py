@@ -8,9 +8,15 @@ filters, opacity, text and paint order exactly as the exported file renders. Zoo
 resize redraw it once they settle. The writing and rendering run on the export thread
 (seconds on a big drawing); the UI thread only shows the result.
 
+The window's :class:`~splineskin.app.model.values.ExportSettings` shape it as they shape the
+export (:meth:`ExactView.set_export_settings`): pictures that bend at their ``image_dpi``, and
+with ``text_outlines`` the text as glyph outlines bent with the art — the outlines' own
+precompute (:func:`splineskin.core.pipeline.text_outlines`, seconds) made on the export thread
+once per rest state (:class:`OutlinedText`), each pose then one solve there.
+
 :class:`ExactView` is the canvas's exact view, an object the canvas owns: it owns the exact
 render's pixmap item, the export's bytes of the current pose, the render tokens, the settle
-timer and the export's paint options; it reads the canvas through its public methods (``doc``,
+timer, the export's paint options and a copy of the export settings (the window owns them); it reads the canvas through its public methods (``doc``,
 ``page``, ``scene()``, the view's transform) and hides or shows the fast art through
 ``Canvas.show_art``. Signals: ``shown`` (a render replaced the fast view), ``errorRaised``.
 Thread: UI thread; the job it submits runs on :func:`core.parallel.export_thread`.
@@ -22,7 +28,8 @@ from PySide6.QtGui import QPixmap, QTransform
 from PySide6.QtWidgets import QGraphicsPixmapItem
 
 from splineskin.app.graphics.render import generic_families, render_image
-from splineskin.core import parallel
+from splineskin.app.model.values import ExportSettings
+from splineskin.core import parallel, pipeline
 from splineskin.core.errors import Cancelled, SplineSkinError
 from splineskin.core.geometry import affine
 from splineskin.core.svg import picture, writer as svgwriter
@@ -47,6 +54,35 @@ def _deliver(relay: _Relay, token: int, future) -> None:
         pass
 
 
+class OutlinedText:
+    """The exact view's text as outlines: a one-slot cache of
+    :func:`splineskin.core.pipeline.text_outlines` for the document's rest state.
+
+    :meth:`request` (UI thread) copies what a render needs and returns ``make()``,
+    which runs on the export thread: the outlined drawing and its points at the pose, or None
+    when the drawing has no text to outline. The slot is read and written by the export thread
+    only (one job at a time); a precompute stops once the UI asks for another rest state."""
+
+    def __init__(self):
+        self._slot: tuple = (None, None)     # (rest key, TextOutlines | None): export thread
+        self._wanted = [None]                # the newest rest key asked for: UI thread writes
+
+    def request(self, doc):
+        key, src = doc.rest_key(), doc.source
+        rig = doc.to_rig() if doc.handle_count else None
+        self._wanted[0] = key
+        wanted = self._wanted
+
+        def make():      # on the export thread
+            if self._slot[0] != key:
+                made = pipeline.text_outlines(src, rig, cancelled=lambda: wanted[0] != key)
+                self._slot = (key, made)
+            made = self._slot[1]
+            return None if made is None else (made.drawing, made.points(rig))
+
+        return make
+
+
 class ExactView(QObject):
     """The exact view of one canvas (module docstring). ``view`` is the canvas: a
     QGraphicsView with ``doc``, ``page``, ``art`` and ``show_art(visible)``."""
@@ -67,6 +103,9 @@ class ExactView(QObject):
         self._relay.done.connect(self._done)
         #: the writer's paint options
         self.export_options = {"scale_strokes": True, "expand_clones": True}
+        #: the window's export settings, as last given (set_export_settings)
+        self.export_settings = ExportSettings()
+        self._outlined = OutlinedText()
         self.settle = QTimer(self)
         self.settle.setSingleShot(True)
         self.settle.setInterval(SETTLE_MS)
@@ -121,15 +160,20 @@ class ExactView(QObject):
         token = self._stale()
         latest, written, families = self.latest, self.data, generic_families()
         per = None if written is not None else [P.copy() for P in v.doc.per_spline()]
+        outlined = self._outlined.request(v.doc) \
+            if written is None and self.export_settings.text_outlines else None
         options = dict(self.export_options)   # pictures bend as in the export (a pose copy)
-        options["pictures"] = picture.for_pose(v.doc.deformer, v.doc.transforms, v.doc.path)
+        options["pictures"] = picture.for_pose(v.doc.deformer, v.doc.transforms, v.doc.path,
+                                               dpi=self.export_settings.image_dpi)
 
         def job():   # on the export thread: no Qt object but the QImage it makes
             cancelled = lambda: latest[0] != token   # noqa: E731 - superseded meanwhile
             if cancelled():
                 return None
-            data = written if written is not None else \
-                svgwriter.save(src, per, cancelled=cancelled, **options)
+            data = written
+            if data is None:
+                drawing, points = (outlined and outlined()) or (src, per)
+                data = svgwriter.save(drawing, points, cancelled=cancelled, **options)
             image = render_image(svgwriter.with_viewport(data, box, w, h), w, h, families)
             return data, image
 
@@ -191,6 +235,16 @@ class ExactView(QObject):
         """Paint options of the export (``scale_strokes``, ``expand_clones``): the exact view
         is redrawn with them."""
         self.export_options.update(options)
+        self.data = None
+        self._stale()
+        self.settle.start()
+
+    def set_export_settings(self, value: ExportSettings) -> None:
+        """The window's export settings changed (picture resolution, text as outlines): the
+        exact view is redrawn with them."""
+        if value == self.export_settings:
+            return
+        self.export_settings = value
         self.data = None
         self._stale()
         self.settle.start()

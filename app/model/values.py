@@ -1,8 +1,10 @@
 """Immutable value types of an editing session and the handle-pose math (no Qt, no state).
 
-:class:`EditorSettings` is what the settings panel edits, :class:`Snapshot` is what undo
-restores, and :func:`similarity_transform` / :func:`decompose` convert between a handle's (2,3)
-transform and the (position, angle, scale) the inspector and the selection ring show. They live
+:class:`EditorSettings` is what the settings panel edits (the document's solver settings),
+:class:`ExportSettings` what File ▸ Export Settings edits (the user's, kept across sessions),
+:class:`Snapshot` is what undo restores, and :func:`similarity_transform` / :func:`decompose`
+convert between a handle's (2,3) transform and the (position, angle, scale) the inspector and
+the selection ring show. They live
 apart from :class:`app.model.document.EditorDocument` because they are plain values that the panels,
 the undo commands and the canvas use without the live document. The weight kinds and measures
 are core's (:data:`splineskin.core.weights.fields.WEIGHT_KINDS`,
@@ -17,6 +19,7 @@ import numpy as np
 
 from splineskin.core.rig import ROTATIONS
 from splineskin.core.skin2d.operator import MEASURES
+from splineskin.core.svg.picture import check_dpi
 from splineskin.core.weights.fields import REGIONS, WEIGHT_KINDS
 
 IDENTITY = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
@@ -68,6 +71,23 @@ class EditorSettings:
         """The settings that change the precompute (adaptive ones do not)."""
         return (self.weights, int(self.vertex_budget), bool(self.flexible), self.measure,
                 self.region, float(self.expand))
+
+
+@dataclass(frozen=True)
+class ExportSettings:
+    """How the editor writes the bent drawing (File ▸ Export Settings; immutable).
+
+    ``image_dpi``: pixels per inch of the page for pictures that bend (None: each picture's own
+    resolution), as ``--image-dpi``: every SVG written, the exact view, frames and movies;
+    ``text_outlines``: Export Deformed / Plain SVG write ``<text>`` as glyph outlines bent with
+    the art (``--text-to-paths``), and the exact view shows them so. Not part of the rig: a
+    user preference, not the document's."""
+
+    image_dpi: float | None = None
+    text_outlines: bool = False
+
+    def __post_init__(self) -> None:
+        check_dpi(self.image_dpi)      # (SvgError naming the bounds, as the command line)
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,7 @@
 
 The selected handle's typed values are :mod:`splineskin.app.panels.inspector`.
 
-Persistent preferences (recent files, window geometry) go through :func:`app_settings`, the
+Persistent preferences (recent files, the export settings) go through :func:`app_settings`, the
 only place that constructs ``QSettings`` (organisation "SplineSkin", application "SplineSkin");
 tests redirect it with ``QSettings.setPath`` / ``setDefaultFormat(IniFormat)`` to a temporary
 folder.
@@ -16,7 +16,8 @@ from PySide6.QtCore import QSettings, Signal
 from PySide6.QtWidgets import (QCheckBox, QComboBox, QDockWidget, QDoubleSpinBox, QFormLayout,
                                QLabel, QSpinBox, QWidget)
 
-from splineskin.app.model.values import FLEXIBLE_LIVE, FRAME_MS, EditorSettings
+from splineskin.app.model.values import FLEXIBLE_LIVE, FRAME_MS, EditorSettings, ExportSettings
+from splineskin.core.errors import SvgError
 from splineskin.core.skin2d.operator import MEASURES
 from splineskin.core.weights.fields import WEIGHT_KINDS
 
@@ -47,6 +48,27 @@ def add_recent_file(path: str | Path) -> list[str]:
     s.setValue("recentFiles", files)
     s.sync()
     return files
+
+
+def stored_export_settings() -> ExportSettings:
+    """File ▸ Export Settings as the last session left them; the defaults for what is missing
+    or not a value they can take (a preferences file edited by hand)."""
+    s = app_settings()
+    dpi = s.value("export/imageDpi", "")
+    outlines = str(s.value("export/textOutlines", "false")).lower() in ("true", "1")
+    try:
+        return ExportSettings(image_dpi=float(dpi) if dpi not in ("", None) else None,
+                              text_outlines=outlines)
+    except (SvgError, TypeError, ValueError):
+        return ExportSettings(text_outlines=outlines)
+
+
+def store_export_settings(value: ExportSettings) -> None:
+    """Keep ``value`` for the next session (:func:`stored_export_settings`)."""
+    s = app_settings()
+    s.setValue("export/imageDpi", "" if value.image_dpi is None else float(value.image_dpi))
+    s.setValue("export/textOutlines", bool(value.text_outlines))
+    s.sync()
 
 
 class SettingsPanel(QDockWidget):

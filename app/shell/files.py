@@ -189,21 +189,27 @@ def write_rig(doc, path: Path) -> None:
 
 
 def export_svg(doc, path, *, allow_overwrite_input: bool = False, fit_page: bool = False,
-               plain: bool = False, text_to_paths: bool = False, **paint) -> None:
+               plain: bool = False, text_to_paths: bool = False,
+               image_dpi: float | None = None, **paint) -> None:
     """Write the deformed drawing to ``path`` (never over the input unless allowed; ``.svgz``
     is gzip-compressed; with ``fit_page`` the page grows to hold the art; ``paint``:
     ``scale_strokes``, ``expand_clones`` as :func:`splineskin.core.svg.writer.save`). With
     handles and not ``plain`` the file carries its rig and rest state (docs/RIG.md), so opening
     it again resumes the pose. ``text_to_paths``: text as glyph outlines deformed with the art
-    (:func:`splineskin.core.pipeline.with_text_outlines`: the pose solved again, UI thread)."""
+    (:func:`splineskin.core.pipeline.text_outlines`: the pose solved again, UI thread; a
+    drawing without text keeps its own points). ``image_dpi``: pixels per inch of the page for
+    pictures that bend (None: each picture's own resolution), as ``--image-dpi``."""
     doc.require_final()     # never export a preview's points
     rig = None if plain or doc.handle_count == 0 else doc.to_rig()
     drawing, points = doc.source, doc.per_spline()
     if text_to_paths:
-        drawing, points = pipeline.with_text_outlines(
-            doc.source, doc.to_rig() if doc.handle_count else None)
+        pose = doc.to_rig() if doc.handle_count else None
+        outlined = pipeline.text_outlines(doc.source, pose)
+        if outlined is not None:
+            drawing, points = outlined.drawing, outlined.points(pose)
     # pictures bend with the LBS field of the pose (core/svg/picture.py), linked ones read here
-    paint.setdefault("pictures", picture.for_pose(doc.deformer, doc.transforms, doc.path))
+    paint.setdefault("pictures", picture.for_pose(doc.deformer, doc.transforms, doc.path,
+                                                  dpi=image_dpi))
     svgwriter.export(drawing, points, str(path), rig=rig,
                      allow_overwrite_input=allow_overwrite_input, fit_page=fit_page, **paint)
 

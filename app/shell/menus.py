@@ -1,7 +1,8 @@
 """The editor window's actions, menus and toolbar, built beside the window.
 
 :class:`Actions` owns every ``QAction`` of the window (its text, shortcut, icon, tip and the
-checked state of the toggles: tools, overlays, onion skin, export options) and connects each
+checked state of the toggles: tools, overlays, onion skin, export options — but Text as
+Outlines, a view of the window's export settings, ``export_prefs.py``) and connects each
 to the method it is given: a window command (:class:`WindowCommands`), a canvas or document
 method, or the undo stack. :class:`Menus` lays them out in the menu bar and owns Open Recent;
 :func:`build_toolbar` puts the main ones on a toolbar. A reader finds every command, its
@@ -45,6 +46,7 @@ class WindowCommands(Protocol):
     def export_dialog(self) -> bool: ...
     def export_plain_dialog(self) -> bool: ...
     def export_animation_dialog(self) -> bool: ...
+    def export_settings_dialog(self) -> object: ...
     def set_onion(self, on: bool) -> None: ...
     def revert_to_original(self) -> None: ...
     def reset_pose(self) -> None: ...
@@ -130,7 +132,10 @@ class Actions:
         self.act_text_outlines = self._action(
             "&Text as Outlines on Export", None, checkable=True,
             tip="Export writes <text> as paths of its glyph outlines, bent with the art (the "
-            "pose is solved again for the outlines; the view shows the text as text)")
+            "pose is solved again for the outlines; the settled view shows them so)")
+        self.act_export_settings = self._action(
+            "Export Setti&ngs…", w.export_settings_dialog,
+            tip="The resolution of pictures that bend and text as outlines, for every export")
         self.act_export_anim = self._action(
             "Export &Animation…", w.export_animation_dialog, "Ctrl+Shift+E",
             tip="Write the timeline's frames: animated SVG, Lottie JSON, GIF, WebP or a folder "
@@ -199,10 +204,6 @@ class Actions:
         """File ▸ Grow Page to Fit Art on Export is on."""
         return self.act_fit_page.isChecked()
 
-    def text_outlines(self) -> bool:
-        """File ▸ Text as Outlines on Export is on."""
-        return self.act_text_outlines.isChecked()
-
     def _apply_export_options(self) -> None:
         """The paint options shape the window's exact view as they shape the export."""
         self._canvas.set_export_options(scale_strokes=self.act_scale_strokes.isChecked(),
@@ -225,7 +226,8 @@ class Menus:
         add_actions(m, [a.act_import, None, a.act_save, a.act_save_as, a.act_save_drawing_as,
                         a.act_export, a.act_export_plain, a.act_export_anim, a.act_fit_page,
                         a.act_scale_strokes,
-                        a.act_keep_clones, a.act_text_outlines, None, a.act_revert, None, a.act_quit])
+                        a.act_keep_clones, a.act_text_outlines, a.act_export_settings, None,
+                        a.act_revert, None, a.act_quit])
         add_actions(menubar.addMenu("&Edit"), [a.act_undo, a.act_redo, None, a.act_select_all,
                                                a.act_deselect, a.act_delete, None, a.act_reset,
                                                a.act_recompute])

@@ -6,7 +6,8 @@ The objects built beside the window own their pieces: :class:`~splineskin.app.sh
 and :class:`~splineskin.app.shell.menus.Menus` the actions, menus and toolbar;
 :class:`~splineskin.app.shell.status.StatusLine` the status bar's widgets;
 :class:`~splineskin.app.shell.messages.Reporter` the messages (status bar, Problems dock,
-error boxes). The file flows (open, import, save, export, which drawing a rig belongs to) are
+error boxes); :class:`~splineskin.app.shell.export_prefs.ExportPreferences` the export
+settings, which every export and the canvas's exact view read. The file flows (open, import, save, export, which drawing a rig belongs to) are
 :mod:`splineskin.app.shell.files`; the window asks the questions and shows the results.
 
 Every action that can fail because of the user's input catches
@@ -39,6 +40,7 @@ from splineskin.app.shell.handles import HandleEditing
 from splineskin.app.panels.problems import ProblemsDock
 from splineskin.app.panels.settings import SettingsPanel, add_recent_file
 from splineskin.app.shell import files
+from splineskin.app.shell.export_prefs import ExportPreferences
 from splineskin.app.shell.menus import Actions, Menus, build_toolbar
 from splineskin.app.shell.messages import Reporter
 from splineskin.app.shell.recovery import Recovery
@@ -72,7 +74,9 @@ class MainWindow(QMainWindow):
         self.exporter = animexport.AnimationExporter(self.doc, self, synchronous=synchronous)
         self.help_dialog: QDialog | None = None
         self._fit_on_ready = False
+        self.export_prefs = ExportPreferences(self)
         self.acts = Actions(self, self, self.canvas, self.doc, self.undo)
+        self.export_prefs.bind(self.acts.act_text_outlines)
         self.menus = Menus(self.menuBar(), self.acts, timeline=self.timeline,
                            docks=[self.settings_panel, self.inspector, self.timeline,
                                   self.problems],
@@ -107,6 +111,8 @@ class MainWindow(QMainWindow):
         """Wire the document, canvas, panels and exporter to the window and its owners."""
         d, status = self.doc, self.status
         d.keysChanged.connect(self._show_timeline_for_keys)
+        self.canvas.exact.set_export_settings(self.export_prefs.value)
+        self.export_prefs.changed.connect(self.canvas.exact.set_export_settings)
         self.exporter.started.connect(lambda label: status.on_busy(True, label))
         self.exporter.progress.connect(lambda f: status.on_progress(f, ""))
         self.exporter.done.connect(self._on_animation_exported)
@@ -201,7 +207,8 @@ class MainWindow(QMainWindow):
             return False
         try:
             self.exporter.start(str(path), paint=self.canvas.export_options,
-                                fit_page=self.acts.fit_page())
+                                fit_page=self.acts.fit_page(),
+                                image_dpi=self.export_prefs.value.image_dpi)
         except (SplineSkinError, OSError) as err:
             self.report("error", str(err))
             return False
@@ -258,6 +265,10 @@ class MainWindow(QMainWindow):
         except (ValueError, OSError) as err:
             self.report("error", str(err))
         return None
+
+    def export_settings_dialog(self) -> QDialog:
+        """File ▸ Export Settings… (window-modal; returns the open dialog at once)."""
+        return self.export_prefs.edit(self)
 
     def show_help(self) -> QDialog:
         """Help ▸ Gestures: a non-modal window with the gesture table (app/help.py)."""
@@ -405,7 +416,8 @@ class MainWindow(QMainWindow):
         try:
             files.export_svg(self.doc, p, allow_overwrite_input=allow, plain=plain,
                              fit_page=self.acts.fit_page(),
-                             text_to_paths=self.acts.text_outlines(),
+                             text_to_paths=self.export_prefs.value.text_outlines,
+                             image_dpi=self.export_prefs.value.image_dpi,
                              **self.canvas.export_options)
         except (SplineSkinError, OSError) as err:
             self.report("error", str(err))
@@ -432,6 +444,7 @@ class MainWindow(QMainWindow):
             return False
         try:
             files.save_drawing_as(self.doc, p, allow_overwrite_input=allow,
+                                  image_dpi=self.export_prefs.value.image_dpi,
                                   **self.canvas.export_options)
         except (SplineSkinError, OSError) as err:
             self.report("error", str(err))
