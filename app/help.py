@@ -89,6 +89,16 @@ REST_AND_POSE = (
     "Keys store poses about the rest drawing: when it changes that way, every key follows, so "
     "each handle keeps its path through the keys.")
 
+EXPORT_SETTINGS = (
+    "File ▸ Export Settings… (keyboard: Alt+F, N) sets how the bent drawing is written. "
+    "Pictures that bend are resampled at each picture's own resolution, or at N pixels per inch "
+    "of the page (1–10000; 96 is one pixel per CSS pixel, 300 for print) — in every SVG written, "
+    "the settled view, and animation frames and movies (as the command line's --image-dpi). "
+    "Text as outlines (the same switch as File ▸ Text as Outlines on Export) writes text as its "
+    "glyph outlines bent with the art in Export Deformed and Export Plain SVG (--text-to-paths), "
+    "and the settled view shows it so; animations keep text as text. The settings are kept "
+    "for the next session.")
+
 RING_TOOLTIP = (f"Round knob: rotate · square knob: scale\n"
                 f"On a handle: {ROTATE} rotates, {SCALE} scales")
 
@@ -102,7 +112,8 @@ def gestures_html() -> str:
                  f"<td>{w}</td></tr>" for g, w in items]
     return ("<table cellspacing='2'>" + "".join(rows) + "</table>"
             f"<h3>Pins, posed and starch</h3><p>{PINS}</p>"
-            f"<h3>Rest and pose</h3><p>{REST_AND_POSE}</p>")
+            f"<h3>Rest and pose</h3><p>{REST_AND_POSE}</p>"
+            f"<h3>Export settings</h3><p>{EXPORT_SETTINGS}</p>")
 
 
 def gestures_text() -> str:

@@ -184,3 +184,10 @@ def test_frames_warp_their_pictures_at_the_dpi(make_window, qtbot, tmp_path):
     assert len(bent) >= len(frames) // 2               # (the frames near rest keep the JPEG)
     for data in bent:
         assert_drawn_at(data, 48)
+
+
+def test_help_names_the_dialog_and_what_it_sets():
+    from splineskin.app.help import gestures_html
+    text = gestures_html()
+    assert "File ▸ Export Settings…" in text and "pixels per inch" in text
+    assert "--image-dpi" in text and "Text as outlines" in text

@@ -176,6 +176,33 @@ def test_bent_outlines_follow_the_bend():
     assert b"<text" not in out and b'aria-label="Skin"' in out
 
 
+def test_text_outlines_are_made_once_and_posed_like_the_one_shot_export():
+    """pipeline.text_outlines (the exact view's, once per rest state) posed at two poses gives
+    what with_text_outlines (the export's, all at once) gives at each; a drawing without text
+    has none to make, and its export is its own deformation."""
+    doc = document.load(SAMPLE)
+    lo, hi = doc.bbox()[:2], doc.bbox()[2:]
+    eye = np.eye(2, 3)
+    rig = Rig(handles=[Handle(lo + (hi - lo) * [0.15, 0.5], eye),
+                       Handle(lo + (hi - lo) * [0.85, 0.5], eye)], weights={"kind": "shepard"})
+    made = pipeline.text_outlines(doc, rig)
+    assert made is not None and b"<text" not in made.drawing.source
+    for dy in (-20.0, 30.0):
+        posed = Rig(handles=[rig.handles[0], Handle(rig.handles[1].position,
+                                                    np.array([[1, 0, 0], [0, 1, dy]]))],
+                    weights=rig.weights)
+        drawing, want = pipeline.with_text_outlines(doc, posed)
+        got = made.points(posed)
+        assert drawing.source == made.drawing.source
+        assert len(got) == len(want) and all(np.allclose(a, b) for a, b in zip(got, want))
+    assert not np.allclose(np.concatenate(got), np.concatenate(
+        [s.points for s in made.drawing.splines]))                  # (the pose moved them)
+    plain = document.load(_svg('<path d="M10 10 L90 40"/>'))
+    assert pipeline.text_outlines(plain, rig) is None
+    same, per = pipeline.with_text_outlines(plain, rig)
+    assert same is plain and np.allclose(per[0], pipeline.deform(plain, rig)[0])
+
+
 def test_joints_move_with_their_elements():
     data = _svg('<text x="10" y="60" font-family="DejaVu Sans" font-size="20">T</text>'
                 '<path d="M10 100 L50 100 L90 110"/>')
