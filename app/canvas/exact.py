@@ -16,9 +16,10 @@ once per rest state (:class:`OutlinedText`), each pose then one solve there.
 
 :class:`ExactView` is the canvas's exact view, an object the canvas owns: it owns the exact
 render's pixmap item, the export's bytes of the current pose, the render tokens, the settle
-timer, the export's paint options and a copy of the export settings (the window owns them); it reads the canvas through its public methods (``doc``,
-``page``, ``scene()``, the view's transform) and hides or shows the fast art through
-``Canvas.show_art``. Signals: ``shown`` (a render replaced the fast view), ``errorRaised``.
+timer, the export's paint options and a copy of the export settings (the window owns them);
+it reads the canvas through its public methods (``doc``, ``page``, ``scene()``, the view's
+transform) and hides or shows the fast art through ``Canvas.show_art``. Signals: ``shown`` (a
+render replaced the fast view), ``errorRaised``.
 Thread: UI thread; the job it submits runs on :func:`core.parallel.export_thread`.
 """
 from __future__ import annotations

@@ -1,8 +1,9 @@
 """The window's export settings: their one owner, the menu toggle that mirrors them, the dialog.
 
-:class:`ExportPreferences` holds the :class:`~splineskin.app.model.values.ExportSettings` the
-editor writes with (picture resolution, text as outlines), read from the user's preferences
-at start and written back on every change (:func:`~splineskin.app.panels.settings.stored_export_settings`).
+:class:`ExportPreferences` holds the :class:`~splineskin.app.model.values.ExportSettings`
+the editor writes with (picture resolution, text as outlines), read from the user's
+preferences at start and written back on every change
+(:func:`~splineskin.app.panels.settings.stored_export_settings`).
 Everything else reads it: the window's SVG, Save Drawing As and animation exports, and the
 canvas's exact view through ``changed``. File ▸ Text as Outlines on Export is a view of its
 ``text_outlines``, not a copy (:meth:`ExportPreferences.bind`); File ▸ Export Settings… edits

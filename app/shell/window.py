@@ -7,8 +7,9 @@ and :class:`~splineskin.app.shell.menus.Menus` the actions, menus and toolbar;
 :class:`~splineskin.app.shell.status.StatusLine` the status bar's widgets;
 :class:`~splineskin.app.shell.messages.Reporter` the messages (status bar, Problems dock,
 error boxes); :class:`~splineskin.app.shell.export_prefs.ExportPreferences` the export
-settings, which every export and the canvas's exact view read. The file flows (open, import, save, export, which drawing a rig belongs to) are
-:mod:`splineskin.app.shell.files`; the window asks the questions and shows the results.
+settings, which every export and the canvas's exact view read. The file flows (open, import,
+save, export, which drawing a rig belongs to) are :mod:`splineskin.app.shell.files`; the
+window asks the questions and shows the results.
 
 Every action that can fail because of the user's input catches
 :class:`splineskin.core.errors.SplineSkinError` and shows it; the current work is never lost.
