@@ -16,10 +16,10 @@ import sys
 import tempfile
 from pathlib import Path
 
+from splineskin.core.errors import SplineSkinError
 from splineskin.core.fileio import write_atomic
 from splineskin.core.inkscape.extension import reposed
 from splineskin.core import resume
-from splineskin.core.svg import writer as svgwriter
 
 
 def parser() -> argparse.ArgumentParser:
@@ -47,6 +47,7 @@ def main(argv: list[str]) -> int:
 
 def _window(args) -> int:
     from PySide6.QtGui import QAction, QKeySequence
+    from splineskin.app.shell import files
     from splineskin.app.shell.main import application
     from splineskin.app.shell.window import MainWindow
 
@@ -67,9 +68,16 @@ def _window(args) -> int:
         act.setShortcut(QKeySequence("Ctrl+Return"))
 
         def apply() -> None:
-            win.doc.require_final()
-            svgwriter.export(win.doc.source, win.doc.per_spline(), args.result,
-                             allow_overwrite_input=True, rig=win.doc.to_rig())
+            # the editor's own export (pictures bent at the Export Settings' resolution, text
+            # as outlines when set, the paint options), rig included
+            try:
+                files.export_svg(win.doc, Path(args.result), allow_overwrite_input=True,
+                                 text_to_paths=win.export_prefs.value.text_outlines,
+                                 image_dpi=win.export_prefs.value.image_dpi,
+                                 **win.canvas.export_options)
+            except (SplineSkinError, OSError) as err:
+                win.report("error", str(err))
+                return
             win.undo.setClean()   # the work went back to Inkscape, rig included: nothing to ask
             win.close()
 

@@ -27,7 +27,7 @@ from pathlib import Path
 from splineskin.core import pipeline
 from splineskin.core import rig as rigs
 from splineskin.core import resume
-from splineskin.core.svg import embed, writer as svgwriter
+from splineskin.core.svg import embed, picture, writer as svgwriter
 from splineskin.core.svg.document import CONTAINERS, SHAPES
 from splineskin.core.svg.tags import ROOT_RE, retag, splice
 from splineskin.core.svg.xmltree import TreeParser, split_tag, tag_end
@@ -135,8 +135,11 @@ def reposed(data: bytes, rig_path=None) -> bytes | None:
     if rig is None:
         return None
     d = pipeline.build_from_rig(r.doc, rig)
-    X = pipeline.solve_checked(d, rig, pipeline.rig_transforms(d, rig))
-    return svgwriter.save(r.doc, d.per_spline(X), rig=rig)
+    T = pipeline.rig_transforms(d, rig)
+    X = pipeline.solve_checked(d, rig, T)
+    # pictures bend with the pose, as the CLI's and the editor's exports (embedded ones: the
+    # document here is Inkscape's temporary copy, so a linked picture keeps its affine map)
+    return svgwriter.save(r.doc, d.per_spline(X), rig=rig, pictures=picture.for_pose(d, T))
 
 
 def _editor(path: Path, result: Path) -> int:

@@ -102,6 +102,15 @@ def _inkscape_png(svg: Path, png: Path, width: int) -> np.ndarray:
     return np.asarray(Image.open(png).convert("RGBA"))
 
 
+def test_reapply_bends_pictures_as_the_export_does():
+    samples = Path(__file__).resolve().parents[3] / "sample_svgs"
+    out = extension.reposed((samples / "picture.svg").read_bytes(),
+                            samples / "picture.skin.json")
+    # the sample's picture is a JPEG: a PNG data URI in its place is the warped copy
+    assert b"data:image/png;base64," in out
+    assert resume.load(out).rig is not None
+
+
 @pytest.mark.skipif(INKSCAPE is None, reason="Inkscape is not installed (Debian's inkscape)")
 def test_end_to_end_with_inkscape(tmp_path, paper_dir):
     folder = tmp_path / "ext"
