@@ -21,6 +21,7 @@ import argparse
 import os
 import subprocess
 import sys
+import warnings
 import tempfile
 from pathlib import Path
 
@@ -178,10 +179,14 @@ def main(argv: list[str] | None = None) -> int:
     args = parse(list(sys.argv[1:] if argv is None else argv))
     data = Path(args.document).read_bytes() if args.document else sys.stdin.buffer.read()
     try:
-        out = run(args, data)
+        with warnings.catch_warnings(record=True) as caught:   # one line each, as the CLI's
+            warnings.simplefilter("always")
+            out = run(args, data)
     except Exception as err:   # Inkscape shows stderr to the artist; the document stays
         print(f"SplineSkin: {err}", file=sys.stderr)
         return 1
+    for w in caught:
+        print(f"SplineSkin: warning: {w.message}", file=sys.stderr)
     if out is None:
         return 0
     if args.output:

@@ -138,3 +138,22 @@ def test_end_to_end_with_inkscape(tmp_path, paper_dir):
     again = _launch(folder, ["--action=reapply", str(saved)], {})           # same pose
     assert np.allclose(document.load(again).rest_points(), document.load(out).rest_points(),
                        atol=1e-6)
+
+
+def test_a_linked_picture_keeps_its_map_with_one_warning_line(tmp_path, capsys):
+    from splineskin.core.errors import SplineSkinWarning
+    svg = tmp_path / "doc.svg"
+    svg.write_bytes(SVG.replace(b"</svg>", b'<image x="40" y="20" width="60" height="40" '
+                                b'href="p.png"/></svg>'))
+    rig = tmp_path / "rig.json"
+    rig.write_text(RIG)
+    with pytest.warns(SplineSkinWarning, match="linked file"):
+        posed = extension.reposed(svg.read_bytes(), rig)     # the document with its rig
+    inkscapes_copy = tmp_path / "copy.svg"
+    inkscapes_copy.write_bytes(posed)
+    out = tmp_path / "out.svg"
+    assert extension.main(["--action=reapply", f"--output={out}", str(inkscapes_copy)]) == 0
+    lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("SplineSkin: warning: <image>") and \
+        "p.png" in lines[0]
+    assert b'href="p.png"' in out.read_bytes()            # kept, moved by its affine map
