@@ -1,6 +1,7 @@
 """Hostile-input fuzzing of every command: inputs mutated from the samples.
 
     python bench/fuzz.py [--cases 3000] [--seed 0] [--jobs 2] [--timeout 30] [--show 5]
+                         [--only 524,600] [--slowest 10]
 
 Seeds: the SVGs of ``sample_svgs/`` (and ``sample_svgs/paint/``), a 3-handle rig and a
 reference rig for each, the small cages of ``resources/cages/`` with a 2-handle 3D rig.
@@ -11,8 +12,10 @@ input of one command (``info``, ``deform`` with a rig or a reference rig, ``benc
 its own under a memory cap (3 GiB) and a time limit. Outcomes: ok, clear error (exit 2, one
 ``splineskin: error:`` line), traceback, hang (over the time limit), memory (MemoryError),
 unreadable (exit 0, but libxml2 — lxml with its default limits — cannot read the SVG
-written), other (any other exit). Prints the counts per command and the first few of each bad
-outcome. Not part of the test suite.
+written), other (any other exit). Prints the counts per command, the first few of each bad
+outcome and the slowest cases (wall time of each in its worker, with its command and
+mutation). ``--only`` runs just the listed cases of the seed's plan (the same inputs as in a
+full run: the plan is made whole, then filtered). Not part of the test suite.
 """
 from __future__ import annotations
 
@@ -28,6 +31,7 @@ import resource
 import signal
 import sys
 import tempfile
+import time
 import traceback
 from collections import Counter, defaultdict
 from pathlib import Path
@@ -52,7 +56,9 @@ def seeds() -> dict:
     svgs = sorted((ROOT / "sample_svgs").glob("*.svg")) + \
         sorted((ROOT / "sample_svgs" / "paint").glob("*.svg"))
     cages = [ROOT / "resources" / "cages" / n for n in ("cube.obj", "pyramid.obj", "prism6.obj")]
-    return {"svg": [p.read_bytes() for p in svgs], "obj": [p.read_bytes() for p in cages]}
+    # (name, bytes): a case names the sample it mutated (rnd.choice draws the same either way)
+    return {"svg": [(p.name, p.read_bytes()) for p in svgs],
+            "obj": [(p.name, p.read_bytes()) for p in cages]}
 
 
 def rig_for(svg: bytes, kind: str) -> bytes:
@@ -116,7 +122,8 @@ def mutate(data: bytes, rnd: random.Random) -> tuple[bytes, str]:
     if not tags:
         return data + data, "duplicate"
     s, e = rnd.choice(tags)
-    return data[:e] + data[s:e] * rnd.choice([1, 2, 50, 1000]) + data[e:], "duplicate"
+    times = rnd.choice([1, 2, 50, 1000])
+    return data[:e] + data[s:e] * times + data[e:], f"duplicate x{times}"
 
 
 def make_cases(n: int, seed: int) -> list[dict]:
@@ -126,18 +133,21 @@ def make_cases(n: int, seed: int) -> list[dict]:
     for i in range(n):
         cmd = rnd.choice(["info", "deform", "deform-rig", "deform-ref", "bench", "deform3d",
                           "deform3d-rig", "bench3d", "animate"])
-        svg = rnd.choice(sd["svg"])
-        cage = rnd.choice(sd["obj"])
+        svg_name, svg = rnd.choice(sd["svg"])
+        cage_name, cage = rnd.choice(sd["obj"])
         files, argv = {}, []
         if cmd in ("info", "deform", "deform-rig", "bench", "deform-ref", "animate"):
             kind = rnd.choice(["shepard", "shepard", "bbw"])
             rig = animated_rig_for(svg, kind) if cmd == "animate" else rig_for(svg, kind)
             if cmd == "deform-rig":
                 rig, how = mutate(rig, rnd)
+                source = f"rig of {svg_name}"
             elif cmd == "deform-ref":
                 rig, how = mutate(reference_for(svg), rnd)
+                source = f"reference rig of {svg_name}"
             else:
                 svg, how = mutate(svg, rnd)
+                source = svg_name
             files = {"art.svg": svg, "rig.json": rig}
             argv = {"info": ["info", "{d}/art.svg"],
                     "deform": ["deform", "{d}/art.svg", "--rig", "{d}/rig.json", "-o", "{d}/o.svg"],
@@ -152,14 +162,17 @@ def make_cases(n: int, seed: int) -> list[dict]:
             rig = RIG3D
             if cmd == "deform3d-rig":
                 rig, how = mutate(rig, rnd)
+                source = f"3D rig on {cage_name}"
             else:
                 cage, how = mutate(cage, rnd)
+                source = cage_name
             files = {"cage.obj": cage, "rig3d.json": rig}
             argv = (["bench3d", "{d}/cage.obj", "--handles", "2", "--weights", "shepard",
                      "--updates", "3", "--levels", "1"] if cmd == "bench3d" else
                     ["deform3d", "{d}/cage.obj", "--rig", "{d}/rig3d.json", "-o", "{d}/o.obj",
                      "--levels", "1"])
-        plans.append({"i": i, "cmd": cmd, "how": how, "files": files, "argv": argv})
+        plans.append({"i": i, "cmd": cmd, "how": f"{how} of {source}", "files": files,
+                      "argv": argv})
     return plans
 
 
@@ -174,8 +187,14 @@ def _init(timeout: float) -> None:
 TIMEOUT = 30.0
 
 
-def run(plan: dict) -> tuple[int, str, str, str]:
-    """(index, command, outcome, detail) of one planned case."""
+def run(plan: dict) -> tuple[int, str, str, str, float]:
+    """(index, command, outcome, detail, seconds) of one planned case."""
+    t0 = time.perf_counter()
+    outcome = _run(plan)
+    return (*outcome, time.perf_counter() - t0)
+
+
+def _run(plan: dict) -> tuple[int, str, str, str]:
     from splineskin.app.shell.launch import main
     with tempfile.TemporaryDirectory() as d:
         for name, data in plan["files"].items():
@@ -222,6 +241,23 @@ def _unreadable(path: Path) -> str:
     return unreadable_svg(path)
 
 
+def _indices(text: str) -> set[int]:
+    try:
+        return {int(t) for t in text.split(",") if t.strip()}
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a list of case numbers: {text!r}") from None
+
+
+def _print_slowest(times: list, n: int) -> None:
+    """The ``n`` slowest cases: wall time in the worker (a hang counts as its time limit)."""
+    if n <= 0 or not times:
+        return
+    print(f"\nslowest {min(n, len(times))} of {len(times)} cases (s, in the worker):")
+    print("| case | s | command | mutation | outcome |\n|---|---|---|---|---|")
+    for seconds, i, cmd, how, outcome in sorted(times, reverse=True)[:n]:
+        print(f"| #{i} | {seconds:.1f} | {cmd} | {how} | {outcome} |")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--cases", type=int, default=3000)
@@ -229,10 +265,20 @@ def main(argv=None) -> int:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--timeout", type=float, default=30.0)
     ap.add_argument("--show", type=int, default=5)
+    ap.add_argument("--only", type=_indices, default=None,
+                    help="comma-separated case numbers of the plan to run (e.g. 524,600)")
+    ap.add_argument("--slowest", type=int, default=10, help="how many slowest cases to list")
     args = ap.parse_args(argv)
     plans = make_cases(args.cases, args.seed)
+    if args.only is not None:
+        missing = sorted(set(args.only) - {p["i"] for p in plans})
+        if missing:
+            ap.error(f"--only: no case {missing} among --cases {args.cases}")
+        plans = [p for p in plans if p["i"] in args.only]
     per_cmd: dict = defaultdict(Counter)
     bad = defaultdict(list)
+    times: list = []
+    by_index = {p["i"]: p for p in plans}
     ctx = multiprocessing.get_context("fork")
     # one fresh worker per case, forked from this process with the package imported (so it
     # starts at once): a case's memory cap is its own, not what earlier cases left mapped in
@@ -241,8 +287,9 @@ def main(argv=None) -> int:
     import splineskin.app.shell.launch  # noqa: F401
     with ctx.Pool(args.jobs, initializer=_init, initargs=(args.timeout,),
                   maxtasksperchild=1) as pool:
-        for i, cmd, outcome, detail in pool.imap_unordered(run, plans, chunksize=1):
+        for i, cmd, outcome, detail, seconds in pool.imap_unordered(run, plans, chunksize=1):
             per_cmd[cmd][outcome] += 1
+            times.append((seconds, i, cmd, by_index[i]["how"], outcome))
             if outcome in ("traceback", "hang", "memory", "unreadable", "other"):
                 bad[outcome].append((i, cmd, detail))
     kinds = ("ok", "clear error", "traceback", "hang", "memory", "unreadable", "other")
@@ -257,6 +304,7 @@ def main(argv=None) -> int:
     for outcome, items in bad.items():
         for i, cmd, detail in sorted(items)[:args.show]:
             print(f"\n{outcome} #{i} ({cmd}):\n{detail}")
+    _print_slowest(times, args.slowest)
     return 1 if any(total[k] for k in ("traceback", "hang", "memory", "unreadable")) else 0
 
 

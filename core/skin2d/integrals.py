@@ -68,13 +68,36 @@ def curve_integrals(rest: np.ndarray, field, *, measure: str = "length", diag: f
     """
     t0 = time.perf_counter()
     timings = {} if timings is None else timings
-    k = len(field.handles)
     S = len(rest)
     diag = drawing_scale(rest) if diag is None else diag
     lengths = _floored_lengths(rest, diag)
     edge = getattr(field, "mesh_edge_length", None) or diag / 64.0
     panels = limits.cap_panels(quadrature.panel_counts(lengths, edge, density=quad_density),
                                quad_order)
+    first, copy = _distinct_curves(rest)
+    if len(first) < S:
+        # curves stacked on others (an element duplicated in place) have their integrals:
+        # those of each distinct curve are made once, then repeated (the nodes were counted
+        # and capped over all curves above, so the arrays come out as without this step)
+        once = _integrals(rest[first], lengths[first], panels[first], field, measure, quad_order,
+                          timings, t0)
+        return take(once, copy)
+    return _integrals(rest, lengths, panels, field, measure, quad_order, timings, t0)
+
+
+def _distinct_curves(rest: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(first, copy)``: one index (u,) of each distinct curve of ``rest`` (S,4,2) (equal
+    bytes), and for every curve (S,) the position in ``first`` of its equal."""
+    rows = np.ascontiguousarray(rest, dtype=np.float64).reshape(len(rest), -1)
+    keys = rows.view(np.dtype((np.void, rows.shape[1] * 8))).ravel()
+    _, first, copy = np.unique(keys, return_index=True, return_inverse=True)
+    return first, copy.ravel()
+
+
+def _integrals(rest: np.ndarray, lengths: np.ndarray, panels: np.ndarray, field, measure: str,
+               quad_order: int, timings: dict, t0: float) -> CurveIntegrals:
+    """:func:`curve_integrals` of curves ``rest`` with their floored ``lengths`` and ``panels``."""
+    k = len(field.handles)
     quad = quadrature.build(rest, panels, order=quad_order)
     timings["quadrature"] = time.perf_counter() - t0
     t1 = time.perf_counter()
@@ -85,7 +108,7 @@ def curve_integrals(rest: np.ndarray, field, *, measure: str = "length", diag: f
     t1 = time.perf_counter()
     if measure == "length":
         mu = lengths[quad.curve] * quad.w
-        gram = length_gram(rest, diag, lengths)
+        gram = length_gram(rest, lengths=lengths)
     else:
         mu = quad.w * np.maximum(quad.speed, 1e-6 * lengths[quad.curve])
         gram = quad.per_curve_sum(mu[:, None, None] * quad.basis[:, :, None] * quad.basis[:, None, :])

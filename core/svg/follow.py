@@ -37,6 +37,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from xml.etree import ElementTree as ET
+from typing import Callable
 
 import numpy as np
 
@@ -164,6 +165,7 @@ class PaintFollower:
                 if _local(node.tag) in _SERVER_TAGS:
                     self._servers.setdefault(nid, node)
         self._copies: dict[tuple, str] = {}
+        self._next_id: dict[str, int] = {}   # base → the first number fresh_id may give it
 
     def follows(self, style: dict[str, str]) -> bool:
         """Whether an element with computed ``style`` has paint that follows its local map
@@ -175,10 +177,11 @@ class PaintFollower:
             return True
         return self.scale_strokes and style.get("stroke", "none") != "none"
 
-    def edit(self, style: dict[str, str], L: np.ndarray, rest_bbox: np.ndarray,
+    def edit(self, style: dict[str, str], L: np.ndarray, rest_bbox: Callable[[], np.ndarray],
              element: int = -1) -> FollowEdit:
         """The edit of one element with computed ``style``, local map ``L`` (2,3) and rest
-        bounding box ``rest_bbox`` (4,) in its user space (``element``: its source offset, which
+        bounding box ``rest_bbox()`` (4,) in its user space (called only for a paint server in
+        bounding-box units: most elements need no box) (``element``: its source offset, which
         keeps the copies of a stable follower apart)."""
         out = FollowEdit()
         # copies are shared between elements that move alike, but a stable follower keeps
@@ -210,7 +213,7 @@ class PaintFollower:
 
     # -- servers --------------------------------------------------------------------------
 
-    def _copy(self, server_id: str, L: np.ndarray, bbox: np.ndarray,
+    def _copy(self, server_id: str, L: np.ndarray, rest_bbox: Callable[[], np.ndarray],
               owner: int | None = None) -> tuple[str, bytes | None]:
         chain = self._chain(server_id)
         tag = _local(chain[0].tag)
@@ -224,11 +227,11 @@ class PaintFollower:
             # only the tile is in bounding-box units (the content is in user units unless
             # patternContentUnits says otherwise): resolve the tile against the rest box
             attrs[units_attr] = "userSpaceOnUse"
-            attrs.update(_pattern_tile(chain, bbox))
+            attrs.update(_pattern_tile(chain, rest_bbox()))
             M = affine.compose(L, G)
         else:
             # user ← B·G (SVG 1.1 §13.2.2: gradientTransform is right of the box map)
-            x0, y0, x1, y1 = bbox
+            x0, y0, x1, y1 = rest_bbox()
             B = affine.matrix(max(x1 - x0, 0.0), 0.0, 0.0, max(y1 - y0, 0.0), x0, y0)
             M = affine.compose(L, affine.compose(B, G))
             attrs[units_attr] = "userSpaceOnUse"
@@ -286,11 +289,14 @@ class PaintFollower:
 
     def fresh_id(self, base: str) -> str:
         """An id that is in no element of the document and was not given out before."""
-        n = 0
+        # numbers of a base are given out in order: the search starts after the last one
+        # (from 0 each time, the copies of a thousand clipped elements cost n² lookups)
+        n = self._next_id.get(base, 0)
         while f"{base}-ss{n}" in self._ids:
             n += 1
         new_id = f"{base}-ss{n}"
         self._ids.add(new_id)
+        self._next_id[base] = n + 1
         return new_id
 
 

@@ -212,8 +212,8 @@ class _Writer:
         if L is None:
             paint = follow.FollowEdit()
         else:
-            box = bezier.tight_bbox(affine.apply(inv, np.concatenate(rest)))
-            paint = self.follower.edit(ref.style, L, box, ref._start)
+            paint = self.follower.edit(ref.style, L, lambda: bezier.tight_bbox(
+                affine.apply(inv, np.concatenate(rest))), ref._start)
         style = {**paint.style, **self.tag_style.pop(ref._start, {})}
         edits = rewrite_element(doc, ref, d, style, drop_id=drop_id,
                                 set_attrs=self.tag_attrs.pop(ref._start, None))

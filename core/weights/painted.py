@@ -16,6 +16,7 @@ Example
 """
 from __future__ import annotations
 
+import hashlib
 import math
 
 import numpy as np
@@ -220,9 +221,27 @@ def painted_area(doc, step: float, min_width: float):
     splines = [doc.splines[ref.first_spline:ref.first_spline + len(ref.subpaths)] for ref in refs]
     lines = iter(closed_polylines([s.points for group in splines for s in group],
                                    [bool(s.closed) for group in splines for s in group], step))
-    areas = []
+    areas, seen = [], set()
     for ref, group in zip(refs, splines):
         chains = [(next(lines), bool(s.closed)) for s in group]
         det = abs(float(ref.ctm[0, 0] * ref.ctm[1, 1] - ref.ctm[0, 1] * ref.ctm[1, 0]))
-        areas.append(element_area(chains, ref.style, math.sqrt(det), step, min_width))
+        # a copy stacked on an element (same outline, same paint) adds no area, and GEOS
+        # unites coincident outlines slowly (a thousand copies of a stroke: a minute)
+        key = _area_key(chains, ref.style, det)
+        if key not in seen:
+            seen.add(key)
+            areas.append(element_area(chains, ref.style, math.sqrt(det), step, min_width))
     return shapely.make_valid(union(areas)) if areas else shapely.Polygon()
+
+
+#: The style properties :func:`element_area` reads.
+_AREA_STYLE = ("fill", "fill-opacity", "fill-rule", "stroke", "stroke-opacity", "stroke-width",
+               "stroke-linecap", "stroke-linejoin", "stroke-miterlimit")
+
+
+def _area_key(chains: list[tuple[np.ndarray, bool]], style: dict, det: float) -> tuple:
+    """What an element's painted area depends on: equal keys, equal areas."""
+    h = hashlib.blake2b(digest_size=16)     # a digest, not the bytes: a page's outlines
+    for c, closed in chains:                # would all be kept twice
+        h.update(np.ascontiguousarray(c).tobytes() + (b"c" if closed else b"o") + bytes([0]))
+    return det, tuple(str(style.get(p)) for p in _AREA_STYLE), h.digest()

@@ -262,16 +262,35 @@ def build(painted, splines_points: list[np.ndarray], diag: float, expand: float,
              if isinstance(p, shapely.Polygon) and p.area > min_area]
     if not parts:
         raise WeightsError("the drawing paints no area to mesh (only hairlines or nothing visible)")
+    # stacked copies (an element duplicated in place) are sampled once: a thousand copies
+    # would put a thousand coincident samples in every lookup's k-d tree leaf (minutes)
+    first, copy_of = first_copies(splines_points)
     samples, owner = [], []
-    for i, s in enumerate(polylines(splines_points, step)):
+    for j, s in enumerate(polylines([splines_points[i] for i in first], step)):
         samples.append(s)
-        owner.append(np.full(len(s), i))
+        owner.append(np.full(len(s), j))
     samples = np.vstack(samples)
-    owner = np.concatenate(owner)
-    spline_part = _assign(parts, samples, owner, len(splines_points))
+    owner = np.concatenate(owner)                       # an index into first
+    spline_part = _assign(parts, samples, owner, len(first))[np.searchsorted(first, copy_of)]
+    owner = first[owner]
     return ShapeRegion(parts=parts, spline_part=spline_part, curve_samples=samples,
                        curve_sample_part=spline_part[owner], expand=float(expand),
                        spacing=float(step), messages=messages)
+
+
+def first_copies(arrays: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """``(first, copy_of)``: the indices (u,) of the arrays that equal no earlier one, and for
+    each array (n,) the index of its first equal (itself for those in ``first``).
+
+    >>> first_copies([np.zeros(2), np.ones(2), np.zeros(2)])
+    (array([0, 1]), array([0, 1, 0]))
+    """
+    seen: dict = {}
+    copy_of = np.empty(len(arrays), np.int64)
+    for i, a in enumerate(arrays):
+        a = np.ascontiguousarray(a, dtype=np.float64)
+        copy_of[i] = seen.setdefault((a.shape, a.tobytes()), i)
+    return np.unique(copy_of), copy_of
 
 
 def _step(rest: np.ndarray) -> tuple[float, float]:

@@ -318,3 +318,39 @@ def test_a_regular_solve_split_between_two_threads_is_the_same(art, monkeypatch)
     one = op.solve(T)
     monkeypatch.setattr(skinning, "SPLIT_ENTRIES", 0)          # every operator is "large"
     np.testing.assert_array_equal(op.solve(T), one)
+
+
+class _CountingField:
+    """A weight field that records how many points it was asked for."""
+
+    def __init__(self, field):
+        self._field, self.asked = field, []
+
+    def __getattr__(self, name):
+        return getattr(self._field, name)
+
+    def evaluate(self, P):
+        self.asked.append(len(P))
+        return self._field.evaluate(P)
+
+
+def test_stacked_copies_of_curves_are_integrated_once_and_repeated(art):
+    # an element duplicated in place: its curves again, after the others
+    from splineskin.core.skin2d import integrals
+    rest = art[0]
+    stacked = np.concatenate([rest, rest[2:5], rest[2:5]])
+    base = field_for("bbw", rest, k=3)
+    alone = integrals.curve_integrals(rest, base, diag=integrals.drawing_scale(rest))
+    field = _CountingField(base)
+    ci = integrals.curve_integrals(stacked, field)
+    assert field.asked == [alone.quad.size]          # the copies' nodes were not evaluated
+    assert ci.n_curves == len(stacked)
+    np.testing.assert_array_equal(ci.R[:len(rest)], alone.R)
+    np.testing.assert_array_equal(ci.R[len(rest):], np.concatenate([alone.R[2:5]] * 2))
+    np.testing.assert_array_equal(ci.gram[len(rest):], np.concatenate([alone.gram[2:5]] * 2))
+    counts = np.diff(np.append(ci.quad.starts, ci.quad.size))
+    assert (counts[len(rest):] == np.tile(counts[2:5], 2)).all()
+    np.testing.assert_array_equal(ci.quad.curve, np.repeat(np.arange(len(stacked)), counts))
+    offsets, closed = np.r_[art[1], len(rest) + 3, len(rest) + 6], np.r_[art[2], False, False]
+    op = skinning.precompute(stacked, offsets, closed, all_joints(offsets, closed, "C1"), base)
+    assert rel_err(op.solve(np.tile(IDENTITY, (3, 1, 1))), stacked) <= 1e-9

@@ -139,3 +139,12 @@ def test_fit_page_grows_the_page_to_hold_the_art():
     # everything drawn is inside the page: the render shows all of the blob's pixels
     img = render_independent(grown, width=400)
     assert (img[..., :3] < 250).any(axis=-1).sum() > 0
+
+
+def test_fresh_ids_are_new_and_in_order():
+    root = svgdoc.load(b'<svg xmlns="http://www.w3.org/2000/svg"><linearGradient id="g"/>'
+                       b'<path id="g-ss1" d="M0 0 L1 1"/><path id="g-ss3" d="M0 1 L1 1"/>'
+                       b'</svg>').root
+    f = follow.PaintFollower(root)
+    assert [f.fresh_id("g") for _ in range(4)] == ["g-ss0", "g-ss2", "g-ss4", "g-ss5"]
+    assert f.fresh_id("h") == "h-ss0"

@@ -280,3 +280,28 @@ def test_the_mesh_depends_on_the_parts_and_handles_only(legs):
     for m in (again, fresh):
         np.testing.assert_array_equal(m.V, first.V)
         np.testing.assert_array_equal(m.F, first.F)
+
+
+def test_stacked_copies_paint_and_sample_once(monkeypatch):
+    # an element duplicated in place 50 times (one stroke, one filled box): the region is the
+    # one of a single copy, each distinct element's area is made once, each curve sampled once
+    stroke = '<path d="M20 150 C80 60 160 240 300 150" fill="none" stroke="#000" stroke-width="9"/>'
+    box = '<rect x="40" y="20" width="90" height="60" fill="#c00"/>'
+    single, stacked = svg(stroke + box), svg(stroke * 50 + box)
+    made = []
+    real = paintedmod.element_area
+    monkeypatch.setattr(paintedmod, "element_area", lambda *a, **k: made.append(1) or real(*a, **k))
+    one, many = shape.from_document(single), shape.from_document(stacked)
+    assert len(made) == 4                     # 2 distinct elements, in each document
+    assert len(many.parts) == len(one.parts) and many.area == pytest.approx(one.area, rel=1e-12)
+    np.testing.assert_array_equal(many.curve_samples, one.curve_samples)
+    np.testing.assert_array_equal(many.curve_sample_part, one.curve_sample_part)
+    assert len(many.spline_part) == 51
+    assert (many.spline_part[:50] == one.spline_part[0]).all()
+    assert many.spline_part[50] == one.spline_part[1]
+
+
+def test_first_copies():
+    a, b = np.arange(8.0).reshape(2, 2, 2), np.ones((1, 2, 2))
+    first, copy_of = shape.first_copies([a, b, a.copy(), b, a[:1]])
+    assert first.tolist() == [0, 1, 4] and copy_of.tolist() == [0, 1, 0, 1, 4]
