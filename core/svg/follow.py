@@ -34,6 +34,8 @@ insert before it. Cost: a few hundred flops per element, no allocation per curve
 """
 from __future__ import annotations
 
+import functools
+import math
 import re
 from dataclasses import dataclass, field
 from xml.etree import ElementTree as ET
@@ -77,19 +79,18 @@ def local_map(rest: list[np.ndarray], new: list[np.ndarray], ctm: np.ndarray) ->
     ctm : (2,3)
         The element's current transformation matrix (local → document).
     """
-    P, Q = [], []
-    for S0, S1 in zip(rest, new):
-        if len(S0) == len(S1):
-            P.append(_spline_samples(S0))
-            Q.append(_spline_samples(S1))
-        else:
-            # adaptive splits changed the curve count: the curve parameter no longer matches,
-            # so pair points at equal fractions of arc length instead (exact for similarities)
-            P.append(_arc_samples(S0, 8 * max(len(S0), len(S1))))
-            Q.append(_arc_samples(S1, 8 * max(len(S0), len(S1))))
-    P, Q = np.concatenate(P), np.concatenate(Q)
-    A = affine.fit(P, Q) if _spread(P) > THIN else affine.fit_similarity(P, Q)
-    return affine.compose(affine.invert(ctm), affine.compose(A, ctm))
+    if all(len(S0) == len(S1) for S0, S1 in zip(rest, new)):
+        # rest and new side by side (s,4,4), every spline in one evaluation: the writer fits
+        # a map per element and frame, and per-spline calls cost more than the arithmetic
+        PQ = _spline_samples([np.concatenate([S0, S1], axis=-1) for S0, S1 in zip(rest, new)])
+        P, Q = PQ[:, :2], PQ[:, 2:]
+    else:
+        # adaptive splits changed the curve count: the curve parameter no longer matches,
+        # so pair points at equal fractions of arc length instead (exact for similarities)
+        n = [8 * max(len(S0), len(S1)) for S0, S1 in zip(rest, new)]
+        P = np.concatenate([_arc_samples(S0, m) for S0, m in zip(rest, n)])
+        Q = np.concatenate([_arc_samples(S1, m) for S1, m in zip(new, n)])
+    return affine.compose(affine.invert(ctm), affine.compose(_fit(P, Q), ctm))
 
 
 #: Below this ratio of its samples' second to first principal extent an element counts as
@@ -98,17 +99,53 @@ def local_map(rest: list[np.ndarray], new: list[np.ndarray], ctm: np.ndarray) ->
 THIN = 0.2
 
 
-def _spread(P: np.ndarray) -> float:
-    """Second over first singular value of the centred points ``P`` (n,2): 0 for a line."""
-    s = np.linalg.svd(P - P.mean(axis=0), compute_uv=False)
-    return float(s[1] / s[0]) if len(s) > 1 and s[0] > 0 else 0.0
+def _fit(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
+    """The map (2,3) taking samples ``P`` (n,2) to ``Q``: :func:`affine.fit` when the samples
+    spread (second over first singular value of the centred ``P`` above :data:`THIN`), else
+    :func:`affine.fit_similarity`.
+
+    Both from one 2×2 scatter matrix (an SVD and a least-squares solve per element and frame
+    cost more than the rest of the fit): samples that spread span the plane with σ₁/σ₂ < 5,
+    so the normal equations, of condition below 25, give the least-squares map to rounding.
+    """
+    cp = P.mean(axis=0)
+    X = P - cp
+    (a, b), (_, d) = X.T @ X
+    half = 0.5 * (a + d)
+    root = math.sqrt(max(half * half - (a * d - b * b), 0.0))
+    big, small = half + root, half - root            # σ₁², σ₂²
+    if not (big > 0 and small > THIN * THIN * big):
+        return affine.fit_similarity(P, Q)
+    cq = Q.mean(axis=0)
+    D = np.array([[d, -b], [-b, a]]) @ (X.T @ (Q - cq - X)) / (a * d - b * b)
+    Lin = np.eye(2) + D.T
+    return np.concatenate([Lin, (cq - Lin @ cp)[:, None]], axis=1)
 
 
-def _spline_samples(S: np.ndarray) -> np.ndarray:
-    """Points (8·s,2) along spline ``S`` (s,4,2), 8 per curve."""
-    s = len(S)
-    u = (np.arange(s)[:, None] + MAP_SAMPLES[None, :]).ravel() / s   # (8s,) in [0,1]
-    return _at(S, u)
+def _spline_samples(splines: list[np.ndarray]) -> np.ndarray:
+    """Points (8·Σs,d) along splines (s,4,d), 8 per curve at equal steps of each spline's
+    parameter u ∈ [0,1] (a sample at a curve's end is its successor's start)."""
+    basis, curve = _sample_layout(tuple(len(S) for S in splines))
+    S = splines[0] if len(splines) == 1 else np.concatenate(splines)
+    return np.einsum("qk,qkd->qd", basis, S[curve])
+
+
+@functools.lru_cache(maxsize=1024)
+def _sample_layout(counts: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """The Bernstein basis (q,4) at :func:`_spline_samples`'s parameters and the curve (q,) of
+    each sample, for splines of ``counts`` curves: the same for an element in every frame
+    of an animation (and for its copies), so made once."""
+    s = np.array(counts, dtype=np.int64)
+    first = np.cumsum(s) - s
+    n = np.repeat(s, s)[:, None]                                      # (Σs,1) its spline's s
+    local = np.arange(len(n))[:, None] - np.repeat(first, s)[:, None]
+    u = (local + MAP_SAMPLES[None, :]) / n                            # (Σs,8) in [0,1]
+    i = np.minimum((u * n).astype(np.int64), n - 1)
+    basis = bezier.bernstein((u * n - i).ravel())
+    basis.flags.writeable = False
+    curve = (i + np.repeat(first, s)[:, None]).ravel()
+    curve.flags.writeable = False
+    return basis, curve
 
 
 def _arc_samples(S: np.ndarray, n: int) -> np.ndarray:
