@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import pytest
 
-from tests.hostile import gen_cli, gen_files, gen_obj, gen_rewrite, gen_rig, gen_svg
+from tests.hostile import (gen_cli, gen_files, gen_obj, gen_rewrite, gen_rig, gen_stacked,
+                           gen_svg)
 from tests.hostile.case import problems, run_case
 
 
 def all_cases():
     out = []
-    for gen in (gen_svg, gen_rig, gen_obj, gen_cli, gen_files, gen_rewrite):
+    for gen in (gen_svg, gen_rig, gen_obj, gen_cli, gen_files, gen_rewrite, gen_stacked):
         out += gen.cases()
     ids = [c.id for c in out]
     dup = {i for i in ids if ids.count(i) > 1}
