@@ -125,16 +125,27 @@ def _fit(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
 def _spline_samples(splines: list[np.ndarray]) -> np.ndarray:
     """Points (8·Σs,d) along splines (s,4,d), 8 per curve at equal steps of each spline's
     parameter u ∈ [0,1] (a sample at a curve's end is its successor's start)."""
-    basis, curve = _sample_layout(tuple(len(S) for S in splines))
+    counts = tuple(len(S) for S in splines)
+    basis, curve = (_cached_layout if sum(counts) <= CACHED_LAYOUT_CURVES else _sample_layout)(
+        counts)
     S = splines[0] if len(splines) == 1 else np.concatenate(splines)
-    return np.einsum("qk,qkd->qd", basis, S[curve])
+    out = np.empty((len(curve), S.shape[-1]))
+    for a in range(0, len(curve), SAMPLE_CHUNK):     # the gathered curves (q,4,d) by pieces:
+        b = a + SAMPLE_CHUNK                         # a 200k-curve path would need 200 MB
+        out[a:b] = np.einsum("qk,qkd->qd", basis[a:b], S[curve[a:b]])
+    return out
 
 
-@functools.lru_cache(maxsize=1024)
+#: Samples evaluated at once by :func:`_spline_samples`, and the most curves of an element
+#: whose sample layout is kept (256 layouts of at most 512 curves: at most 42 MB).
+SAMPLE_CHUNK = 65536
+CACHED_LAYOUT_CURVES = 512
+
+
 def _sample_layout(counts: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
     """The Bernstein basis (q,4) at :func:`_spline_samples`'s parameters and the curve (q,) of
     each sample, for splines of ``counts`` curves: the same for an element in every frame
-    of an animation (and for its copies), so made once."""
+    of an animation (and for its copies), so kept for small elements (:func:`_cached_layout`)."""
     s = np.array(counts, dtype=np.int64)
     first = np.cumsum(s) - s
     n = np.repeat(s, s)[:, None]                                      # (Σs,1) its spline's s
@@ -146,6 +157,9 @@ def _sample_layout(counts: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
     curve = (i + np.repeat(first, s)[:, None]).ravel()
     curve.flags.writeable = False
     return basis, curve
+
+
+_cached_layout = functools.lru_cache(maxsize=256)(_sample_layout)
 
 
 def _arc_samples(S: np.ndarray, n: int) -> np.ndarray:
