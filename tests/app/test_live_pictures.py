@@ -66,14 +66,15 @@ def resvg_in_view(canvas, svg: bytes) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(bytes(png))).convert("RGBA"))
 
 
-def pin_three(win, mouse_for):
+def pin_three(win, mouse_for, where=((0.15, 0.5), (0.5, 0.5), (0.85, 0.5))):
+    """Three pins clicked at ``where`` (fractions of the drawing's box) → (mouse, the last)."""
     P = win.doc.source.rest_points().reshape(-1, 2)
     lo, hi = P.min(axis=0), P.max(axis=0)
     mouse = mouse_for(win.canvas)
-    for f in ((0.15, 0.5), (0.5, 0.5), (0.85, 0.5)):
+    for f in where:
         mouse.click(lo + (hi - lo) * np.array(f))
     assert win.doc.operator_ready, win.messages
-    return mouse, lo + (hi - lo) * np.array((0.85, 0.5))
+    return mouse, lo + (hi - lo) * np.array(where[-1])
 
 
 def held_drag(mouse, at, delta_px, steps=4):

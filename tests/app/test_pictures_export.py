@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
+from tests.app.test_live_pictures import pin_three
 
 SAMPLES = Path(__file__).resolve().parents[2] / "sample_svgs"
 
@@ -11,13 +11,8 @@ SAMPLES = Path(__file__).resolve().parents[2] / "sample_svgs"
 def pinned_picture(make_window, mouse_for):
     """The picture sample with three handles; returns the window and a drag of the third."""
     win = make_window(SAMPLES / "picture.svg")
-    P = win.doc.source.rest_points().reshape(-1, 2)
-    lo, hi = P.min(axis=0), P.max(axis=0)
-    mouse = mouse_for(win.canvas)
-    for f in ((0.2, 0.2), (0.8, 0.2), (0.5, 0.8)):
-        mouse.click(lo + (hi - lo) * np.array(f))
-    assert win.doc.operator_ready, win.messages
-    return win, lambda: mouse.drag(lo + (hi - lo) * np.array((0.5, 0.8)), (60, -40), steps=4)
+    mouse, third = pin_three(win, mouse_for, ((0.2, 0.2), (0.8, 0.2), (0.5, 0.8)))
+    return win, lambda: mouse.drag(third, (60, -40), steps=4)
 
 
 def test_an_exported_picture_follows_the_bend(make_window, mouse_for, tmp_path):
