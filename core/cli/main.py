@@ -13,7 +13,7 @@ import sys
 import warnings
 
 from splineskin.core.cli import animate, info, skin, surface
-from splineskin.core.errors import SplineSkinError
+from splineskin.core.errors import SplineSkinError, SplineSkinWarning
 from splineskin.core.inkscape import install as inkscape
 
 SUBCOMMANDS = ("info", "deform", "bench", "animate", "deform3d", "bench3d", "inkscape")
@@ -70,15 +70,24 @@ def run_reporting(fn, *args, capture_warnings: bool = True) -> int:
             print(f"splineskin: warning: {w.message}", file=sys.stderr)
         return int(rc or 0)
     except SplineSkinError as err:
+        _quiet_abandoned_work()
         print(f"splineskin: error: {err}", file=sys.stderr)
         return 2
     except OSError as err:   # a file the command was told to read or write
+        _quiet_abandoned_work()
         name = f"{err.filename}: " if err.filename else ""
         print(f"splineskin: error: {name}{err.strerror or err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("splineskin: interrupted", file=sys.stderr)
         return 130
+
+
+def _quiet_abandoned_work() -> None:
+    """After an error the command's one line is all it says: work a helper thread still runs
+    for it (a build's weight-free half, :func:`splineskin.core.parallel.side_thread`) finishes
+    unheard, instead of printing its warnings raw after the error (seen in bench/fuzz.py)."""
+    warnings.filterwarnings("ignore", category=SplineSkinWarning)
 
 
 if __name__ == "__main__":  # pragma: no cover
