@@ -273,15 +273,18 @@ class TextOutlines:
         return deform(self.drawing, rig, mode=mode, deformer=self.deformer)
 
 
-def text_outlines(doc, rig: Rig | None, *, cancelled: IsCancelled | None = None
-                  ) -> TextOutlines | None:
+def text_outlines(doc, rig: Rig | None, *, cancelled: IsCancelled | None = None,
+                  notes: list | None = None) -> TextOutlines | None:
     """``doc`` with its text as glyph outlines (:func:`splineskin.core.svg.outlines.load`) and
     the operator of ``rig``'s handles on them (its joints moved onto the outlines' splines,
     :func:`moved_joints`); None when no text of ``doc`` becomes outlines (none, or every one
-    left as text): the drawing is itself. Thread: any; slow (weights, precompute);
-    ``cancelled`` stops the precompute (Cancelled)."""
+    left as text): the drawing is itself. ``notes``: a list that gets one line for each text
+    left as text (``<text id='t'>: left as text (why)``). Thread: any; slow (weights,
+    precompute); ``cancelled`` stops the precompute (Cancelled)."""
     drawing = outlines.load(doc.source, name=doc.name)
     drawing.path = doc.path
+    if notes is not None:
+        notes.extend(w for w in drawing.warnings if outlines.LEFT_AS_TEXT in w)
     if drawing.source == doc.source:
         return None
     if rig is None or not rig.handles:

@@ -28,6 +28,7 @@ from PySide6.QtCore import QEventLoop, QPointF, Qt, QTimer
 from PySide6.QtGui import QMouseEvent
 from PySide6.QtWidgets import QApplication
 
+from splineskin.app.model.values import ExportSettings
 from splineskin.app.shell.main import application, wait_until
 from splineskin.app.shell.window import MainWindow
 from splineskin.core.benchmark import spread_handles
@@ -220,7 +221,8 @@ def _open_editor(path: str, weights: str, rotations: str = "manual"):
         os.environ.setdefault("QT_QPA_PLATFORM", "offscreen")
     qapp = application()
     win = MainWindow(quiet=True)
-    win.resize(1280, 800)
+    win.export_prefs.use(ExportSettings())   # the defaults: a user's stored dpi would change
+    win.resize(1280, 800)                    # what the exact view renders
     win.show()
     qapp.processEvents()
     t0 = time.perf_counter()

@@ -47,6 +47,13 @@ class ExportPreferences(QObject):
         store_export_settings(value)
         self.changed.emit(value)
 
+    def use(self, value: ExportSettings) -> None:
+        """Take ``value`` for this window only, not kept (``bench --gui`` measures with the
+        defaults, whatever the user keeps)."""
+        if value != self._value:
+            self._value = value
+            self.changed.emit(value)
+
     def set_text_outlines(self, on: bool) -> None:
         self.set(replace(self._value, text_outlines=bool(on)))
 

@@ -25,13 +25,14 @@ Format detection, the SHA mismatch warning and the reference's joint indices are
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
 from splineskin.core import fileio, pipeline
 from splineskin.core import rig as crig
-from splineskin.core.errors import RigError, SplineSkinError
+from splineskin.core.errors import RigError, SplineSkinError, SplineSkinWarning
 from splineskin.core.svg import document as svgdoc
 from splineskin.core.svg import picture, writer as svgwriter
 
@@ -204,7 +205,10 @@ def export_svg(doc, path, *, allow_overwrite_input: bool = False, fit_page: bool
     drawing, points = doc.source, doc.per_spline()
     if text_to_paths:
         pose = doc.to_rig() if doc.handle_count else None
-        outlined = pipeline.text_outlines(doc.source, pose)
+        left: list[str] = []
+        outlined = pipeline.text_outlines(doc.source, pose, notes=left)
+        for line in left:      # (the Problems dock: a text with no font stays text)
+            warnings.warn(SplineSkinWarning(line), stacklevel=2)
         if outlined is not None:
             drawing, points = outlined.drawing, outlined.points(pose)
     # pictures bend with the LBS field of the pose (core/svg/picture.py), linked ones read here

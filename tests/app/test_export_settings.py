@@ -159,6 +159,20 @@ def test_text_outlines_reach_the_export_and_the_exact_view(make_window, qtbot, t
     assert win.canvas.exact.data == data                     # the view is the export
 
 
+def test_a_text_left_as_text_says_so_on_export(make_window, tmp_path):
+    from splineskin.core.errors import SplineSkinWarning
+    path = tmp_path / "nofont.svg"
+    path.write_text('<svg xmlns="http://www.w3.org/2000/svg" width="120" height="60">'
+                    '<rect width="120" height="60" fill="#9cf"/><text id="t" x="5" y="40" '
+                    'font-family="No Such Family">hi</text></svg>')
+    win = make_window(path)
+    win.export_prefs.use(ExportSettings(text_outlines=True))
+    with pytest.warns(SplineSkinWarning, match="<text id='t'>: left as text") as seen:
+        assert win.export_svg(tmp_path / "out.svg", plain=True), win.messages
+    assert len([w for w in seen if "left as text" in str(w.message)]) == 1
+    assert b"<text" in (tmp_path / "out.svg").read_bytes()
+
+
 def test_the_settings_last_across_sessions(make_window):
     win = make_window(path=None)
     win.export_prefs.set(ExportSettings(image_dpi=150.0, text_outlines=True))
@@ -170,6 +184,15 @@ def test_the_settings_last_across_sessions(make_window):
     s.setValue("export/imageDpi", "lots")      # a preferences file edited by hand
     s.sync()
     assert stored_export_settings() == ExportSettings(text_outlines=True)
+
+
+def test_a_value_for_this_window_only_is_not_kept(make_window):
+    # what bench --gui does: it measures with the defaults, whatever the user keeps
+    win = make_window(path=None)
+    kept = stored_export_settings()
+    win.export_prefs.use(ExportSettings(image_dpi=72.0))
+    assert win.canvas.exact.export_settings == ExportSettings(image_dpi=72.0)
+    assert stored_export_settings() == kept
 
 
 def test_frames_warp_their_pictures_at_the_dpi(make_window, qtbot, tmp_path):
