@@ -14,7 +14,8 @@ from splineskin.core import pipeline
 from splineskin.core.anim import export as animexport
 from splineskin.core.anim.keys import MAX_FPS, MAX_FRAMES
 from splineskin.core.anim.solve import frame_poses
-from splineskin.core.cli.skin import apply_overrides, check_adaptive, deform_options, print_messages
+from splineskin.core.cli.skin import add_text_to_paths, apply_overrides, check_adaptive, \
+    deform_options, outlined_rig, print_messages
 from splineskin.core.errors import RigError, SvgError
 from splineskin.core.fileio import check_writable, refuse_overwrite
 from splineskin.core.rig import check_source, load_drawing
@@ -37,6 +38,7 @@ def register(sub) -> None:
     p.add_argument("--size", type=int, metavar="PX",
                    help="longer side of rendered frames in pixels (default: the page's size)")
     deform_options(p, animation=True)
+    add_text_to_paths(p)
     p.add_argument("--force", action="store_true", help="overwrite existing frame files")
     p.set_defaults(func=cmd_animate)
 
@@ -89,7 +91,9 @@ def cmd_animate(args) -> int:
     if args.jobs is not None and args.jobs < 1:
         raise RigError(f"--jobs must be ≥ 1, got {args.jobs}")
     picture.check_dpi(args.image_dpi)
-    doc, rig = load_drawing(args.input, args.rig)
+    doc, rig = load_drawing(args.input, args.rig, text_to_paths=args.text_to_paths)
+    if args.text_to_paths:
+        rig = outlined_rig(doc, rig, lambda: load_drawing(args.input, args.rig)[0])
     if rig.animation is None:
         raise RigError(f"{args.rig} has no 'animation' block (keyframed poses): set keys in the "
                        "editor's timeline and save the rig, or add the block by hand")

@@ -24,6 +24,14 @@ from splineskin.core.svg import outlines, picture, writer as svgwriter
 from splineskin.core.weights.fields import REGIONS, WEIGHT_KINDS
 
 
+def add_text_to_paths(p) -> None:
+    """The ``--text-to-paths`` option of ``deform`` and ``animate``."""
+    p.add_argument("--text-to-paths", action="store_true",
+                   help="turn <text> into paths of its glyph outlines (the fonts fontconfig "
+                   "finds) when IN.svg is read, so the words bend with the art; a text that "
+                   "cannot be laid out stays text, with a warning")
+
+
 def register(sub) -> None:
     p = sub.add_parser("deform", help="deform an SVG with a rig (no rig: identity round trip)",
                        description="Deform IN.svg with a rig and write OUT.svg. A reference "
@@ -43,10 +51,7 @@ def register(sub) -> None:
                    help="write IN.svg's rest drawing (IN.svg must carry its rig)")
     p.add_argument("--plain", action="store_true",
                    help="leave the embedded rig and rest state out of OUT.svg")
-    p.add_argument("--text-to-paths", action="store_true",
-                   help="turn <text> into paths of its glyph outlines (the fonts fontconfig "
-                   "finds) when IN.svg is read, so the words bend with the art; a text that "
-                   "cannot be laid out stays text, with a warning")
+    add_text_to_paths(p)
     p.set_defaults(func=cmd_deform)
 
     b = sub.add_parser("bench", help="time precompute and drag updates on a drawing",
@@ -167,14 +172,8 @@ def cmd_deform(args) -> int:
     picture.check_dpi(args.image_dpi)
     doc, rig, notes = resume.load_drawing(args.input, args.rig,
                                           text_to_paths=args.text_to_paths)
-    for w in doc.warnings if args.text_to_paths else ():
-        if outlines.LEFT_AS_TEXT in w:
-            print(f"warning: {w}", file=sys.stderr)
-    if args.text_to_paths and rig is not None and rig.joints:
-        # the rig's joint overrides name splines of the drawing with its text as text; the
-        # outlines are splines of their own, so each override moves to its element's new index
-        plain = resume.load_drawing(args.input, args.rig)[0]
-        rig = dataclasses.replace(rig, joints=pipeline.moved_joints(plain, doc, rig.joints))
+    if args.text_to_paths:
+        rig = outlined_rig(doc, rig, lambda: resume.load_drawing(args.input, args.rig)[0])
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
     if args.rest:
@@ -209,6 +208,19 @@ def cmd_deform(args) -> int:
     print(f"wrote {args.output} ({d.n_curves} curves, {len(rig.handles)} handles, "
           f"{rig.weight_kind}{region}, {rig.solve}, {rig.rotations} rotations, {dt:.2f} s{note})")
     return 0
+
+
+def outlined_rig(doc, rig, plain):
+    """``--text-to-paths``: say which text of ``doc`` (read with its text as outlines) stayed
+    text, one line each, and return ``rig`` with its joint overrides on ``doc``'s splines —
+    they name splines of the drawing with its text as text (``plain()`` reads it), and the
+    outlines are splines of their own, so each moves with its element to its new index."""
+    for w in doc.warnings:
+        if outlines.LEFT_AS_TEXT in w:
+            print(f"warning: {w}", file=sys.stderr)
+    if rig is None or not rig.joints:
+        return rig
+    return dataclasses.replace(rig, joints=pipeline.moved_joints(plain(), doc, rig.joints))
 
 
 def write_rest(args, doc, out: str) -> int:

@@ -129,6 +129,20 @@ def test_animate_writes_an_animated_svg(sample_dir, tmp_path, capsys):
     assert pixel_agreement(a, b) >= 0.995
 
 
+def test_animate_text_to_paths_bends_the_words_in_every_frame(sample_dir, tmp_path, capsys):
+    out = tmp_path / "shell-anim.svg"
+    rc, text, err = run(["animate", str(sample_dir / "shell.svg"), "--rig",
+                         str(sample_dir / "shell.anim.skin.json"), "--weights", "shepard",
+                         "--frames", "6", "--text-to-paths", "-o", str(out)], capsys)
+    assert rc == 0, err
+    data = out.read_bytes()
+    assert b"<text" not in data and b'aria-label="Pecten"' in data     # the word as outlines
+    assert data.count(b'<animate attributeName="d"') > 10               # its glyphs move too
+    a = render_independent(data, 200)                 # frame 0, the rest: as the input draws
+    b = render_independent((sample_dir / "shell.svg").read_bytes(), 200)
+    assert pixel_agreement(a, b) >= 0.98
+
+
 @pytest.mark.parametrize("extra, message", [
     (["-o", "{tmp}/a.mp4"], "cannot tell the format"),
     (["-o", "{tmp}/a.svg", "--png"], "--png adds PNGs to a folder"),
