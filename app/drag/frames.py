@@ -50,6 +50,7 @@ from splineskin.app.graphics.paths import PathBuilder
 from splineskin.core import parallel
 from splineskin.core.errors import SolverError, SplineSkinWarning
 from splineskin.core.geometry.affine import max_scales
+from splineskin.core.svg import picture
 from splineskin.core.skin2d.moments import GroupMoments
 
 __all__ = ["DRAG_TOL_PX", "STRAIGHT_REL", "DRAG_AA_MS", "DragRenderer", "ElementAffines"]
@@ -232,12 +233,9 @@ class DragRenderer:
         """(weight field, transforms (k,2,3)) of the solve the art shows, or None (the live
         pictures' pose: ``app/drag/pictures.py``)."""
         doc = self.view.doc
-        deformer = doc.solver.usable() if doc.handle_count else None
-        field = getattr(deformer, "field", None)
-        if field is None or getattr(deformer, "handles", np.zeros((0, 2))).shape[0] != \
-                len(doc.transforms):
-            return None
-        return field, doc.transforms
+        field = picture.field_for(doc.solver.usable(), len(doc.transforms)) \
+            if doc.handle_count else None
+        return None if field is None else (field, doc.transforms)
 
     def art_transform(self, e: int) -> QTransform:
         """Element ``e``'s item → user coordinates (its own map after its cluster's)."""

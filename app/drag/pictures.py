@@ -54,7 +54,6 @@ MIN_CELLS, MAX_CELLS = 8, 32
 #: The live copy of a picture is at most this many pixels on its longer side (a bigger one is
 #: kept from a level of its pyramid; the export always warps the original).
 LIVE_MAX_SIDE = 4096
-XLINK_HREF = "{http://www.w3.org/1999/xlink}href"
 
 
 def grid_cells(width: float, height: float) -> tuple[int, int]:
@@ -79,12 +78,21 @@ class LivePicture:
     tris: np.ndarray
     opacity: float
     _weights: tuple | None = None    # (field, (n,k) weights at ``rest``)
+    _posed: tuple | None = None      # (field, pose bytes, (n,2) positions): the last pose
+
+    def holder(self, count: int) -> int:
+        """The element (of ``count``) whose drag cluster holds this picture's item."""
+        return min(self.element, count - 1)
 
     def positions(self, field, T: np.ndarray | None) -> np.ndarray:
         """(n,2) the grid's vertices in document coordinates under the pose ``T`` (k,2,3) of the
-        weight ``field`` (its rest when there is none)."""
+        weight ``field`` (its rest when there is none); the last pose's are kept (a drag step
+        asks for them twice: its bounding rect, then its paint)."""
         if field is None or T is None or len(T) == 0:
             return self.rest
+        key = T.tobytes()
+        if self._posed is not None and self._posed[0] is field and self._posed[1] == key:
+            return self._posed[2]
         if self._weights is None or self._weights[0] is not field:
             W = np.asarray(field.evaluate(self.rest), dtype=np.float64)
             self._weights = (field, W)
@@ -93,7 +101,9 @@ class LivePicture:
             return self.rest
         X = picture.lbs(W, self.rest, T)
         # (a pose or field that is not finite draws the rest, as the solver refuses it)
-        return X if np.isfinite(X).all() else self.rest
+        X = X if np.isfinite(X).all() else self.rest
+        self._posed = (field, key, X)
+        return X
 
 
 def read_pictures(source, path) -> tuple[list[LivePicture], list[str]]:
@@ -102,7 +112,7 @@ def read_pictures(source, path) -> tuple[list[LivePicture], list[str]]:
     ``path`` the drawing's file (linked pictures are read beside it), or None."""
     from pathlib import Path
     base = Path(path).parent if path else None
-    cloned = _cloned_nodes(getattr(source, "root", None))
+    cloned = _cloned_nodes(source)
     # art elements in document order with their byte offsets (companions come after the art
     # in the element list: a picture's own proxy element is not its place in paint order)
     art = [(ref._start, i) for i, ref in enumerate(source.elements) if ref.role == "art"]
@@ -113,8 +123,7 @@ def read_pictures(source, path) -> tuple[list[LivePicture], list[str]]:
                 or not isinstance(node.tag, str) or node.tag.rsplit("}", 1)[-1] != "image" \
                 or id(node) in cloned:
             continue
-        label = f"<image{' id=' + repr(node.get('id')) if node.get('id') else ''}>"
-        href = node.get(XLINK_HREF) or node.get("href")
+        label, href = picture.label_of(node), picture.href_of(node)
         if not href:
             continue
         try:
@@ -153,14 +162,14 @@ def _placed(source, owner, rgba: np.ndarray, slot: int) -> LivePicture:
                        uv / 2 ** first, rest, picture.grid_triangles(nx, ny), opacity)
 
 
-def _cloned_nodes(root) -> set[int]:
-    """ids (``id()``) of the elements a ``<use>`` draws (them and their descendants): drawn live
-    they would leave the copy behind, so they stay in the static backdrop."""
-    if root is None:
+def _cloned_nodes(source) -> set[int]:
+    """ids (``id()``) of the elements a ``<use>`` draws (them and their descendants; the
+    loader's clone owners name their targets): drawn live they would leave the copy behind, so
+    they stay in the static backdrop."""
+    root = getattr(source, "root", None)
+    targets = {o.server for o in getattr(source, "owners", []) if o.kind == "clone"}
+    if root is None or not targets:
         return set()
-    targets = {(u.get(XLINK_HREF) or u.get("href") or "")[1:] for u in root.iter()
-               if isinstance(u.tag, str) and u.tag.rsplit("}", 1)[-1] == "use"}
-    targets.discard("")
     out: set[int] = set()
     for el in root.iter():
         if el.get("id") in targets:
@@ -270,7 +279,7 @@ class LivePictures:
 
     def parents(self, count: int) -> np.ndarray:
         """(p,) the element whose drag cluster holds each live picture (``count`` elements)."""
-        return np.array([min(it.live.element, count - 1) for it in self.items], dtype=np.int64)
+        return np.array([it.live.holder(count) for it in self.items], dtype=np.int64)
 
     def clear(self) -> None:
         for it in self.items:
@@ -283,8 +292,7 @@ class LivePictures:
         clusters' items, one per element) → the messages of the pictures left static."""
         self.clear()
         live, problems = read_pictures(source, path)
-        last = len(parents) - 1
-        self.items = [PictureItem(parents[min(p.element, last)], p, self.pose) for p in live]
+        self.items = [PictureItem(parents[p.holder(len(parents))], p, self.pose) for p in live]
         return problems
 
     def refresh(self) -> None:

@@ -41,11 +41,9 @@ class ExportPreferences(QObject):
     def set(self, value: ExportSettings) -> None:
         """Take ``value``: kept for the next session, announced by ``changed`` (nothing when it
         is the current one)."""
-        if value == self._value:
-            return
-        self._value = value
-        store_export_settings(value)
-        self.changed.emit(value)
+        if value != self._value:
+            store_export_settings(value)
+            self.use(value)
 
     def use(self, value: ExportSettings) -> None:
         """Take ``value`` for this window only, not kept (``bench --gui`` measures with the

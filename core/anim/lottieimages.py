@@ -62,7 +62,6 @@ from splineskin.core.anim.lottiedrops import LottieDropWarning
 from splineskin.core.anim.lottiepaint import FrameMaps
 from splineskin.core.anim.lottievalues import animated, static
 
-XLINK_HREF = "{http://www.w3.org/1999/xlink}href"
 #: Below this |κ| (tan of the skew angle) in every frame a picture does not shear: its layer
 #: has no parent null (a fit's rounding leaves ~1e-16).
 SHEAR_EPS = 1e-9
@@ -121,7 +120,7 @@ def image_layers(doc: Document, ref: ElementRef, per: list[np.ndarray], alpha: f
     shears (``ind``, ``ind + 1``) — or [] when it draws nothing (with a warning when its
     picture cannot be read). ``per``: its proxy splines' frames, (F,s,4,2) each."""
     owner = doc.owners[ref.owner]
-    href = owner.node.get("href") or owner.node.get(XLINK_HREF)
+    href = picture.href_of(owner.node)
     if not href or owner.box is None or affine.is_singular(ref.ctm) or alpha <= 0:
         return []
     base = doc.path.parent if doc.path is not None else None

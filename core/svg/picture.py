@@ -61,6 +61,7 @@ from splineskin.core import limits
 from splineskin.core.errors import SplineSkinWarning, SvgError
 from splineskin.core.geometry import affine
 from splineskin.core.raster import codec   # (triangles loads numba: imported when drawing)
+from splineskin.core.svg.companions import XLINK_HREF
 from splineskin.core.svg.follow import matrix_text
 from splineskin.core.svg.numbers import format_number
 from splineskin.core.svg.tags import ATTR_RE, NAME_RE
@@ -122,11 +123,20 @@ def for_pose(deformer, transforms, path=None, dpi: float | None = None) -> "Pict
     """The :class:`Pictures` of ``deformer``'s weight field at the pose ``transforms`` (k,2,3),
     copied; linked pictures are read beside ``path`` (the drawing's file). None when there is no
     field for these handles (no operator yet, or one of another handle count)."""
-    field = getattr(deformer, "field", None)
     T = np.array(transforms, dtype=np.float64)
-    if field is None or getattr(deformer, "handles", np.zeros((0, 2))).shape[0] != len(T):
+    field = field_for(deformer, len(T))
+    if field is None:
         return None
     return Pictures(field.evaluate, T, dpi=dpi, base=Path(path).parent if path else None)
+
+
+def field_for(deformer, count: int):
+    """``deformer``'s weight field when it was built for ``count`` handles, else None (no
+    operator yet, or one of another handle count: the pose would not fit its weights)."""
+    field = getattr(deformer, "field", None)
+    if field is None or getattr(deformer, "handles", np.zeros((0, 2))).shape[0] != count:
+        return None
+    return field
 
 
 def check_dpi(dpi: float | None) -> None:
@@ -144,6 +154,16 @@ def lbs(W: np.ndarray, P: np.ndarray, T: np.ndarray) -> np.ndarray:
 
 
 # -- the picture and where it lies ---------------------------------------------------------------
+
+def href_of(node) -> str | None:
+    """The picture an ``<image>`` element names (``href``, else ``xlink:href``), or None."""
+    return node.get("href") or node.get(XLINK_HREF)
+
+
+def label_of(node) -> str:
+    """How messages name an ``<image>``: ``<image id='photo'>``, or ``<image>``."""
+    return f"<image{' id=' + repr(node.get('id')) if node.get('id') else ''}>"
+
 
 def href_attributes(tag: bytes) -> list[str]:
     """The raw names of the ``href`` attributes of start tag ``tag`` (``href``, ``xlink:href``)."""
@@ -259,10 +279,10 @@ def warp_attributes(pictures: Pictures, doc, owner, L: np.ndarray, frame_follows
 
     ``frame_follows``: the new ``transform`` takes ``L`` (else the element keeps its own, for
     a clip path or mask of its own)."""
-    label = f"<image{' id=' + repr(owner.node.get('id')) if owner.node.get('id') else ''}>"
+    label = label_of(owner.node)
     tag = doc.source[owner.span[0]:owner.span[1]]
     names = href_attributes(tag)
-    href = owner.node.get("href") or owner.node.get("{http://www.w3.org/1999/xlink}href")
+    href = href_of(owner.node)
     if not names or not href or owner.box is None:
         return None
     frame = affine.compose(owner.ctm, L) if frame_follows else owner.ctm
